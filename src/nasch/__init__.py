@@ -1,0 +1,45 @@
+"""nasch: the Nagel-Schreckenberg traffic cellular automaton, simulated and solved.
+
+The public API, by layer (data flows left to right)::
+
+    Params -> simulate -> SimulationResult (Estimates) -> sweeps -> figures -> report
+    Params-free theories: nasch.theory.{mean_field, paradisical_mean_field, cluster, comf, ...}
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from .estimates import Estimate
+from .goe import has_predecessor
+from .lattice import format_configuration, parse_configuration
+from .params import ORDERINGS, ParameterError, Params
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "simulate": "simulate",
+    "SimulationResult": "simulate",
+    "spacetime": "simulate",
+}
+
+__all__ = [
+    "ORDERINGS",
+    "Estimate",
+    "ParameterError",
+    "Params",
+    "__version__",
+    "format_configuration",
+    "has_predecessor",
+    "parse_configuration",
+    *_LAZY,
+]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    if name in ("theory", "exact", "sweeps", "figures", "report", "observables"):
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,55 @@
+"""The ``nasch`` command line: parse, build parameters, call the library, print or write.
+
+No physics lives here. Each sub-command is a module of this package with a
+``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
+returns the exit code. A :class:`~nasch.params.ParameterError` anywhere becomes a one-line
+message on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from ..params import ParameterError
+
+__all__ = ["main"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every sub-command module of this package registered."""
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="nasch",
+        description="Nagel-Schreckenberg model: simulation, theories and the paper's figures.",
+    )
+    parser.add_argument("--version", action="version", version=f"nasch {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (2 for bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ParameterError as exc:
+        print(f"nasch {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"nasch {args.command}: interrupted; finished work is kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

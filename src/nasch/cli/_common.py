@@ -1,0 +1,53 @@
+"""Argument helpers shared by the sub-commands (same names as the Python API and the JSON)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+import numpy as np
+
+from ..params import ParameterError
+
+__all__ = ["parse_densities", "print_json"]
+
+
+def parse_densities(text: str) -> list[float]:
+    """``"0.2"``, a list ``"0.1,0.2,0.3"`` or a range ``"start:stop:step"`` (stop included)."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(x) for x in text.split(":"))
+            if not step > 0:
+                raise ParameterError(f"density range step must be > 0, got {step}")
+            count = math.floor((stop - start) / step + 1e-9) + 1
+            return [round(start + k * step, 12) for k in range(max(count, 0))]
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError(
+            f"density must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
+        ) from None
+
+
+def _default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def print_json(data: Any) -> None:
+    """Print ``data`` as indented JSON (NumPy values converted)."""
+    json.dump(data, sys.stdout, indent=2, default=_default, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def positive_int(text: str) -> int:
+    """argparse type for an integer (range checks happen in the library)."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None

@@ -1,0 +1,91 @@
+"""Garden-of-Eden test: does a configuration have a predecessor under one parallel update?
+
+Configurations are observed in the ordering R1-R2-R3-R4, so a car's velocity is the number of
+cells it moved in the last step. Car ``i`` came from ``y_i = x_i - v_i``; the gap it had then is
+``d_i + v_i - v_{i+1}`` (``d_i`` its gap now, ``v_{i+1}`` the velocity of the car ahead). A
+predecessor exists iff, for every car whose car ahead is known, some previous velocity
+``u in 0..vmax`` makes rules R1-R3 produce ``v_i``:
+
+* ``0 < p < 1``: ``v_i <= min(vmax, gap_prev)``, i.e. ``v_{i+1} <= d_i``;
+* ``p = 0``: additionally ``v_i = 0`` only if ``gap_prev = 0``, i.e. ``d_i = v_{i+1}``;
+* ``p = 1``: ``v_i >= 1`` needs ``v_i + 1 <= min(vmax, gap_prev)``, i.e. ``v_i < vmax`` and
+  ``v_{i+1} <= d_i - 1``; ``v_i = 0`` needs ``v_{i+1} <= d_i``.
+
+So for ``0 < p < 1`` the minimal forbidden local patterns are "a car, ``d`` empty cells, a car
+with velocity ``> d``" (for vmax=1: ``(0,1)`` and ``(1,1)``, Sec. 3.4 of the paper; for vmax=2
+additionally ``x2`` and ``x.2``, Fig. 11). The exhaustive check against all configurations of
+small rings is in the tests and in :mod:`nasch.exact`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .lattice import gaps, parse_configuration
+from .params import check_p, check_vmax
+
+__all__ = ["has_predecessor"]
+
+
+def has_predecessor(
+    configuration: str | tuple[np.ndarray, np.ndarray],
+    *,
+    vmax: int,
+    p: float = 0.5,
+    ring: bool = True,
+    length: int | None = None,
+) -> bool:
+    """Tell whether a configuration can be produced by one update of rules R1-R4.
+
+    Parameters
+    ----------
+    configuration : str or (positions, velocities)
+        A string such as ``"0.2"`` (``.`` empty, digit = velocity), or position and velocity
+        arrays sorted by position (then ``length`` is required).
+    vmax : int
+        Maximum velocity.
+    p : float, default 0.5
+        Braking probability; only whether it is 0, 1 or in between matters.
+    ring : bool, default True
+        ``True``: the string is a whole periodic ring. ``False``: it is a window of an infinite
+        road whose cells outside the window are arbitrary; then the question is whether the
+        window occurs in some configuration that has a predecessor.
+
+    Returns
+    -------
+    bool
+        ``False`` for a Garden-of-Eden configuration.
+
+    Examples
+    --------
+    >>> has_predecessor("..1..1..1..", vmax=2)
+    True
+    >>> has_predecessor("0.2", vmax=2, ring=False)   # Fig. 11: the cars would have collided
+    False
+    """
+    vmax = check_vmax(vmax)
+    p = check_p(p)
+    if isinstance(configuration, str):
+        pos, vel = parse_configuration(configuration, vmax=vmax)
+        length = len(configuration)
+    else:
+        pos, vel = (np.asarray(a, dtype=np.int64) for a in configuration)
+        if length is None:
+            raise ValueError("length is required when positions and velocities are given")
+    if pos.size == 0:
+        return True
+    d = gaps(pos, length)
+    v_ahead = np.roll(vel, -1)
+    if ring:
+        mask = np.ones(pos.size, dtype=bool)
+    else:
+        # The last car's leader lies outside the window and can be chosen freely.
+        mask = np.arange(pos.size) < pos.size - 1
+    d, v, v_ahead = d[mask], vel[mask], v_ahead[mask]
+    if p == 0.0:
+        ok = (v_ahead <= d) & ((v > 0) | (d == v_ahead))
+    elif p == 1.0:
+        ok = np.where(v > 0, (v < vmax) & (v_ahead <= d - 1), v_ahead <= d)
+    else:
+        ok = v_ahead <= d
+    return bool(np.all(ok))

@@ -1,0 +1,159 @@
+"""The one validated parameter object of the model, and the checks every entry point shares.
+
+Every public function validates its input once, here, and raises :class:`ParameterError`
+with a one-line message that names the parameter, the value given and the allowed range.
+The command line turns that exception into a message on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+__all__ = [
+    "ORDERINGS",
+    "ParameterError",
+    "Params",
+    "check_density",
+    "check_int",
+    "check_ordering",
+    "check_p",
+    "check_vmax",
+]
+
+#: Observation orderings of the paper (Sec. 3.2). ``"R1234"``: the state after the move, so
+#: velocities 0..vmax and a car's velocity is the distance it just moved. ``"R2341"``: the state
+#: after acceleration, no car at rest.
+ORDERINGS = ("R1234", "R2341")
+
+_ORDERING_ALIASES = {
+    "r1234": "R1234",
+    "r1-r2-r3-r4": "R1234",
+    "after_move": "R1234",
+    "r2341": "R2341",
+    "r2-r3-r4-r1": "R2341",
+    "after_acceleration": "R2341",
+}
+
+
+class ParameterError(ValueError):
+    """An input outside its allowed range; the message names the parameter."""
+
+
+def check_int(name: str, value: object, *, low: int | None = None, high: int | None = None) -> int:
+    """Return ``value`` as ``int`` if it is an integer in ``[low, high]``, else raise."""
+    rng = _range_text(low, high)
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise ParameterError(f"{name} must be an integer {rng}, got {value!r}")
+    value = int(value)
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ParameterError(f"{name} must be an integer {rng}, got {value}")
+    return value
+
+
+def check_vmax(vmax: object) -> int:
+    """``vmax`` must be a positive integer."""
+    return check_int("vmax", vmax, low=1)
+
+
+def check_p(p: object) -> float:
+    """``p`` must be a real number in [0, 1] (NaN is rejected)."""
+    if isinstance(p, bool) or not isinstance(p, numbers.Real):
+        raise ParameterError(f"p must be a number in [0, 1], got {p!r}")
+    p = float(p)
+    if math.isnan(p) or not 0.0 <= p <= 1.0:
+        raise ParameterError(f"p must be a number in [0, 1], got {p}")
+    return p
+
+
+def check_density(density: object, *, name: str = "density") -> float:
+    """A density must be a real number in [0, 1]."""
+    if isinstance(density, bool) or not isinstance(density, numbers.Real):
+        raise ParameterError(f"{name} must be a number in [0, 1], got {density!r}")
+    density = float(density)
+    if math.isnan(density) or not 0.0 <= density <= 1.0:
+        raise ParameterError(f"{name} must be a number in [0, 1], got {density}")
+    return density
+
+
+def check_ordering(ordering: object) -> str:
+    """Normalise an observation ordering to ``"R1234"`` or ``"R2341"``."""
+    key = str(ordering).strip().lower()
+    if key not in _ORDERING_ALIASES:
+        raise ParameterError(
+            f"ordering must be one of {', '.join(ORDERINGS)} (or R1-R2-R3-R4, R2-R3-R4-R1), "
+            f"got {ordering!r}"
+        )
+    return _ORDERING_ALIASES[key]
+
+
+def _range_text(low: int | None, high: int | None) -> str:
+    if low is not None and high is not None:
+        return f"in [{low}, {high}]"
+    if low is not None:
+        return f">= {low}"
+    if high is not None:
+        return f"<= {high}"
+    return ""
+
+
+@dataclass(frozen=True)
+class Params:
+    """Parameters of one Nagel-Schreckenberg ring; frozen and validated on construction.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, cells per step, ``>= 1``.
+    p : float
+        Braking (randomisation) probability of rule R3, in [0, 1].
+    length : int
+        Number of cells of the ring, ``>= 1``.
+    cars : int
+        Number of cars, ``0 <= cars <= length``.
+
+    Examples
+    --------
+    >>> Params(vmax=2, p=0.5, length=100, cars=20).density
+    0.2
+    >>> Params.from_density(vmax=1, p=0.25, length=1000, density=0.3337).cars
+    334
+    """
+
+    vmax: int
+    p: float
+    length: int
+    cars: int
+
+    def __post_init__(self) -> None:
+        # Normalise numpy scalars and integral floats to plain Python types once.
+        object.__setattr__(self, "vmax", check_vmax(self.vmax))
+        object.__setattr__(self, "p", check_p(self.p))
+        object.__setattr__(self, "length", check_int("length", self.length, low=1))
+        object.__setattr__(self, "cars", check_int("cars", self.cars, low=0, high=self.length))
+
+    @classmethod
+    def from_density(cls, *, vmax: int, p: float, length: int, density: float) -> Params:
+        """Round ``density * length`` to the nearest whole number of cars."""
+        length = check_int("length", length, low=1)
+        density = check_density(density)
+        return cls(vmax=vmax, p=p, length=length, cars=round(density * length))
+
+    @property
+    def density(self) -> float:
+        """Global density ``cars / length`` actually used."""
+        return self.cars / self.length
+
+    def to_dict(self) -> dict[str, float | int]:
+        """The parameters as plain JSON-ready values (the names the CLI and JSON use)."""
+        return {
+            "vmax": self.vmax,
+            "p": self.p,
+            "length": self.length,
+            "cars": self.cars,
+            "density": self.density,
+        }

@@ -1,0 +1,55 @@
+"""Analytical theories of the NaSch model (Sec. 3 and 4 of the paper).
+
+Every method is a pure function ``method(vmax, p, density, *, ...)`` returning a
+:class:`TheoryResult` (or a list of them when ``density`` is an array) and shares the one
+solver in :mod:`nasch.theory._solve`. ``METHODS`` maps the command-line names to them.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from ._result import TheoryResult
+
+# Public name -> module that defines it. Loaded on first use so that importing nasch.theory
+# does not pay for every solver.
+_LAZY = {
+    "mean_field": "mean_field",
+    "paradisical_mean_field": "paradisical",
+    "cluster": "cluster",
+    "comf": "comf",
+    "comf_finite": "comf",
+    "exact_vmax1": "exact_vmax1",
+    "correlation_function": "exact_vmax1",
+    "correlation_length": "exact_vmax1",
+    "deterministic_flow": "deterministic",
+    "p1_stationary_flow": "deterministic",
+}
+
+#: Command-line method names -> public function names.
+METHODS = {
+    "mf": "mean_field",
+    "pmf": "paradisical_mean_field",
+    "cluster": "cluster",
+    "comf": "comf",
+    "exact": "exact_vmax1",
+}
+
+__all__ = ["METHODS", "TheoryResult", "get_method", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module = importlib.import_module(f"{__name__}.{_LAZY[name]}")
+        return getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def get_method(name: str):
+    """The function behind a command-line method name (``"mf"``, ``"cluster"``, ...)."""
+    from ..params import ParameterError
+
+    if name not in METHODS:
+        raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {name!r}")
+    return __getattr__(METHODS[name])

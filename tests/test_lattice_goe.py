@@ -1,0 +1,75 @@
+"""Configuration strings, initial conditions, and the Garden-of-Eden test against brute force."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from nasch import ParameterError, Params, format_configuration, has_predecessor, parse_configuration
+from nasch.lattice import gaps, initial_configuration
+
+
+def test_roundtrip():
+    text = "..2..2....2...2..."
+    pos, vel = parse_configuration(text, vmax=2)
+    assert pos.tolist() == [2, 5, 10, 14]
+    assert format_configuration(pos, vel, len(text)) == text
+    assert gaps(pos, len(text)).tolist() == [2, 4, 3, 5]
+
+
+def test_bad_character_and_velocity_are_named():
+    with pytest.raises(ParameterError, match=r"bad character 'x' at position 3"):
+        parse_configuration("..1x")
+    with pytest.raises(ParameterError, match=r"velocity 3 at position 1, above vmax=2"):
+        parse_configuration(".3", vmax=2)
+
+
+@pytest.mark.parametrize("init", ["random", "random-velocities", "homogeneous", "megajam"])
+def test_initial_conditions_are_valid(init):
+    params = Params(vmax=3, p=0.5, length=50, cars=17)
+    pos, vel = initial_configuration(params, init, np.random.default_rng(1))
+    assert pos.size == 17 and np.all(np.diff(pos) > 0) and pos[0] >= 0 and pos[-1] < 50
+    assert np.all((vel >= 0) & (vel <= 3))
+    if init == "homogeneous":
+        assert np.ptp(gaps(pos, 50)) <= 1
+    if init == "megajam":
+        assert np.all(gaps(pos, 50)[:-1] == 0)
+
+
+def _one_step(pos, vel, length, vmax, brakes):
+    """Literal R1-R4 for one choice of the random decisions."""
+    n = len(pos)
+    new_v = []
+    for i in range(n):
+        d = (pos[(i + 1) % n] - pos[i] - 1) % length
+        v = min(vel[i] + 1, vmax, d)
+        new_v.append(max(v - 1, 0) if brakes[i] else v)
+    moved = sorted(((pos[i] + new_v[i]) % length, new_v[i]) for i in range(n))
+    return tuple(x for x, _ in moved), tuple(v for _, v in moved)
+
+
+@pytest.mark.parametrize("vmax", [1, 2, 3])
+@pytest.mark.parametrize(("p", "decisions"), [(0.5, (0, 1)), (0.0, (0,)), (1.0, (1,))])
+def test_predecessor_test_equals_exhaustive_image(vmax, p, decisions):
+    for length in range(1, 7):
+        for n in range(length + 1):
+            configs = [
+                (pos, vel)
+                for pos in itertools.combinations(range(length), n)
+                for vel in itertools.product(range(vmax + 1), repeat=n)
+            ]
+            image = {
+                _one_step(pos, vel, length, vmax, br)
+                for pos, vel in configs
+                for br in itertools.product(decisions, repeat=n)
+            }
+            for pos, vel in configs:
+                arrays = (np.array(pos, dtype=np.int64), np.array(vel, dtype=np.int64))
+                got = has_predecessor(arrays, vmax=vmax, p=p, length=length)
+                assert got == ((pos, vel) in image), (vmax, p, length, pos, vel)
+
+
+def test_paper_examples():
+    assert not has_predecessor("01.", vmax=1)  # the cell behind a v=1 car must be empty
+    assert not has_predecessor("0.2", vmax=2, ring=False)  # Fig. 11
+    assert has_predecessor("..1..1..1..", vmax=2, p=1.0)  # the p=1 metastable state

@@ -1,0 +1,244 @@
+"""The one nonlinear solver of the theories: damped fixed-point iteration, then Newton.
+
+Every analytical method reduces its stationary state to ``residual(x) = 0`` (and usually
+also to a fixed-point map ``x = F(x)`` such as one step of a master equation followed by a
+normalisation). The fixed-point map is cheap and globally robust but converges only
+linearly; Newton converges quadratically once close. :func:`solve` runs the damped map until
+it stalls or reaches a switch tolerance and then polishes with Newton on ``residual``, using
+the analytic Jacobian when the caller has one (dense or scipy sparse) and a forward-difference
+Jacobian otherwise. It never returns an unconverged ``x``: it raises
+:class:`ConvergenceError`, whose message gives the residual reached and the iterations.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+__all__ = ["ConvergenceError", "SolveReport", "solve"]
+
+#: Largest system for which the finite-difference Jacobian is formed (one residual call per
+#: unknown, a dense n x n matrix).
+FD_MAX_UNKNOWNS = 2000
+
+
+class ConvergenceError(RuntimeError):
+    """The solver stopped before the residual reached the tolerance."""
+
+    def __init__(self, message: str, report: SolveReport) -> None:
+        super().__init__(message)
+        self.report = report
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    """How a solve went.
+
+    Attributes
+    ----------
+    residual : float
+        Max-norm of ``residual(x)`` at the returned (or last) ``x``.
+    iterations : int
+        Fixed-point plus Newton iterations.
+    seconds : float
+        Wall time of the solve.
+    converged : bool
+        ``residual <= tol``.
+    fixed_point_iterations, newton_iterations : int
+        The two phases separately.
+    name : str
+        The name of the system, used in error messages.
+    """
+
+    residual: float
+    iterations: int
+    seconds: float
+    converged: bool
+    fixed_point_iterations: int = 0
+    newton_iterations: int = 0
+    name: str = "system"
+
+
+def _norm(r: np.ndarray) -> float:
+    if r.size == 0:
+        return 0.0
+    value = float(np.max(np.abs(r)))
+    return value if np.isfinite(value) else np.inf
+
+
+def _fd_jacobian(residual: Callable, x: np.ndarray, r0: np.ndarray) -> np.ndarray:
+    if x.size > FD_MAX_UNKNOWNS:
+        raise ValueError(
+            f"finite-difference Jacobian limited to {FD_MAX_UNKNOWNS} unknowns, got {x.size}; "
+            "pass jacobian="
+        )
+    jac = np.empty((r0.size, x.size))
+    for k in range(x.size):
+        # Step ~ sqrt(machine eps) relative to the component: the usual optimum for forward
+        # differences, giving a Jacobian good to ~1e-8, enough for Newton to reach 1e-10+.
+        h = 1.49e-8 * max(1.0, abs(x[k]))
+        xk = x.copy()
+        xk[k] += h
+        jac[:, k] = (np.asarray(residual(xk), dtype=float) - r0) / h
+    return jac
+
+
+def _newton_step(jac, r: np.ndarray) -> np.ndarray:
+    if scipy.sparse.issparse(jac):
+        # A singular sparse Jacobian is an error here, not a warning and a NaN step.
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
+            return _sparse_step(jac, r)
+    return _dense_step(jac, r)
+
+
+def _sparse_step(jac, r: np.ndarray) -> np.ndarray:
+    jac = scipy.sparse.csc_matrix(jac)
+    if jac.shape[0] == jac.shape[1]:
+        return scipy.sparse.linalg.spsolve(jac, -r)
+    # Over-determined (redundant equations kept for safety): normal equations.
+    jt = jac.T.tocsc()
+    return scipy.sparse.linalg.spsolve((jt @ jac).tocsc(), -(jt @ r))
+
+
+def _dense_step(jac, r: np.ndarray) -> np.ndarray:
+    jac = np.asarray(jac, dtype=float)
+    if jac.shape[0] == jac.shape[1]:
+        try:
+            with np.errstate(all="ignore"):
+                return scipy.linalg.solve(jac, -r, check_finite=True)
+        except (scipy.linalg.LinAlgError, ValueError):
+            pass
+    return scipy.linalg.lstsq(jac, -r)[0]
+
+
+def solve(
+    residual: Callable[[np.ndarray], np.ndarray],
+    x0: np.ndarray,
+    *,
+    fixed_point: Callable[[np.ndarray], np.ndarray] | None = None,
+    jacobian: Callable[[np.ndarray], object] | None = None,
+    tol: float = 1e-10,
+    max_iter: int = 50,
+    damping: float = 1.0,
+    fixed_point_iter: int = 2000,
+    switch_tol: float = 1e-6,
+    name: str = "system",
+) -> tuple[np.ndarray, SolveReport]:
+    """Solve ``residual(x) = 0``, optionally starting with a damped fixed-point iteration.
+
+    Parameters
+    ----------
+    residual : callable, ndarray (m,) -> ndarray (k,)
+        The equations; ``k == m`` for a square system (``k > m`` is solved in least squares).
+    x0 : ndarray, shape (m,)
+        Starting point (not modified).
+    fixed_point : callable, ndarray (m,) -> ndarray (m,), optional
+        A map whose fixed points solve ``residual``. Iterated as
+        ``x <- (1 - damping) x + damping F(x)`` until ``max|F(x) - x| <= switch_tol``, until
+        ``residual`` reaches ``tol``, or for ``fixed_point_iter`` steps.
+    jacobian : callable, ndarray (m,) -> ndarray or scipy.sparse matrix (k, m), optional
+        Jacobian of ``residual``; default: forward differences (at most
+        ``FD_MAX_UNKNOWNS`` unknowns).
+    tol : float
+        Convergence criterion on ``max|residual(x)|``.
+    max_iter : int
+        Maximum number of Newton iterations.
+    damping : float
+        Mixing weight of the fixed-point map, in (0, 1].
+    fixed_point_iter : int
+        Maximum number of fixed-point iterations.
+    switch_tol : float
+        Fixed-point step size at which Newton takes over.
+    name : str
+        Name of the system in the report and in error messages.
+
+    Returns
+    -------
+    x : ndarray, shape (m,)
+    report : SolveReport
+
+    Raises
+    ------
+    ConvergenceError
+        If ``max|residual(x)| > tol`` after all iterations (message: residual and iterations).
+
+    Examples
+    --------
+    >>> x, rep = solve(lambda x: x**2 - 2.0, np.array([1.0]))
+    >>> bool(abs(x[0] - 2**0.5) < 1e-12), rep.converged
+    (True, True)
+    """
+    if not 0.0 < damping <= 1.0:
+        raise ValueError(f"damping must be in (0, 1], got {damping}")
+    start = time.perf_counter()
+    x = np.array(x0, dtype=float, copy=True)
+    n_fp = 0
+    n_newton = 0
+
+    def report(res: float) -> SolveReport:
+        return SolveReport(
+            residual=res,
+            iterations=n_fp + n_newton,
+            seconds=time.perf_counter() - start,
+            converged=res <= tol,
+            fixed_point_iterations=n_fp,
+            newton_iterations=n_newton,
+            name=name,
+        )
+
+    r = np.asarray(residual(x), dtype=float)
+    res = _norm(r)
+    if fixed_point is not None and res > tol:
+        while n_fp < fixed_point_iter:
+            fx = np.asarray(fixed_point(x), dtype=float)
+            step = _norm(fx - x)
+            if not np.isfinite(step):
+                break
+            x = x + damping * (fx - x)
+            n_fp += 1
+            if step <= switch_tol:
+                break
+        r = np.asarray(residual(x), dtype=float)
+        res = _norm(r)
+
+    # A non-finite residual (res == inf) cannot be repaired by Newton: report it.
+    while tol < res < np.inf and n_newton < max_iter:
+        jac = jacobian(x) if jacobian is not None else _fd_jacobian(residual, x, r)
+        try:
+            dx = np.asarray(_newton_step(jac, r), dtype=float)
+        except (ValueError, np.linalg.LinAlgError, scipy.sparse.linalg.MatrixRankWarning):
+            break
+        if not np.all(np.isfinite(dx)):
+            break
+        n_newton += 1
+        # Backtracking on the max-norm: accept the full step when it helps, else halve. A
+        # quadratic Newton step near the root always passes at lam = 1.
+        lam = 1.0
+        while True:
+            x_new = x + lam * dx
+            r_new = np.asarray(residual(x_new), dtype=float)
+            res_new = _norm(r_new)
+            if res_new < res or lam < 1e-4:
+                break
+            lam *= 0.5
+        if res_new >= res and lam < 1e-4:
+            # No descent even with tiny steps: at the round-off floor or stuck.
+            break
+        x, r, res = x_new, r_new, res_new
+
+    rep = report(res)
+    if not rep.converged:
+        raise ConvergenceError(
+            f"{name}: solver did not converge: residual {res:.3e} > tol {tol:.1e} after "
+            f"{n_fp} fixed-point and {n_newton} Newton iterations",
+            rep,
+        )
+    return x, rep

@@ -1,0 +1,43 @@
+"""Sweeps: grids of simulation or theory points, run serially or on Dask, cached, resumable.
+
+A sweep is a list of :class:`Point` (kind, vmax, p, density, options). :func:`run_sweep`
+computes each point once (with a seed derived from the base seed and the point, so the
+result does not depend on where it ran), stores every finished point atomically in a cache
+directory as soon as it completes, and returns a tidy :class:`pandas.DataFrame`.
+
+Examples
+--------
+>>> from nasch.sweeps import grid, run_sweep
+>>> table = run_sweep(grid("mf", 1, 0.5, [0.2, 0.5]), client="serial", progress=False)
+>>> list(table["density"])
+[0.2, 0.5]
+"""
+
+from __future__ import annotations
+
+from ._cache import PointCache, atomic_write
+from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result
+from ._points import Point, grid, point_seed
+from ._run import (
+    ClientHandle,
+    SchedulerUnreachable,
+    compute_point,
+    open_client,
+    run_sweep,
+)
+
+__all__ = [
+    "MAX_ARRAY",
+    "ClientHandle",
+    "Point",
+    "PointCache",
+    "SchedulerUnreachable",
+    "atomic_write",
+    "compute_point",
+    "evaluate_point",
+    "flatten_result",
+    "grid",
+    "open_client",
+    "point_seed",
+    "run_sweep",
+]

@@ -1,0 +1,152 @@
+"""Sweep points: what one computation is, its stable key and its seed."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import numbers
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..params import ParameterError, check_density, check_p, check_vmax
+
+__all__ = ["Point", "grid", "point_seed"]
+
+_SCALARS = (str, bool, int, float, type(None))
+
+
+def _plain(name: str, value: Any) -> Any:
+    """An option value as a plain JSON value (tuples for sequences), so keys are stable."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, _SCALARS):
+        if isinstance(value, float) and value.is_integer() and name in _INTEGER_OPTIONS:
+            return int(value)
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, list | tuple):
+        return tuple(_plain(name, v) for v in value)
+    raise ParameterError(
+        f"sweep option {name} must be a number, string, bool or a tuple of those, "
+        f"got {type(value).__name__}"
+    )
+
+
+# Options that are counts: 1000.0 and 1000 must give the same key.
+_INTEGER_OPTIONS = {"n", "length", "cars", "steps", "warmup", "replicas", "interval"}
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a sweep: a kind of computation at one (vmax, p, density).
+
+    Parameters
+    ----------
+    kind : str
+        ``"simulate"`` for Monte Carlo, a theory method name (``"mf"``, ``"pmf"``,
+        ``"cluster"``, ``"comf"``, ``"exact"``), or any label a custom point function knows.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability in [0, 1].
+    density : float
+        Car density in [0, 1].
+    options : mapping or tuple of (name, value) pairs
+        Everything else the computation needs (``n``, ``ordering``, ``length``, ``steps``,
+        ``warmup``, ``replicas``, ``init``, ...). Stored sorted by name so that the key does not
+        depend on the order in which options were given.
+
+    Examples
+    --------
+    >>> pt = Point("cluster", 2, 0.5, 0.2, {"n": 3})
+    >>> pt.option("n"), len(pt.key)
+    (3, 16)
+    """
+
+    kind: str
+    vmax: int
+    p: float
+    density: float
+    options: tuple[tuple[str, Any], ...] | Mapping[str, Any] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, str) or not self.kind:
+            raise ParameterError(f"kind must be a non-empty string, got {self.kind!r}")
+        object.__setattr__(self, "vmax", check_vmax(self.vmax))
+        object.__setattr__(self, "p", check_p(self.p))
+        object.__setattr__(self, "density", check_density(self.density))
+        items = dict(self.options.items() if isinstance(self.options, Mapping) else self.options)
+        for name in items:
+            if name in ("kind", "vmax", "p", "density", "seed"):
+                raise ParameterError(f"sweep option {name} is a point field, not an option")
+        opts = tuple(sorted((str(k), _plain(str(k), v)) for k, v in items.items()))
+        object.__setattr__(self, "options", opts)
+
+    def option(self, name: str, default: Any = None) -> Any:
+        """The value of option ``name`` (``default`` when not given)."""
+        return dict(self.options).get(name, default)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The point as flat plain values: kind, vmax, p, density, then the options."""
+        return {
+            "kind": self.kind,
+            "vmax": self.vmax,
+            "p": self.p,
+            "density": self.density,
+            **dict(self.options),
+        }
+
+    @property
+    def key(self) -> str:
+        """16 hex digits of the SHA-256 of the point's canonical JSON: stable across runs,
+        machines and Python processes (unlike ``hash``)."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def point_seed(point: Point, base_seed: int) -> int:
+    """The seed of ``point`` in a sweep with ``base_seed``: a 63-bit integer.
+
+    Derived by :class:`numpy.random.SeedSequence` from the base seed and the point's key,
+    so it does not depend on where, when or in which order the point runs: a serial run,
+    a local cluster and a remote scheduler use the same seed for the same point, and two
+    different points get independent streams.
+    """
+    if isinstance(base_seed, bool) or not isinstance(base_seed, numbers.Integral):
+        raise ParameterError(f"seed must be a non-negative integer, got {base_seed!r}")
+    if base_seed < 0:
+        raise ParameterError(f"seed must be a non-negative integer, got {base_seed}")
+    key = point.key
+    spawn_key = (int(key[:8], 16), int(key[8:], 16))
+    state = np.random.SeedSequence(int(base_seed), spawn_key=spawn_key).generate_state(1, np.uint64)
+    return int(state[0] >> np.uint64(1))
+
+
+def _as_list(value: Any) -> list:
+    if isinstance(value, str) or not isinstance(value, Iterable):
+        return [value]
+    return list(value)
+
+
+def grid(kind: str | Iterable[str], vmax: Any, p: Any, density: Any, **options: Any) -> list[Point]:
+    """Every combination of ``kind``, ``vmax``, ``p`` and ``density`` (scalars or sequences),
+    each with the same ``options``, in that nesting order (density varies fastest).
+
+    Examples
+    --------
+    >>> [pt.density for pt in grid("mf", 1, 0.5, [0.1, 0.2])]
+    [0.1, 0.2]
+    """
+    return [
+        Point(k, v, q, c, options)
+        for k, v, q, c in itertools.product(
+            _as_list(kind), _as_list(vmax), _as_list(p), _as_list(density)
+        )
+    ]

@@ -1,0 +1,268 @@
+"""Run a list of points serially or on Dask, with a cache, resume and a progress bar."""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import pandas as pd
+
+from .. import __version__
+from ..params import ParameterError, check_int
+from ._cache import PointCache
+from ._evaluate import evaluate_point
+from ._points import Point, point_seed
+
+__all__ = ["ClientHandle", "SchedulerUnreachable", "compute_point", "open_client", "run_sweep"]
+
+PointFunction = Callable[[Point, int], dict[str, Any]]
+
+
+class SchedulerUnreachable(ParameterError):
+    """No Dask scheduler answered at the given address within the timeout."""
+
+
+class ClientHandle:
+    """Where a sweep runs: ``"serial"``, a given ``distributed.Client``, a scheduler address,
+    or (by default) a ``LocalCluster`` started on first use and closed by :meth:`close`.
+
+    Connecting to an address happens in the constructor, so an unreachable scheduler fails
+    before anything is computed or written. Several sweeps can share one handle (one local
+    cluster for a whole report); use it as a context manager.
+    """
+
+    def __init__(
+        self,
+        client: Any = None,
+        *,
+        scheduler: str | None = None,
+        workers: int | None = None,
+        timeout: float = 3.0,
+    ) -> None:
+        self.serial = isinstance(client, str) and client == "serial"
+        if isinstance(client, str) and not self.serial:
+            raise ParameterError(
+                f"client must be 'serial', a distributed.Client or None, got {client!r}"
+            )
+        self.workers = None if workers is None else check_int("workers", workers, low=1)
+        self._client = None if self.serial else client
+        self._cluster = None
+        self._own = False
+        self.description = "serial" if self.serial else "dask client"
+        if scheduler is not None and client is None:
+            self._client = _connect(scheduler, timeout)
+            self._own = True
+            self.description = f"dask scheduler {scheduler}"
+        elif client is None:
+            n = self.workers or os.cpu_count() or 1
+            self.description = f"dask LocalCluster, {n} worker processes"
+
+    def get(self):
+        """The ``distributed.Client`` (``None`` when serial), starting the local cluster."""
+        if self.serial:
+            return None
+        if self._client is None:
+            from distributed import Client, LocalCluster
+
+            self._cluster = LocalCluster(
+                n_workers=self.workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+                # One process per core: numba's own thread pool would oversubscribe.
+                env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+            )
+            self._client = Client(self._cluster, set_as_default=False)
+            self._own = True
+        return self._client
+
+    def close(self) -> None:
+        if self._own and self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+        self._own = False
+
+    def __enter__(self) -> ClientHandle:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _connect(address: str, timeout: float):
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerUnreachable(
+            f"scheduler {address!r} is not reachable within {timeout:g} s ({type(exc).__name__})"
+        ) from None
+
+
+def open_client(
+    client: Any = None,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    timeout: float = 3.0,
+) -> ClientHandle:
+    """A :class:`ClientHandle` for ``client`` / ``scheduler`` / ``workers`` (see there)."""
+    if isinstance(client, ClientHandle):
+        return client
+    return ClientHandle(client, scheduler=scheduler, workers=workers, timeout=timeout)
+
+
+def compute_point(point: Point, func: PointFunction, base_seed: int) -> dict[str, Any]:
+    """One row of a sweep table: the point, its seed, the version, the run time, the result."""
+    seed = point_seed(point, base_seed)
+    start = time.perf_counter()
+    result = func(point, seed)
+    seconds = time.perf_counter() - start
+    meta = {"seed": seed, "base_seed": int(base_seed), "version": __version__, "key": point.key}
+    return {**point.to_dict(), **meta, "seconds": seconds, **result}
+
+
+def run_sweep(
+    points: Iterable[Point],
+    *,
+    func: PointFunction = evaluate_point,
+    seed: int = 0,
+    client: Any = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    cache_dir: str | os.PathLike | None = None,
+    progress: bool = True,
+    retries: int = 2,
+    timeout: float = 3.0,
+    name: str = "sweep",
+) -> pd.DataFrame:
+    """Compute every point and return a tidy table, one row per distinct point.
+
+    Parameters
+    ----------
+    points : iterable of Point
+        Duplicates (same key) are computed once; rows keep the order of first appearance.
+    func : callable ``(point, seed) -> dict``
+        The point function; must be importable by name on Dask workers. Default:
+        :func:`evaluate_point` (simulation or theory by ``point.kind``).
+    seed : int
+        Base seed; each point's seed is :func:`point_seed` ``(point, seed)``, so the table is
+        the same serially, on a local cluster and on a remote scheduler.
+    client : None, ``"serial"``, ``distributed.Client`` or :class:`ClientHandle`
+        ``None``: a ``LocalCluster`` with ``workers`` processes (default: all cores), started
+        only if some point is not cached, and closed at the end.
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running scheduler; unreachable within ``timeout`` seconds
+        raises :class:`SchedulerUnreachable` before anything is written.
+    cache_dir : path, optional
+        Finished points are stored there (one atomic file each) as they complete; points
+        found there are not recomputed. The key includes the package version.
+    progress : bool
+        A tqdm bar on stderr with points done / total and the estimated time left.
+    retries : int
+        Extra attempts for a point whose function raised (Dask only). Points on a worker
+        that died are rescheduled by Dask regardless.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: the point fields and options, ``seed``, ``base_seed``, ``version``, ``key``,
+        ``seconds`` (compute time of the point), then the result columns. ``df.attrs["sweep"]``
+        holds ``name``, ``points``, ``cached``, ``computed``, ``seconds`` (wall) and
+        ``executor``.
+    """
+    unique: dict[str, Point] = {}
+    for pt in points:
+        if not isinstance(pt, Point):
+            raise ParameterError(f"points must be nasch.sweeps.Point, got {type(pt).__name__}")
+        unique.setdefault(pt.key, pt)
+    handle = open_client(client, scheduler=scheduler, workers=workers, timeout=timeout)
+    own_handle = handle is not client
+    cache = PointCache(cache_dir, __version__) if cache_dir is not None else None
+    start = time.perf_counter()
+    rows: dict[str, dict[str, Any]] = {}
+    if cache is not None:
+        for key, pt in unique.items():
+            row = cache.load(pt, seed)
+            if row is not None:
+                rows[key] = row
+    todo = [pt for key, pt in unique.items() if key not in rows]
+    cached = len(rows)
+    try:
+        if todo:
+            bar = _progress_bar(len(unique), cached, name, progress)
+            try:
+                for pt, row in _execute(handle, todo, func, seed, retries):
+                    if cache is not None:
+                        cache.store(pt, seed, row)
+                    rows[pt.key] = row
+                    bar.update(1)
+            finally:
+                bar.close()
+    finally:
+        if own_handle:
+            handle.close()
+    table = pd.DataFrame([rows[key] for key in unique])
+    table.attrs["sweep"] = {
+        "name": name,
+        "points": len(unique),
+        "cached": cached,
+        "computed": len(todo),
+        "seconds": time.perf_counter() - start,
+        "executor": handle.description if todo else "cache",
+    }
+    return table
+
+
+def _progress_bar(total: int, initial: int, name: str, enabled: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=total, initial=initial, desc=name, unit="pt", disable=not enabled, file=sys.stderr
+    )
+
+
+def _execute(handle: ClientHandle, todo: list[Point], func: PointFunction, seed: int, retries: int):
+    """Yield ``(point, row)`` as points finish, in completion order."""
+    client = handle.get()
+    if client is None:
+        for pt in todo:
+            yield pt, _annotated(compute_point, pt, func, seed)
+        return
+    from distributed import as_completed
+
+    keys = [f"nasch-point-{pt.key}-{seed}-{__version__}" for pt in todo]
+    # Client.map's own first argument is called ``func``: pass ours positionally.
+    n = len(todo)
+    futures = client.map(
+        compute_point, todo, [func] * n, [seed] * n, key=keys, retries=retries, pure=False
+    )
+    by_key = dict(zip(keys, todo, strict=True))
+    try:
+        for future in as_completed(futures, loop=client.loop):
+            pt = by_key[future.key]
+            try:
+                row = future.result()
+            except Exception as exc:
+                exc.add_note(f"in sweep point {pt.to_dict()}")
+                raise
+            yield pt, row
+    finally:
+        # Ctrl-C or a failed point: stop the rest; what finished is already cached.
+        client.cancel([f for f in futures if not f.done()])
+
+
+def _annotated(fn, pt: Point, func: PointFunction, seed: int) -> dict[str, Any]:
+    try:
+        return fn(pt, func, seed)
+    except Exception as exc:
+        exc.add_note(f"in sweep point {pt.to_dict()}")
+        raise

@@ -8,6 +8,8 @@ solver in :mod:`nasch.theory._solve`. ``METHODS`` maps the command-line names to
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import Any
 
 from ._result import TheoryResult
@@ -44,6 +46,24 @@ def __getattr__(name: str) -> Any:
         module = importlib.import_module(f"{__name__}.{_LAZY[name]}")
         return getattr(module, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+class _Package(types.ModuleType):
+    """This package, keeping a function where it shares its module's name.
+
+    Importing ``nasch.theory.mean_field`` (also indirectly) makes the import system bind the
+    submodule to the package attribute ``mean_field``, shadowing the function of that name
+    (likewise ``comf`` and ``cluster``); then ``from nasch.theory import mean_field`` would
+    depend on import order. Binding the function instead keeps it stable.
+    """
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if isinstance(value, types.ModuleType) and _LAZY.get(name) == name:
+            value = getattr(value, name, value)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def get_method(name: str):

@@ -1,0 +1,192 @@
+"""Site-oriented mean-field theory (Sec. 3.1 of the paper) for any ``vmax``.
+
+Derivation from R1-R4 with independent cells
+---------------------------------------------
+Every cell is independently empty (probability ``d = 1 - c``) or holds a car. The cells in
+front of a car are then empty one after the other with probability ``d``, so a car whose
+velocity after acceleration (R1) is ``u`` has headway ``k < u`` with probability ``c d^k``
+and headway ``>= u`` with probability ``d^u``. Braking (R2) gives ``min(u, k)``, and R3
+lowers a non-zero velocity by one with probability ``p``. Hence the distance moved ``w``,
+given ``u``, is distributed as (``K`` below)::
+
+    K(w | u) = q c d^w + p c d^(w+1)       for 1 <= w < u - 1  (q = 1 - p)
+    K(u-1 | u) = q c d^(u-1) + p d^u       (the free car braking, u >= 2)
+    K(u | u) = q d^u
+    K(0 | u) = c + p c d                   (u >= 2; for u = 1: c + p d)
+
+The density ``c`` is conserved and does not enter the car's own state, so the stationary
+velocity distribution is the stationary vector of a linear Markov chain on the velocity:
+
+* ordering R1-R2-R3-R4 (the paper's MF): ``v -> u = min(v + 1, vmax) -> w``, and
+  ``c_w = c * sum_v pi_v K(w | min(v+1, vmax))``;
+* ordering R2-R3-R4-R1 (the 1-cluster approximation): ``u -> w -> u' = min(w + 1, vmax)``.
+
+For ``vmax = 1`` this is Eqs. (mf1)-(mf2), for ``vmax = 2`` Eqs. (mf2a)-(mf2c). Their printed
+solution is right, and so are both printed flows: Sec. 3.1 says ``f = c_1 + 2 c_2`` and
+Sec. 4.1 prints ``q (1 + q d^2) d c / (1 - p d^2)``; inserting the solution,
+``c_1 + 2 c_2 = q d c [(1 - q d^2) + 2 q d^2] / (1 - p d^2)``, the same expression (the
+tests check both to 1e-14). The equations are linear, so no iteration is needed: the
+stationary vector is a direct linear solve and ``residual`` is the max-norm of the master
+equation at it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..params import check_ordering, check_p, check_vmax
+from ._densities import map_densities
+from ._result import TheoryResult
+
+__all__ = ["mean_field", "move_kernel"]
+
+#: Longest geometric tail stored in a result (``None`` beyond: density within ~1e-4 of 0 or 1).
+MAX_TAIL = 1_000_000
+
+
+def move_kernel(vmax: int, p: float, density: float) -> np.ndarray:
+    """Mean-field law of the distance moved given the velocity after acceleration.
+
+    Parameters
+    ----------
+    vmax : int
+    p : float
+    density : float
+        ``c``; the headway is geometric, ``P(k) = c d^k``.
+
+    Returns
+    -------
+    ndarray, shape (vmax + 1, vmax + 1)
+        ``K[u, w]``: probability to move ``w`` cells for velocity ``u`` after R1 (row 0,
+        ``u = 0``, is the standing car that moves 0).
+    """
+    c, d, q = density, 1.0 - density, 1.0 - p
+    kern = np.zeros((vmax + 1, vmax + 1))
+    kern[0, 0] = 1.0
+    for u in range(1, vmax + 1):
+        # Headway k < u (probability c d^k) limits the velocity to k; else it stays u.
+        limits = [(k, c * d**k) for k in range(u)] + [(u, d**u)]
+        for v2, prob in limits:
+            if v2 == 0:
+                kern[u, 0] += prob
+            else:
+                kern[u, v2] += q * prob
+                kern[u, v2 - 1] += p * prob
+    return kern
+
+
+def _stationary(trans: np.ndarray) -> np.ndarray:
+    """Stationary row vector of a stochastic matrix (unique, else LinAlgError)."""
+    n = trans.shape[0]
+    a = trans.T - np.eye(n)
+    a[-1, :] = 1.0
+    b = np.zeros(n)
+    b[-1] = 1.0
+    pi = np.linalg.solve(a, b)
+    if np.linalg.cond(a) > 1e12:
+        raise np.linalg.LinAlgError("stationary vector not unique")
+    return pi
+
+
+def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
+    start = time.perf_counter()
+    kern = move_kernel(vmax, p, c)
+    up = np.minimum(np.arange(vmax + 1) + 1, vmax)  # velocity after R1
+    if ordering == "R1234":
+        # State: velocity after the move (0..vmax) = distance moved.
+        trans = kern[up, :]
+    else:
+        # State: velocity after acceleration (1..vmax); row/column 0 unused.
+        trans = np.zeros((vmax + 1, vmax + 1))
+        for u in range(1, vmax + 1):
+            for w in range(vmax + 1):
+                trans[u, up[w]] += kern[u, w]
+        trans[0, 1] = 1.0  # keep the matrix stochastic; state 0 is transient
+    try:
+        pi = _stationary(trans)
+    except np.linalg.LinAlgError:
+        # Only p = 1 at c = 0: every velocity is frozen. Take the limit c -> 0+, where a
+        # standing car never restarts, so all cars end at rest.
+        pi = np.zeros(vmax + 1)
+        pi[0 if ordering == "R1234" else 1] = 1.0
+    pi = np.clip(pi, 0.0, None)
+    pi /= pi.sum()
+    g = pi @ kern[up, :] if ordering == "R1234" else pi @ kern
+    residual = float(np.max(np.abs(c * (pi @ trans - pi))))
+    flow = c * float(np.dot(np.arange(vmax + 1), g))
+    d = 1.0 - c
+    n_gap, n_jam = _tail_length(d), _tail_length(c)
+    occ = {
+        f"{a}{b}{e}": (c if a else d) * (c if b else d) * (c if e else d)
+        for a in (0, 1)
+        for b in (0, 1)
+        for e in (0, 1)
+    }
+    return TheoryResult(
+        method="mf",
+        vmax=vmax,
+        p=p,
+        density=c,
+        flow=flow,
+        g=g,
+        velocity_distribution=pi,
+        ordering=ordering,
+        residual=residual,
+        iterations=0,
+        seconds=time.perf_counter() - start,
+        gap_distribution=c * d ** np.arange(n_gap) if n_gap <= MAX_TAIL else None,
+        cluster3_occupation=occ,
+        jam_sizes=d * c ** np.arange(n_jam) if c < 1.0 and n_jam <= MAX_TAIL else None,
+        extra={"c_v": c * pi},
+    )
+
+
+def _tail_length(ratio: float) -> int:
+    """Terms of a geometric series ``ratio^n`` until it drops below 1e-16 (at least 1)."""
+    if ratio <= 0.0:
+        return 1
+    if ratio >= 1.0:
+        return 1
+    return int(np.ceil(np.log(1e-16) / np.log(ratio))) + 1
+
+
+def mean_field(
+    vmax: int, p: float, density, *, ordering: str = "R1234"
+) -> TheoryResult | list[TheoryResult]:
+    """Mean-field stationary state (independent cells) at one or many densities.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability in [0, 1].
+    density : float or sequence of float
+        Car density ``c`` in [0, 1]; a sequence gives one result per value.
+    ordering : {"R1234", "R2341"}
+        Observation ordering. ``"R1234"`` is the paper's MF (Sec. 3.1); ``"R2341"`` (state
+        after acceleration) is the 1-cluster approximation of Sec. 3.2.
+
+    Returns
+    -------
+    TheoryResult or list of TheoryResult
+        ``extra["c_v"]``: densities ``c_v`` of cars with velocity ``v`` (shape (vmax + 1,)).
+        ``gap_distribution``: ``c d^n``; ``jam_sizes``: ``d c^(n-1)``;
+        ``cluster3_occupation``: products of ``c`` and ``d``.
+
+    References
+    ----------
+    Eqs. (mf1)-(mf2) for vmax=1, (mf2a)-(mf2c) and the solution below them for vmax=2.
+
+    Examples
+    --------
+    >>> r = mean_field(1, 0.5, 0.5)
+    >>> round(r.flow, 12)   # q c (1 - c)
+    0.125
+    """
+    vmax = check_vmax(vmax)
+    p = check_p(p)
+    ordering = check_ordering(ordering)
+    return map_densities(density, lambda c, _: (_point(vmax, p, c, ordering), None))

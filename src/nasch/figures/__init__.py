@@ -1,0 +1,35 @@
+"""The paper's figures: one function each, data in, :class:`matplotlib.figure.Figure` out.
+
+No function here computes physics or touches pyplot's global state: the inputs are sweep
+tables (:func:`nasch.sweeps.run_sweep`) or plain arrays, and :func:`save_figure` writes the
+PNG and SVG files atomically.
+"""
+
+from __future__ import annotations
+
+from ._style import label, new_figure, save_figure, select
+from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fig9_p3, fig_jam_sizes
+from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
+from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
+
+__all__ = [
+    "OCCUPATIONS",
+    "array_columns",
+    "fig3_vmax1",
+    "fig4_fund2",
+    "fig5_goe",
+    "fig6_headways",
+    "fig7_smallp",
+    "fig8_g",
+    "fig9_p3",
+    "fig11_goe",
+    "fig_correlation_length",
+    "fig_jam_sizes",
+    "fig_p0",
+    "fig_p1",
+    "fig_spacetime",
+    "label",
+    "new_figure",
+    "save_figure",
+    "select",
+]

@@ -1,0 +1,138 @@
+"""``nasch sweep``: a grid of simulation or theory points on Dask, saved as CSV or Parquet."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..params import ParameterError
+from ._common import parse_densities, positive_int
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "sweep",
+        help="run a grid of simulation/theory points (Dask, cached) and save a table",
+        description=(
+            "Run every combination of --kind, --vmax, --p and --density and save one row per "
+            "point (estimates, errors, parameters, seed, version). Runs on a LocalCluster with "
+            "all cores unless --serial or --scheduler is given; finished points are cached in "
+            "--cache-dir so an interrupted sweep resumes."
+        ),
+    )
+    parser.add_argument(
+        "--kind",
+        default="simulate",
+        help="simulate, or theory methods mf, pmf, cluster, comf, exact (comma list)",
+    )
+    parser.add_argument("--vmax", default="1", help="maximum velocity, or a comma list")
+    parser.add_argument("--p", default="0.5", help="braking probability: value, list or a:b:step")
+    parser.add_argument("--density", default="0.1:0.9:0.1", help="value, list or a:b:step")
+    parser.add_argument("--n", type=positive_int, help="cluster size (kind cluster)")
+    parser.add_argument("--ordering", help="observation ordering R1234 or R2341")
+    parser.add_argument("--length", type=positive_int, help="ring length (simulate)")
+    parser.add_argument("--steps", type=positive_int, help="measured steps (simulate)")
+    parser.add_argument("--warmup", type=positive_int, help="discarded steps (simulate)")
+    parser.add_argument("--replicas", type=positive_int, help="independent replicas (simulate)")
+    parser.add_argument("--init", help="initial condition (simulate): random, homogeneous, ...")
+    parser.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="any other keyword of the point function (repeatable)",
+    )
+    parser.add_argument("--seed", type=positive_int, default=0, help="base seed (default 0)")
+    parser.add_argument("--out", required=True, help="output table, .csv or .parquet")
+    parser.add_argument("--cache-dir", help="cache of finished points (default: OUT.cache/)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
+    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+    parser.add_argument(
+        "--workers", type=positive_int, help="local worker processes (default: all cores)"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def _int_list(name: str, text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError(f"{name} must be an integer or a comma list, got {text!r}") from None
+
+
+def _value(text: str) -> Any:
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text.lower(), text)
+
+
+def options_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The point options given on the command line (only those set)."""
+    options: dict[str, Any] = {}
+    for name in ("n", "ordering", "length", "steps", "warmup", "replicas", "init"):
+        value = getattr(args, name)
+        if value is not None:
+            options[name] = value
+    for item in args.option:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise ParameterError(f"--option must be NAME=VALUE, got {item!r}")
+        options[name.strip()] = _value(value.strip())
+    return options
+
+
+def write_table(table, out: Path) -> Path:
+    """Write ``table`` to ``out`` (.csv or .parquet) atomically."""
+    from ..sweeps import atomic_write
+
+    suffix = out.suffix.lower()
+    if suffix == ".csv":
+        return atomic_write(out, table.to_csv(index=False))
+    if suffix in (".parquet", ".pq"):
+        buffer = io.BytesIO()
+        table.to_parquet(buffer, index=False)
+        return atomic_write(out, buffer.getvalue())
+    raise ParameterError(f"out must end in .csv or .parquet, got {str(out)!r}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..sweeps import grid, run_sweep
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".csv", ".parquet", ".pq"):
+        raise ParameterError(f"out must end in .csv or .parquet, got {args.out!r}")
+    kinds = [k.strip() for k in args.kind.split(",") if k.strip()]
+    points = grid(
+        kinds,
+        _int_list("vmax", args.vmax),
+        parse_densities(args.p),
+        parse_densities(args.density),
+        **options_from_args(args),
+    )
+    cache_dir = Path(args.cache_dir) if args.cache_dir else out.with_name(out.name + ".cache")
+    table = run_sweep(
+        points,
+        seed=args.seed,
+        client="serial" if args.serial else None,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        cache_dir=cache_dir,
+        progress=not args.no_progress,
+        name="nasch sweep",
+    )
+    write_table(table, out)
+    info = table.attrs["sweep"]
+    print(
+        f"{out}: {info['points']} points ({info['cached']} cached, {info['computed']} computed) "
+        f"in {info['seconds']:.1f} s",
+        file=sys.stderr,
+    )
+    return 0

@@ -1,0 +1,93 @@
+"""Shared figure helpers: a pyplot-free Figure, labels and line styles, atomic saving."""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+# A bare Figure renders PNG with the Agg canvas and SVG with the SVG canvas; pyplot and its
+# global state (current figure, interactive backend) are never touched.
+from matplotlib.figure import Figure
+
+__all__ = ["label", "new_figure", "save_figure", "select", "sim_errorbar", "theory_line"]
+
+#: The paper's symbols for the simulation (bullets) and each method's line style.
+STYLES = {
+    "exact": dict(color="k", ls="-"),
+    "mf": dict(color="tab:red", ls="--"),
+    "pmf": dict(color="tab:green", ls="-."),
+    "comf": dict(color="tab:purple", ls="-"),
+}
+CLUSTER_COLORS = ["tab:orange", "tab:blue", "tab:cyan", "tab:olive", "tab:brown", "tab:pink"]
+
+
+def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 5.0, height: float = 3.8):
+    """A :class:`~matplotlib.figure.Figure` (no pyplot global state) and its axes array."""
+    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    return fig, axes
+
+
+def label(kind: str, n: float | None = None) -> str:
+    """Legend text of a sweep kind (``"cluster"`` with ``n`` -> ``"3-cluster"``)."""
+    if kind == "cluster":
+        return f"{int(n)}-cluster" if n is not None and np.isfinite(n) else "cluster"
+    return {"simulate": "simulation", "mf": "MF", "pmf": "pMF", "comf": "COMF"}.get(kind, kind)
+
+
+def select(table: pd.DataFrame, **where) -> pd.DataFrame:
+    """Rows of ``table`` whose columns equal the given values (floats compared to 1e-12),
+    sorted by density."""
+    mask = np.ones(len(table), dtype=bool)
+    for col, value in where.items():
+        if col not in table.columns:
+            return table.iloc[0:0]
+        column = table[col]
+        if isinstance(value, float | int) and not isinstance(value, bool):
+            mask &= np.isclose(column.astype(float), value, rtol=0, atol=1e-12)
+        else:
+            mask &= (column == value).to_numpy()
+    out = table[mask]
+    return out.sort_values("density") if "density" in out.columns else out
+
+
+def sim_errorbar(ax, x, y, err, **kw) -> None:
+    """Simulation points as bullets with error bars (standard errors; none when NaN)."""
+    err = None if err is None or not np.isfinite(np.asarray(err, float)).any() else err
+    kw.setdefault("fmt", "o")
+    kw.setdefault("color", "k")
+    kw.setdefault("ms", 3.5)
+    kw.setdefault("capsize", 1.5)
+    kw.setdefault("label", "simulation")
+    ax.errorbar(x, y, yerr=err, **kw)
+
+
+def theory_line(ax, rows: pd.DataFrame, y: str, *, index: int = 0, **kw) -> None:
+    """One theory curve ``y`` vs density from sweep rows of a single method."""
+    if rows.empty or y not in rows.columns:
+        return
+    kind = rows["kind"].iloc[0]
+    n = rows["n"].iloc[0] if "n" in rows.columns else None
+    style = dict(STYLES.get(kind, {}))
+    if kind == "cluster":
+        style = dict(color=CLUSTER_COLORS[index % len(CLUSTER_COLORS)], ls="-")
+    style.update(kw)
+    style.setdefault("label", label(kind, n))
+    ax.plot(rows["density"], rows[y], **style)
+
+
+def save_figure(fig: Figure, stem: str | os.PathLike) -> list[Path]:
+    """Write ``stem.png`` and ``stem.svg`` atomically; returns both paths."""
+    from ..sweeps import atomic_write
+
+    stem = Path(stem)
+    paths = []
+    for fmt in ("png", "svg"):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=fmt, dpi=120)
+        paths.append(atomic_write(stem.with_name(f"{stem.name}.{fmt}"), buffer.getvalue()))
+    return paths

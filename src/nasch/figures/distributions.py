@@ -1,0 +1,194 @@
+"""Distributions: headways (Fig. 6), g_alpha (Fig. 8), 3-cluster occupations (Figs. 9, 10)
+and jam sizes (Sec. 4.4). Inputs are sweep tables (see :mod:`nasch.figures.fundamental`)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from ._style import CLUSTER_COLORS, label, new_figure, select, sim_errorbar, theory_line
+
+__all__ = ["OCCUPATIONS", "array_columns", "fig6_headways", "fig8_g", "fig9_p3", "fig_jam_sizes"]
+
+#: The six distinct 3-cluster probabilities (P(001)=P(100) and P(011)=P(110) by symmetry).
+OCCUPATIONS = ("000", "001", "010", "011", "101", "111")
+
+
+def array_columns(table: pd.DataFrame, stem: str) -> list[tuple[int, str]]:
+    """``[(i, "stem_i"), ...]`` of the array columns ``stem_i`` present, sorted by ``i``."""
+    pattern = re.compile(rf"^{stem}_(\d+)$")
+    found = [(int(m.group(1)), c) for c in table.columns if (m := pattern.match(c))]
+    return sorted(found)
+
+
+def _array(row: pd.Series, stem: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(index, value, stderr) of one row's array ``stem``, NaN-padded columns dropped."""
+    cols = array_columns(row.to_frame().T, stem)
+    idx = np.array([i for i, _ in cols], dtype=int)
+    val = np.array([row[c] for _, c in cols], dtype=float)
+    err = np.array([row.get(f"{c}_stderr", np.nan) for _, c in cols], dtype=float)
+    keep = np.isfinite(val)
+    return idx[keep], val[keep], err[keep]
+
+
+def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) -> None:
+    sim = select(table, kind="simulate")
+    colors = {
+        c: CLUSTER_COLORS[i % len(CLUSTER_COLORS)]
+        for i, c in enumerate(sorted(set(table["density"])))
+    }
+    for _, row in select(table, kind=theory).iterrows():
+        n, v, _ = _array(row, "headway")
+        sel = n <= nmax
+        ax.plot(
+            n[sel],
+            v[sel],
+            "--",
+            color=colors[row["density"]],
+            label=f"{label(theory)} c={row['density']:g}",
+        )
+    for _, row in sim.iterrows():
+        n, v, e = _array(row, "headway")
+        sel = n <= nmax
+        sim_errorbar(
+            ax,
+            n[sel],
+            v[sel],
+            e[sel],
+            fmt="o-",
+            color=colors[row["density"]],
+            lw=0.8,
+            label=f"simulation c={row['density']:g}",
+        )
+    ax.set_xlabel("headway $n$ (empty cells in front)")
+    ax.set_ylabel("$P_n$")
+    ax.set_xlim(-0.5, nmax + 0.5)
+    ax.set_ylim(bottom=0)
+    ax.set_title(title)
+    ax.legend(fontsize="x-small", ncol=2)
+
+
+def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) -> Figure:
+    """Fig. 6 (fig_COMF): headway distributions ``P_n`` for several densities.
+
+    Left: vmax=1, p=0.5, simulation and the exact (COMF) result. Right: vmax=5, p=0.5,
+    simulation, COMF dashed where available.
+
+    References
+    ----------
+    Eq. (gapdist).
+    """
+    fig, axes = new_figure(2)
+    theory_left = "comf" if not select(left, kind="comf").empty else "exact"
+    _headway_panel(axes[0, 0], left, theory_left, nmax, "Fig. 6 left: $v_{max}=1$, $p=0.5$")
+    _headway_panel(axes[0, 1], right, "comf", nmax, "Fig. 6 right: $v_{max}=5$, $p=0.5$")
+    return fig
+
+
+def fig8_g(table: pd.DataFrame) -> Figure:
+    """Fig. 8 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
+    simulation (full) vs COMF (dotted), with ``g_0 = 1 - g_1 - g_2``."""
+    fig, axes = new_figure()
+    ax = axes[0, 0]
+    sim = select(table, kind="simulate")
+    comf = select(table, kind="comf")
+    for alpha, color in zip(range(3), ["tab:gray", "tab:blue", "tab:red"], strict=True):
+        col = f"g_{alpha}"
+        if col in sim:
+            ax.plot(sim["density"], sim[col], "-", color=color, label=f"$g_{alpha}$ simulation")
+            err = sim.get(f"{col}_stderr")
+            if err is not None and np.isfinite(err).any():
+                ax.fill_between(
+                    sim["density"],
+                    sim[col] - 2 * err,
+                    sim[col] + 2 * err,
+                    color=color,
+                    alpha=0.25,
+                    lw=0,
+                )
+        theory_line(ax, comf, col, color=color, ls=":", lw=2, label=f"$g_{alpha}$ COMF")
+    ax.set_xlabel("density $c$")
+    ax.set_ylabel(r"$g_\alpha$")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_title("Fig. 8: $v_{max}=2$, $p=0.1$ (band: ±2 s.e.)")
+    ax.legend(fontsize="x-small", ncol=2)
+    return fig
+
+
+def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
+    """Figs. 9/10 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
+    n_{j+2})`` vs density; simulation (full) vs 3-cluster approximation (dotted)."""
+    fig, axes = new_figure(3, 2, width=3.6, height=2.8)
+    sim = select(table, kind="simulate")
+    theory = select(table, kind="cluster", n=3)
+    for ax, occ in zip(axes.ravel(), OCCUPATIONS, strict=True):
+        col = f"cluster3_{occ}"
+        if col in sim:
+            sim_errorbar(
+                ax,
+                sim["density"],
+                sim[col],
+                sim.get(f"{col}_stderr"),
+                fmt="-",
+                lw=1.2,
+                label="simulation",
+            )
+        theory_line(ax, theory, col, color="tab:blue", ls=":", lw=2, label="3-cluster")
+        ax.set_title(f"$P({','.join(occ)})$", fontsize="medium")
+        ax.set_xlim(0, 1)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("density $c$")
+    axes[0, 0].legend(fontsize="x-small")
+    params = sorted(set(table["p"])) if "p" in table else []
+    fig.suptitle(f"{title}: $v_{{max}}=2$, " + ", ".join(f"$p={q:g}$" for q in params))
+    return fig
+
+
+def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
+    """Sec. 4.4: jam-size distribution ``C_n`` (n consecutive occupied cells); simulation vs
+    COMF (purely exponential) vs cluster approximations, log scale.
+
+    References
+    ----------
+    Eq. (COMFjamdist) and the 2-cluster ``C_n^{(2)}`` of Sec. 4.4.
+    """
+    fig, axes = new_figure()
+    ax = axes[0, 0]
+    styles = {"comf": dict(color="tab:purple", ls="--", marker="s", mfc="none")}
+    for i, ((kind, n), rows) in enumerate(_by_method(table)):
+        row = rows.iloc[0]
+        idx, val, err = _array(row, "jam_size")
+        sel = (idx <= nmax) & (val > 0)
+        if kind == "simulate":
+            sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation")
+            continue
+        style = styles.get(
+            kind,
+            dict(color=CLUSTER_COLORS[i % len(CLUSTER_COLORS)], ls="-", marker="^", mfc="none"),
+        )
+        ax.plot(idx[sel], val[sel], label=label(kind, n), ms=4, **style)
+    ax.set_yscale("log")
+    ax.set_xlabel("jam size $n$")
+    ax.set_ylabel("$C_n$")
+    desc = ", ".join(
+        f"{name}={sorted(set(table[col]))[0]:g}"
+        for name, col in [("$v_{max}$", "vmax"), ("$p$", "p"), ("$c$", "density")]
+        if col in table
+    )
+    ax.set_title(f"Jam sizes: {desc}")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def _by_method(table: pd.DataFrame):
+    n = table["n"] if "n" in table else pd.Series(np.nan, index=table.index)
+    keys = list(zip(table["kind"], n, strict=True))
+    seen: dict = {}
+    for key, (_, row) in zip(keys, table.iterrows(), strict=True):
+        k = (key[0], None if pd.isna(key[1]) else key[1])
+        seen.setdefault(k, []).append(row)
+    return [(k, pd.DataFrame(rows)) for k, rows in seen.items()]

@@ -1,0 +1,109 @@
+"""Fundamental diagrams, theory and simulation on the same axes (Figs. 3, 4, 5, 7; Sec. 5.1).
+
+Every function takes a sweep table (:func:`nasch.sweeps.run_sweep`): simulation rows have
+``kind == "simulate"`` with ``flow`` and ``flow_stderr``; theory rows have the method name as
+``kind`` (cluster rows also a column ``n``) and ``flow``.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from ._style import new_figure, select, sim_errorbar, theory_line
+
+__all__ = ["fig3_vmax1", "fig4_fund2", "fig5_goe", "fig7_smallp", "fig_p0"]
+
+
+def _panel(ax, table: pd.DataFrame, methods: list[tuple[str, dict]], title: str) -> None:
+    sim = select(table, kind="simulate")
+    for i, (kind, where) in enumerate(methods):
+        theory_line(ax, select(table, kind=kind, **where), "flow", index=i)
+    if not sim.empty:
+        sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"))
+    ax.set_xlabel("density $c$")
+    ax.set_ylabel("flow $f$")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(bottom=0)
+    ax.set_title(title)
+    ax.legend(fontsize="small")
+
+
+def _params(table: pd.DataFrame) -> str:
+    vm = sorted(set(table["vmax"])) if "vmax" in table else []
+    ps = sorted(set(table["p"])) if "p" in table else []
+    return ", ".join([*(f"$v_{{max}}={v}$" for v in vm), *(f"$p={q:g}$" for q in ps)])
+
+
+def fig3_vmax1(table: pd.DataFrame) -> Figure:
+    """Fig. 3 (fig_vmax1): vmax=1 fundamental diagram; simulation, exact solution, MF.
+
+    References
+    ----------
+    Eq. (v1flow) (exact) and the vmax=1 mean-field flow ``f = q c (1 - c)``.
+    """
+    fig, axes = new_figure()
+    _panel(axes[0, 0], table, [("exact", {}), ("mf", {})], f"Fig. 3: {_params(table)}")
+    return fig
+
+
+def fig4_fund2(table: pd.DataFrame, clusters: tuple[int, ...] = (1, 2, 3, 4, 5)) -> Figure:
+    """Fig. 4 (fig_fund2): vmax=2, p=1/2; simulation and the n-cluster curves."""
+    fig, axes = new_figure()
+    methods = [("cluster", {"n": n}) for n in clusters]
+    _panel(axes[0, 0], table, methods, f"Fig. 4: {_params(table)}")
+    return fig
+
+
+def fig5_goe(table: pd.DataFrame) -> Figure:
+    """Fig. 5 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
+    fig, axes = new_figure()
+    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 5: {_params(table)}")
+    return fig
+
+
+def fig7_smallp(table: pd.DataFrame) -> Figure:
+    """Fig. 7 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
+    fig, axes = new_figure(2)
+    left = [("cluster", {"n": 2}), ("cluster", {"n": 3})]
+    _panel(axes[0, 0], table, left, f"Fig. 7 left: {_params(table)}")
+    lines = axes[0, 0].get_lines()
+    if lines:
+        lines[0].set_linestyle(":")  # the paper: 2-cluster dotted, 3-cluster full
+    _panel(axes[0, 1], table, [("comf", {})], "Fig. 7 right: COMF")
+    return fig
+
+
+def fig_p0(table: pd.DataFrame) -> Figure:
+    """Sec. 5.1: the deterministic limit p=0 from random and homogeneous starts, with
+    ``f = min(vmax c, 1 - c)``.
+
+    ``table`` holds simulation rows with a column ``init`` (``"random"``,
+    ``"homogeneous"``) and theory rows ``kind == "deterministic"`` with ``flow``.
+    """
+    fig, axes = new_figure()
+    ax = axes[0, 0]
+    theory = select(table, kind="deterministic")
+    if not theory.empty:
+        ax.plot(theory["density"], theory["flow"], "k-", label=r"$\min(v_{max}c,\,1-c)$")
+    markers = {"random": ("o", "tab:blue"), "homogeneous": ("s", "tab:red")}
+    sim = select(table, kind="simulate")
+    for init, rows in sim.groupby("init") if "init" in sim else []:
+        marker, color = markers.get(init, ("^", "tab:gray"))
+        sim_errorbar(
+            ax,
+            rows["density"],
+            rows["flow"],
+            rows.get("flow_stderr"),
+            fmt=marker,
+            color=color,
+            mfc="none" if init == "homogeneous" else color,
+            label=f"simulation, {init} start",
+        )
+    ax.set_xlabel("density $c$")
+    ax.set_ylabel("flow $f$")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(bottom=0)
+    ax.set_title(f"p = 0: {_params(table)}")
+    ax.legend(fontsize="small")
+    return fig

@@ -1,0 +1,138 @@
+"""Space-time diagrams, the p=1 metastable states, the correlation length and the
+Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 11)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from ._style import new_figure, select, sim_errorbar
+
+__all__ = ["fig11_goe", "fig_correlation_length", "fig_p1", "fig_spacetime"]
+
+
+def fig_spacetime(diagrams: Mapping[float, np.ndarray], *, vmax: int, density: float) -> Figure:
+    """Space-time diagrams, one panel per braking probability.
+
+    Parameters
+    ----------
+    diagrams : mapping p -> ndarray of int, shape (time, cell)
+        ``-1`` for an empty cell, else the car's velocity (as from
+        :func:`nasch.simulate.spacetime`). Time runs downwards, cars move to the right.
+    """
+    fig, axes = new_figure(len(diagrams), width=2.6, height=4.2)
+    # White for empty cells, then dark (stopped) to light (vmax) for cars.
+    colors = ["white", *[(0.1 + 0.6 * v / max(vmax, 1),) * 3 for v in range(vmax + 1)]]
+    cmap = ListedColormap(colors)
+    for ax, (p, grid) in zip(axes.ravel(), sorted(diagrams.items()), strict=True):
+        grid = np.asarray(grid)
+        ax.imshow(
+            grid + 1, cmap=cmap, vmin=0, vmax=vmax + 1, interpolation="nearest", aspect="auto"
+        )
+        ax.set_title(f"$p={p:g}$")
+        ax.set_xlabel("cell")
+    axes[0, 0].set_ylabel("time step")
+    fig.suptitle(f"Space-time diagrams, $v_{{max}}={vmax}$, $c={density:g}$ (dark: stopped)")
+    return fig
+
+
+def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
+    """Sec. 5.2, p=1: metastable states (left) and the stationary flow from random starts
+    (right).
+
+    Parameters
+    ----------
+    series : DataFrame with columns ``time``, ``label``, ``flow``
+        Flow per step of each started configuration (e.g. ``..1..1..1..`` and the same ring
+        with one car stopped).
+    table : sweep table
+        Simulation rows at p=1 from random starts (``flow``), and optional rows
+        ``kind == "deterministic"`` with the flow of the metastable branch.
+    """
+    fig, axes = new_figure(2)
+    ax = axes[0, 0]
+    for name, rows in series.groupby("label", sort=False):
+        ax.plot(rows["time"], rows["flow"], drawstyle="steps-post", label=name)
+    ax.set_xlabel("time step")
+    ax.set_ylabel("flow (cars per bond and step)")
+    ax.set_ylim(-0.02, 0.4)
+    ax.set_title("p = 1, $v_{max}=2$, $c=1/3$")
+    ax.legend(fontsize="small")
+    ax = axes[0, 1]
+    theory = select(table, kind="deterministic")
+    if not theory.empty:
+        ax.plot(theory["density"], theory["flow"], "k--", label="metastable branch")
+    sim = select(table, kind="simulate")
+    if not sim.empty:
+        sim_errorbar(
+            ax,
+            sim["density"],
+            sim["flow"],
+            sim.get("flow_stderr"),
+            label="simulation, random start",
+        )
+    ax.set_xlabel("density $c$")
+    ax.set_ylabel("flow $f$")
+    ax.set_xlim(0, 1)
+    ax.set_title("p = 1: stationary flow")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None) -> Figure:
+    """Sec. 4.3: correlation length ``xi(p)`` at ``c = 1/2``, vmax=1, log-log, with the
+    ``p^{-1/2}`` law drawn through the theory point of smallest ``p``.
+
+    Parameters
+    ----------
+    theory : DataFrame with columns ``p``, ``xi``
+    sim : DataFrame with columns ``p``, ``correlation_length``, ``correlation_length_stderr``
+    """
+    fig, axes = new_figure()
+    ax = axes[0, 0]
+    th = theory.sort_values("p")
+    ax.plot(th["p"], th["xi"], "k-", label="2-cluster (exact), Eq. (corrlength)")
+    if not th.empty:
+        p0, xi0 = float(th["p"].iloc[0]), float(th["xi"].iloc[0])
+        ps = np.geomspace(th["p"].min(), th["p"].max(), 50)
+        ax.plot(ps, xi0 * np.sqrt(p0 / ps), "r:", lw=2, label=r"$\propto p^{-1/2}$")
+    if sim is not None and not sim.empty:
+        s = sim.sort_values("p")
+        sim_errorbar(ax, s["p"], s["correlation_length"], s.get("correlation_length_stderr"))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("braking probability $p$")
+    ax.set_ylabel(r"correlation length $\xi$ (cells)")
+    ax.set_title(r"$\xi(c=1/2)$, $v_{max}=1$")
+    ax.legend(fontsize="small")
+    return fig
+
+
+def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
+    """Fig. 11 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
+    labelled with the result of the Garden-of-Eden test.
+
+    Parameters
+    ----------
+    config : str
+        ``"."`` empty, a digit the velocity of a car (as :func:`nasch.parse_configuration`).
+    """
+    fig = Figure(figsize=(max(4.0, 0.45 * len(config)), 1.7), layout="constrained")
+    ax = fig.add_subplot()
+    for i, ch in enumerate(config):
+        ax.add_patch(Rectangle((i, 0), 1, 1, fill=ch != ".", fc="0.85", ec="k"))
+        if ch != ".":
+            ax.text(i + 0.5, 0.45, "car", ha="center", va="center", fontsize=7)
+            ax.text(i + 0.92, 0.92, ch, ha="right", va="top", fontsize=9, weight="bold")
+    ax.set_xlim(-0.2, len(config) + 0.2)
+    ax.set_ylim(-0.1, 1.1)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    verdict = "has a predecessor" if has_predecessor else "no predecessor: Garden of Eden"
+    ax.set_title(f"Fig. 11: {config!s} on a ring, $v_{{max}}={vmax}$ ({verdict})", fontsize=9)
+    return fig

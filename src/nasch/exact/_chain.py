@@ -1,0 +1,122 @@
+"""The Markov chain of one parallel update on necklaces: transition matrix, recurrent classes.
+
+One update of rules R1-R4 from a state ``(d, v)`` observed after the move: every car computes
+``u_i = min(v_i + 1, vmax, d_i)`` (R1, R2); a car with ``u_i > 0`` brakes by one with
+probability ``p`` (R3), independently of the others; it then moves ``w_i`` cells (R4), and
+gap ``i`` becomes ``d_i + w_{i+1} - w_i``. A car with ``u_i = 0`` cannot brake further, so
+its decision is irrelevant and is not enumerated: a state with ``m`` non-zero gaps has
+``2**m`` decision patterns (one if ``p`` is 0 or 1).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
+
+from ._space import SYMBOL, canonical, decode, row_keys
+
+__all__ = ["closed_classes", "successors", "transition_matrix"]
+
+
+def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All one-step successors of the given states.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (n, N)
+        Symbol rows (any rotation) of the states.
+    vmax : int
+    p : float
+
+    Returns
+    -------
+    source : ndarray of int64, shape (k,)
+        Row index of the state each successor comes from.
+    target : ndarray, shape (k, N)
+        Canonical symbol rows of the successors.
+    prob : ndarray of float64, shape (k,)
+        Probability of the decision pattern (patterns of zero probability are left out).
+    """
+    d, v = decode(rows, vmax)
+    n_cars = d.shape[1]
+    u = np.minimum(np.minimum(v + 1, vmax), d)
+    active = u > 0
+    m = active.sum(axis=1)
+    sources, targets, probs = [], [], []
+    for k in np.unique(m):
+        sel = np.flatnonzero(m == k)
+        if p == 0.0 or p == 1.0:
+            patterns = np.full((1, k), p == 1.0, dtype=bool)
+        else:
+            patterns = np.array(list(itertools.product((False, True), repeat=k)), dtype=bool)
+            patterns = patterns.reshape(2**k, k)
+        n_brake = patterns.sum(axis=1)
+        weight = p**n_brake * (1.0 - p) ** (k - n_brake)
+        # Column indices of the active cars of each selected state, shape (len(sel), k).
+        act_idx = np.nonzero(active[sel])[1].reshape(len(sel), k)
+        brake = np.zeros((len(sel), len(patterns), n_cars), dtype=np.int64)
+        brake[
+            np.arange(len(sel))[:, None, None],
+            np.arange(len(patterns))[None, :, None],
+            act_idx[:, None, :],
+        ] = patterns[None, :, :]
+        w = u[sel][:, None, :] - brake
+        new_d = d[sel][:, None, :] + np.roll(w, -1, axis=2) - w
+        sym = (new_d * (vmax + 1) + w).reshape(-1, n_cars).astype(SYMBOL)
+        sources.append(np.repeat(sel, len(patterns)))
+        targets.append(canonical(sym))
+        probs.append(np.tile(weight, len(sel)))
+    return (
+        np.concatenate(sources),
+        np.concatenate(targets),
+        np.concatenate(probs),
+    )
+
+
+def transition_matrix(
+    states: np.ndarray, vmax: int, p: float, *, chunk: int = 20000
+) -> sp.csr_matrix:
+    """Row-stochastic sparse matrix ``T[i, j]`` = probability of state ``j`` after ``i``.
+
+    ``states`` are sorted canonical rows closed under the update (every successor is among
+    them); a missing successor is a programming error and raises ``RuntimeError``.
+    """
+    keys = row_keys(states)
+    n = len(states)
+    src_all, dst_all, prob_all = [], [], []
+    for start in range(0, n, chunk):
+        src, tgt, prob = successors(states[start : start + chunk], vmax, p)
+        tkeys = row_keys(tgt)
+        dst = np.searchsorted(keys, tkeys)
+        dst = np.minimum(dst, n - 1)
+        if not np.all(keys[dst] == tkeys):
+            raise RuntimeError("a successor state is missing from the state space")
+        src_all.append(src + start)
+        dst_all.append(dst)
+        prob_all.append(prob)
+    # Duplicate (i, j) pairs (different patterns, same necklace) are summed by tocsr.
+    return sp.coo_matrix(
+        (np.concatenate(prob_all), (np.concatenate(src_all), np.concatenate(dst_all))),
+        shape=(n, n),
+    ).tocsr()
+
+
+def closed_classes(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """Strongly connected components that no transition leaves (the recurrent classes).
+
+    Returns
+    -------
+    labels : ndarray of int, shape (n_states,)
+        Component label of every state.
+    closed : ndarray of int
+        Labels of the closed components, in increasing order.
+    """
+    n_comp, labels = csgraph.connected_components(matrix, directed=True, connection="strong")
+    coo = matrix.tocoo()
+    leaving = labels[coo.row] != labels[coo.col]
+    has_exit = np.zeros(n_comp, dtype=bool)
+    has_exit[labels[coo.row[leaving]]] = True
+    return labels, np.flatnonzero(~has_exit)

@@ -1,0 +1,131 @@
+"""State space of a small ring up to translation: necklaces of (gap, velocity) pairs.
+
+A configuration of ``N`` cars on a ring of ``L`` cells, observed after the move (ordering
+R1234), is the cyclic sequence of pairs ``(d_i, v_i)``: the gap in front of car ``i`` and its
+velocity, plus the position of one car. Every observable of the stationary state is
+translation invariant, so the position is dropped and a state is the class of the sequence
+under cyclic relabelling of the cars (a necklace). Its representative is the
+lexicographically smallest rotation of the symbol sequence ``s_i = d_i (vmax + 1) + v_i``.
+
+Symbols are stored as big-endian ``uint16`` so that the bytes of a row, viewed as one
+``numpy.void`` item, compare like the row itself: sorting and binary search then work on
+whole rows without any integer packing that could overflow on long rings.
+"""
+
+from __future__ import annotations
+
+import itertools
+from math import comb
+
+import numpy as np
+
+from ..params import ParameterError
+
+__all__ = [
+    "canonical",
+    "count_sequences",
+    "decode",
+    "enumerate_necklaces",
+    "row_keys",
+]
+
+SYMBOL = np.dtype(">u2")
+
+
+def count_sequences(
+    length: int, cars: int, vmax: int, *, image: bool, weight2: bool = False
+) -> int:
+    """Number of (gap, velocity) sequences with car 0 marked, computed without enumerating.
+
+    ``image=True`` counts only sequences that satisfy the predecessor condition for
+    ``0 < p < 1`` (``v_{i+1} <= d_i``, :mod:`nasch.goe`); each gap ``d_i`` then allows
+    ``min(vmax, d_i) + 1`` velocities of the car ahead. ``weight2=True`` weights every
+    sequence by ``2**(number of non-zero gaps)``: the number of random-decision patterns
+    of rule R3 that one update has to enumerate.
+    """
+    gaps_total = length - cars
+    if cars == 0:
+        return 1
+    if not image and not weight2:
+        return comb(gaps_total + cars - 1, cars - 1) * (vmax + 1) ** cars
+    # Coefficient of x^M in (sum_d w(d) x^d)^N by repeated truncated convolution.
+    w = [
+        ((min(vmax, d) + 1) if image else (vmax + 1)) * (2 if (weight2 and d > 0) else 1)
+        for d in range(gaps_total + 1)
+    ]
+    poly = [1] + [0] * gaps_total
+    for _ in range(cars):
+        poly = [sum(poly[k] * w[m - k] for k in range(m + 1)) for m in range(gaps_total + 1)]
+    return poly[gaps_total]
+
+
+def canonical(rows: np.ndarray) -> np.ndarray:
+    """Lexicographically smallest rotation of every row, shape ``(n, N)`` kept."""
+    rows = np.asarray(rows, dtype=SYMBOL)
+    best = rows.copy()
+    n_cars = best.shape[1]
+    if best.shape[0] == 0:
+        return best
+    idx = np.arange(best.shape[0])
+    for r in range(1, n_cars):
+        rot = np.roll(rows, -r, axis=1)
+        diff = rot != best
+        first = np.argmax(diff, axis=1)
+        less = diff[idx, first] & (rot[idx, first] < best[idx, first])
+        best[less] = rot[less]
+    return best
+
+
+def row_keys(rows: np.ndarray) -> np.ndarray:
+    """One ``void`` item per row, ordered like the rows (lexicographically)."""
+    rows = np.ascontiguousarray(rows, dtype=SYMBOL)
+    return rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+
+
+def decode(rows: np.ndarray, vmax: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gaps and velocities, ``int64`` arrays of shape ``(n, N)``, from symbol rows."""
+    sym = np.asarray(rows).astype(np.int64)
+    return sym // (vmax + 1), sym % (vmax + 1)
+
+
+def _compositions(total: int, parts: int) -> np.ndarray:
+    """All ways to write ``total`` as an ordered sum of ``parts`` non-negative integers."""
+    if parts == 1:
+        return np.array([[total]], dtype=np.int64)
+    bars = np.array(
+        list(itertools.combinations(range(total + parts - 1), parts - 1)), dtype=np.int64
+    )
+    edges = np.hstack(
+        [np.full((len(bars), 1), -1), bars, np.full((len(bars), 1), total + parts - 1)]
+    )
+    return np.diff(edges, axis=1) - 1
+
+
+def enumerate_necklaces(length: int, cars: int, vmax: int, *, image: bool) -> np.ndarray:
+    """Canonical symbol rows of every state, sorted; shape ``(n_states, cars)``.
+
+    ``image=True`` keeps only states with a predecessor for ``0 < p < 1``: these contain
+    every recurrent state at every ``p`` and are closed under the update.
+    """
+    if cars == 0:
+        raise ParameterError("cars must be >= 1 for the exact enumeration, got 0")
+    d = _compositions(length - cars, cars)
+    # Velocity of car i ranges over 0..cap[i]; car i's constraint comes from the gap behind it.
+    cap = np.minimum(np.roll(d, 1, axis=1), vmax) if image else np.full_like(d, vmax)
+    radix = cap + 1
+    per = np.prod(radix, axis=1)
+    which = np.repeat(np.arange(len(d)), per)
+    # Index of each sequence within its composition, decoded in mixed radix.
+    local = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+    v = np.empty((len(which), cars), dtype=np.int64)
+    rad = radix[which]
+    for i in range(cars):
+        v[:, i] = local % rad[:, i]
+        local //= rad[:, i]
+    rows = (d[which] * (vmax + 1) + v).astype(SYMBOL)
+    canon = canonical(rows)
+    # Every sequence is generated once; exactly one rotation of each necklace is its minimum.
+    keep = np.all(canon == rows, axis=1)
+    rows = rows[keep]
+    order = np.argsort(row_keys(rows), kind="stable")
+    return rows[order]

@@ -1,0 +1,267 @@
+"""Exact stationary state of a small ring by enumerating its Markov chain (any vmax).
+
+The states are the configurations of ``N`` cars on ``L`` cells, observed after the move
+(ordering R1234) and counted up to translation (:mod:`nasch.exact._space`). By default only
+states that have a predecessor for ``0 < p < 1`` are enumerated: every recurrent state at
+every ``p`` is among them (a recurrent state is the image of its predecessor in the class),
+and they are closed under the update. ``include_garden_of_eden=True`` enumerates all
+states instead; the Garden-of-Eden states are then transient and get probability zero.
+
+Which recurrent class
+---------------------
+For ``0 < p < 1`` there is exactly one closed class (every state can reach the compact jam
+at rest by braking), and it is taken. At ``p = 0`` and ``p = 1`` the dynamics is
+deterministic and every periodic orbit is a closed class: the stationary state depends on
+the start. Then ``initial`` (a configuration string or ``(positions, velocities)``) must be
+given; the class reached from it is taken, and the stationary state is the time average
+over that orbit. Without ``initial``, or if only one class exists, the rule is the same as
+for ``0 < p < 1``: a unique class is taken, several give a ``ParameterError``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.sparse import csgraph
+
+from ..lattice import gaps, parse_configuration
+from ..params import ParameterError, Params, check_ordering
+from ._chain import closed_classes, transition_matrix
+from ._result import ExactResult, observables
+from ._space import SYMBOL, canonical, count_sequences, enumerate_necklaces, row_keys
+
+__all__ = ["DEFAULT_MAX_STATES", "DEFAULT_MAX_TRANSITIONS", "estimate_states", "exact_stationary"]
+
+#: Largest number of states (up to translation) enumerated unless the caller allows more.
+DEFAULT_MAX_STATES = 1_000_000
+#: Largest number of (state, decision pattern) pairs one update may enumerate.
+DEFAULT_MAX_TRANSITIONS = 20_000_000
+
+
+def estimate_states(
+    vmax: int, p: float, *, length: int, cars: int, include_garden_of_eden: bool = False
+) -> tuple[int, int]:
+    """Number of states and of transitions to enumerate, computed without allocating.
+
+    Returns
+    -------
+    states : int
+        States up to translation, ``ceil(sequences / N)`` (exact up to the few states of
+        rotational symmetry, which make the true count slightly larger).
+    transitions : int
+        (state, random-decision pattern) pairs of one update, estimated the same way.
+    """
+    params = Params(vmax=vmax, p=p, length=length, cars=cars)
+    n_cars = max(params.cars, 1)
+    image = not include_garden_of_eden
+    seq = count_sequences(params.length, params.cars, params.vmax, image=image)
+    if params.p in (0.0, 1.0):
+        trans = seq
+    else:
+        trans = count_sequences(params.length, params.cars, params.vmax, image=image, weight2=True)
+    return -(-seq // n_cars), -(-trans // n_cars)
+
+
+def exact_stationary(
+    vmax: int,
+    p: float,
+    *,
+    length: int,
+    cars: int,
+    ordering: str = "R1234",
+    initial: str | tuple[np.ndarray, np.ndarray] | None = None,
+    include_garden_of_eden: bool = False,
+    max_states: int = DEFAULT_MAX_STATES,
+    max_transitions: int = DEFAULT_MAX_TRANSITIONS,
+    return_distribution: bool = False,
+) -> ExactResult:
+    """Exact stationary state of a ring of ``length`` cells with ``cars`` cars.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability in [0, 1]; at 0 and 1 see ``initial``.
+    length, cars : int
+        Ring size ``L`` and number of cars ``1 <= N <= L``.
+    ordering : {"R1234", "R2341"}
+        Observation time of the velocity distribution and of ``headway_by_velocity``.
+    initial : str or (positions, velocities), optional
+        Start configuration; selects the recurrent class when it is not unique (p = 0, 1).
+    include_garden_of_eden : bool, default False
+        Enumerate all states, not only those with a predecessor.
+    max_states, max_transitions : int
+        Limits checked on the estimated counts before anything is allocated.
+    return_distribution : bool, default False
+        Put the states (symbol rows) and their stationary probabilities into ``extra``
+        (keys ``"rows"``, ``"pi"``; the probability of a necklace is that of its orbit).
+
+    Returns
+    -------
+    ExactResult
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters, a state space above the limits (the message gives the estimate and
+        the limit), or several recurrent classes and no ``initial``.
+
+    References
+    ----------
+    Sec. 2 (rules R1-R4) and Sec. 3.2 (orderings) of the paper.
+
+    Examples
+    --------
+    >>> r = exact_stationary(1, 0.5, length=6, cars=3)
+    >>> round(r.flow, 12) == round(r.mean_velocity * 0.5, 12)
+    True
+    """
+    start = time.perf_counter()
+    params = Params(vmax=vmax, p=p, length=length, cars=cars)
+    ordering = check_ordering(ordering)
+    if params.cars == 0:
+        raise ParameterError("cars must be an integer >= 1 for the exact enumeration, got 0")
+    n_states, n_trans = estimate_states(
+        params.vmax,
+        params.p,
+        length=params.length,
+        cars=params.cars,
+        include_garden_of_eden=include_garden_of_eden,
+    )
+    if n_states > max_states:
+        raise ParameterError(
+            f"state space too large: about {n_states} states up to translation for "
+            f"vmax={params.vmax}, length={params.length}, cars={params.cars}; "
+            f"the limit is max_states={max_states}"
+        )
+    if n_trans > max_transitions:
+        raise ParameterError(
+            f"state space too large: about {n_trans} transitions for vmax={params.vmax}, "
+            f"length={params.length}, cars={params.cars}; "
+            f"the limit is max_transitions={max_transitions}"
+        )
+    rows = enumerate_necklaces(
+        params.length, params.cars, params.vmax, image=not include_garden_of_eden
+    )
+    matrix = transition_matrix(rows, params.vmax, params.p)
+    labels, closed = closed_classes(matrix)
+    taken = _choose_class(rows, matrix, labels, closed, params, initial)
+    members = np.flatnonzero(labels == taken)
+    pi_class, residual = _stationary(matrix[members][:, members])
+    pi = np.zeros(len(rows))
+    pi[members] = pi_class
+    residual = max(residual, float(np.max(np.abs(matrix.T @ pi - pi))))
+    obs = observables(rows[members], pi_class, params, ordering)
+    extra: dict = {"closed_classes": len(closed)}
+    if return_distribution:
+        extra.update(rows=rows, pi=pi, matrix=matrix)
+    return ExactResult(
+        params=params,
+        ordering=ordering,
+        states=len(rows),
+        recurrent_states=len(members),
+        recurrent_configurations=int(_orbit_sizes(rows[members], params.length).sum()),
+        residual=residual,
+        seconds=time.perf_counter() - start,
+        extra=extra,
+        **obs,
+    )
+
+
+def _orbit_sizes(rows: np.ndarray, length: int) -> np.ndarray:
+    """Configurations per necklace: ``L * k / N`` for a necklace of period ``k`` in cars."""
+    n_cars = rows.shape[1]
+    period = np.full(len(rows), n_cars)
+    for k in range(n_cars - 1, 0, -1):
+        if n_cars % k == 0:
+            same = np.all(np.roll(rows, -k, axis=1) == rows, axis=1)
+            period[same] = k
+    return length * period // n_cars
+
+
+def _choose_class(rows, matrix, labels, closed, params: Params, initial) -> int:
+    """The label of the recurrent class to take (see the module docstring)."""
+    if initial is None:
+        if len(closed) == 1:
+            return int(closed[0])
+        raise ParameterError(
+            f"p={params.p}: the stationary state depends on the start "
+            f"({len(closed)} recurrent classes); pass initial=<configuration>"
+        )
+    start = _initial_state(rows, params, initial)
+    if start is None:
+        # A Garden-of-Eden start lies outside the enumerated space: take one update first.
+        from ._chain import successors
+
+        pos, vel = _initial_arrays(params, initial)
+        sym = _symbols(pos, vel, params)
+        _, targets, prob = successors(sym[None, :], params.vmax, params.p)
+        keys = row_keys(rows)
+        starts = np.searchsorted(keys, row_keys(targets[prob > 0]))
+    else:
+        starts = np.array([start])
+    reached = set()
+    for s in starts:
+        order = csgraph.breadth_first_order(
+            matrix, int(s), directed=True, return_predecessors=False
+        )
+        reached.update(int(x) for x in np.intersect1d(labels[order], closed))
+    if len(reached) != 1:
+        raise ParameterError(
+            f"p={params.p}: the start reaches {len(reached)} recurrent classes; "
+            "the stationary state depends on the realisation"
+        )
+    return reached.pop()
+
+
+def _initial_arrays(params: Params, initial) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(initial, str):
+        pos, vel = parse_configuration(initial, vmax=params.vmax)
+        if len(initial) != params.length:
+            raise ParameterError(
+                f"initial must have length={params.length} cells, got {len(initial)}"
+            )
+    else:
+        pos, vel = (np.asarray(a, dtype=np.int64) for a in initial)
+    if pos.size != params.cars:
+        raise ParameterError(f"initial must have cars={params.cars} cars, got {pos.size}")
+    return pos, vel
+
+
+def _symbols(pos: np.ndarray, vel: np.ndarray, params: Params) -> np.ndarray:
+    return (gaps(pos, params.length) * (params.vmax + 1) + vel).astype(SYMBOL)
+
+
+def _initial_state(rows, params: Params, initial) -> int | None:
+    """Index of the start's necklace among ``rows``, or None if it is not enumerated."""
+    pos, vel = _initial_arrays(params, initial)
+    key = row_keys(canonical(_symbols(pos, vel, params)[None, :]))
+    keys = row_keys(rows)
+    i = int(min(np.searchsorted(keys, key[0]), len(rows) - 1))
+    return i if keys[i] == key[0] else None
+
+
+def _stationary(matrix: sp.csr_matrix) -> tuple[np.ndarray, float]:
+    """Stationary vector of an irreducible stochastic matrix and its max-norm residual.
+
+    Solves ``pi (T - I) = 0`` with one equation replaced by ``sum(pi) = 1`` (sparse LU),
+    then refines with a few steps of iterative refinement on the same factorisation.
+    """
+    n = matrix.shape[0]
+    if n == 1:
+        return np.ones(1), 0.0
+    a = (matrix.T - sp.identity(n, format="csr")).tocsr()
+    a = sp.vstack([a[: n - 1], sp.csr_matrix(np.ones((1, n)))]).tocsc()
+    rhs = np.zeros(n)
+    rhs[n - 1] = 1.0
+    lu = spla.splu(a)
+    pi = lu.solve(rhs)
+    for _ in range(3):
+        pi = pi + lu.solve(rhs - a @ pi)
+    pi = np.clip(pi, 0.0, None)
+    pi /= pi.sum()
+    return pi, float(np.max(np.abs(matrix.T @ pi - pi)))

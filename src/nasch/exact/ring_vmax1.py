@@ -1,0 +1,255 @@
+"""vmax = 1 on a finite ring of any size, exactly.
+
+The stationary measure
+----------------------
+For ``vmax = 1`` the rules reduce to "a car with a non-empty cell in front moves with
+probability ``q = 1 - p``"; the velocity (ordering R1234) only records whether the car moved.
+Let gap ``d_i`` lie in front of car ``i`` and ``v_{i+1}`` be the velocity of the car ahead of
+that gap. On a ring of ``L`` cells with ``N`` cars the stationary probability of a
+configuration is the product over gaps
+
+.. math::  P(d, v) \\propto \\prod_{i=1}^N \\varphi(d_i, v_{i+1}),\\qquad
+           \\varphi(d, 0) = p,\\quad \\varphi(0, 1) = 0,\\quad \\varphi(d \\ge 1, 1) = q .
+
+So given the gaps, the car ahead of a non-zero gap has moved with probability ``q``
+independently of everything else, the car ahead of a zero gap has not (the Garden-of-Eden
+rule of Sec. 3.4), and the gaps alone are distributed as ``prod_i h(d_i)`` with
+``h(0) = p``, ``h(n >= 1) = 1``, restricted to ``sum_i d_i = L - N``. This product form was
+found by fitting candidate forms to :func:`nasch.exact.exact_stationary` on small rings;
+the tests check it against the enumeration on every small ring tried. The canonical
+constraint makes the gaps dependent: on a finite ring the gap distribution is not the
+geometric law of Eq. (gapdist) but
+
+.. math::  P_n = h(n)\\, Z_{N-1}(M - n) / Z_N(M),\\qquad
+           Z_K(m) = [x^m] \\Big(\\frac{p + q x}{1 - x}\\Big)^K ,\\quad M = L - N,
+
+and the flow is ``f = q (N / L) (1 - P_0)``. The coefficients follow from
+``(p + q x)(1 - x) G' = K G`` (``G`` the generating function): a three-term recurrence,
+evaluated here in exact integer arithmetic (``p = a / b``), so the results are exact
+rationals, converted to floats only at the end (correctly rounded).
+
+References
+----------
+Eq. (v1flow) and Eq. (gapdist) of the paper (the limit ``L -> infinity``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from numbers import Rational, Real
+from typing import Any
+
+import numpy as np
+
+from ..params import ParameterError, Params
+
+__all__ = [
+    "RingVmax1Result",
+    "finite_size_deviation",
+    "flow_infinite",
+    "ring_vmax1",
+    "stationary_weight",
+]
+
+
+@dataclass(frozen=True)
+class RingVmax1Result:
+    """Closed-form stationary state of a ``vmax = 1`` ring.
+
+    Attributes
+    ----------
+    params : Params
+    flow : float or Fraction
+    mean_velocity : float or Fraction
+        ``g[1] = flow / density``.
+    g : list, length 2
+        Probability that a car moves 0 or 1 cells in a step.
+    velocity_distribution : list, length 2
+        In the ``ordering`` asked for (R2341: every car has velocity 1 after R1).
+    headway_distribution : list, length L - N + 1
+        ``P_n``, the probability that a car has ``n`` empty cells in front.
+    ordering : str
+    seconds : float
+    """
+
+    params: Params
+    flow: float | Fraction
+    mean_velocity: float | Fraction
+    g: list
+    velocity_distribution: list
+    headway_distribution: list
+    ordering: str
+    seconds: float
+
+    def to_json(self) -> dict[str, Any]:
+        """JSON-ready dict (simulator key names); a Fraction is written as ``"a/b"``."""
+
+        def num(x):
+            return str(x) if isinstance(x, Fraction) else float(x)
+
+        return {
+            "method": "exact-vmax1",
+            **self.params.to_dict(),
+            "ordering": self.ordering,
+            "flow": num(self.flow),
+            "mean_velocity": num(self.mean_velocity),
+            "g": [num(x) for x in self.g],
+            "velocity_distribution": [num(x) for x in self.velocity_distribution],
+            "headway_distribution": [num(x) for x in self.headway_distribution],
+            "seconds": float(self.seconds),
+        }
+
+
+def _as_fraction(p: object) -> Fraction:
+    """``p`` as an exact rational in (0, 1); a float is read as the decimal it prints as."""
+    if isinstance(p, bool) or not isinstance(p, Real):
+        raise ParameterError(f"p must be a number in (0, 1) for the vmax=1 closed form, got {p!r}")
+    frac = Fraction(p) if isinstance(p, Rational) else Fraction(repr(float(p)))
+    if not 0 < frac < 1:
+        raise ParameterError(
+            f"p must be in (0, 1) for the vmax=1 closed form, got {float(frac)}; at p=0 and "
+            "p=1 the stationary state depends on the start (use exact_stationary with initial)"
+        )
+    return frac
+
+
+def stationary_weight(gaps: np.ndarray, velocities: np.ndarray, p: float | Fraction):
+    """Unnormalised stationary weight ``prod_i phi(d_i, v_{i+1})`` of one configuration.
+
+    Parameters
+    ----------
+    gaps, velocities : array of int, shape (N,)
+        Gap in front of car ``i`` and its velocity (ordering R1234), cars in road order.
+    p : float or Fraction
+
+    Returns
+    -------
+    float or Fraction
+        Of the same type as ``p``; 0 for a Garden-of-Eden configuration.
+    """
+    q = 1 - p
+    weight = p**0
+    for d, v_ahead in zip(np.asarray(gaps).tolist(), np.roll(velocities, -1).tolist(), strict=True):
+        weight *= p if v_ahead == 0 else (q if d >= 1 else 0 * p)
+    return weight
+
+
+def _coefficients(k: int, m_max: int, a: int, b: int) -> list[int]:
+    """``c_m = [x^m] (a + c x)^k (1 - x)^(-k)`` for ``m = 0..m_max`` (``c = b - a``).
+
+    From ``(a + c x)(1 - x) G' = k b G``:
+    ``a (m + 1) c_{m+1} = (k b - (c - a) m) c_m + c (m - 1) c_{m-1}``; the division is exact.
+    """
+    c = b - a
+    out = [a**k]
+    prev, cur = 0, out[0]
+    for m in range(m_max):
+        num = (k * b - (c - a) * m) * cur + c * (m - 1) * prev
+        nxt, rem = divmod(num, a * (m + 1))
+        assert rem == 0, "the coefficient recurrence must divide exactly"
+        out.append(nxt)
+        prev, cur = cur, nxt
+    return out
+
+
+def ring_vmax1(
+    p: float | Fraction,
+    *,
+    length: int,
+    cars: int,
+    fraction: bool = False,
+    ordering: str = "R1234",
+) -> RingVmax1Result:
+    """Exact flow and headway distribution of a ``vmax = 1`` ring of any size.
+
+    Parameters
+    ----------
+    p : float or Fraction
+        Braking probability in (0, 1). A float is read as the decimal it prints as
+        (``0.1`` means 1/10).
+    length, cars : int
+        ``L >= 1`` and ``1 <= N <= L``.
+    fraction : bool, default False
+        Return ``fractions.Fraction`` values instead of floats.
+    ordering : {"R1234", "R2341"}
+
+    Returns
+    -------
+    RingVmax1Result
+
+    References
+    ----------
+    Eq. (v1flow), Eq. (gapdist) (their ``L -> infinity`` limits).
+
+    Examples
+    --------
+    >>> ring_vmax1(0.5, length=4, cars=2, fraction=True).flow
+    Fraction(3, 16)
+    """
+    from ..params import check_ordering
+
+    start = time.perf_counter()
+    pf = _as_fraction(p)
+    params = Params(vmax=1, p=float(pf), length=length, cars=cars)
+    ordering = check_ordering(ordering)
+    if params.cars == 0:
+        raise ParameterError("cars must be an integer >= 1, got 0")
+    n, m = params.cars, params.length - params.cars
+    a, b = pf.numerator, pf.denominator
+    coef = _coefficients(n - 1, m, a, b)
+    # P_n is proportional to H(n) C_{M-n} with H(0) = a, H(n >= 1) = b (h scaled by b).
+    weights = [(a if k == 0 else b) * coef[m - k] for k in range(m + 1)]
+    total = sum(weights)
+    conv = (lambda x, y: Fraction(x, y)) if fraction else (lambda x, y: x / y)
+    headway = [conv(w, total) for w in weights]
+    q = 1 - pf
+    # g_1 = q (1 - P_0); flow = density * g_1.
+    g1 = Fraction(q.numerator * (total - weights[0]), q.denominator * total)
+    flow = g1 * Fraction(n, params.length)
+    g = [1 - g1, g1]
+    vel = g if ordering == "R1234" else [Fraction(0), Fraction(1)]
+    if not fraction:
+        g, vel = [float(x) for x in g], [float(x) for x in vel]
+        flow_out, g1_out = float(flow), float(g1)
+    else:
+        flow_out, g1_out = flow, g1
+    return RingVmax1Result(
+        params=params,
+        flow=flow_out,
+        mean_velocity=g1_out,
+        g=g,
+        velocity_distribution=vel,
+        headway_distribution=headway,
+        ordering=ordering,
+        seconds=time.perf_counter() - start,
+    )
+
+
+def flow_infinite(p: float, density: float) -> float:
+    """Flow of the infinite ring, ``(1 - sqrt(1 - 4 q c (1 - c))) / 2``: Eq. (v1flow)."""
+    q = 1.0 - p
+    return 0.5 * (1.0 - math.sqrt(1.0 - 4.0 * q * density * (1.0 - density)))
+
+
+def finite_size_deviation(p: float, density: float, lengths) -> np.ndarray:
+    """``f(L) - f(infinity)`` at the density ``N / L`` actually realised, ``N = round(c L)``.
+
+    Parameters
+    ----------
+    p : float
+    density : float
+    lengths : sequence of int
+
+    Returns
+    -------
+    ndarray of float64, shape (len(lengths),)
+    """
+    out = []
+    for length in lengths:
+        cars = max(1, round(density * length))
+        exact = ring_vmax1(p, length=length, cars=cars).flow
+        out.append(exact - flow_infinite(p, cars / length))
+    return np.array(out, dtype=np.float64)

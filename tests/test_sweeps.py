@@ -230,3 +230,28 @@ def test_failing_point_names_the_point(tmp_path):
     with pytest.raises(ValueError, match="boom") as info:
         run_sweep(grid("bad", 1, 0.5, [0.3]), func=bad, client="serial", progress=False)
     assert "density" in "".join(info.value.__notes__)
+
+
+def flaky_point(point: Point, seed: int) -> dict:
+    """Reports an error row the first time (counter file empty), a result afterwards."""
+    counter = Path(point.option("counter"))
+    first = not counter.exists()
+    counter.write_text("x")
+    return {"error": "ConvergenceError: try again"} if first else noisy_point(point, seed)
+
+
+def test_error_rows_are_returned_but_not_cached(tmp_path):
+    pts = grid("flaky", 1, 0.5, [0.3], counter=str(tmp_path / "c"))
+    kw = dict(func=flaky_point, client="serial", cache_dir=tmp_path / "cache", progress=False)
+    first = run_sweep(pts, **kw)
+    assert first["error"].iloc[0].startswith("ConvergenceError")
+    assert not list((tmp_path / "cache").glob("*.json"))
+    second = run_sweep(pts, **kw)
+    assert second.attrs["sweep"]["computed"] == 1 and "error" not in second.columns
+
+
+def test_safe_evaluate_turns_unknown_method_into_error_row():
+    from nasch.sweeps import safe_evaluate
+
+    row = safe_evaluate(Point("no-such-method", 1, 0.5, 0.5), 0)
+    assert row["error"].startswith("ParameterError") and "method" in row["error"]

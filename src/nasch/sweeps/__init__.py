@@ -16,7 +16,7 @@ Examples
 from __future__ import annotations
 
 from ._cache import PointCache, atomic_write
-from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result
+from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
 from ._points import Point, grid, point_seed
 from ._run import (
     ClientHandle,
@@ -40,4 +40,5 @@ __all__ = [
     "open_client",
     "point_seed",
     "run_sweep",
+    "safe_evaluate",
 ]

@@ -8,7 +8,6 @@ scalar (``flow``, ``flow_stderr``), one column per array entry (``g_0``, ``g_0_s
 
 from __future__ import annotations
 
-import numbers
 from typing import Any
 
 import numpy as np
@@ -16,7 +15,7 @@ import numpy as np
 from ..params import ParameterError
 from ._points import Point
 
-__all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result"]
+__all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result", "safe_evaluate"]
 
 #: Entries kept of a headway or jam-size distribution (the paper's figures show n <= 20).
 MAX_ARRAY = 64
@@ -69,10 +68,9 @@ def flatten_result(result: Any) -> dict[str, Any]:
             value, stderr = field.value, field.stderr
         else:
             value, stderr = field, None
-        if name in _SCALARS and isinstance(value, numbers.Number):
-            if name == "iterations":
-                row[name] = int(value)
-                continue
+        if name == "iterations":
+            row[name] = int(value)
+            continue
         stem = _ARRAYS.get(name, name)
         if stem in ("headway",) and "headway_0" in row:
             continue  # a result with both gap_distribution and headway_distribution
@@ -118,3 +116,13 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     if params is not None and hasattr(params, "density"):
         row["density_used"] = float(params.density)
     return {k: _plain(v) for k, v in row.items()}
+
+
+def safe_evaluate(point: Point, seed: int) -> dict[str, Any]:
+    """:func:`evaluate_point`, but a failure becomes a row ``{"error": "Type: message"}``
+    instead of an exception, so one unsolvable point does not stop a whole report. Such
+    rows are never cached."""
+    try:
+        return evaluate_point(point, seed)
+    except Exception as exc:
+        return {"error": f"{type(exc).__name__}: {exc}"}

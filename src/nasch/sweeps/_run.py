@@ -164,7 +164,8 @@ def run_sweep(
         raises :class:`SchedulerUnreachable` before anything is written.
     cache_dir : path, optional
         Finished points are stored there (one atomic file each) as they complete; points
-        found there are not recomputed. The key includes the package version.
+        found there are not recomputed. The key includes the package version. Rows whose
+        ``"error"`` entry is set (see :func:`safe_evaluate`) are returned but not stored.
     progress : bool
         A tqdm bar on stderr with points done / total and the estimated time left.
     retries : int
@@ -201,7 +202,9 @@ def run_sweep(
             bar = _progress_bar(len(unique), cached, name, progress)
             try:
                 for pt, row in _execute(handle, todo, func, seed, retries):
-                    if cache is not None:
+                    # A row that reports a failure (key "error") is not cached: the next
+                    # run tries that point again.
+                    if cache is not None and row.get("error") is None:
                         cache.store(pt, seed, row)
                     rows[pt.key] = row
                     bar.update(1)

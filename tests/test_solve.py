@@ -95,3 +95,20 @@ def test_singular_sparse_jacobian_raises_convergence_error():
             np.zeros(2),
             jacobian=lambda x: scipy.sparse.csr_matrix(np.ones((2, 2))),
         )
+
+
+def test_linear_constraints_bordered_newton():
+    # Stationary distribution of a 3-state Markov chain: residual T x - x is singular
+    # (rank 2), the normalisation constraint makes the solution unique.
+    t = np.array([[0.5, 0.2, 0.3], [0.25, 0.6, 0.3], [0.25, 0.2, 0.4]])
+    a = scipy.sparse.csr_matrix(np.ones((1, 3)))
+    x, rep = solve(
+        lambda x: t @ x - x,
+        np.array([0.2, 0.2, 0.2]),
+        jacobian=lambda x: t - np.eye(3),
+        constraints=(a, np.array([1.0])),
+    )
+    w, v = np.linalg.eig(t)
+    ref = np.real(v[:, np.argmin(abs(w - 1))])
+    assert np.allclose(x, ref / ref.sum(), atol=1e-12)
+    assert rep.converged and abs(x.sum() - 1) < 1e-12

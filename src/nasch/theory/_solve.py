@@ -27,6 +27,8 @@ __all__ = ["ConvergenceError", "SolveReport", "solve"]
 #: Largest system for which the finite-difference Jacobian is formed (one residual call per
 #: unknown, a dense n x n matrix).
 FD_MAX_UNKNOWNS = 2000
+#: Bordered (KKT) systems up to this size are solved densely (LAPACK beats sparse LU there).
+DENSE_MAX = 3000
 
 
 class ConvergenceError(RuntimeError):
@@ -108,11 +110,34 @@ def _sparse_step(jac, r: np.ndarray) -> np.ndarray:
     return scipy.sparse.linalg.spsolve((jt @ jac).tocsc(), -(jt @ r))
 
 
+def _bordered_step(jac, a_mat, r: np.ndarray, ra: np.ndarray) -> np.ndarray:
+    m = r.size
+    rhs = -np.concatenate((r, ra))
+    if scipy.sparse.issparse(jac) or scipy.sparse.issparse(a_mat):
+        if m + a_mat.shape[0] <= DENSE_MAX:
+            jac = jac.toarray() if scipy.sparse.issparse(jac) else jac
+            a_mat = a_mat.toarray() if scipy.sparse.issparse(a_mat) else a_mat
+        else:
+            a_sp = scipy.sparse.csr_matrix(a_mat)
+            kkt = scipy.sparse.bmat([[jac, a_sp.T], [a_sp, None]], format="csc")
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
+                return scipy.sparse.linalg.spsolve(kkt, rhs)[:m]
+    a_mat = np.asarray(a_mat, dtype=float)
+    kkt = np.block(
+        [[np.asarray(jac, dtype=float), a_mat.T], [a_mat, np.zeros((a_mat.shape[0],) * 2)]]
+    )
+    return _dense_step(kkt, -rhs)[:m]
+
+
 def _dense_step(jac, r: np.ndarray) -> np.ndarray:
     jac = np.asarray(jac, dtype=float)
     if jac.shape[0] == jac.shape[1]:
         try:
-            with np.errstate(all="ignore"):
+            # An ill-conditioned (not singular) Jacobian still gives a usable Newton step;
+            # the line search and the final residual check guard the result.
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
                 return scipy.linalg.solve(jac, -r, check_finite=True)
         except (scipy.linalg.LinAlgError, ValueError):
             pass
@@ -130,6 +155,7 @@ def solve(
     damping: float = 1.0,
     fixed_point_iter: int = 2000,
     switch_tol: float = 1e-6,
+    constraints: tuple[object, np.ndarray] | None = None,
     name: str = "system",
 ) -> tuple[np.ndarray, SolveReport]:
     """Solve ``residual(x) = 0``, optionally starting with a damped fixed-point iteration.
@@ -157,6 +183,13 @@ def solve(
         Maximum number of fixed-point iterations.
     switch_tol : float
         Fixed-point step size at which Newton takes over.
+    constraints : (A, b), optional
+        Linear equality constraints ``A x = b`` (``A``: ndarray or scipy sparse, shape
+        (c, m), full row rank) that hold at the solution, e.g. normalisation and
+        consistency conditions. Their violation counts in the residual, and each Newton
+        step solves the bordered system ``[[J, A^T], [A, 0]] [dx, mu] = [-r, b - A x]``;
+        when ``residual`` keeps the constrained set invariant, ``mu`` is zero and this is
+        Newton on the constrained manifold, with ``residual`` square and singular there.
     name : str
         Name of the system in the report and in error messages.
 
@@ -194,7 +227,19 @@ def solve(
             name=name,
         )
 
-    r = np.asarray(residual(x), dtype=float)
+    if constraints is not None:
+        a_mat, b_vec = constraints
+        b_vec = np.asarray(b_vec, dtype=float)
+
+        def total(xv):
+            return np.concatenate((np.asarray(residual(xv), dtype=float), a_mat @ xv - b_vec))
+    else:
+        a_mat = None
+
+        def total(xv):
+            return np.asarray(residual(xv), dtype=float)
+
+    r = total(x)
     res = _norm(r)
     if fixed_point is not None and res > tol:
         while n_fp < fixed_point_iter:
@@ -206,14 +251,18 @@ def solve(
             n_fp += 1
             if step <= switch_tol:
                 break
-        r = np.asarray(residual(x), dtype=float)
+        r = total(x)
         res = _norm(r)
 
     # A non-finite residual (res == inf) cannot be repaired by Newton: report it.
     while tol < res < np.inf and n_newton < max_iter:
-        jac = jacobian(x) if jacobian is not None else _fd_jacobian(residual, x, r)
+        m = r.size if a_mat is None else r.size - a_mat.shape[0]
+        jac = jacobian(x) if jacobian is not None else _fd_jacobian(residual, x, r[:m])
         try:
-            dx = np.asarray(_newton_step(jac, r), dtype=float)
+            if a_mat is None:
+                dx = np.asarray(_newton_step(jac, r), dtype=float)
+            else:
+                dx = _bordered_step(jac, a_mat, r[:m], r[m:])
         except (ValueError, np.linalg.LinAlgError, scipy.sparse.linalg.MatrixRankWarning):
             break
         if not np.all(np.isfinite(dx)):
@@ -224,7 +273,7 @@ def solve(
         lam = 1.0
         while True:
             x_new = x + lam * dx
-            r_new = np.asarray(residual(x_new), dtype=float)
+            r_new = total(x_new)
             res_new = _norm(r_new)
             if res_new < res or lam < 1e-4:
                 break

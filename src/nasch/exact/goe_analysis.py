@@ -1,0 +1,171 @@
+"""Garden-of-Eden analysis of small rings: counts, and minimal forbidden local patterns.
+
+A configuration (ordering R1234) is a Garden-of-Eden (GoE) state if no configuration leads
+to it in one update (:func:`nasch.goe.has_predecessor`). This module counts them on every
+ring up to a given length and derives, from the configurations that do have a predecessor,
+the minimal forbidden local patterns: the windows of consecutive cells that never occur in
+such a configuration and contain no shorter forbidden window. :func:`pattern_counts` then
+checks that "contains none of the patterns" reproduces the counts exactly, ring by ring.
+
+Cells are written as in the paper: ``.`` empty, a digit the velocity of the car there.
+
+References
+----------
+Sec. 3.4 of the paper (GoE states; the patterns ``(0,1)``, ``(1,1)`` for vmax = 1) and
+Fig. 11 (``0.2`` for vmax = 2).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..goe import has_predecessor
+from ..params import check_int, check_p, check_vmax
+
+__all__ = ["GoECount", "all_configurations", "forbidden_patterns", "goe_counts", "pattern_counts"]
+
+
+@dataclass(frozen=True)
+class GoECount:
+    """Number of configurations and of Garden-of-Eden ones on one ring."""
+
+    length: int
+    cars: int
+    vmax: int
+    configurations: int
+    garden_of_eden: int
+
+
+def all_configurations(length: int, vmax: int) -> np.ndarray:
+    """Every configuration of a ring as cell codes (0 empty, ``1 + v`` a car), ``(n, L)``."""
+    base = vmax + 2
+    codes = np.arange(base**length, dtype=np.int64)
+    cells = np.empty((codes.size, length), dtype=np.int64)
+    for j in range(length - 1, -1, -1):
+        cells[:, j] = codes % base
+        codes //= base
+    return cells
+
+
+def _has_predecessor_rows(cells: np.ndarray, vmax: int, p: float) -> np.ndarray:
+    length = cells.shape[1]
+    out = np.empty(len(cells), dtype=bool)
+    for i, row in enumerate(cells):
+        pos = np.flatnonzero(row)
+        out[i] = has_predecessor((pos, row[pos] - 1), vmax=vmax, p=p, length=length)
+    return out
+
+
+def goe_counts(vmax: int, p: float = 0.5, *, max_length: int) -> list[GoECount]:
+    """GoE counts for every ring ``1 <= L <= max_length`` and ``0 <= N <= L``.
+
+    Parameters
+    ----------
+    vmax : int
+    p : float, default 0.5
+        Only whether ``p`` is 0, 1 or in between matters.
+    max_length : int
+        ``(vmax + 2) ** max_length`` configurations are tested, one by one.
+
+    Returns
+    -------
+    list of GoECount
+    """
+    vmax, p = check_vmax(vmax), check_p(p)
+    max_length = check_int("max_length", max_length, low=1, high=12)
+    out = []
+    for length in range(1, max_length + 1):
+        cells = all_configurations(length, vmax)
+        ok = _has_predecessor_rows(cells, vmax, p)
+        cars = (cells > 0).sum(axis=1)
+        for n in range(length + 1):
+            sel = cars == n
+            out.append(GoECount(length, n, vmax, int(sel.sum()), int((~ok[sel]).sum())))
+    return out
+
+
+def _allowed(window: str, vmax: int, p: float, extra: int) -> bool:
+    """Does ``window`` occur in a ring configuration that has a predecessor?
+
+    The window is closed into rings of ``len(window) + k`` cells, ``k = 0..extra``, with
+    every filling of the ``k`` extra cells, emptier fillings first (they succeed soonest).
+    """
+    alphabet = "." + "".join(str(v) for v in range(vmax + 1))
+    for k in range(extra + 1):
+        fills = sorted(itertools.product(alphabet, repeat=k), key=lambda f: k - f.count("."))
+        for fill in fills:
+            if has_predecessor(window + "".join(fill), vmax=vmax, p=p):
+                return True
+    return False
+
+
+def forbidden_patterns(
+    vmax: int, p: float = 0.5, *, max_window: int | None = None, extra: int | None = None
+) -> list[str]:
+    """Minimal forbidden windows, found by exhaustive search over ring configurations.
+
+    A window of consecutive cells is forbidden if it occurs in no configuration with a
+    predecessor on any ring of up to ``len(window) + extra`` cells; it is minimal if no
+    shorter contiguous part of it is forbidden. Only windows all of whose parts are allowed
+    are searched, shortest first.
+
+    Parameters
+    ----------
+    vmax : int
+    p : float, default 0.5
+    max_window : int, default vmax + 2
+        Longest window considered (a GoE condition of :mod:`nasch.goe` spans a car, at most
+        ``vmax`` empty cells and the car ahead, ``vmax + 2`` cells).
+    extra : int, default vmax + 2
+        Cells added to close a window into a ring (enough room for the cars and gaps the
+        window's cars need behind and ahead of them).
+
+    Returns
+    -------
+    list of str
+        Sorted by length, then in the order ``.``, ``0``, ``1``, ...
+    """
+    vmax, p = check_vmax(vmax), check_p(p)
+    max_window = vmax + 2 if max_window is None else check_int("max_window", max_window, low=1)
+    extra = vmax + 2 if extra is None else check_int("extra", extra, low=0, high=8)
+    alphabet = "." + "".join(str(v) for v in range(vmax + 1))
+    forbidden: list[str] = []
+    for width in range(1, max_window + 1):
+        for chars in itertools.product(alphabet, repeat=width):
+            text = "".join(chars)
+            if any(f in text for f in forbidden):
+                continue  # not minimal
+            if not _allowed(text, vmax, p, extra):
+                forbidden.append(text)
+    return forbidden
+
+
+def pattern_counts(
+    patterns: list[str], vmax: int, *, max_length: int
+) -> dict[tuple[int, int], int]:
+    """Configurations per ``(L, N)`` that contain none of ``patterns`` (read cyclically).
+
+    Comparing with ``configurations - garden_of_eden`` of :func:`goe_counts` tells whether
+    the patterns describe the GoE states of these rings completely.
+    """
+    vmax = check_vmax(vmax)
+    base = vmax + 2
+    out = {}
+    for length in range(1, max_length + 1):
+        cells = all_configurations(length, vmax)
+        bad = np.zeros(len(cells), dtype=bool)
+        for pat in patterns:
+            code = 0
+            for ch in pat:
+                code = code * base + (0 if ch == "." else int(ch) + 1)
+            win = np.zeros((len(cells), length), dtype=np.int64)
+            for k in range(len(pat)):
+                win = win * base + np.roll(cells, -k, axis=1)
+            bad |= np.any(win == code, axis=1)
+        cars = (cells > 0).sum(axis=1)
+        for n in range(length + 1):
+            out[(length, n)] = int(((cars == n) & ~bad).sum())
+    return out

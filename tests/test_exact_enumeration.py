@@ -1,0 +1,177 @@
+"""Exact enumeration of small rings: chain invariants and a literal brute-force chain."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from nasch import ParameterError, has_predecessor
+from nasch.exact import exact_stationary
+from nasch.exact._chain import transition_matrix
+from nasch.exact._space import count_sequences, decode, enumerate_necklaces
+from nasch.exact.enumerate import _orbit_sizes, estimate_states
+
+CASES = [(1, 0.5, 6, 3), (2, 0.3, 8, 3), (2, 0.75, 7, 4), (3, 0.5, 9, 3), (3, 0.1, 6, 2)]
+
+
+@pytest.mark.parametrize(("vmax", "p", "length", "cars"), CASES)
+@pytest.mark.parametrize("image", [True, False])
+def test_rows_sum_to_one_and_orbits_count_all_sequences(vmax, p, length, cars, image):
+    rows = enumerate_necklaces(length, cars, vmax, image=image)
+    matrix = transition_matrix(rows, vmax, p)
+    np.testing.assert_allclose(np.asarray(matrix.sum(axis=1)).ravel(), 1.0, rtol=0, atol=1e-14)
+    # Every (gap, velocity) sequence with a marked car is one rotation of one necklace.
+    period = _orbit_sizes(rows, length) * cars // length
+    assert period.sum() == count_sequences(length, cars, vmax, image=image)
+
+
+@pytest.mark.parametrize(("vmax", "p", "length", "cars"), CASES)
+def test_stationary_vector_is_a_fixed_point(vmax, p, length, cars):
+    r = exact_stationary(vmax, p, length=length, cars=cars, return_distribution=True)
+    pi, matrix = r.extra["pi"], r.extra["matrix"]
+    assert r.residual <= 1e-12
+    assert np.max(np.abs(matrix.T @ pi - pi)) <= 1e-12
+    assert abs(pi.sum() - 1.0) < 1e-12 and pi.min() >= 0.0
+    assert r.extra["closed_classes"] == 1
+
+
+@pytest.mark.parametrize(("vmax", "p", "length", "cars"), CASES)
+def test_garden_of_eden_states_have_probability_zero(vmax, p, length, cars):
+    full = exact_stationary(
+        vmax, p, length=length, cars=cars, include_garden_of_eden=True, return_distribution=True
+    )
+    d, v = decode(full.extra["rows"], vmax)
+    n_goe = 0
+    for gaps_row, vel_row, prob in zip(d, v, full.extra["pi"], strict=True):
+        pos = np.concatenate([[0], np.cumsum(gaps_row[:-1] + 1)])
+        if not has_predecessor((pos, vel_row), vmax=vmax, p=p, length=length):
+            n_goe += 1
+            assert prob == 0.0
+    assert n_goe > 0
+    reduced = exact_stationary(vmax, p, length=length, cars=cars)
+    assert abs(full.flow - reduced.flow) < 1e-12
+    np.testing.assert_allclose(full.g, reduced.g, rtol=0, atol=1e-12)
+    assert full.recurrent_states == reduced.recurrent_states
+
+
+def _literal_step(pos, vel, length, vmax, brakes):
+    """R1-R4 written out for one choice of the random decisions."""
+    n = len(pos)
+    new_v = []
+    for i in range(n):
+        d = (pos[(i + 1) % n] - pos[i] - 1) % length
+        u = min(vel[i] + 1, vmax, d)
+        new_v.append(max(u - 1, 0) if brakes[i] else u)
+    moved = sorted(((pos[i] + new_v[i]) % length, new_v[i]) for i in range(n))
+    return tuple(x for x, _ in moved), tuple(w for _, w in moved)
+
+
+def _brute_force(vmax, p, length, cars):
+    """Stationary state of the chain on all configurations, no symmetry, by power iteration."""
+    configs = [
+        (pos, vel)
+        for pos in itertools.combinations(range(length), cars)
+        for vel in itertools.product(range(vmax + 1), repeat=cars)
+    ]
+    index = {c: i for i, c in enumerate(configs)}
+    t = np.zeros((len(configs), len(configs)))
+    for i, (pos, vel) in enumerate(configs):
+        for br in itertools.product((0, 1), repeat=cars):
+            k = sum(br)
+            t[i, index[_literal_step(pos, vel, length, vmax, br)]] += p**k * (1 - p) ** (cars - k)
+    pi = np.full(len(configs), 1.0 / len(configs))
+    for _ in range(20000):
+        new = pi @ t
+        if np.max(np.abs(new - pi)) < 1e-15:
+            break
+        pi = new
+    flow = sum(w * sum(vel) for w, (_, vel) in zip(pi, configs, strict=True)) / length
+    g = np.zeros(vmax + 1)
+    c3 = dict.fromkeys((f"{a}{b}{c}" for a in "01" for b in "01" for c in "01"), 0.0)
+    headway = np.zeros(length - cars + 1)
+    for w, (pos, vel) in zip(pi, configs, strict=True):
+        for x in vel:
+            g[x] += w / cars
+        occ = [0] * length
+        for x in pos:
+            occ[x] = 1
+        for j in range(length):
+            key = f"{occ[j]}{occ[(j + 1) % length]}{occ[(j + 2) % length]}"
+            c3[key] += w / length
+        for i in range(cars):
+            headway[(pos[(i + 1) % cars] - pos[i] - 1) % length] += w / cars
+    return flow, g, c3, headway
+
+
+@pytest.mark.parametrize(
+    ("vmax", "p", "length", "cars"), [(1, 0.4, 6, 3), (2, 0.5, 6, 2), (3, 0.2, 5, 2)]
+)
+def test_symmetry_reduced_chain_equals_literal_chain(vmax, p, length, cars):
+    flow, g, c3, headway = _brute_force(vmax, p, length, cars)
+    r = exact_stationary(vmax, p, length=length, cars=cars)
+    assert abs(r.flow - flow) < 1e-10
+    np.testing.assert_allclose(r.g, g, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r.headway_distribution, headway, rtol=0, atol=1e-10)
+    for key, value in c3.items():
+        assert abs(r.cluster3_occupation[key] - value) < 1e-10, key
+
+
+def test_consistency_of_the_observables():
+    r = exact_stationary(2, 0.5, length=10, cars=3)
+    c = 0.3
+    assert abs(r.flow - c * r.mean_velocity) < 1e-14
+    assert abs(r.g.sum() - 1) < 1e-14 and abs(r.headway_distribution.sum() - 1) < 1e-14
+    # Headway: each car occupies 1 + gap cells.
+    assert abs(r.headway_distribution @ (np.arange(8) + 1) - 1 / c) < 1e-12
+    occ = r.cluster3_occupation
+    assert abs(sum(occ.values()) - 1) < 1e-14
+    assert abs(occ["100"] + occ["101"] + occ["110"] + occ["111"] - c) < 1e-14
+    assert abs(occ["100"] - occ["001"]) < 1e-14 and abs(occ["110"] - occ["011"]) < 1e-14
+    assert abs(r.jam_sizes.sum() - 1) < 1e-14
+    # A jam of n cars has n - 1 zero gaps: mean jam size = N / (number of jams) = 1/(1 - P_0).
+    assert abs(r.jam_sizes @ np.arange(1, 4) - 1 / (1 - r.headway_distribution[0])) < 1e-12
+    np.testing.assert_allclose(r.headway_by_velocity.sum(axis=1), 1.0, atol=1e-14)
+    np.testing.assert_allclose(
+        r.headway_by_velocity.T @ r.velocity_distribution, r.headway_distribution, atol=1e-14
+    )
+
+
+def test_ordering_r2341_shifts_the_velocities():
+    a = exact_stationary(3, 0.5, length=9, cars=3, ordering="R1234")
+    b = exact_stationary(3, 0.5, length=9, cars=3, ordering="R2-R3-R4-R1")
+    assert b.ordering == "R2341" and b.velocity_distribution[0] == 0.0
+    np.testing.assert_allclose(b.velocity_distribution[1:3], a.g[0:2], atol=1e-15)
+    assert abs(b.velocity_distribution[3] - a.g[2] - a.g[3]) < 1e-15
+    np.testing.assert_allclose(b.g, a.g, atol=0)
+    assert b.flow == a.flow
+
+
+def test_deterministic_limits_depend_on_the_start():
+    with pytest.raises(ParameterError, match=r"p=1.0: the stationary state depends on the start"):
+        exact_stationary(2, 1.0, length=9, cars=3)
+    # Sec. 5.2: the metastable free state and the state at rest are both stationary at p=1.
+    moving = exact_stationary(2, 1.0, length=9, cars=3, initial="..1..1..1")
+    assert abs(moving.flow - 1 / 3) < 1e-14 and moving.recurrent_states == 1
+    stopped = exact_stationary(2, 1.0, length=9, cars=3, initial="..0..0..0")
+    assert stopped.flow == 0.0
+    # Sec. 5.1: at p=0 a megajam dissolves to the flow min(vmax c, 1 - c).
+    for length, cars in [(10, 4), (12, 3), (9, 2)]:
+        start = "0" * cars + "." * (length - cars)
+        r = exact_stationary(2, 0.0, length=length, cars=cars, initial=start)
+        c = cars / length
+        assert abs(r.flow - min(2 * c, 1 - c)) < 1e-14
+    # A Garden-of-Eden start ("0.2" of Fig. 11) is first updated once.
+    r = exact_stationary(2, 0.0, length=8, cars=2, initial="0.2.....")
+    assert abs(r.flow - 0.5) < 1e-14
+
+
+def test_too_large_state_space_is_refused_before_allocating():
+    states, _ = estimate_states(3, 0.5, length=40, cars=20)
+    with pytest.raises(ParameterError, match=rf"about {states} states .* limit is max_states="):
+        exact_stationary(3, 0.5, length=40, cars=20)
+    with pytest.raises(ParameterError, match=r"limit is max_transitions=10"):
+        exact_stationary(2, 0.5, length=10, cars=3, max_transitions=10)
+    with pytest.raises(ParameterError, match=r"cars must be an integer"):
+        exact_stationary(2, 0.5, length=10, cars=11)
+    with pytest.raises(ParameterError, match=r"initial must have cars=3"):
+        exact_stationary(2, 0.0, length=10, cars=3, initial="0.0.......")

@@ -190,7 +190,8 @@ def _choose_class(rows, matrix, labels, closed, params: Params, initial) -> int:
             return int(closed[0])
         raise ParameterError(
             f"p={params.p}: the stationary state depends on the start "
-            f"({len(closed)} recurrent classes); pass initial=<configuration>"
+            f"({len(closed)} recurrent classes); give an initial configuration "
+            "(initial=..., --initial)"
         )
     start = _initial_state(rows, params, initial)
     if start is None:

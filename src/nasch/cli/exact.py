@@ -1,0 +1,86 @@
+"""``nasch exact``: the exact stationary state of a small ring (or of any vmax=1 ring)."""
+
+from __future__ import annotations
+
+import argparse
+from fractions import Fraction
+
+from ..params import ParameterError
+from ._common import positive_int, print_json
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "exact",
+        help="exact stationary state of a finite ring (enumeration, or vmax=1 closed form)",
+        description=(
+            "Enumerate every configuration of --cars cars on a ring of --length cells, solve "
+            "the stationary state of one parallel update exactly and print flow, g, velocity, "
+            "headway, 3-cluster and jam-size distributions (the simulator's JSON keys). "
+            "--closed-form (vmax=1 only) uses the finite-ring product measure instead and "
+            "works for rings of any size; --fraction then prints exact rationals."
+        ),
+    )
+    parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
+    parser.add_argument("--p", required=True, help="braking probability, e.g. 0.5 or 1/3")
+    parser.add_argument("--length", type=positive_int, required=True, help="ring length L")
+    parser.add_argument("--cars", type=positive_int, required=True, help="number of cars N")
+    parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
+    parser.add_argument(
+        "--initial",
+        help="start configuration such as '..1..1..1' (selects the class at p=0 or p=1)",
+    )
+    parser.add_argument("--closed-form", action="store_true", help="vmax=1 finite-ring closed form")
+    parser.add_argument(
+        "--fraction", action="store_true", help="exact rationals (with --closed-form)"
+    )
+    parser.add_argument("--max-states", type=positive_int, help="largest state space to enumerate")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+
+
+def _parse_p(text: str) -> Fraction:
+    try:
+        return Fraction(text.strip())
+    except (ValueError, ZeroDivisionError):
+        raise ParameterError(
+            f"p must be a number in [0, 1] such as 0.5 or 1/3, got {text!r}"
+        ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    p = _parse_p(args.p)
+    if args.closed_form:
+        from ..exact.ring_vmax1 import ring_vmax1
+
+        if args.vmax != 1:
+            raise ParameterError(f"--closed-form needs vmax=1, got vmax={args.vmax}")
+        result = ring_vmax1(
+            p, length=args.length, cars=args.cars, fraction=args.fraction, ordering=args.ordering
+        )
+    else:
+        from ..exact.enumerate import DEFAULT_MAX_STATES, exact_stationary
+
+        if args.fraction:
+            raise ParameterError(
+                "--fraction needs --closed-form (the enumeration is solved in floating point)"
+            )
+        result = exact_stationary(
+            args.vmax,
+            float(p),
+            length=args.length,
+            cars=args.cars,
+            ordering=args.ordering,
+            initial=args.initial,
+            max_states=args.max_states or DEFAULT_MAX_STATES,
+        )
+    data = result.to_json()
+    if args.json:
+        print_json(data)
+        return 0
+    width = max(len(k) for k in data)
+    for key, value in data.items():
+        if isinstance(value, list) and len(value) > 12:
+            value = [*value[:12], "..."]
+        print(f"{key:<{width}}  {value}")
+    return 0

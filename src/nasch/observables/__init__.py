@@ -1,0 +1,50 @@
+"""Observables of the Monte Carlo engine: names, and estimates with standard errors.
+
+The counting happens in the compiled kernels (:mod:`nasch._measure`); this package turns the
+counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
+"""
+
+from __future__ import annotations
+
+from .estimators import correlation_length, drift, normalised, ratio, samples
+
+__all__ = [
+    "DEFAULT_OBSERVABLES",
+    "OBSERVABLES",
+    "check_observables",
+    "correlation_length",
+    "drift",
+    "normalised",
+    "ratio",
+    "samples",
+]
+
+#: Observable groups :func:`nasch.simulate.simulate` can measure. ``flow`` (flow, mean
+#: velocity, g_alpha, velocity distribution) and ``detector`` (local flow, time headways)
+#: cost nearly nothing and are always measured. ``headway``: P_n, P_n(v) and the occupation
+#: 3-clusters, every step. ``jams``: jam sizes and distances between jams, every
+#: ``sample_every``-th step. ``correlation`` (range ``correlation_range``) and ``clusters``
+#: (cell-state clusters of ``cluster_size`` cells): from the cell array, every
+#: ``sample_every``-th step.
+OBSERVABLES = ("flow", "detector", "headway", "jams", "correlation", "clusters")
+
+#: What ``simulate`` measures by default: everything the CLI's JSON prints.
+DEFAULT_OBSERVABLES = ("flow", "detector", "headway", "jams")
+
+
+def check_observables(observables) -> frozenset[str]:
+    """Validate a collection of observable names (``None``: the defaults)."""
+    from ..params import ParameterError
+
+    if observables is None:
+        return frozenset(DEFAULT_OBSERVABLES)
+    if isinstance(observables, str):
+        observables = [x for x in observables.replace(",", " ").split() if x]
+    chosen = set()
+    for name in observables:
+        if name not in OBSERVABLES:
+            raise ParameterError(
+                f"observables must be among {', '.join(OBSERVABLES)}, got {name!r}"
+            )
+        chosen.add(name)
+    return frozenset(chosen | {"flow", "detector"})

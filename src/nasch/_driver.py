@@ -1,0 +1,101 @@
+"""The compiled driver: warm-up and measurement of independent replicas, in parallel.
+
+Replicas run in a ``prange`` loop, each with its own configuration, generator state and
+slice of every accumulator, and nothing is reduced across replicas inside the kernel: the
+counts (hence every estimate) are bit-identical whatever the number of threads.
+Accumulators have a leading ``(replica, block)`` shape; step ``t`` of the measurement
+belongs to block ``t * blocks // steps``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ._kernels import advance, random_buffer_words
+from ._measure import measure_cars, measure_cells, measure_jams
+
+__all__ = ["run_replicas", "run_spacetime"]
+
+
+@njit(cache=True, parallel=True)
+def run_replicas(
+    pos, vel, states, last, length, vmax, mode, threshold, warmup, t0, t1, steps, every,
+    hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters,
+    shift_acc, cluster_size, cluster_base, do_cars, do_jams, do_cells,
+):  # fmt: skip
+    """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
+
+    ``steps`` is the length of the whole measurement (it fixes the blocks), so a run can be
+    made in segments. ``pos``/``vel`` (replicas, cars) hold the configurations and receive
+    the new ones; ``states`` advance in place; ``last`` (replicas,) carries the step of the
+    last detector passage (-1: none yet) from one segment to the next.
+
+    Per step: ``crossings`` and ``time_headway`` (steps between successive cars passing the
+    bond between cell ``length - 1`` and cell 0; the last bin counts longer ones) always,
+    ``hist``/``pairs`` (:func:`measure_cars`) if ``do_cars``. Every ``every``-th step (and
+    counted in ``samples``): :func:`measure_jams` if ``do_jams``, :func:`measure_cells` if
+    ``do_cells``.
+    """
+    replicas = pos.shape[0]
+    blocks = hist.shape[1]
+    tmax = time_headway.shape[2] - 1
+    pad = max(corr.shape[2] - 1, cluster_size - 1, 0)
+    for r in prange(replicas):
+        src = pos[r].copy()
+        dst = np.empty_like(src)
+        v = vel[r].copy()
+        state = states[r]
+        rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+        cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
+        for _ in range(warmup):
+            advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            src, dst = dst, src
+        prev = last[r]
+        for t in range(t0, t1):
+            b = t * blocks // steps
+            c = advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            src, dst = dst, src
+            if c > 0:
+                crossings[r, b] += c
+                if prev >= 0:
+                    time_headway[r, b, min(t - prev, tmax)] += 1
+                prev = t
+            if do_cars:
+                pairs[r, b] += measure_cars(src, v, length, hist[r, b])
+            if t % every == 0:
+                samples[r, b] += 1
+                if do_jams:
+                    measure_jams(src, v, length, jams[r, b], jam_dist[r, b])
+                if do_cells:
+                    measure_cells(
+                        src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],
+                        cluster_size, cluster_base,
+                    )  # fmt: skip
+        last[r] = prev
+        pos[r, :] = src
+        vel[r, :] = v
+
+
+@njit(cache=True)
+def run_spacetime(pos, vel, state, length, vmax, mode, threshold, warmup, out):
+    """Warm up, then record ``out.shape[0]`` steps: ``out[t, x]`` = velocity or -1 (empty).
+
+    Row 0 is the configuration after the warm-up; each later row one step (R1-R4) on.
+    """
+    src = pos.copy()
+    dst = np.empty_like(src)
+    v = vel.copy()
+    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+    for _ in range(warmup):
+        advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+        src, dst = dst, src
+    for t in range(out.shape[0]):
+        if t > 0:
+            advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            src, dst = dst, src
+        out[t, :] = -1
+        for i in range(src.shape[0]):
+            out[t, src[i]] = v[i]
+    pos[:] = src
+    vel[:] = v

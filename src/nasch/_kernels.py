@@ -1,0 +1,160 @@
+"""Compiled NaSch kernels: plain arrays and scalars in, arrays out; no objects, globals or I/O.
+
+A ring configuration is held car by car: ``pos`` (int32 cells in ``[0, length)``) and ``vel``
+(int32 velocities), car ``i + 1`` (cyclically) being the car ahead of car ``i``. Cars never
+overtake, so this order is permanent and the gap of car ``i`` is
+``(pos[i + 1] - pos[i] - 1) mod length`` (``length - 1`` for a single car).
+
+One time step applies R1-R4 to all cars in parallel (the paper's Sec. 2):
+``v <- min(v + 1, vmax, gap)``, then ``v <- max(v - 1, 0)`` with probability ``p``, then
+``x <- x + v``. New positions go to a second buffer so that every car sees the old
+configuration. Random numbers are drawn in chunks of :data:`CHUNK` cars from the replica's
+lane-parallel generator (:mod:`nasch._rng`), one 32-bit number per car and step; for
+``p = 0`` and ``p = 1`` none are drawn (``mode`` 0 and 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._rng import LANES, fill_uint32
+
+__all__ = [
+    "CHUNK",
+    "MODE_ALWAYS",
+    "MODE_NEVER",
+    "MODE_RANDOM",
+    "advance",
+    "brake_mode",
+    "random_buffer_words",
+]
+
+#: Cars per chunk of random numbers (keeps the buffer in the L1 cache).
+CHUNK = 1024
+MODE_NEVER, MODE_ALWAYS, MODE_RANDOM = 0, 1, 2
+
+
+def brake_mode(p: float) -> int:
+    """Kernel mode for braking probability ``p``: exact limits draw no random numbers."""
+    if p == 0.0:
+        return MODE_NEVER
+    if p == 1.0:
+        return MODE_ALWAYS
+    return MODE_RANDOM
+
+
+@njit(cache=True)
+def random_buffer_words() -> int:
+    """Length of the uint64 scratch buffer that holds one chunk of random numbers."""
+    return CHUNK // 2 + LANES
+
+
+@njit(cache=True, inline="always")
+def _gap(x, nxt, length):
+    g = nxt - x - 1
+    return g + length * (g < 0)
+
+
+# The update loops index with uint64: numba then knows no index is negative, drops the
+# wrap-around branch of signed indexing and LLVM vectorises the loop (about 3x faster).
+@njit(cache=True, inline="always")
+def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
+    # Every intermediate is cast back to int32: numba widens int32 arithmetic to int64, and
+    # the casts let LLVM narrow it again, doubling the SIMD width.
+    crossed = 0
+    one = np.uint64(1)
+    ua = np.uint64(a)
+    i32 = np.int32
+    L = i32(length)
+    vm = i32(vmax)
+    th = np.uint32(threshold)
+    for i in range(ua, np.uint64(hi)):
+        x = src[i]
+        g = i32(src[i + one] - x - i32(1))
+        g = i32(g + L * i32(g < 0))
+        v = i32(min(i32(vel[i] + i32(1)), vm, g))
+        v = i32(v - i32((r32[i - ua] < th) & (v > 0)))
+        y = i32(x + v)
+        over = i32(y >= L)
+        crossed += over
+        dst[i] = i32(y - L * over)
+        vel[i] = v
+    return crossed
+
+
+@njit(cache=True, inline="always")
+def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
+    crossed = 0
+    one = np.uint64(1)
+    i32 = np.int32
+    L = i32(length)
+    vm = i32(vmax)
+    brake = i32(1) if always else i32(0)
+    for i in range(np.uint64(a), np.uint64(hi)):
+        x = src[i]
+        g = i32(src[i + one] - x - i32(1))
+        g = i32(g + L * i32(g < 0))
+        v = i32(max(i32(min(i32(vel[i] + i32(1)), vm, g) - brake), i32(0)))
+        y = i32(x + v)
+        over = i32(y >= L)
+        crossed += over
+        dst[i] = i32(y - L * over)
+        vel[i] = v
+    return crossed
+
+
+@njit(cache=True)
+def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
+    """One parallel update R1-R4 of all cars: ``src`` positions -> ``dst``; ``vel`` in place.
+
+    Parameters
+    ----------
+    src, dst : ndarray of int32, shape (cars,)
+        Old and new positions (distinct arrays).
+    vel : ndarray of int32, shape (cars,)
+        Velocities, replaced by the new ones (= the distance each car moved).
+    length, vmax : int
+    mode : int
+        :data:`MODE_NEVER` (p = 0), :data:`MODE_ALWAYS` (p = 1) or :data:`MODE_RANDOM`.
+    threshold : int
+        A car brakes (R3) when its uniform 32-bit number is below ``threshold``.
+    state : ndarray of uint64, shape (4, LANES)
+        Generator state of this replica, advanced in place.
+    rbuf : ndarray of uint64, shape (random_buffer_words(),)
+        Scratch space.
+
+    Returns
+    -------
+    int
+        Cars that crossed the detector bond between cell ``length - 1`` and cell 0 (0 or 1,
+        since R2 forbids two cars passing one bond in the same step).
+    """
+    n = src.shape[0]
+    if n == 0:
+        return 0
+    r32 = rbuf.view(np.uint32)
+    first = src[0]  # the car ahead of the last car (itself if it is alone)
+    crossed = 0
+    for a in range(0, n, CHUNK):
+        b = min(a + CHUNK, n)
+        if mode == MODE_RANDOM:
+            words = ((b - a + 1) // 2 + LANES - 1) // LANES * LANES
+            fill_uint32(state, rbuf, words)
+        hi = min(b, n - 1)
+        if mode == MODE_RANDOM:
+            crossed += _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold)
+        else:
+            crossed += _fixed_range(src, dst, vel, a, hi, length, vmax, mode == MODE_ALWAYS)
+        if b == n:  # the last car, whose car ahead is car 0
+            i = n - 1
+            x = src[i]
+            v = min(vel[i] + 1, vmax, _gap(x, first, length))
+            if mode == MODE_ALWAYS or (mode == MODE_RANDOM and r32[i - a] < threshold):
+                v = max(v - 1, 0)
+            y = x + v
+            over = y >= length
+            crossed += over
+            dst[i] = y - length * over
+            vel[i] = v
+    return crossed

@@ -1,0 +1,143 @@
+"""Compiled measurement passes over one configuration (car arrays as in :mod:`nasch._kernels`).
+
+Each pass adds counts to integer histograms; normalisation and error bars happen in
+:mod:`nasch.observables`. All indices are clipped to the histogram's last bin, which therefore
+counts "this value or more" when a histogram is shorter than the largest possible value.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = ["measure_cars", "measure_cells", "measure_jams"]
+
+
+@njit(cache=True)
+def measure_cars(pos, vel, length, hist):
+    """Joint counts of (velocity, gap) and the number of consecutive zero-gap pairs.
+
+    Parameters
+    ----------
+    pos, vel : ndarray of int32, shape (cars,)
+    length : int
+    hist : ndarray of int64, shape (vmax + 1, H)
+        ``hist[v, min(gap, H - 1)] += 1`` for every car. Its marginals are the velocity
+        distribution (R1234: velocity = distance moved) and the headway distribution.
+
+    Returns
+    -------
+    int
+        Cars ``i`` with ``gap[i - 1] == 0`` and ``gap[i] == 0``: the occupation 3-cluster
+        ``111`` (the other seven 3-clusters follow from the gap histogram and this count).
+    """
+    n = pos.shape[0]
+    if n == 0:
+        return 0
+    hmax = hist.shape[1] - 1
+    g_last = (pos[0] - pos[n - 1] - 1) % length
+    if n == 1:
+        g_last = length - 1
+    prev_zero = g_last == 0
+    pairs = 0
+    for i in range(n - 1):
+        g = pos[i + 1] - pos[i] - 1
+        if g < 0:
+            g += length
+        hist[vel[i], min(g, hmax)] += 1
+        zero = g == 0
+        pairs += zero & prev_zero
+        prev_zero = zero
+    hist[vel[n - 1], min(g_last, hmax)] += 1
+    pairs += (g_last == 0) & prev_zero
+    return pairs
+
+
+@njit(cache=True)
+def measure_jams(pos, vel, length, jam_hist, dist_hist):
+    """Compact jams (runs of consecutive occupied cells) and distances between stopped cars.
+
+    ``jam_hist[min(n, last)] += 1`` for every run of ``n`` occupied cells bounded by empty
+    cells (a full ring counts as one run of ``length``). ``dist_hist[min(d, last)] += 1`` for
+    every stopped car (velocity 0) and the distance ``d`` in cells to the next stopped car
+    ahead (``length`` if it is the only one), as in the paper's Sec. 4.5.
+    """
+    n = pos.shape[0]
+    if n == 0:
+        return
+    jmax = jam_hist.shape[0] - 1
+    dmax = dist_hist.shape[0] - 1
+    # Start after a car with a non-empty gap, so that no run straddles the start.
+    start = -1
+    for i in range(n):
+        nxt = pos[(i + 1) % n] if n > 1 else pos[i] + length
+        if (nxt - pos[i] - 1) % length != 0 or (n == 1 and length > 1):
+            start = i
+            break
+    if start < 0:  # full ring: one jam of all cars
+        jam_hist[min(n, jmax)] += 1
+    else:
+        run = 0
+        for t in range(1, n + 1):
+            j = (start + t) % n
+            run += 1
+            nxt = pos[(j + 1) % n]
+            g = (nxt - pos[j] - 1) % length
+            if n == 1:
+                g = length - 1
+            if g != 0:
+                jam_hist[min(run, jmax)] += 1
+                run = 0
+    first = -1
+    for i in range(n):
+        if vel[i] == 0:
+            first = i
+            break
+    if first < 0:
+        return
+    last = first
+    for t in range(1, n + 1):
+        j = (first + t) % n
+        if vel[j] == 0:
+            d = (pos[j] - pos[last] - 1) % length + 1
+            dist_hist[min(d, dmax)] += 1
+            last = j
+
+
+@njit(cache=True)
+def measure_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size, base):
+    """Cell-based observables: density correlations and n-cluster state counts.
+
+    Parameters
+    ----------
+    cells : ndarray of int64, shape (length + pad,)
+        Scratch; ``pad`` is at least ``max(len(corr) - 1, size - 1)``.
+    corr : ndarray of int64, shape (R + 1,)
+        ``corr[r] += sum_j n_j n_{j+r}`` (occupation numbers, periodic).
+    clusters : ndarray of int64, shape (base**size,)
+        Counts of the states of ``size`` consecutive cells, the code being the base-``base``
+        number with the leftmost cell most significant. A cell state is 0 for an empty cell,
+        else ``v + 1`` (R1234, ``base = vmax + 2``) or ``min(v + 1, vmax)`` (R2341, the state
+        after acceleration, ``base = vmax + 1``; ``shift_acc`` true).
+    """
+    n = pos.shape[0]
+    pad = cells.shape[0] - length
+    cells[:] = 0
+    for i in range(n):
+        v = vel[i]
+        cells[pos[i]] = min(v + 1, vmax) if shift_acc else v + 1
+    for j in range(pad):
+        cells[length + j] = cells[j % length]
+    rmax = corr.shape[0] - 1
+    if rmax >= 0:
+        for i in range(n):
+            x = pos[i]
+            for r in range(rmax + 1):
+                corr[r] += cells[x + r] != 0
+    if size > 0:
+        top = base ** (size - 1)
+        code = 0
+        for j in range(size - 1):
+            code = code * base + cells[j]
+        for j in range(size - 1, length + size - 1):
+            code = (code % top) * base + cells[j]
+            clusters[code] += 1

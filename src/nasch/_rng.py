@@ -1,0 +1,81 @@
+"""A lane-parallel xoshiro256++ generator for the compiled kernels.
+
+Each replica owns ``LANES`` independent xoshiro256++ streams held in a ``(4, LANES)``
+``uint64`` array. :func:`fill_uint32` advances all lanes together, so the compiler turns the
+lane loop into SIMD instructions (xoshiro256++ needs only additions, shifts, rotations and
+xors, all of which vectorise). Every 64-bit output yields two 32-bit uniform numbers; a brake
+decision with probability ``p`` is ``u < threshold`` with ``threshold = round(p * 2**32)``,
+so ``p`` is realised to within ``2**-33``.
+
+The states are seeded from a :class:`numpy.random.SeedSequence` per replica; nothing here is
+global, and the stream of a replica does not depend on how many threads run.
+
+References
+----------
+D. Blackman and S. Vigna, "Scrambled linear pseudorandom number generators",
+ACM Trans. Math. Softw. 47, 36 (2021).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["LANES", "brake_threshold", "fill_uint32", "seed_lanes"]
+
+#: Independent xoshiro256++ streams per replica (two or four SIMD registers of uint64).
+LANES = 16
+
+
+def seed_lanes(seq: np.random.SeedSequence) -> np.ndarray:
+    """The ``(4, LANES)`` uint64 state of one replica, drawn from ``seq``."""
+    state = seq.generate_state(4 * LANES, dtype=np.uint64).reshape(4, LANES)
+    # xoshiro's only forbidden state is all-zero; replace such a lane (probability 2**-256).
+    dead = ~state.any(axis=0)
+    state[0, dead] = np.uint64(0x9E3779B97F4A7C15)
+    return state
+
+
+def brake_threshold(p: float) -> int:
+    """``round(p * 2**32)`` clipped to ``[0, 2**32 - 1]``: ``u < threshold`` has probability p.
+
+    Only used for ``0 < p < 1``; the kernels treat ``p = 0`` and ``p = 1`` exactly and draw
+    no random numbers there.
+    """
+    return int(min(max(round(p * 2.0**32), 0), 2**32 - 1))
+
+
+@njit(cache=True, inline="always")
+def _rotl(x, k):
+    return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
+
+
+@njit(cache=True)
+def fill_uint32(state: np.ndarray, out64: np.ndarray, words: int) -> None:
+    """Write ``words`` (a multiple of ``LANES``) 64-bit outputs into ``out64``.
+
+    ``out64.view(np.uint32)`` then holds ``2 * words`` uniform 32-bit numbers. Lane ``l``
+    writes the positions ``l, l + LANES, ...``, so the result depends only on the state.
+    """
+    s0 = state[0]
+    s1 = state[1]
+    s2 = state[2]
+    s3 = state[3]
+    for b in range(0, words, LANES):
+        for lane in range(LANES):
+            a0 = s0[lane]
+            a1 = s1[lane]
+            a2 = s2[lane]
+            a3 = s3[lane]
+            out64[b + lane] = _rotl(a0 + a3, 23) + a0
+            t = a1 << np.uint64(17)
+            a2 ^= a0
+            a3 ^= a1
+            a1 ^= a2
+            a0 ^= a3
+            a2 ^= t
+            a3 = _rotl(a3, 45)
+            s0[lane] = a0
+            s1[lane] = a1
+            s2[lane] = a2
+            s3[lane] = a3

@@ -1,0 +1,107 @@
+"""Estimates with standard errors from the kernel's integer counts.
+
+The kernel accumulates every count per ``(replica, block)``. :func:`samples` turns such an
+array into independent samples: with two or more replicas the blocks of a replica are summed
+and the replicas are the samples (their random streams are independent, so this error bar is
+exact up to the replica count); with a single replica the blocks are the samples (blocking;
+valid when a block is much longer than the autocorrelation time, which the drift check and
+the block count of the caller make plausible, not certain). Every ratio (a distribution
+normalised by its total) is formed per sample and then averaged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..estimates import Estimate
+
+__all__ = [
+    "correlation_length",
+    "drift",
+    "normalised",
+    "ratio",
+    "samples",
+]
+
+
+def samples(counts: np.ndarray, *, by_replica: bool) -> np.ndarray:
+    """``(replicas, blocks, ...)`` counts -> ``(samples, ...)`` float samples."""
+    counts = np.asarray(counts, dtype=np.float64)
+    if by_replica:
+        return counts.sum(axis=1)
+    return counts[0]
+
+
+def ratio(numerator: np.ndarray, denominator: np.ndarray) -> Estimate:
+    """Mean and standard error over samples of ``numerator / denominator``.
+
+    ``denominator`` has shape ``(samples,)`` and broadcasts over the trailing axes of
+    ``numerator``; a zero denominator gives NaN for that sample.
+    """
+    den = np.asarray(denominator, dtype=np.float64)
+    den = den.reshape(den.shape + (1,) * (np.ndim(numerator) - den.ndim))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = np.where(den > 0, numerator / np.where(den > 0, den, 1.0), np.nan)
+    return Estimate.from_samples(x, axis=0)
+
+
+def normalised(counts: np.ndarray, axis: int = -1) -> Estimate:
+    """A distribution from ``(samples, ...)`` counts, normalised per sample along ``axis``."""
+    counts = np.asarray(counts, dtype=np.float64)
+    total = counts.sum(axis=axis, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = np.where(total > 0, counts / np.where(total > 0, total, 1.0), np.nan)
+    return Estimate.from_samples(x, axis=0)
+
+
+def drift(first: Estimate, second: Estimate) -> float:
+    """``(second - first) / sqrt(se1^2 + se2^2)``: the change between two halves in errors."""
+    se = np.hypot(first.stderr, second.stderr)
+    if not np.isfinite(se) or se == 0.0:
+        diff = float(second.value) - float(first.value)
+        return 0.0 if diff == 0.0 else float("nan")
+    return float((second.value - first.value) / se)
+
+
+def _fit_xi(corr: np.ndarray, stderr: np.ndarray) -> float:
+    """Fit ``|C(r)| = A exp(-r / xi)`` over the leading run of ``r >= 1`` with ``|C| > 3 se``."""
+    r = np.arange(corr.shape[0])
+    ok = (np.abs(corr) > 3.0 * stderr) & (r >= 1) & np.isfinite(corr)
+    if not ok[1:].any() or not ok[1]:
+        return float("nan")
+    stop = 1
+    while stop < corr.shape[0] and ok[stop]:
+        stop += 1
+    rr = r[1:stop]
+    if rr.size < 2:
+        return float("nan")
+    y = np.log(np.abs(corr[1:stop]))
+    w = (np.abs(corr[1:stop]) / stderr[1:stop]) ** 2  # var(ln|C|) ~ (se / C)^2
+    slope = np.polyfit(rr, y, 1, w=np.sqrt(w))[0]
+    return float(-1.0 / slope) if slope < 0 else float("nan")
+
+
+def correlation_length(corr_samples: np.ndarray) -> Estimate:
+    """Correlation length from ``(samples, R + 1)`` samples of ``<n_j n_{j+r}> - c^2``.
+
+    The value is the fit to the sample mean (``|C(r)| ~ exp(-r / xi)`` over the leading
+    range where ``C`` is nonzero by more than three standard errors); the standard error is
+    the jackknife over samples (NaN with fewer than three samples).
+
+    References
+    ----------
+    The paper's Sec. 4.3, the definition after Eq. (corrlength).
+    """
+    est = Estimate.from_samples(corr_samples, axis=0)
+    value = _fit_xi(np.asarray(est.value), np.asarray(est.stderr))
+    k = corr_samples.shape[0]
+    if k < 3 or not np.isfinite(value):
+        return Estimate(value, float("nan"))
+    jack = []
+    for i in range(k):
+        rest = Estimate.from_samples(np.delete(corr_samples, i, axis=0), axis=0)
+        jack.append(_fit_xi(np.asarray(rest.value), np.asarray(rest.stderr)))
+    jack = np.asarray(jack)
+    if not np.all(np.isfinite(jack)):
+        return Estimate(value, float("nan"))
+    return Estimate(value, float(np.sqrt((k - 1) / k * np.sum((jack - jack.mean()) ** 2))))

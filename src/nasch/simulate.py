@@ -1,0 +1,323 @@
+"""Monte Carlo simulation of the NaSch model: validate once, allocate, run the kernel, wrap.
+
+:func:`simulate` runs independent replicas of a ring in parallel (one thread per replica,
+each with its own random stream spawned from one :class:`numpy.random.SeedSequence`), warms
+them up, measures the observables inside the compiled kernel and returns a
+:class:`~nasch.observables.result.SimulationResult` whose every number is an
+:class:`~nasch.estimates.Estimate`. :func:`spacetime` records a space-time diagram.
+
+Defaults and why
+----------------
+``steps=20000`` and ``replicas=4``: four independent streams give a standard error from
+independent samples (no autocorrelation assumption), and 2·10^4 steps put the flow error
+near 10^-4 at ``length=10^4``. ``warmup=None`` means ``max(10000, 2 * length)``: from a
+random start the NaSch model relaxes on a time that grows with the ring (density waves and
+jams have to travel around it; near the flow maximum and for p near 0 or 1 a fixed 10^4 steps
+biases the flow by a few 10^-4 at length 2·10^4), so the warm-up grows with the length. Every
+result carries a drift check (first half of the measurement against the second, in standard
+errors) and a warning when it exceeds :data:`DRIFT_LIMIT`; a warning means: warm up longer.
+"""
+
+from __future__ import annotations
+
+import itertools
+import numbers
+from collections.abc import Iterable
+
+import numpy as np
+
+from ._driver import run_replicas, run_spacetime
+from ._kernels import brake_mode
+from ._rng import brake_threshold, seed_lanes
+from .lattice import INITS, initial_configuration, parse_configuration
+from .observables import check_observables
+from .observables.result import DRIFT_LIMIT, Counts, SimulationResult
+from .params import ParameterError, Params, check_int, check_ordering
+
+__all__ = ["DRIFT_LIMIT", "SimulationResult", "make_params", "simulate", "spacetime"]
+
+#: Histograms (gaps, jam sizes, distances, time headways) keep values up to this; their last
+#: bin counts larger values too when the ring allows larger ones.
+HIST_MAX = 4096
+
+
+def make_params(
+    vmax: int,
+    p: float,
+    *,
+    length: int | None = None,
+    density: float | None = None,
+    cars: int | None = None,
+    init: str = "random",
+) -> tuple[Params, np.ndarray | None, np.ndarray | None]:
+    """Validated parameters, and the configuration if ``init`` is a configuration string."""
+    if isinstance(init, str) and init not in INITS:
+        vmax = check_int("vmax", vmax, low=1)
+        pos, vel = parse_configuration(init, vmax=vmax)
+        for name, given, actual in (("length", length, len(init)), ("cars", cars, pos.size)):
+            if given is not None and given != actual:
+                raise ParameterError(
+                    f"{name}={given} contradicts the configuration string ({name} {actual})"
+                )
+        if density is not None and abs(density - pos.size / len(init)) > 0.5 / len(init):
+            raise ParameterError(
+                f"density={density} contradicts the configuration string "
+                f"(density {pos.size / len(init)})"
+            )
+        return Params(vmax=vmax, p=p, length=len(init), cars=pos.size), pos, vel
+    if not isinstance(init, str):
+        raise ParameterError(
+            f"init must be one of {', '.join(INITS)} or a configuration string, got {init!r}"
+        )
+    if length is None:
+        raise ParameterError("length must be given (an integer >= 1), got None")
+    if (density is None) == (cars is None):
+        raise ParameterError(
+            f"give exactly one of density (in [0, 1]) and cars, got density={density!r}, "
+            f"cars={cars!r}"
+        )
+    if cars is not None:
+        length = check_int("length", length, low=1)
+        cars = check_int("cars", cars, low=0, high=length)
+        return Params(vmax=vmax, p=p, length=length, cars=cars), None, None
+    return Params.from_density(vmax=vmax, p=p, length=length, density=density), None, None
+
+
+def _seed_sequence(seed) -> np.random.SeedSequence:
+    if seed is None:
+        return np.random.SeedSequence()
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ParameterError(f"seed must be a non-negative integer or None, got {seed!r}")
+    return np.random.SeedSequence(int(seed))
+
+
+def simulate(
+    vmax: int,
+    p: float,
+    *,
+    length: int | None = None,
+    density: float | None = None,
+    cars: int | None = None,
+    steps: int = 20000,
+    warmup: int | None = None,
+    replicas: int = 4,
+    seed: int | None = None,
+    init: str = "random",
+    ordering: str = "R1234",
+    observables: Iterable[str] | None = None,
+    correlation_range: int = 20,
+    cluster_size: int = 3,
+    sample_every: int = 10,
+    blocks: int | None = None,
+    threads: int | None = None,
+    progress: bool = False,
+) -> SimulationResult:
+    """Simulate the NaSch model on a ring and estimate its stationary observables.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability of R3, in [0, 1]; p = 0 and p = 1 draw no random numbers.
+    length : int, optional
+        Ring length in cells (fixed by ``init`` when that is a configuration string).
+    density, cars : float or int, optional
+        Exactly one of them; a density is rounded to a whole number of cars (reported in
+        ``result.params``).
+    steps : int
+        Measured time steps per replica, ``>= 1``.
+    warmup : int, optional
+        Steps discarded before measuring; ``None``: ``max(10000, 2 * length)`` (module
+        docstring).
+    replicas : int
+        Independent rings, each with its own random stream, run in parallel; ``>= 2`` gives
+        error bars from independent samples, 1 from ``blocks`` blocks of the single run.
+    seed : int, optional
+        Root of the ``SeedSequence`` from which every replica's stream is spawned; the same
+        seed gives bit-identical results for any ``threads``. ``None``: fresh entropy (the
+        seed used is reported in ``result.seed``).
+    init : str
+        ``"random"`` (random cells, velocity 0), ``"random-velocities"``, ``"homogeneous"``
+        (gaps differ by at most one), ``"megajam"`` or a configuration string such as
+        ``"..1..1..1.."``, which fixes ``length`` and ``cars``.
+    ordering : {"R1234", "R2341"}
+        Observation ordering for the velocity-resolved observables: after the move
+        (velocities 0..vmax) or after acceleration (no car at rest).
+    observables : iterable of str, optional
+        Among :data:`nasch.observables.OBSERVABLES`; ``None``: the defaults
+        (``flow, detector, headway, jams``).
+    correlation_range : int
+        Largest distance ``r`` of the density correlation (observable ``correlation``).
+    cluster_size : int
+        Cells per cluster, 1..5, for the cell-state cluster probabilities (``clusters``).
+    sample_every : int
+        Jams, correlations and cell clusters are measured every ``sample_every``-th step
+        (their error bars come from the same independent samples, so they account for it).
+    blocks : int, optional
+        Blocks per replica (even, >= 2); ``None``: 2 with several replicas (halves for the
+        drift check), 10 with one replica (blocking error bars).
+    threads : int, optional
+        Threads for the replicas; ``None``: numba's current setting.
+    progress : bool
+        Show a progress bar (tqdm) on stderr.
+
+    Returns
+    -------
+    SimulationResult
+
+    References
+    ----------
+    Rules R1-R4 of the paper's Sec. 2; observables of Secs. 3.2, 4 and 5.
+
+    Examples
+    --------
+    >>> r = simulate(1, 0.5, length=200, density=0.5, steps=2000, warmup=500, seed=1)
+    >>> round(r.flow.value, 2)
+    0.15
+    """
+    params, cfg_pos, cfg_vel = make_params(
+        vmax, p, length=length, density=density, cars=cars, init=init
+    )
+    steps = check_int("steps", steps, low=1)
+    warmup = max(10000, 2 * params.length) if warmup is None else check_int("warmup", warmup, low=0)
+    replicas = check_int("replicas", replicas, low=1)
+    ordering = check_ordering(ordering)
+    chosen = check_observables(observables)
+    correlation_range = check_int("correlation_range", correlation_range, low=0)
+    cluster_size = check_int("cluster_size", cluster_size, low=1, high=5)
+    sample_every = check_int("sample_every", sample_every, low=1)
+    if blocks is None:
+        blocks = 2 if replicas >= 2 else 10
+    blocks = check_int("blocks", blocks, low=1, high=steps)
+    if threads is not None:
+        import numba
+
+        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    if params.length >= 2**31 - 64:
+        raise ParameterError(f"length must be < {2**31 - 64}, got {params.length}")
+    root = _seed_sequence(seed)
+
+    # Per replica: one child for the initial condition, one for the kernel's lanes.
+    children = [c.spawn(2) for c in root.spawn(replicas)]
+    n = params.cars
+    pos = np.empty((replicas, n), dtype=np.int32)
+    vel = np.empty((replicas, n), dtype=np.int32)
+    for r, (init_seq, _) in enumerate(children):
+        if cfg_pos is not None:
+            pos[r], vel[r] = cfg_pos, cfg_vel
+        else:
+            pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(init_seq))
+    states = np.stack([seed_lanes(k) for _, k in children]) if replicas else None
+
+    counts = Counts.allocate(
+        params,
+        replicas=replicas,
+        blocks=blocks,
+        hist_max=HIST_MAX,
+        headway="headway" in chosen,
+        jams="jams" in chosen,
+        correlation_range=correlation_range if "correlation" in chosen else -1,
+        cluster_size=cluster_size if "clusters" in chosen else 0,
+        ordering=ordering,
+    )
+    _run(params, pos, vel, states, counts, warmup, steps, sample_every, threads, progress)
+    return SimulationResult.from_counts(
+        params,
+        counts,
+        steps=steps,
+        warmup=warmup,
+        replicas=replicas,
+        seed=root.entropy,
+        init=init,
+        ordering=ordering,
+        observables=tuple(o for o in ("flow", "detector", "headway", "jams",
+                                      "correlation", "clusters") if o in chosen),
+        sample_every=sample_every,
+        final_positions=pos.astype(np.int64),
+        final_velocities=vel.astype(np.int64),
+    )  # fmt: skip
+
+
+def _segments(total: int, parts: int) -> list[tuple[int, int]]:
+    edges = np.linspace(0, total, parts + 1).round().astype(int)
+    return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
+
+
+def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progress) -> None:
+    """Run the kernel, in segments when a progress bar is wanted."""
+    import numba
+
+    mode = brake_mode(params.p)
+    threshold = brake_threshold(params.p) if mode == 2 else 0
+    last = np.full(pos.shape[0], -1, dtype=np.int64)
+    old_threads = numba.get_num_threads()
+    parts = 50 if progress else 1
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=warmup + steps, unit="step", leave=False)
+    try:
+        if threads is not None:
+            numba.set_num_threads(threads)
+        c = counts
+        plan = [(b - a, 0, 0) for a, b in _segments(warmup, parts)]
+        plan += [(0, a, b) for a, b in _segments(steps, parts)]
+        for w, t0, t1 in plan:
+            run_replicas(
+                pos, vel, states, last, params.length, params.vmax, mode, threshold,
+                w, t0, t1, steps, every, c.hist, c.pairs, c.crossings, c.time_headway,
+                c.jams, c.jam_distances, c.samples, c.corr, c.clusters, c.shift_acc,
+                c.cluster_size, c.cluster_base, True, c.do_jams, c.do_cells,
+            )  # fmt: skip
+            if bar is not None:
+                bar.update(w + t1 - t0)
+    finally:
+        numba.set_num_threads(old_threads)
+        if bar is not None:
+            bar.close()
+
+
+def spacetime(
+    vmax: int,
+    p: float,
+    *,
+    length: int | None = None,
+    density: float | None = None,
+    cars: int | None = None,
+    steps: int = 200,
+    warmup: int = 0,
+    seed: int | None = None,
+    init: str = "random",
+) -> np.ndarray:
+    """The space-time diagram of one ring.
+
+    Returns
+    -------
+    ndarray of int8 or int16, shape (steps, length)
+        ``out[t, x]``: the velocity of the car in cell ``x`` at time ``t`` (after the move,
+        R1234), or -1 for an empty cell. Row 0 is the state after ``warmup`` steps.
+
+    Examples
+    --------
+    >>> spacetime(2, 1.0, init="..1..1..1..", steps=3).tolist()[0]
+    [-1, -1, 1, -1, -1, 1, -1, -1, 1, -1, -1]
+    """
+    params, cfg_pos, cfg_vel = make_params(
+        vmax, p, length=length, density=density, cars=cars, init=init
+    )
+    steps = check_int("steps", steps, low=1)
+    warmup = check_int("warmup", warmup, low=0)
+    init_seq, kernel_seq = _seed_sequence(seed).spawn(1)[0].spawn(2)
+    if cfg_pos is None:
+        cfg_pos, cfg_vel = initial_configuration(params, init, np.random.default_rng(init_seq))
+    pos, vel = cfg_pos.astype(np.int32), cfg_vel.astype(np.int32)
+    mode = brake_mode(params.p)
+    threshold = brake_threshold(params.p) if mode == 2 else 0
+    out = np.empty((steps, params.length), dtype=np.int32)
+    state = seed_lanes(kernel_seq)
+    run_spacetime(pos, vel, state, params.length, params.vmax, mode, threshold, warmup, out)
+    return out.astype(np.int8 if params.vmax < 128 else np.int16)

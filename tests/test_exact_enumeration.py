@@ -134,6 +134,11 @@ def test_consistency_of_the_observables():
     np.testing.assert_allclose(
         r.headway_by_velocity.T @ r.velocity_distribution, r.headway_distribution, atol=1e-14
     )
+    # In R2341 no car is at rest: that row is undefined (NaN), as in the simulator.
+    b = exact_stationary(2, 0.5, length=10, cars=3, ordering="R2341")
+    assert np.all(np.isnan(b.headway_by_velocity[0]))
+    np.testing.assert_allclose(b.headway_by_velocity[1:].sum(axis=1), 1.0, atol=1e-14)
+    assert b.to_json()["headway_by_velocity"][0][0] is None
 
 
 def test_ordering_r2341_shifts_the_velocities():

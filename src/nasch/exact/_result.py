@@ -42,8 +42,8 @@ class ExactResult:
     headway_distribution : ndarray, shape (L - N + 1,)
         ``P_n``: probability that a car has ``n`` empty cells in front.
     headway_by_velocity : ndarray, shape (vmax + 1, L - N + 1)
-        ``P_n(v)``: probability of headway ``n`` given velocity ``v`` (a row of zeros for a
-        velocity that does not occur).
+        ``P_n(v)``: probability of headway ``n`` given velocity ``v`` (NaN for a velocity
+        that does not occur, as in the simulator; ``null`` in JSON).
     cluster3_occupation : dict of str to float
         ``P(n_j, n_{j+1}, n_{j+2})`` keyed ``"000"``..``"111"`` (occupation numbers).
     jam_sizes : ndarray, shape (N,)
@@ -92,7 +92,9 @@ class ExactResult:
             "g": [float(x) for x in self.g],
             "velocity_distribution": [float(x) for x in self.velocity_distribution],
             "headway_distribution": [float(x) for x in self.headway_distribution],
-            "headway_by_velocity": [[float(x) for x in row] for row in self.headway_by_velocity],
+            "headway_by_velocity": [
+                [None if np.isnan(x) else float(x) for x in row] for row in self.headway_by_velocity
+            ],
             "cluster3_occupation": {k: float(v) for k, v in self.cluster3_occupation.items()},
             "jam_sizes": [float(x) for x in self.jam_sizes],
             "states": int(self.states),
@@ -141,7 +143,7 @@ def observables(
         ]
     )
     with np.errstate(invalid="ignore", divide="ignore"):
-        by_velocity = np.where(vel[:, None] > 0, joint / vel[:, None], 0.0)
+        by_velocity = np.where(vel[:, None] > 0, joint / vel[:, None], np.nan)
     occ = occupations(d)
     code = 4 * occ + 2 * np.roll(occ, -1, axis=1) + np.roll(occ, -2, axis=1)
     cluster3 = {

@@ -1,0 +1,124 @@
+"""``nasch simulate``: Monte Carlo estimates of one parameter point, as a table or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..params import ParameterError
+from ._common import positive_int, print_json
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that fix one ring: vmax, p, length, density or cars, init, seed."""
+    parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
+    parser.add_argument("--p", type=_number, required=True, help="braking probability")
+    parser.add_argument("--length", type=positive_int, help="ring length in cells")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--density", type=_number, help="density, rounded to whole cars")
+    group.add_argument("--cars", type=positive_int, help="number of cars")
+    parser.add_argument(
+        "--init",
+        default="random",
+        help="random | random-velocities | homogeneous | megajam | a configuration string "
+        "such as '..1..1..1..' (fixes length and cars)",
+    )
+    parser.add_argument("--seed", type=positive_int, help="root seed (default: fresh entropy)")
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "simulate",
+        help="Monte Carlo simulation with error bars",
+        description=(
+            "Simulate independent replicas of a NaSch ring and print flow, g, velocity and "
+            "headway distributions, occupation 3-clusters and jam sizes with standard errors."
+        ),
+    )
+    add_ring_arguments(parser)
+    parser.add_argument("--steps", type=positive_int, default=20000, help="measured steps")
+    parser.add_argument(
+        "--warmup", type=positive_int, help="discarded steps (default max(10000, 2*length))"
+    )
+    parser.add_argument("--replicas", type=positive_int, default=4, help="independent rings")
+    parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
+    parser.add_argument(
+        "--observables",
+        help="comma-separated among flow, detector, headway, jams, correlation, clusters "
+        "(default flow,detector,headway,jams)",
+    )
+    parser.add_argument("--correlation-range", type=positive_int, default=20)
+    parser.add_argument("--cluster-size", type=positive_int, default=3)
+    parser.add_argument("--sample-every", type=positive_int, default=10)
+    parser.add_argument("--threads", type=positive_int, help="threads (default: all)")
+    parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..simulate import simulate
+
+    if args.length is None and args.init in ("random", "random-velocities", "homogeneous",
+                                             "megajam"):  # fmt: skip
+        raise ParameterError("length must be given (--length, an integer >= 1)")
+    result = simulate(
+        args.vmax,
+        args.p,
+        length=args.length,
+        density=args.density,
+        cars=args.cars,
+        steps=args.steps,
+        warmup=args.warmup,
+        replicas=args.replicas,
+        seed=args.seed,
+        init=args.init,
+        ordering=args.ordering,
+        observables=args.observables,
+        correlation_range=args.correlation_range,
+        cluster_size=args.cluster_size,
+        sample_every=args.sample_every,
+        threads=args.threads,
+        progress=args.progress,
+    )
+    for text in result.warnings:
+        print(f"nasch simulate: warning: {text}", file=sys.stderr)
+    if args.json:
+        print_json(result.to_json())
+        return 0
+    _print_table(result)
+    return 0
+
+
+def _fmt(est) -> str:
+    return f"{est.value:.6f} ± {est.stderr:.6f}"
+
+
+def _print_table(result) -> None:
+    p = result.params
+    print(
+        f"vmax={p.vmax} p={p.p} length={p.length} cars={p.cars} density={p.density:.6g} "
+        f"steps={result.steps} warmup={result.warmup} replicas={result.replicas} "
+        f"seed={result.seed} ordering={result.ordering}"
+    )
+    print(f"{'flow':<22}{_fmt(result.flow)}")
+    print(f"{'mean velocity':<22}{_fmt(result.mean_velocity)}")
+    print(f"{'local flow':<22}{_fmt(result.local_flow)}")
+    print(f"{'drift (flow, s.e.)':<22}{result.drift['flow']:.2f}")
+    print(f"{'v':>3} {'c_v/c':>22} {'g_v':>22}")
+    for v in range(p.vmax + 1):
+        print(f"{v:>3} {_fmt(result.velocity_distribution[v]):>22} {_fmt(result.g[v]):>22}")
+    if result.headway_distribution is not None:
+        print("headway P_n:", " ".join(f"{x:.4f}" for x in result.headway_distribution.value[:10]))
+        print("occupation 3-clusters:")
+        for key, est in result.cluster3_occupation.items():
+            print(f"  {key}  {_fmt(est)}")
+    if result.jam_sizes is not None:
+        print("jam sizes C_n:", " ".join(f"{x:.4f}" for x in result.jam_sizes.value[:10]))

@@ -180,3 +180,24 @@ def test_too_large_state_space_is_refused_before_allocating():
         exact_stationary(2, 0.5, length=10, cars=11)
     with pytest.raises(ParameterError, match=r"initial must have cars=3"):
         exact_stationary(2, 0.0, length=10, cars=3, initial="0.0.......")
+
+
+@pytest.mark.parametrize(
+    ("vmax", "p", "length", "cars"),
+    [(1, 0.25, 10, 4), (2, 0.5, 10, 3), (2, 0.1, 12, 5), (3, 0.3, 11, 3), (2, 0.75, 9, 4)],
+)
+def test_simulator_agrees_with_the_exact_state(vmax, p, length, cars):
+    """Monte Carlo vs exact: within K = 4 standard errors (32 independent replicas, seed 2024)."""
+    from nasch.simulate import simulate
+
+    k = 4.0
+    sim = simulate(
+        vmax, p, length=length, cars=cars, steps=25_000, warmup=1_000, replicas=32, seed=2024
+    )
+    exact = exact_stationary(vmax, p, length=length, cars=cars)
+    assert abs(sim.flow.deviation(exact.flow)) < k
+    assert np.all(np.abs(sim.g.deviation(exact.g)) < k)
+    for key, value in exact.cluster3_occupation.items():
+        assert abs(sim.cluster3_occupation[key].deviation(value)) < k, key
+    # The error bars are small enough for the comparison to mean something.
+    assert sim.flow.stderr < 5e-4

@@ -1,0 +1,177 @@
+"""The compiled update: invariants of one step, equality with the literal reference, the RNG."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from nasch._kernels import (
+    MODE_ALWAYS,
+    MODE_NEVER,
+    MODE_RANDOM,
+    advance,
+    brake_mode,
+    random_buffer_words,
+)
+from nasch._rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from reference import reference_step
+
+MASK = 2**64 - 1
+
+
+def _xoshiro_scalar(s: list[int], count: int) -> list[int]:
+    """xoshiro256++ written from its definition with Python integers."""
+
+    def rotl(x, k):
+        return ((x << k) | (x >> (64 - k))) & MASK
+
+    out = []
+    for _ in range(count):
+        out.append((rotl((s[0] + s[3]) & MASK, 23) + s[0]) & MASK)
+        t = (s[1] << 17) & MASK
+        s[2] ^= s[0]
+        s[3] ^= s[1]
+        s[1] ^= s[2]
+        s[0] ^= s[3]
+        s[2] ^= t
+        s[3] = rotl(s[3], 45)
+    return out
+
+
+def test_every_lane_is_xoshiro256plusplus():
+    state = seed_lanes(np.random.SeedSequence(7))
+    lanes = [[int(x) for x in state[:, lane]] for lane in range(LANES)]
+    out = np.empty(5 * LANES, dtype=np.uint64)
+    fill_uint32(state, out, out.size)
+    for lane in range(LANES):
+        assert out[lane::LANES].tolist() == _xoshiro_scalar(lanes[lane], 5)
+
+
+def test_brake_threshold_realises_p():
+    assert brake_threshold(0.25) == 2**30
+    assert brake_threshold(1 - 1e-15) == 2**32 - 1
+    assert [brake_mode(p) for p in (0.0, 0.3, 1.0)] == [MODE_NEVER, MODE_RANDOM, MODE_ALWAYS]
+    out = np.empty(1 << 16, dtype=np.uint64)
+    fill_uint32(seed_lanes(np.random.SeedSequence(1)), out, out.size)
+    frac = (out.view(np.uint32) < brake_threshold(0.3)).mean()
+    # Binomial standard error sqrt(0.3 * 0.7 / 131072) = 1.3e-3; 4 standard errors.
+    assert abs(frac - 0.3) < 4 * 1.3e-3
+
+
+def _kernel_randoms(state: np.ndarray, cars: int) -> np.ndarray:
+    """The uniform numbers :func:`advance` draws for one step (by car index)."""
+    from nasch._kernels import CHUNK
+
+    chunks = []
+    for a in range(0, cars, CHUNK):
+        m = min(CHUNK, cars - a)
+        words = ((m + 1) // 2 + LANES - 1) // LANES * LANES
+        buf = np.empty(words, dtype=np.uint64)
+        fill_uint32(state, buf, words)
+        chunks.append(buf.view(np.uint32)[:m])
+    return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.uint32)
+
+
+def _cells(pos, vel, length):
+    cells = np.full(length, -1, dtype=np.int64)
+    cells[pos] = vel
+    return cells
+
+
+def _run_both(length, cars, vmax, p, steps, seed, velocities="random"):
+    rng = np.random.default_rng(seed)
+    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
+    vel = (
+        rng.integers(0, vmax + 1, size=cars) if velocities == "random" else np.zeros(cars)
+    ).astype(np.int32)
+    state = seed_lanes(np.random.SeedSequence(seed))
+    shadow = state.copy()
+    start = state.copy()
+    mode = brake_mode(p)
+    thr = brake_threshold(p) if mode == MODE_RANDOM else 0
+    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+    cells = _cells(pos, vel, length)
+    for _ in range(steps):
+        if mode == MODE_RANDOM:
+            u = _kernel_randoms(shadow, cars)
+            brake_by_car = u < thr
+        else:
+            brake_by_car = np.full(cars, mode == MODE_ALWAYS)
+        order = np.argsort(pos, kind="stable")  # reference numbers cars by cell
+        old_pos, old_vel = pos.copy(), vel.copy()
+        dst = np.empty_like(pos)
+        crossed = advance(pos, dst, vel, length, vmax, mode, thr, state, rbuf)
+        cells, moved = reference_step(cells, vmax, brake_by_car[order])
+        pos = dst
+        assert np.array_equal(_cells(pos, vel, length), cells)
+        assert np.array_equal(vel[order], moved)
+        assert crossed == int(np.sum(old_pos + vel >= length))
+        yield old_pos, old_vel, pos, vel
+    # Same numbers drawn as the shadow generator; none at all for p = 0 and p = 1.
+    assert np.array_equal(state, shadow if mode == MODE_RANDOM else start)
+
+
+@pytest.mark.parametrize(
+    ("length", "cars", "vmax", "p"),
+    [
+        (37, 11, 2, 0.5),
+        (64, 40, 5, 0.25),
+        (50, 1, 3, 0.3),  # one car: its car ahead is itself
+        (20, 20, 2, 0.5),  # full ring
+        (30, 0, 2, 0.5),  # no cars
+        (45, 15, 3, 0.0),
+        (45, 15, 3, 1.0),
+        (3000, 2100, 4, 0.7),  # several random-number chunks
+    ],
+)
+def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):
+    for _ in _run_both(length, cars, vmax, p, steps=60, seed=length + cars):
+        pass
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    length=st.integers(1, 40),
+    fill=st.floats(0, 1),
+    vmax=st.integers(1, 6),
+    p=st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0]),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_one_update_invariants(length, fill, vmax, p, seed):
+    cars = round(fill * length)
+    for old_pos, _, pos, vel in _run_both(length, cars, vmax, p, steps=3, seed=seed):
+        assert pos.size == cars  # car count conserved
+        assert np.unique(pos).size == cars  # exclusion
+        assert np.all((vel >= 0) & (vel <= vmax))
+        if cars:
+            gap = (np.roll(old_pos, -1) - old_pos - 1) % length
+            if cars == 1:
+                gap[:] = length - 1
+            assert np.all(vel <= gap)  # never farther than the headway
+            # No overtaking: the cyclic order of the cars by cell is unchanged.
+            before = np.argsort(old_pos, kind="stable")
+            after = np.argsort(pos, kind="stable")
+            k = int(np.flatnonzero(after == before[0])[0])
+            assert np.array_equal(np.roll(after, -k), before)
+
+
+@settings(max_examples=20, deadline=None)
+@given(length=st.integers(2, 40), fill=st.floats(0, 1), vmax=st.integers(1, 5))
+def test_p0_is_deterministic(length, fill, vmax):
+    cars = round(fill * length)
+    first = [(x.copy(), v.copy()) for _, _, x, v in _run_both(length, cars, vmax, 0.0, 5, 1)]
+    # The same start with other generator states: identical trajectories.
+    rng = np.random.default_rng(1)
+    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
+    vel = rng.integers(0, vmax + 1, size=cars).astype(np.int32)
+    for seed in (2, 3):
+        x, v = pos.copy(), vel.copy()
+        state = seed_lanes(np.random.SeedSequence(seed))
+        rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+        for t in range(5):
+            dst = np.empty_like(x)
+            advance(x, dst, v, length, vmax, MODE_NEVER, 0, state, rbuf)
+            x = dst
+            assert np.array_equal(x, first[t][0]) and np.array_equal(v, first[t][1])

@@ -86,8 +86,15 @@ def save_figure(fig: Figure, stem: str | os.PathLike) -> list[Path]:
 
     stem = Path(stem)
     paths = []
-    for fmt in ("png", "svg"):
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format=fmt, dpi=120)
-        paths.append(atomic_write(stem.with_name(f"{stem.name}.{fmt}"), buffer.getvalue()))
+    engine = fig.get_layout_engine()
+    try:
+        for fmt in ("png", "svg"):
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format=fmt, dpi=120)
+            paths.append(atomic_write(stem.with_name(f"{stem.name}.{fmt}"), buffer.getvalue()))
+            # The layout is solved once, for the first format: text layout dominates the
+            # cost of saving, and both files must show the same arrangement anyway.
+            fig.set_layout_engine("none")
+    finally:
+        fig.set_layout_engine(engine)
     return paths

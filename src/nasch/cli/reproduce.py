@@ -1,0 +1,67 @@
+"""``nasch reproduce``: every figure and claim of the paper, as an HTML report."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import positive_int
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "reproduce",
+        help="regenerate the paper's figures and claims into DIR/index.html",
+        description=(
+            "Run the sweeps behind every figure and claim of the paper (on a LocalCluster "
+            "with all cores, or --scheduler), then write DIR/index.html with the figures "
+            "(PNG, SVG, CSV), the claims table with a verdict per claim, and the run times. "
+            "An existing DIR is reused; finished points are cached in DIR/cache."
+        ),
+    )
+    parser.add_argument("--out", required=True, metavar="DIR", help="report directory")
+    size = parser.add_mutually_exclusive_group()
+    size.add_argument(
+        "--quick", dest="size", action="store_const", const="quick",
+        help="smaller rings and shorter runs (under 10 minutes on 2 cores)",
+    )  # fmt: skip
+    size.add_argument(
+        "--tiny", dest="size", action="store_const", const="tiny",
+        help="smoke-test size (about a minute); numbers are rough",
+    )  # fmt: skip
+    size.add_argument(
+        "--full", dest="size", action="store_const", const="full",
+        help="the full run (default; see docs/reproduce.md for its size and time)",
+    )  # fmt: skip
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
+    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+    parser.add_argument(
+        "--workers", type=positive_int, help="local worker processes (default: all cores)"
+    )
+    parser.add_argument("--seed", type=positive_int, default=0, help="base seed (default 0)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.set_defaults(func=run, size="full")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report import reproduce
+
+    result = reproduce(
+        args.out,
+        size=args.size,
+        seed=args.seed,
+        client="serial" if args.serial else None,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    verdicts: dict[str, int] = {}
+    for claim in result.claims:
+        key = "not available" if claim.verdict.startswith("not available") else claim.verdict
+        verdicts[key] = verdicts.get(key, 0) + 1
+    missing = [k for k, v in result.figures.items() if v != "ok"]
+    print(f"{result.index} ({result.seconds:.1f} s)")
+    print("claims: " + ", ".join(f"{n} {k}" for k, n in verdicts.items()))
+    print(f"figures: {len(result.figures) - len(missing)}/{len(result.figures)} drawn", end="")
+    print(f"; not available: {', '.join(missing)}" if missing else "")
+    return 0

@@ -1,0 +1,165 @@
+"""Which figures the report draws, from which data, and the CSV written beside each."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from .. import figures as F
+from ._data import GOE_CONFIG, ReportData
+from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX
+
+__all__ = ["FIGURES", "FigureJob"]
+
+_BASE = ["kind", "vmax", "p", "density", "n", "init", "density_used", "seed"]
+
+
+def _csv(table: pd.DataFrame, *stems: str) -> pd.DataFrame:
+    """The base columns and every column named ``stem`` or ``stem_*``; all-NaN dropped."""
+    cols = [c for c in _BASE if c in table.columns]
+    cols += [
+        c
+        for c in table.columns
+        if c not in cols and any(c == s or c.startswith(f"{s}_") for s in stems)
+    ]
+    return table[cols].dropna(axis=1, how="all").reset_index(drop=True)
+
+
+def _kinds(table: pd.DataFrame, *kinds: str) -> pd.DataFrame:
+    return table[table["kind"].isin(kinds)]
+
+
+def _at(table: pd.DataFrame, densities) -> pd.DataFrame:
+    keep = np.isclose(table["density"].to_numpy(float)[:, None], np.asarray(densities)[None, :])
+    return table[keep.any(axis=1)]
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """A figure of the report: file stem, caption and how to draw it from the data."""
+
+    stem: str
+    title: str
+    caption: str
+    build: Callable[[ReportData], tuple[Figure, pd.DataFrame]]
+
+
+def _fig3(d: ReportData):
+    t = _kinds(d.table("vmax1_p0.5"), "simulate", "exact", "mf")
+    return F.fig3_vmax1(t), _csv(t, "flow")
+
+
+def _fig4(d: ReportData):
+    t = _kinds(d.table("vmax2_p0.5"), "simulate", "cluster")
+    return F.fig4_fund2(t, clusters=d.size.clusters), _csv(t, "flow")
+
+
+def _fig5(d: ReportData):
+    t = _kinds(d.table("vmax2_p0.5"), "simulate", "mf", "pmf")
+    return F.fig5_goe(t), _csv(t, "flow")
+
+
+def _fig6(d: ReportData):
+    left = _at(_kinds(d.table("vmax1_p0.5"), "simulate", "exact"), HEADWAY_V1)
+    right = _at(_kinds(d.table("vmax5_p0.5"), "simulate", "comf"), HEADWAY_V5)
+    data = pd.concat([_csv(left, "headway"), _csv(right, "headway")], ignore_index=True)
+    return F.fig6_headways(left, right), data
+
+
+def _fig7(d: ReportData):
+    t = d.table("vmax2_p0.1")
+    t = t[(t["kind"].isin(["simulate", "comf"])) | ((t["kind"] == "cluster") & t["n"].isin([2, 3]))]
+    return F.fig7_smallp(t), _csv(t, "flow")
+
+
+def _fig8(d: ReportData):
+    t = _kinds(d.table("vmax2_p0.1"), "simulate", "comf")
+    return F.fig8_g(t), _csv(t, "g")
+
+
+def _p3(sweep: str, title: str):
+    def build(d: ReportData):
+        t = d.table(sweep)
+        t = t[(t["kind"] == "simulate") | ((t["kind"] == "cluster") & (t["n"] == 3))]
+        return F.fig9_p3(t, title=title), _csv(t, "cluster3")
+
+    return build
+
+
+def _fig11(d: ReportData):
+    table = d.extra("goe")
+    row = table[(table["configuration"] == GOE_CONFIG) & (table["vmax"] == 2)].iloc[0]
+    return F.fig11_goe(GOE_CONFIG, vmax=2, has_predecessor=bool(row["has_predecessor"])), table
+
+
+def _p0(d: ReportData):
+    t = d.table("p0")
+    return F.fig_p0(t), _csv(t, "flow")
+
+
+def _p1(d: ReportData):
+    series, t = d.extra("p1_series"), d.table("p1")
+    data = pd.concat([series.assign(kind="series"), _csv(t, "flow")], ignore_index=True)
+    return F.fig_p1(series, t), data
+
+
+def _spacetime(d: ReportData):
+    diagrams = d.extra("spacetime")
+    rows = [
+        pd.DataFrame({"p": p, "time": t, "cell": x, "velocity": g[t, x]})
+        for p, g in diagrams.items()
+        for t, x in [np.nonzero(np.asarray(g) >= 0)]
+    ]
+    fig = F.fig_spacetime(diagrams, vmax=SPACETIME_VMAX, density=SPACETIME_DENSITY)
+    return fig, pd.concat(rows, ignore_index=True)
+
+
+def _xi(d: ReportData):
+    th = d.extra("xi_theory")
+    sim = _kinds(d.table("xi_vmax1"), "simulate")
+    data = pd.concat([th.assign(kind="exact"), _csv(sim, "correlation_length")], ignore_index=True)
+    return F.fig_correlation_length(th, sim), data
+
+
+def _jams(d: ReportData):
+    t = F.select(d.table("vmax2_p0.75"), density=JAM["density"])
+    t = t[t["kind"].isin(["simulate", "comf", "cluster"])]
+    return F.fig_jam_sizes(t), _csv(t, "jam_size")
+
+
+FIGURES = [
+    FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
+              "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3),
+    FigureJob("fig04_fund2", "Fig. 4", "vmax=2, p=1/2: simulation and the n-cluster "
+              "approximations.", _fig4),
+    FigureJob("fig05_GoE", "Fig. 5", "vmax=2, p=1/2: simulation, mean-field (MF) and "
+              "paradisical mean-field (pMF).", _fig5),
+    FigureJob("fig06_COMF", "Fig. 6", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
+              "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig6),
+    FigureJob("fig07_smallp", "Fig. 7", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "
+              "3-cluster (full) (left), vs COMF (right).", _fig7),
+    FigureJob("fig08_g1g2", "Fig. 8", "g_alpha for vmax=2, p=0.1: simulation (full, band ±2 "
+              "s.e.) vs COMF (dotted).", _fig8),
+    FigureJob("fig09_P3", "Fig. 9", "The six 3-cluster probabilities, vmax=2, p=0.01: "
+              "simulation vs 3-cluster approximation.", _p3("vmax2_p0.01", "Fig. 9")),
+    FigureJob("fig10_P3_75", "Fig. 10", "As Fig. 9 at p=0.75 (the paper shows simulation only; "
+              "the 3-cluster curves are added).", _p3("vmax2_p0.75", "Fig. 10")),
+    FigureJob("fig11_GoEconf", "Fig. 11", f"The Garden-of-Eden window {GOE_CONFIG} for vmax ≥ 2, "
+              "verified by nasch.goe.has_predecessor (CSV: the test for vmax=2..5 and the vmax=1 "
+              "patterns).", _fig11),
+    FigureJob("sec51_p0", "Sec. 5.1", "p=0, vmax=5: flow from random and homogeneous starts and "
+              "f = min(vmax c, 1-c).", _p0),
+    FigureJob("sec52_p1", "Sec. 5.2", "p=1, vmax=2: the metastable state ..1..1..1.. and the same "
+              "ring with one stopped car (left); flow from random starts (right).", _p1),
+    FigureJob("sec5_spacetime", "Sec. 5", f"Space-time diagrams, vmax={SPACETIME_VMAX}, "
+              f"c={SPACETIME_DENSITY}, for p = 0, 0.1, 0.5, 0.75, 1.", _spacetime),
+    FigureJob("sec43_xi", "Sec. 4.3", "Correlation length at c=1/2, vmax=1: exact (2-cluster) "
+              "result, the p^(-1/2) law, and simulation.", _xi),
+    FigureJob("sec44_jams", "Sec. 4.4", f"Jam-size distribution C_n at vmax={JAM['vmax']}, "
+              f"p={JAM['p']}, c={JAM['density']}: simulation, COMF, cluster approximations.",
+              _jams),
+]  # fmt: skip

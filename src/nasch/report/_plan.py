@@ -1,0 +1,180 @@
+"""What the report computes: run sizes and the sweeps behind every figure and claim."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..params import ParameterError
+from ..sweeps import Point, grid
+
+__all__ = ["SIZES", "Size", "SweepSpec", "check_size", "sweep_plan"]
+
+
+@dataclass(frozen=True)
+class Size:
+    """Monte Carlo effort of one report size.
+
+    ``length`` cells per ring, ``warmup`` discarded steps, ``steps`` measured steps,
+    ``replicas`` independent rings per point (the error bars come from them); ``slow_warmup``
+    replaces ``warmup`` at p <= 0.01 and at p = 0, where relaxation is slow. ``step`` is the
+    density spacing of the fundamental diagrams; ``xi_p`` the braking probabilities of the
+    correlation-length simulation.
+    """
+
+    name: str
+    length: int
+    warmup: int
+    steps: int
+    replicas: int
+    slow_warmup: int
+    step: float
+    xi_p: tuple[float, ...]
+    clusters: tuple[int, ...] = (1, 2, 3, 4, 5)
+    spacetime: tuple[int, int] = (100, 150)  # cells, steps shown
+    note: str = field(default="", compare=False)
+
+    def densities(self) -> list[float]:
+        """Fundamental-diagram densities ``step, 2 step, ..., 1 - step`` (0.2 and 0.5 always
+        included: the jam-size and correlation-length figures use them)."""
+        n = round(1 / self.step)
+        values = {round(k / n, 10) for k in range(1, n)} | {0.2, 0.5}
+        return sorted(values)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+SIZES = {
+    "tiny": Size(
+        "tiny", length=200, warmup=500, steps=1000, replicas=4, slow_warmup=1000, step=0.25,
+        xi_p=(0.05, 0.2), clusters=(1, 2, 3), spacetime=(60, 60),
+        note="smoke-test size: rings of 200 cells, 4 x 1000 measured steps, 3 densities, "
+        "clusters n <= 3; the numbers are rough",
+    ),
+    "quick": Size(
+        "quick", length=1000, warmup=4000, steps=10000, replicas=8, slow_warmup=20000,
+        step=0.05, xi_p=(0.02, 0.05, 0.1, 0.2, 0.5),
+        note="quick size: rings of 1000 cells, 8 replicas x 10000 measured steps per point "
+        "(warm-up 4000, 20000 at p <= 0.01), density spacing 0.05",
+    ),
+    "full": Size(
+        "full", length=4000, warmup=20000, steps=100000, replicas=16, slow_warmup=100000,
+        step=0.025, xi_p=(0.01, 0.02, 0.05, 0.1, 0.2, 0.5),
+        note="full size: rings of 4000 cells, 16 replicas x 100000 measured steps per point "
+        "(warm-up 20000, 100000 at p <= 0.01), density spacing 0.025",
+    ),
+}  # fmt: skip
+
+
+def check_size(size: str | Size) -> Size:
+    """A :class:`Size` from its name (``"tiny"``, ``"quick"``, ``"full"``)."""
+    if isinstance(size, Size):
+        return size
+    if size not in SIZES:
+        raise ParameterError(f"size must be one of {', '.join(SIZES)}, got {size!r}")
+    return SIZES[size]
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """One sweep of the report: its name, what it is for, and its points."""
+
+    name: str
+    purpose: str
+    points: list[Point]
+
+
+def _sim(size: Size, vmax, p, densities, **extra) -> list[Point]:
+    slow = np.all(np.asarray(p, float) <= 0.01)
+    opts = dict(
+        length=size.length,
+        warmup=size.slow_warmup if slow else size.warmup,
+        steps=size.steps,
+        replicas=size.replicas,
+        observables=OBSERVABLES,
+    )
+    opts.update(extra)
+    return grid("simulate", vmax, p, densities, **opts)
+
+
+def _cluster(vmax: int, p: float, densities, ns) -> list[Point]:
+    return [pt for n in ns for pt in grid("cluster", vmax, p, densities, n=n)]
+
+
+#: The observables the figures and claims read (the density correlation only where needed:
+#: its exponential fit is meaningless at p = 0 and p = 1).
+OBSERVABLES = ("flow", "detector", "headway", "jams", "clusters")
+#: Densities of the headway distributions of Fig. 6 (vmax=1 left, vmax=5 right).
+HEADWAY_V1 = (0.1, 0.3, 0.5, 0.7, 0.9)
+HEADWAY_V5 = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5)
+#: Space-time diagrams and the p = 0, 1 limits.
+SPACETIME_P = (0.0, 0.1, 0.5, 0.75, 1.0)
+SPACETIME_VMAX, SPACETIME_DENSITY = 2, 0.3
+P0_VMAX = 5
+JAM = dict(vmax=2, p=0.75, density=0.2)
+
+
+def sweep_plan(size: str | Size) -> list[SweepSpec]:
+    """Every sweep of the report at ``size``, in the order they run."""
+    s = check_size(size)
+    dens = s.densities()
+    v1 = sorted(set(dens) | set(HEADWAY_V1))
+    return [
+        SweepSpec(
+            "vmax1_p0.5",
+            "Fig. 3, Fig. 6 left, vmax=1 claims",
+            _sim(s, 1, 0.5, v1)
+            + grid(["exact", "mf", "pmf", "comf"], 1, 0.5, v1)
+            + _cluster(1, 0.5, v1, (2, 3)),
+        ),
+        SweepSpec(
+            "vmax2_p0.5",
+            "Figs. 4 and 5 (vmax=2, p=1/2)",
+            _sim(s, 2, 0.5, dens)
+            + grid(["mf", "pmf", "comf"], 2, 0.5, dens)
+            + _cluster(2, 0.5, dens, s.clusters),
+        ),
+        SweepSpec(
+            "vmax2_p0.1",
+            "Figs. 7 and 8 (vmax=2, p=0.1)",
+            _sim(s, 2, 0.1, dens)
+            + grid(["mf", "pmf", "comf"], 2, 0.1, dens)
+            + _cluster(2, 0.1, dens, (2, 3)),
+        ),
+        SweepSpec(
+            "vmax2_p0.01",
+            "Fig. 9 (3-cluster probabilities, p=0.01)",
+            _sim(s, 2, 0.01, dens) + grid("comf", 2, 0.01, dens) + _cluster(2, 0.01, dens, (2, 3)),
+        ),
+        SweepSpec(
+            "vmax2_p0.75",
+            "Fig. 10 (p=0.75) and the jam-size distribution",
+            _sim(s, 2, 0.75, dens) + grid("comf", 2, 0.75, dens) + _cluster(2, 0.75, dens, (2, 3)),
+        ),
+        SweepSpec(
+            "vmax5_p0.5",
+            "Fig. 6 right (headways, vmax=5)",
+            _sim(s, 5, 0.5, HEADWAY_V5) + grid("comf", 5, 0.5, HEADWAY_V5),
+        ),
+        SweepSpec(
+            "p0",
+            "Sec. 5.1: p=0 from random and homogeneous starts",
+            _sim(s, P0_VMAX, 0.0, dens, init="random")
+            + _sim(s, P0_VMAX, 0.0, dens, init="homogeneous")
+            + grid("deterministic", P0_VMAX, 0.0, sorted(set(dens) | {1 / (P0_VMAX + 1)})),
+        ),
+        SweepSpec(
+            "p1",
+            "Sec. 5.2: p=1 from random starts",
+            # Velocities 0 would be frozen at p=1 from the start: draw them at random.
+            _sim(s, 2, 1.0, dens, init="random-velocities")
+            + grid("deterministic", 2, 1.0, sorted(set(dens) | {1 / 3})),
+        ),
+        SweepSpec(
+            "xi_vmax1",
+            "Sec. 4.3: correlation length at c=1/2",
+            _sim(s, 1, list(s.xi_p), 0.5, observables=(*OBSERVABLES, "correlation")),
+        ),
+    ]

@@ -102,12 +102,13 @@ def _run_both(length, cars, vmax, p, steps, seed, velocities="random"):
         order = np.argsort(pos, kind="stable")  # reference numbers cars by cell
         old_pos, old_vel = pos.copy(), vel.copy()
         dst = np.empty_like(pos)
-        crossed = advance(pos, dst, vel, length, vmax, mode, thr, state, rbuf)
+        crossed, moved_sum = advance(pos, dst, vel, length, vmax, mode, thr, state, rbuf)
         cells, moved = reference_step(cells, vmax, brake_by_car[order])
         pos = dst
         assert np.array_equal(_cells(pos, vel, length), cells)
         assert np.array_equal(vel[order], moved)
         assert crossed == int(np.sum(old_pos + vel >= length))
+        assert moved_sum == int(vel.sum())
         yield old_pos, old_vel, pos, vel
     # Same numbers drawn as the shadow generator; none at all for p = 0 and p = 1.
     assert np.array_equal(state, shadow if mode == MODE_RANDOM else start)

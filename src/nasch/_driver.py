@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._kernels import advance, random_buffer_words
-from ._measure import measure_cars, measure_cells, measure_jams
+from ._measure import compute_gaps, measure_cars, measure_cells, measure_jams
 
 __all__ = ["run_replicas", "run_spacetime"]
 
@@ -21,8 +21,8 @@ __all__ = ["run_replicas", "run_spacetime"]
 @njit(cache=True, parallel=True)
 def run_replicas(
     pos, vel, states, last, length, vmax, mode, threshold, warmup, t0, t1, steps, every,
-    hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters,
-    shift_acc, cluster_size, cluster_base, do_cars, do_jams, do_cells,
+    moved, hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters,
+    shift_acc, cluster_size, cluster_base, do_jams, do_cells,
 ):  # fmt: skip
     """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
@@ -31,11 +31,11 @@ def run_replicas(
     the new ones; ``states`` advance in place; ``last`` (replicas,) carries the step of the
     last detector passage (-1: none yet) from one segment to the next.
 
-    Per step: ``crossings`` and ``time_headway`` (steps between successive cars passing the
-    bond between cell ``length - 1`` and cell 0; the last bin counts longer ones) always,
-    ``hist``/``pairs`` (:func:`measure_cars`) if ``do_cars``. Every ``every``-th step (and
-    counted in ``samples``): :func:`measure_jams` if ``do_jams``, :func:`measure_cells` if
-    ``do_cells``.
+    Every step: ``moved`` (cells travelled by all cars), ``crossings`` and ``time_headway``
+    (steps between successive cars passing the bond between cell ``length - 1`` and cell 0;
+    the last bin counts longer ones). Every ``every``-th step (counted in ``samples``):
+    ``hist``/``pairs`` (:func:`measure_cars`; ``hist`` of width 1 when gaps are not
+    wanted), :func:`measure_jams` if ``do_jams``, :func:`measure_cells` if ``do_cells``.
     """
     replicas = pos.shape[0]
     blocks = hist.shape[1]
@@ -48,25 +48,27 @@ def run_replicas(
         state = states[r]
         rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
         cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
+        gaps = np.empty_like(src)
         for _ in range(warmup):
             advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
             src, dst = dst, src
         prev = last[r]
         for t in range(t0, t1):
             b = t * blocks // steps
-            c = advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            c, m = advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
             src, dst = dst, src
+            moved[r, b] += m
             if c > 0:
                 crossings[r, b] += c
                 if prev >= 0:
                     time_headway[r, b, min(t - prev, tmax)] += 1
                 prev = t
-            if do_cars:
-                pairs[r, b] += measure_cars(src, v, length, hist[r, b])
             if t % every == 0:
                 samples[r, b] += 1
+                compute_gaps(src, length, gaps)
+                pairs[r, b] += measure_cars(gaps, v, hist[r, b])
                 if do_jams:
-                    measure_jams(src, v, length, jams[r, b], jam_dist[r, b])
+                    measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b])
                 if do_cells:
                     measure_cells(
                         src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],

@@ -63,6 +63,7 @@ def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
     # Every intermediate is cast back to int32: numba widens int32 arithmetic to int64, and
     # the casts let LLVM narrow it again, doubling the SIMD width.
     crossed = 0
+    moved = 0
     one = np.uint64(1)
     ua = np.uint64(a)
     i32 = np.int32
@@ -78,14 +79,16 @@ def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
         y = i32(x + v)
         over = i32(y >= L)
         crossed += over
+        moved += v
         dst[i] = i32(y - L * over)
         vel[i] = v
-    return crossed
+    return crossed, moved
 
 
 @njit(cache=True, inline="always")
 def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
     crossed = 0
+    moved = 0
     one = np.uint64(1)
     i32 = np.int32
     L = i32(length)
@@ -99,9 +102,10 @@ def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
         y = i32(x + v)
         over = i32(y >= L)
         crossed += over
+        moved += v
         dst[i] = i32(y - L * over)
         vel[i] = v
-    return crossed
+    return crossed, moved
 
 
 @njit(cache=True)
@@ -126,16 +130,19 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
 
     Returns
     -------
-    int
+    crossed : int
         Cars that crossed the detector bond between cell ``length - 1`` and cell 0 (0 or 1,
         since R2 forbids two cars passing one bond in the same step).
+    moved : int
+        Sum of the new velocities: the cells travelled by all cars in this step.
     """
     n = src.shape[0]
     if n == 0:
-        return 0
+        return 0, 0
     r32 = rbuf.view(np.uint32)
     first = src[0]  # the car ahead of the last car (itself if it is alone)
     crossed = 0
+    moved = 0
     for a in range(0, n, CHUNK):
         b = min(a + CHUNK, n)
         if mode == MODE_RANDOM:
@@ -143,9 +150,11 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
             fill_uint32(state, rbuf, words)
         hi = min(b, n - 1)
         if mode == MODE_RANDOM:
-            crossed += _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold)
+            c, m = _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold)
         else:
-            crossed += _fixed_range(src, dst, vel, a, hi, length, vmax, mode == MODE_ALWAYS)
+            c, m = _fixed_range(src, dst, vel, a, hi, length, vmax, mode == MODE_ALWAYS)
+        crossed += c
+        moved += m
         if b == n:  # the last car, whose car ahead is car 0
             i = n - 1
             x = src[i]
@@ -155,6 +164,7 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
             y = x + v
             over = y >= length
             crossed += over
+            moved += v
             dst[i] = y - length * over
             vel[i] = v
-    return crossed
+    return crossed, moved

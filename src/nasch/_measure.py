@@ -3,23 +3,40 @@
 Each pass adds counts to integer histograms; normalisation and error bars happen in
 :mod:`nasch.observables`. All indices are clipped to the histogram's last bin, which therefore
 counts "this value or more" when a histogram is shorter than the largest possible value.
+Loops index with uint64 where they should vectorise (see :mod:`nasch._kernels`).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
-__all__ = ["measure_cars", "measure_cells", "measure_jams"]
+__all__ = ["compute_gaps", "measure_cars", "measure_cells", "measure_jams"]
 
 
 @njit(cache=True)
-def measure_cars(pos, vel, length, hist):
+def compute_gaps(pos, length, gaps):
+    """``gaps[i]``: empty cells in front of car ``i`` (``length - 1`` for a single car)."""
+    n = pos.shape[0]
+    if n == 0:
+        return
+    one = np.uint64(1)
+    i32 = np.int32
+    L = i32(length)
+    for i in range(np.uint64(0), np.uint64(n - 1)):
+        g = i32(pos[i + one] - pos[i] - i32(1))
+        gaps[i] = i32(g + L * i32(g < 0))
+    g = pos[0] - pos[n - 1] - 1
+    gaps[n - 1] = g + length if g < 0 else g
+
+
+@njit(cache=True)
+def measure_cars(gaps, vel, hist):
     """Joint counts of (velocity, gap) and the number of consecutive zero-gap pairs.
 
     Parameters
     ----------
-    pos, vel : ndarray of int32, shape (cars,)
-    length : int
+    gaps, vel : ndarray of int32, shape (cars,)
     hist : ndarray of int64, shape (vmax + 1, H)
         ``hist[v, min(gap, H - 1)] += 1`` for every car. Its marginals are the velocity
         distribution (R1234: velocity = distance moved) and the headway distribution.
@@ -30,30 +47,22 @@ def measure_cars(pos, vel, length, hist):
         Cars ``i`` with ``gap[i - 1] == 0`` and ``gap[i] == 0``: the occupation 3-cluster
         ``111`` (the other seven 3-clusters follow from the gap histogram and this count).
     """
-    n = pos.shape[0]
+    n = gaps.shape[0]
     if n == 0:
         return 0
-    hmax = hist.shape[1] - 1
-    g_last = (pos[0] - pos[n - 1] - 1) % length
-    if n == 1:
-        g_last = length - 1
-    prev_zero = g_last == 0
-    pairs = 0
-    for i in range(n - 1):
-        g = pos[i + 1] - pos[i] - 1
-        if g < 0:
-            g += length
-        hist[vel[i], min(g, hmax)] += 1
-        zero = g == 0
-        pairs += zero & prev_zero
-        prev_zero = zero
-    hist[vel[n - 1], min(g_last, hmax)] += 1
-    pairs += (g_last == 0) & prev_zero
+    width = hist.shape[1]
+    flat = hist.reshape(-1)
+    hmax = width - 1
+    for i in range(np.uint64(0), np.uint64(n)):
+        flat[vel[i] * width + min(gaps[i], hmax)] += 1
+    pairs = np.int64((gaps[n - 1] == 0) & (gaps[0] == 0))
+    for i in range(np.uint64(1), np.uint64(n)):
+        pairs += (gaps[i - np.uint64(1)] == 0) & (gaps[i] == 0)
     return pairs
 
 
 @njit(cache=True)
-def measure_jams(pos, vel, length, jam_hist, dist_hist):
+def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist):
     """Compact jams (runs of consecutive occupied cells) and distances between stopped cars.
 
     ``jam_hist[min(n, last)] += 1`` for every run of ``n`` occupied cells bounded by empty
@@ -69,24 +78,21 @@ def measure_jams(pos, vel, length, jam_hist, dist_hist):
     # Start after a car with a non-empty gap, so that no run straddles the start.
     start = -1
     for i in range(n):
-        nxt = pos[(i + 1) % n] if n > 1 else pos[i] + length
-        if (nxt - pos[i] - 1) % length != 0 or (n == 1 and length > 1):
+        if gaps[i] != 0:
             start = i
             break
     if start < 0:  # full ring: one jam of all cars
         jam_hist[min(n, jmax)] += 1
     else:
+        # Branch-free (the branches are unpredictable): a car with an empty cell ahead
+        # closes its run; every other car adds to bin 0, which is never read.
         run = 0
-        for t in range(1, n + 1):
-            j = (start + t) % n
+        for t in range(start + 1, start + n + 1):
+            j = t if t < n else t - n
             run += 1
-            nxt = pos[(j + 1) % n]
-            g = (nxt - pos[j] - 1) % length
-            if n == 1:
-                g = length - 1
-            if g != 0:
-                jam_hist[min(run, jmax)] += 1
-                run = 0
+            ends = gaps[j] != 0
+            jam_hist[min(run, jmax) * ends] += 1
+            run *= 1 - ends
     first = -1
     for i in range(n):
         if vel[i] == 0:
@@ -94,13 +100,15 @@ def measure_jams(pos, vel, length, jam_hist, dist_hist):
             break
     if first < 0:
         return
-    last = first
-    for t in range(1, n + 1):
-        j = (first + t) % n
-        if vel[j] == 0:
-            d = (pos[j] - pos[last] - 1) % length + 1
-            dist_hist[min(d, dmax)] += 1
-            last = j
+    last_x = pos[first]
+    for t in range(first + 1, first + n + 1):
+        j = t if t < n else t - n
+        x = pos[j]
+        stopped = vel[j] == 0
+        d = x - last_x - 1
+        d += length * (d < 0)
+        dist_hist[min(d + 1, dmax) * stopped] += 1  # bin 0 again collects the rest
+        last_x = x if stopped else last_x
 
 
 @njit(cache=True)

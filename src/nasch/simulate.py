@@ -154,8 +154,11 @@ def simulate(
     cluster_size : int
         Cells per cluster, 1..5, for the cell-state cluster probabilities (``clusters``).
     sample_every : int
-        Jams, correlations and cell clusters are measured every ``sample_every``-th step
-        (their error bars come from the same independent samples, so they account for it).
+        Everything except flow, mean velocity and the detector observables (which use every
+        step) is measured every ``sample_every``-th step: ``g``, velocity and headway
+        distributions, 3-clusters, jams, correlations, cell clusters. Their error bars come
+        from the same independent samples, so they account for the sampling; consecutive
+        configurations are strongly correlated, so little information is lost.
     blocks : int, optional
         Blocks per replica (even, >= 2); ``None``: 2 with several replicas (halves for the
         drift check), 10 with one replica (blocking error bars).
@@ -190,7 +193,7 @@ def simulate(
     cluster_size = check_int("cluster_size", cluster_size, low=1, high=5)
     sample_every = check_int("sample_every", sample_every, low=1)
     if blocks is None:
-        blocks = 2 if replicas >= 2 else 10
+        blocks = min(2 if replicas >= 2 else 10, steps)
     blocks = check_int("blocks", blocks, low=1, high=steps)
     if threads is not None:
         import numba
@@ -269,9 +272,9 @@ def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progre
         for w, t0, t1 in plan:
             run_replicas(
                 pos, vel, states, last, params.length, params.vmax, mode, threshold,
-                w, t0, t1, steps, every, c.hist, c.pairs, c.crossings, c.time_headway,
+                w, t0, t1, steps, every, c.moved, c.hist, c.pairs, c.crossings, c.time_headway,
                 c.jams, c.jam_distances, c.samples, c.corr, c.clusters, c.shift_acc,
-                c.cluster_size, c.cluster_base, True, c.do_jams, c.do_cells,
+                c.cluster_size, c.cluster_base, c.do_jams, c.do_cells,
             )  # fmt: skip
             if bar is not None:
                 bar.update(w + t1 - t0)

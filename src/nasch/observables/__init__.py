@@ -19,13 +19,13 @@ __all__ = [
     "samples",
 ]
 
-#: Observable groups :func:`nasch.simulate.simulate` can measure. ``flow`` (flow, mean
-#: velocity, g_alpha, velocity distribution) and ``detector`` (local flow, time headways)
-#: cost nearly nothing and are always measured. ``headway``: P_n, P_n(v) and the occupation
-#: 3-clusters, every step. ``jams``: jam sizes and distances between jams, every
-#: ``sample_every``-th step. ``correlation`` (range ``correlation_range``) and ``clusters``
-#: (cell-state clusters of ``cluster_size`` cells): from the cell array, every
-#: ``sample_every``-th step.
+#: Observable groups :func:`nasch.simulate.simulate` can measure. ``flow`` (flow and mean
+#: velocity every step; g_alpha and the velocity distribution every ``sample_every``-th
+#: step) and ``detector`` (local flow, time headways; every step) are always measured.
+#: The others are measured every ``sample_every``-th step: ``headway`` (P_n, P_n(v), the
+#: occupation 3-clusters), ``jams`` (jam sizes, distances between jams), ``correlation``
+#: (range ``correlation_range``) and ``clusters`` (cell-state clusters of ``cluster_size``
+#: cells), the last two from the cell array.
 OBSERVABLES = ("flow", "detector", "headway", "jams", "correlation", "clusters")
 
 #: What ``simulate`` measures by default: everything the CLI's JSON prints.

@@ -25,7 +25,8 @@ OCCUPATION3_KEYS = ("000", "001", "010", "011", "100", "101", "110", "111")
 class Counts:
     """Integer accumulators of the kernel, each of shape ``(replicas, blocks, ...)``."""
 
-    hist: np.ndarray  # (vmax + 1, H): velocity (= distance moved) x gap
+    moved: np.ndarray  # cells travelled by all cars, every step
+    hist: np.ndarray  # (vmax + 1, H): velocity x gap, every sample_every-th step
     pairs: np.ndarray  # consecutive zero gaps
     crossings: np.ndarray
     time_headway: np.ndarray
@@ -69,6 +70,7 @@ class Counts:
             return np.zeros((replicas, blocks, *shape), dtype=np.int64)
 
         return cls(
+            moved=z(),
             hist=z(params.vmax + 1, (min(L - n, hist_max) + 1) if headway else 1),
             pairs=z(),
             crossings=z(),
@@ -133,7 +135,9 @@ class SimulationResult:
     headway_distribution : Estimate, shape (H,)
         ``P_n``: probability of ``n`` empty cells in front of a car. ``H - 1 =
         min(length - cars, hist_max)``; when ``length - cars > hist_max`` the last bin
-        counts all gaps ``>= hist_max``.
+        counts all gaps ``>= hist_max``. This, ``headway_by_velocity``,
+        ``cluster3_occupation``, ``g`` and ``velocity_distribution`` are measured every
+        ``sample_every``-th step; flow, mean velocity and the detector every step.
     headway_by_velocity : Estimate, shape (vmax + 1, H)
         ``P_n(v)``: the gap distribution of cars with velocity ``v`` (ordering as above),
         conditional on ``v`` (NaN for a velocity that never occurs).
@@ -291,21 +295,22 @@ class SimulationResult:
 
 def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
     by_rep = replicas >= 2
-    blocks = c.hist.shape[1]
-    n, L, vmax = params.cars, params.length, params.vmax
+    blocks = c.moved.shape[1]
+    n, L = params.cars, params.length
     steps_b = np.bincount(np.arange(steps) * blocks // steps, minlength=blocks).astype(float)
     steps_s = np.full(replicas, float(steps)) if by_rep else steps_b
 
     def S(x):
         return samples(x, by_replica=by_rep)
 
-    hist = S(c.hist)  # (S, vmax + 1, H)
-    hv = hist.sum(axis=2)  # moved-distance counts
-    speeds = np.arange(vmax + 1, dtype=float)
+    nsamp = S(c.samples)
+    hist = S(c.hist)  # (S, vmax + 1, H), every sample_every-th step
+    vc = hist.sum(axis=2)
+    cars_seen = n * nsamp
     out: dict = {
-        "flow": ratio(hv @ speeds, L * steps_s),
-        "mean_velocity": ratio(hv @ speeds, n * steps_s),
-        "g": ratio(hv, n * steps_s),
+        "flow": ratio(S(c.moved), L * steps_s),
+        "mean_velocity": ratio(S(c.moved), n * steps_s),
+        "g": ratio(vc, cars_seen),
         "local_flow": ratio(S(c.crossings), steps_s),
         "time_headway": normalised(S(c.time_headway)[:, 1:]),
         "hist_max": c.time_headway.shape[2] - 1,
@@ -313,26 +318,24 @@ def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
         "cluster_size": c.cluster_size,
     }
     shift = c.shift_acc
-    hv_o = _to_acceleration(hv, 1) if shift else hv
-    out["velocity_distribution"] = ratio(hv_o, n * steps_s)
+    out["velocity_distribution"] = ratio(_to_acceleration(vc, 1) if shift else vc, cars_seen)
     out["headway_distribution"] = out["headway_by_velocity"] = None
     out["cluster3_occupation"] = None
     if c.headway:
         hist_o = _to_acceleration(hist, 1) if shift else hist
-        out["headway_distribution"] = ratio(hist.sum(axis=1), n * steps_s)
+        out["headway_distribution"] = ratio(hist.sum(axis=1), cars_seen)
         out["headway_by_velocity"] = normalised(hist_o, axis=2)
         gaps = hist.sum(axis=1)
         n0 = gaps[:, 0]
         n1 = gaps[:, 1] if gaps.shape[1] > 1 else np.zeros_like(n0)
-        n2 = n * steps_s - n0 - n1
+        n2 = cars_seen - n0 - n1
         p111 = S(c.pairs)
         p011 = n0 - p111
-        p010 = n * steps_s - 2 * n0 + p111
+        p010 = cars_seen - 2 * n0 + p111
         part = {"001": n2, "010": p010, "011": p011, "100": n2, "101": n1, "110": p011}
         part["111"] = p111
-        part["000"] = L * steps_s - sum(part.values())
-        out["cluster3_occupation"] = {k: ratio(part[k], L * steps_s) for k in OCCUPATION3_KEYS}
-    nsamp = S(c.samples)
+        part["000"] = L * nsamp - sum(part.values())
+        out["cluster3_occupation"] = {k: ratio(part[k], L * nsamp) for k in OCCUPATION3_KEYS}
     out["jam_sizes"] = out["jam_distances"] = None
     if c.do_jams:
         out["jam_sizes"] = normalised(S(c.jams)[:, 1:])
@@ -355,14 +358,13 @@ def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
 
 def _drift(c: Counts, L: int, steps_b: np.ndarray, by_rep: bool) -> tuple[dict, tuple]:
     """Flow in the first vs the second half of the blocks, in standard errors."""
-    blocks = c.hist.shape[1]
+    blocks = c.moved.shape[1]
     half = blocks // 2
     if (by_rep and blocks < 2) or (not by_rep and half < 2):
         return {"flow": float("nan")}, (
             "drift check impossible: too few blocks (use replicas >= 2 or blocks >= 4)",
         )
-    speeds = np.arange(c.hist.shape[2], dtype=float)
-    moved = c.hist.sum(axis=3) @ speeds  # (replicas, blocks)
+    moved = c.moved.astype(float)  # (replicas, blocks)
     parts = []
     for sl in (slice(0, half), slice(half, 2 * half)):
         if by_rep:

@@ -120,3 +120,20 @@ def test_edge_rings():
     assert alone.flow.value == 0.3 and alone.headway_distribution.value[-1] == 1.0
     json = alone.to_json()
     assert json["cars"] == 1 and json["flow"] == {"value": 0.3, "stderr": 0.0}
+
+
+def test_detector_time_headways_of_a_deterministic_ring():
+    # p = 0, two cars of velocity 2 on 10 cells, starting in cells 0 and 5: they pass the
+    # bond 9|0 at steps 3, 5, 8, 10, ...: time headways alternate 2 and 3, 2 cars per 5 steps.
+    r = simulate(2, 0.0, init="2....2....", steps=1000, warmup=0, replicas=2, seed=1)
+    assert r.local_flow.value == pytest.approx(0.4, abs=2e-3) and r.flow.value == 0.4
+    # 400 passages in 1000 steps make 399 headways per replica: 200 of one value, 199 of the
+    # other.
+    assert sorted(r.time_headway.value[:3] * 399) == pytest.approx([0, 199, 200])
+
+
+def test_progress_bar_gives_the_same_result(capsys):
+    kw = dict(length=200, density=0.3, steps=500, warmup=100, seed=3)
+    quiet = simulate(2, 0.5, **kw)
+    loud = simulate(2, 0.5, progress=True, **kw)
+    assert quiet.to_json() == loud.to_json()

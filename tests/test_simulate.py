@@ -46,7 +46,10 @@ def exact_vmax1(p: float, c: float) -> dict:
         for b in "01"
         for d in "01"
     }
-    return {"flow": 0.5 * (1 - root), "gaps": gaps, "cluster3": triple}
+    # Independent gaps (COMF is exact for vmax = 1): a compact jam of n cars has n - 1 zero
+    # gaps, so C_n = (1 - P_0) P_0^(n - 1) (Eq. (COMFjamdist)).
+    jams = (1 - p0) * p0 ** np.arange(12)
+    return {"flow": 0.5 * (1 - root), "gaps": gaps, "cluster3": triple, "jams": jams}
 
 
 @pytest.mark.parametrize(("p", "c"), [(0.25, 0.2), (0.5, 0.5), (0.75, 0.3)])
@@ -59,6 +62,8 @@ def test_vmax1_against_exact_solution(p, c):
     assert np.all(np.abs(head.deviation(exact["gaps"][:12])) < K)
     for key, est in r.cluster3_occupation.items():
         assert abs(est.deviation(exact["cluster3"][key])) < K, key
+    seen = exact["jams"] > 1e-4  # rarer jam sizes may not occur at all in this run
+    assert np.all(np.abs(r.jam_sizes[:12].deviation(exact["jams"])[seen]) < K)
     assert not r.warnings
 
 

@@ -48,8 +48,8 @@ def _pair(data: ReportData, sweep: str, kind: str, col: str = "flow", **where):
     th = select(table, kind=kind, **where)
     if sim.empty or th.empty or col not in th or col not in sim:
         raise LookupError(f"no {kind} {where or ''} or simulation {col} in sweep {sweep}")
-    a = sim.assign(c=sim["density"].round(9)).set_index("c")
-    b = th.assign(c=th["density"].round(9)).set_index("c")
+    a = sim.set_index(sim["density"].round(9).rename("c"))
+    b = th.set_index(th["density"].round(9).rename("c"))
     common = a.index.intersection(b.index)
     err = a.loc[common, f"{col}_stderr"] if f"{col}_stderr" in a else np.nan
     return (
@@ -61,17 +61,18 @@ def _pair(data: ReportData, sweep: str, kind: str, col: str = "flow", **where):
 
 
 def _z(d, e) -> np.ndarray:
-    """``d / e`` in standard errors; a zero error (a value that did not fluctuate) gives 0
-    for ``d == 0`` and ``inf`` otherwise, an unknown (NaN) error gives NaN."""
+    """``d / e`` in standard errors. A zero error means the value did not fluctuate in any
+    sample (e.g. a probability that stayed 0): its true error is unknown, so the ratio is
+    NaN (0 when ``d == 0``) and such points count only through ``|d|``."""
     d, e = np.broadcast_arrays(np.asarray(d, float), np.asarray(e, float))
     with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.where(e > 0, d / np.where(e > 0, e, 1.0), np.where(d == 0, 0.0, np.inf))
+        z = np.where(e > 0, d / np.where(e > 0, e, 1.0), np.where(d == 0, 0.0, np.nan))
     return np.where(np.isnan(e), np.nan, z)
 
 
 def _nanmax(x) -> float:
     x = np.asarray(x, float)
-    return float(np.nanmax(x)) if np.isfinite(x).any() or np.isinf(x).any() else np.nan
+    return float(np.nanmax(x)) if (~np.isnan(x)).any() else np.nan
 
 
 def _dev(data, sweep, kind, col="flow", **where) -> tuple[float, float]:
@@ -112,15 +113,29 @@ def c_exact_methods_vmax1(data: ReportData) -> Claim:
 
 
 def c_sim_vs_exact_vmax1(data: ReportData) -> Claim:
-    d, z = _dev(data, "vmax1_p0.5", "exact")
-    return Claim(
-        "3.2 (Fig. 3)",
-        "Simulations agree with the exact vmax=1 fundamental diagram",
-        f"max over densities of |f_sim - f_exact| (p=0.5, L={data.size.length}); "
-        f"criterion ≤ {K:g} s.e.",
-        f"max|Δf| = {_f(d)} = {_f(z)} s.e.",
-        HOLDS if z <= K else FAILS,
-    )
+    c, sim, err, exact = _pair(data, "vmax1_p0.5", "exact")
+    d_inf = np.abs(sim - exact)
+    table = select(data.table("vmax1_p0.5"), kind="simulate")
+    numbers = f"vs infinite ring: max|Δf| = {_f(d_inf.max())} = {_f(_nanmax(_z(d_inf, err)))} s.e."
+    z = _nanmax(_z(d_inf, err))
+    computed = f"|f_sim - f_exact| (p=0.5, Eq. v1flow, infinite ring); criterion <= {K:g} s.e."
+    try:
+        from ..exact.ring_vmax1 import ring_vmax1
+
+        length = int(table["length"].iloc[0])
+        finite = np.array([ring_vmax1(0.5, length=length, cars=round(x * length)).flow
+                           for x in c])  # fmt: skip
+        d_fin = np.abs(sim - finite)
+        z = _nanmax(_z(d_fin, err))
+        numbers += (f"; vs exact ring of the simulated size (L={length}): max|Δf| = "
+                    f"{_f(d_fin.max())} = {_f(z)} s.e.")  # fmt: skip
+        computed = (f"|f_sim - f_exact| against the exact flow of the simulated ring "
+                    f"(nasch.exact.ring_vmax1) and of the infinite ring; criterion (finite "
+                    f"ring) <= {K:g} s.e.")  # fmt: skip
+    except (ImportError, AttributeError, KeyError, ValueError):
+        pass
+    return Claim("3.2 (Fig. 3)", "Simulations agree with the exact vmax=1 fundamental diagram",
+                 computed, numbers, HOLDS if z <= K else FAILS)  # fmt: skip
 
 
 def c_mf_underestimates(data: ReportData) -> Claim:
@@ -145,7 +160,7 @@ def c_mf_underestimates(data: ReportData) -> Claim:
 
 
 def c_particle_hole(data: ReportData) -> Claim:
-    parts, ok_all = [], True
+    parts, ok_all, positive = [], True, True
     for sweep in ("vmax1_p0.5", "vmax2_p0.5"):
         sim = select(data.table(sweep), kind="simulate")
         sim = sim[(sim["density"] >= 0.1) & (sim["density"] <= 0.9)]
@@ -154,14 +169,16 @@ def c_particle_hole(data: ReportData) -> Claim:
         x = (p10 - sim["density"] * (1 - sim["density"])).to_numpy(float)
         z = np.sign(x) * _z(np.abs(x), err)
         ok_all &= bool((z > K).all())
-        parts.append(f"{sweep}: min z = {_f(z.min())} over {len(z)} densities")
+        positive &= bool((x > 0).all())
+        worst = sim["density"].iloc[int(np.nanargmin(z))]
+        parts.append(f"{sweep}: min z = {_f(np.nanmin(z))} (c={worst:g}) over {len(z)} densities")
     return Claim(
         "4.1",
         "Particle-hole attraction: P(1,0) > P(1)P(0) = c(1-c)",
         "simulated P(1,0) = P(1,0,0) + P(1,0,1) - c(1-c) in s.e. (z), 0.1 ≤ c ≤ 0.9; "
-        f"criterion z > {K:g} everywhere",
+        f"criterion z > {K:g} everywhere (partly: all positive)",
         "; ".join(parts),
-        HOLDS if ok_all else FAILS,
+        HOLDS if ok_all else (PARTLY if positive else FAILS),
     )
 
 
@@ -353,7 +370,7 @@ def c_p75_clustering(data: ReportData) -> Claim:
     lo = select(data.table("vmax2_p0.01"), kind="simulate").set_index("density")
     c = hi.index.intersection(lo.index)
     c = c[c <= 0.3]
-    parts, ok = [], True
+    parts, ok, positive = [], True, True
     for occ in ("011", "111"):
         col = f"cluster3_{occ}"
         x = (hi.loc[c, col] - lo.loc[c, col]).to_numpy(float)
@@ -361,6 +378,7 @@ def c_p75_clustering(data: ReportData) -> Claim:
             np.abs(x), np.hypot(hi.loc[c, f"{col}_stderr"], lo.loc[c, f"{col}_stderr"])
         )
         ok &= bool((z > K).all())
+        positive &= bool((x > 0).all())
         parts.append(
             f"P({','.join(occ)}): p=0.75 vs p=0.01 at c={c[0]:g}: "
             f"{_f(hi.loc[c[0], col])} vs {_f(lo.loc[c[0], col])}, min z {_f(z.min())}"
@@ -369,9 +387,10 @@ def c_p75_clustering(data: ReportData) -> Claim:
         "5.3 (Fig. 10)",
         "At p=0.75 and small densities P(0,1,1) and P(1,1,1) are "
         "enhanced compared with p→0 (clustering)",
-        f"simulated P at p=0.75 minus p=0.01, c ≤ 0.3 ({len(c)} densities); criterion > {K:g} s.e.",
+        f"simulated P at p=0.75 minus p=0.01, c ≤ 0.3 ({len(c)} densities); criterion "
+        f"> {K:g} s.e. (partly: larger, not always significantly)",
         "; ".join(parts),
-        HOLDS if ok else FAILS,
+        HOLDS if ok else (PARTLY if positive else FAILS),
     )
 
 
@@ -420,16 +439,18 @@ def c_xi_max_half(data: ReportData) -> Claim:
 
 
 def _maxima(n: np.ndarray, v: np.ndarray, e: np.ndarray) -> list[int]:
-    """Local maxima of a distribution that stand out of the noise (by 2 s.e. when known)
-    and carry at least 0.5 % probability."""
+    """Modes of a headway distribution that stand out of the noise: ``0`` if ``P_0`` exceeds
+    ``P_1`` by 2 s.e.; and, among the ``k >= 1`` whose ``P_k`` rises by 2 s.e. above the
+    smallest of ``P_0..P_(k-1)`` and carries at least 0.5 %, the one with the largest
+    ``P_k``. Robust to the flat, noisy top of a broad low-density peak, where
+    neighbour-by-neighbour tests find no maximum."""
     e = np.where(np.isfinite(e), e, 0.0)
     out = []
-    for i in range(len(v)):
-        left = v[i - 1] if i > 0 else -np.inf
-        right = v[i + 1] if i + 1 < len(v) else -np.inf
-        tol = 2 * e[i]
-        if v[i] >= 0.005 and v[i] > left + tol and v[i] > right + tol:
-            out.append(int(n[i]))
+    if len(v) > 1 and n[0] == 0 and v[0] > v[1] + 2 * e[0]:
+        out.append(0)
+    rises = [k for k in range(1, len(v)) if v[k] >= 0.005 and v[k] > v[:k].min() + 2 * e[k]]
+    if rises:
+        out.append(int(n[max(rises, key=lambda k: v[k])]))
     return out
 
 

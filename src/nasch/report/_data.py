@@ -36,7 +36,7 @@ class ReportData:
         table = self.tables[name]
         if "error" in table.columns:
             table = table[table["error"].isna()]
-        return table
+        return table.copy()
 
     def extra(self, name: str) -> Any:
         if name not in self.extras:

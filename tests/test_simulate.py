@@ -63,7 +63,7 @@ def test_vmax1_against_exact_solution(p, c):
     for key, est in r.cluster3_occupation.items():
         assert abs(est.deviation(exact["cluster3"][key])) < K, key
     seen = exact["jams"] > 1e-4  # rarer jam sizes may not occur at all in this run
-    assert np.all(np.abs(r.jam_sizes[:12].deviation(exact["jams"])[seen]) < K)
+    assert np.all(np.abs(r.jam_sizes[:12][seen].deviation(exact["jams"][seen])) < K)
     assert not r.warnings
 
 

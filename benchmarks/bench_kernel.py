@@ -5,7 +5,8 @@ step, no observables) on one thread and on all threads (one replica per thread),
 with the default observables of ``nasch simulate`` (via :func:`nasch.simulate.simulate`
 with ``warmup=0``, so only measured steps are timed), and a straightforward vectorised NumPy
 implementation of the same rules with the ratio. Compilation is excluded (one untimed call
-first; the kernels are cached on disk).
+first; the kernels are cached on disk). Each figure is the best of ``--repeat`` timings, since
+other load on the machine can only slow a run down.
 
 Run: ``python benchmarks/bench_kernel.py [--steps N]``.
 """
@@ -24,6 +25,17 @@ from nasch._rng import brake_threshold, seed_lanes
 from nasch.simulate import simulate
 
 LENGTH, VMAX, P = 10**6, 5, 0.25
+REPEAT = 3
+
+
+def _best(run) -> float:
+    """Shortest of ``REPEAT`` wall-clock timings of ``run()`` (other load only adds time)."""
+    times = []
+    for _ in range(REPEAT):
+        t = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t)
+    return min(times)
 
 
 def _start(cars: int, replicas: int, seed: int = 1):
@@ -52,18 +64,14 @@ def bare(cars: int, steps: int, threads: int) -> float:
         )  # fmt: skip
 
     go(1)
-    t = time.perf_counter()
-    go(steps)
-    return cars * steps * threads / (time.perf_counter() - t)
+    return cars * steps * threads / _best(lambda: go(steps))
 
 
 def with_observables(cars: int, steps: int, threads: int) -> float:
     """Car-updates/s of ``simulate`` with its default observables, measured steps only."""
     kw = dict(length=LENGTH, cars=cars, warmup=0, replicas=threads, threads=threads, seed=1)
     simulate(VMAX, P, steps=2, **kw)
-    t = time.perf_counter()
-    simulate(VMAX, P, steps=steps, **kw)
-    return cars * steps * threads / (time.perf_counter() - t)
+    return cars * steps * threads / _best(lambda: simulate(VMAX, P, steps=steps, **kw))
 
 
 def numpy_baseline(cars: int, steps: int) -> float:
@@ -71,19 +79,25 @@ def numpy_baseline(cars: int, steps: int) -> float:
     rng = np.random.default_rng(1)
     pos = np.sort(rng.choice(LENGTH, size=cars, replace=False))
     vel = np.zeros(cars, dtype=np.int64)
-    t = time.perf_counter()
-    for _ in range(steps):
-        gap = (np.roll(pos, -1) - pos - 1) % LENGTH
-        vel = np.minimum(np.minimum(vel + 1, VMAX), gap)
-        vel = np.where((rng.random(cars) < P) & (vel > 0), vel - 1, vel)
-        pos = (pos + vel) % LENGTH
-    return cars * steps / (time.perf_counter() - t)
+
+    def run():
+        nonlocal pos, vel
+        for _ in range(steps):
+            gap = (np.roll(pos, -1) - pos - 1) % LENGTH
+            vel = np.minimum(np.minimum(vel + 1, VMAX), gap)
+            vel = np.where((rng.random(cars) < P) & (vel > 0), vel - 1, vel)
+            pos = (pos + vel) % LENGTH
+
+    return cars * steps / _best(run)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=400, help="timed steps per figure")
+    parser.add_argument("--repeat", type=int, default=3, help="timings per figure (best kept)")
     args = parser.parse_args()
+    global REPEAT
+    REPEAT = args.repeat
     every = numba.config.NUMBA_NUM_THREADS
     print(f"length={LENGTH} vmax={VMAX} p={P}; threads available: {every}")
     print(f"{'density':>7} {'what':<28} {'threads':>7} {'car-updates/s':>14}")

@@ -143,7 +143,7 @@ def test_single_replica_uses_blocks():
         ({"ordering": "R4321"}, "ordering"),
         ({"init": "..1..x.."}, "configuration"),
         ({"init": "..3.."}, "configuration"),
-        ({"init": "sideways"}, "configuration|init"),
+        ({"init": "sideways"}, "^init must be one of random"),
         ({"seed": -1}, "seed"),
         ({"cluster_size": 6}, "cluster_size"),
         ({"density": 1.5}, "density"),

@@ -27,10 +27,10 @@ from collections.abc import Iterable
 import numpy as np
 
 from ._driver import run_replicas, run_spacetime
-from ._kernels import brake_mode
+from ._kernels import MODE_RANDOM, brake_mode
 from ._rng import brake_threshold, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
-from .observables import check_observables
+from .observables import OBSERVABLES, check_observables
 from .observables.result import DRIFT_LIMIT, Counts, SimulationResult
 from .params import ParameterError, Params, check_int, check_ordering
 
@@ -52,6 +52,11 @@ def make_params(
 ) -> tuple[Params, np.ndarray | None, np.ndarray | None]:
     """Validated parameters, and the configuration if ``init`` is a configuration string."""
     if isinstance(init, str) and init not in INITS:
+        if init and not any(ch == "." or ch.isdigit() for ch in init):
+            raise ParameterError(
+                f"init must be one of {', '.join(INITS)} or a configuration string such as "
+                f"'..1..1..', got {init!r}"
+            )
         vmax = check_int("vmax", vmax, low=1)
         pos, vel = parse_configuration(init, vmax=vmax)
         for name, given, actual in (("length", length, len(init)), ("cars", cars, pos.size)):
@@ -135,7 +140,7 @@ def simulate(
     replicas : int
         Independent rings, each with its own random stream, run in parallel; ``>= 2`` gives
         error bars from independent samples, 1 from ``blocks`` blocks of the single run.
-    seed : int, optional
+    seed : int or numpy.random.SeedSequence, optional
         Root of the ``SeedSequence`` from which every replica's stream is spawned; the same
         seed gives bit-identical results for any ``threads``. ``None``: fresh entropy (the
         seed used is reported in ``result.seed``).
@@ -213,7 +218,7 @@ def simulate(
             pos[r], vel[r] = cfg_pos, cfg_vel
         else:
             pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(init_seq))
-    states = np.stack([seed_lanes(k) for _, k in children]) if replicas else None
+    states = np.stack([seed_lanes(k) for _, k in children])
 
     counts = Counts.allocate(
         params,
@@ -236,8 +241,7 @@ def simulate(
         seed=root.entropy,
         init=init,
         ordering=ordering,
-        observables=tuple(o for o in ("flow", "detector", "headway", "jams",
-                                      "correlation", "clusters") if o in chosen),
+        observables=tuple(o for o in OBSERVABLES if o in chosen),
         sample_every=sample_every,
         final_positions=pos.astype(np.int64),
         final_velocities=vel.astype(np.int64),
@@ -254,7 +258,7 @@ def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progre
     import numba
 
     mode = brake_mode(params.p)
-    threshold = brake_threshold(params.p) if mode == 2 else 0
+    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
     last = np.full(pos.shape[0], -1, dtype=np.int64)
     old_threads = numba.get_num_threads()
     parts = 50 if progress else 1
@@ -319,7 +323,7 @@ def spacetime(
         cfg_pos, cfg_vel = initial_configuration(params, init, np.random.default_rng(init_seq))
     pos, vel = cfg_pos.astype(np.int32), cfg_vel.astype(np.int32)
     mode = brake_mode(params.p)
-    threshold = brake_threshold(params.p) if mode == 2 else 0
+    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
     out = np.empty((steps, params.length), dtype=np.int32)
     state = seed_lanes(kernel_seq)
     run_spacetime(pos, vel, state, params.length, params.vmax, mode, threshold, warmup, out)

@@ -173,7 +173,7 @@ def cluster_client():
         n_workers=2,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.CRITICAL,
     )
     client = distributed.Client(cluster, set_as_default=False)
@@ -255,3 +255,16 @@ def test_safe_evaluate_turns_unknown_method_into_error_row():
 
     row = safe_evaluate(Point("no-such-method", 1, 0.5, 0.5), 0)
     assert row["error"].startswith("ParameterError") and "method" in row["error"]
+
+
+def test_default_starts_and_closes_its_own_local_cluster(tmp_path):
+    """client=None: a LocalCluster started for the run (here 1 worker), closed afterwards."""
+    pts = grid("noisy", 1, 0.5, [0.2, 0.4])
+    table = run_sweep(pts, func=noisy_point, workers=1, progress=False)
+    assert "LocalCluster, 1 worker" in table.attrs["sweep"]["executor"]
+    serial = run_sweep(pts, func=noisy_point, client="serial", progress=False)
+    pd.testing.assert_frame_equal(table.drop(columns=TIMING), serial.drop(columns=TIMING))
+    # All cached: no cluster is started at all.
+    cached = run_sweep(pts, func=noisy_point, workers=1, cache_dir=tmp_path, progress=False)
+    again = run_sweep(pts, func=noisy_point, workers=1, cache_dir=tmp_path, progress=False)
+    assert cached.attrs["sweep"]["computed"] == 2 and again.attrs["sweep"]["executor"] == "cache"

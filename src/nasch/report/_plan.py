@@ -60,10 +60,10 @@ SIZES = {
         "(warm-up 4000, 20000 at p <= 0.01), density spacing 0.05",
     ),
     "full": Size(
-        "full", length=4000, warmup=20000, steps=100000, replicas=16, slow_warmup=100000,
+        "full", length=2000, warmup=10000, steps=50000, replicas=16, slow_warmup=50000,
         step=0.025, xi_p=(0.01, 0.02, 0.05, 0.1, 0.2, 0.5),
-        note="full size: rings of 4000 cells, 16 replicas x 100000 measured steps per point "
-        "(warm-up 20000, 100000 at p <= 0.01), density spacing 0.025",
+        note="full size: rings of 2000 cells, 16 replicas x 50000 measured steps per point "
+        "(warm-up 10000, 50000 at p <= 0.01), density spacing 0.025",
     ),
 }  # fmt: skip
 

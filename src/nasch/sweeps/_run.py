@@ -72,7 +72,7 @@ class ClientHandle:
                 n_workers=self.workers or os.cpu_count() or 1,
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",  # a free port: never collide with a running cluster
                 silence_logs=logging.ERROR,
                 # One process per core: numba's own thread pool would oversubscribe.
                 env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},

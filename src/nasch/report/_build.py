@@ -18,7 +18,7 @@ from ._claims import Claim, evaluate_claims
 from ._data import ReportData, goe_table, p1_series, report_point, spacetime_data, xi_theory
 from ._figures import FIGURES
 from ._html import render_index
-from ._plan import check_size, sweep_plan
+from ._plan import check_size, describe, sweep_plan
 
 __all__ = ["ReportResult", "reproduce"]
 
@@ -97,6 +97,7 @@ def reproduce(
             info: dict[str, Any] = {
                 "name": spec.name,
                 "purpose": spec.purpose,
+                "parameters": describe(spec.points),
                 "points": len(spec.points),
             }
             try:

@@ -83,14 +83,15 @@ def render_index(
         out.append("</figure>")
     out += [
         "<h2>Sweeps</h2>",
-        "<table><tr><th>Sweep</th><th>Purpose</th><th>Points</th>"
+        "<table><tr><th>Sweep</th><th>Purpose</th><th>Parameters</th><th>Points</th>"
         "<th>Cached</th><th>Computed</th><th>Failed points</th><th>Wall time (s)</th>"
         "<th>Compute time (s, sum)</th><th>Ran on</th><th>Table</th></tr>",
     ]
     for s in sweeps:
         link = f"<a href='{e(s['table'])}'>CSV</a>" if s.get("table") else e(s.get("missing", ""))
         out.append(
-            f"<tr><td>{e(s['name'])}</td><td>{e(s['purpose'])}</td><td>{s['points']}</td>"
+            f"<tr><td>{e(s['name'])}</td><td>{e(s['purpose'])}</td>"
+            f"<td>{e(s.get('parameters', ''))}</td><td>{s['points']}</td>"
             f"<td>{s.get('cached', '')}</td><td>{s.get('computed', '')}</td>"
             f"<td>{e(str(s.get('failed', '')))}</td><td>{s.get('seconds', 0):.1f}</td>"
             f"<td>{s.get('compute_seconds', 0):.1f}</td><td>{e(s.get('executor', ''))}</td>"

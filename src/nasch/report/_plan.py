@@ -9,7 +9,7 @@ import numpy as np
 from ..params import ParameterError
 from ..sweeps import Point, grid
 
-__all__ = ["SIZES", "Size", "SweepSpec", "check_size", "sweep_plan"]
+__all__ = ["SIZES", "Size", "SweepSpec", "check_size", "describe", "sweep_plan"]
 
 
 @dataclass(frozen=True)
@@ -178,3 +178,25 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             _sim(s, 1, list(s.xi_p), 0.5, observables=(*OBSERVABLES, "correlation")),
         ),
     ]
+
+
+def describe(points: list[Point]) -> str:
+    """One line with the parameters of a sweep: methods, vmax, p, densities, MC options."""
+    if not points:
+        return ""
+    kinds = sorted({pt.kind if pt.kind != "cluster" else f"cluster n={pt.option('n')}"
+                    for pt in points})  # fmt: skip
+    dens = sorted({pt.density for pt in points})
+    parts = [
+        ", ".join(kinds),
+        "vmax " + ",".join(str(v) for v in sorted({pt.vmax for pt in points})),
+        "p " + ",".join(f"{q:g}" for q in sorted({pt.p for pt in points})),
+        f"{len(dens)} densities {dens[0]:g}..{dens[-1]:g}",
+    ]
+    sims = [pt for pt in points if pt.kind == "simulate"]
+    if sims:
+        opts = {k: sorted({str(pt.option(k)) for pt in sims}) for k in
+                ("length", "warmup", "steps", "replicas", "init")}  # fmt: skip
+        parts.append("simulation " + ", ".join(
+            f"{k}={'/'.join(v)}" for k, v in opts.items() if v != ["None"]))  # fmt: skip
+    return "; ".join(parts)

@@ -201,3 +201,18 @@ def test_simulator_agrees_with_the_exact_state(vmax, p, length, cars):
         assert abs(sim.cluster3_occupation[key].deviation(value)) < k, key
     # The error bars are small enough for the comparison to mean something.
     assert sim.flow.stderr < 5e-4
+
+
+def test_iterative_solver_equals_sparse_lu(monkeypatch):
+    import nasch.exact.enumerate as enum
+
+    dense = exact_stationary(2, 0.2, length=11, cars=4, return_distribution=True)
+    monkeypatch.setattr(enum, "LU_LIMIT", 10)
+    power = exact_stationary(2, 0.2, length=11, cars=4, return_distribution=True)
+    assert dense.recurrent_states > 10 and power.residual <= 1e-12
+    np.testing.assert_allclose(power.extra["pi"], dense.extra["pi"], rtol=0, atol=1e-13)
+    # No power iterations at all: the BiCGSTAB polish alone must reach the residual.
+    monkeypatch.setattr(enum, "POWER_ITERATIONS", 0)
+    krylov = exact_stationary(2, 0.2, length=11, cars=4, return_distribution=True)
+    assert krylov.residual <= 1e-12
+    np.testing.assert_allclose(krylov.extra["pi"], dense.extra["pi"], rtol=0, atol=1e-12)

@@ -37,6 +37,10 @@ __all__ = ["DEFAULT_MAX_STATES", "DEFAULT_MAX_TRANSITIONS", "estimate_states", "
 
 #: Largest number of states (up to translation) enumerated unless the caller allows more.
 DEFAULT_MAX_STATES = 1_000_000
+#: Recurrent classes up to this size are solved by sparse LU, larger ones iteratively.
+LU_LIMIT = 1500
+#: Power iterations before a large class is handed to BiCGSTAB.
+POWER_ITERATIONS = 5000
 #: Largest number of (state, decision pattern) pairs one update may enumerate.
 DEFAULT_MAX_TRANSITIONS = 20_000_000
 
@@ -246,23 +250,44 @@ def _initial_state(rows, params: Params, initial) -> int | None:
     return i if keys[i] == key[0] else None
 
 
-def _stationary(matrix: sp.csr_matrix) -> tuple[np.ndarray, float]:
+def _stationary(matrix: sp.csr_matrix, *, tol: float = 1e-13) -> tuple[np.ndarray, float]:
     """Stationary vector of an irreducible stochastic matrix and its max-norm residual.
 
-    Solves ``pi (T - I) = 0`` with one equation replaced by ``sum(pi) = 1`` (sparse LU),
-    then refines with a few steps of iterative refinement on the same factorisation.
+    Small classes: ``pi (T - I) = 0`` with one equation replaced by ``sum(pi) = 1``, by
+    sparse LU plus one step of iterative refinement (single-threaded, so it stays fast on a
+    busy machine, unlike a threaded dense solve). The LU fills in almost completely (the
+    chain mixes in a few steps), so larger classes, which for ``0 < p < 1`` are aperiodic
+    (the compact jam at rest stays put with probability ``p``), are solved by power
+    iteration down to a residual near rounding (``1e-16``, far below ``tol`` so that the
+    error, residual over the spectral gap, is small too), polished by BiCGSTAB on the
+    regular system ``(I - T^T + 1 1^T / n) pi = 1 / n`` if that stalls (the rank-one term
+    moves the zero eigenvalue of ``I - T^T`` to 1; ``sum(pi) = 1`` follows).
     """
     n = matrix.shape[0]
     if n == 1:
         return np.ones(1), 0.0
-    a = (matrix.T - sp.identity(n, format="csr")).tocsr()
-    a = sp.vstack([a[: n - 1], sp.csr_matrix(np.ones((1, n)))]).tocsc()
-    rhs = np.zeros(n)
-    rhs[n - 1] = 1.0
-    lu = spla.splu(a)
-    pi = lu.solve(rhs)
-    for _ in range(3):
-        pi = pi + lu.solve(rhs - a @ pi)
+    tt = matrix.T.tocsr()
+    rhs = np.full(n, 1.0 / n)
+    if n <= LU_LIMIT:
+        a = (tt - sp.identity(n, format="csr")).tocsr()
+        a = sp.vstack([a[: n - 1], sp.csr_matrix(np.ones((1, n)))]).tocsc()
+        e = np.zeros(n)
+        e[n - 1] = 1.0
+        lu = spla.splu(a)
+        pi = lu.solve(e)
+        pi = pi + lu.solve(e - a @ pi)
+    else:
+        pi = rhs.copy()
+        for k in range(POWER_ITERATIONS):
+            new = tt @ pi
+            if k % 10 == 0 and np.max(np.abs(new - pi)) <= 1e-16:
+                break
+            pi = new
+        if np.max(np.abs(tt @ pi - pi)) > tol:
+            op = spla.LinearOperator(
+                (n, n), matvec=lambda x: x - tt @ x + x.sum() / n, dtype=np.float64
+            )
+            pi, _info = spla.bicgstab(op, rhs, x0=pi / pi.sum(), rtol=1e-15, atol=0.0)
     pi = np.clip(pi, 0.0, None)
     pi /= pi.sum()
-    return pi, float(np.max(np.abs(matrix.T @ pi - pi)))
+    return pi, float(np.max(np.abs(tt @ pi - pi)))

@@ -120,5 +120,13 @@ def test_sweep_command_writes_csv_and_parquet(tmp_path, capsys):
     assert main([*args, "--out", str(pq), "--serial", "--no-progress"]) == 0
     assert pd.read_parquet(pq)["flow"].tolist() == table["flow"].tolist()
     assert "6 points" in capsys.readouterr().err
+    # Several kinds: each gets only its own options (n for cluster, ring size for simulate).
+    both = tmp_path / "both.csv"
+    more = ["--kind", "cluster,mf", "--n", "2", "--length", "50", "--out", str(both)]
+    assert main(["sweep", *args[3:], *more, "--serial", "--no-progress"]) == 0
+    table = pd.read_csv(both)
+    assert sorted(set(table["kind"])) == ["cluster", "mf"] and len(table) == 12
+    assert (table.loc[table["kind"] == "cluster", "n"] == 2).all()
+    assert table.loc[table["kind"] == "mf", "n"].isna().all() and "length" not in table
     assert main([*args, "--out", str(tmp_path / "x.txt"), "--serial"]) == 2
     assert not Path(tmp_path / "x.txt").exists()

@@ -89,6 +89,20 @@ def options_from_args(args: argparse.Namespace) -> dict[str, Any]:
     return options
 
 
+#: Options that only simulations take, and those only the cluster approximation takes.
+_SIM_ONLY = ("length", "steps", "warmup", "replicas", "init")
+_CLUSTER_ONLY = ("n",)
+
+
+def options_for(kind: str, options: dict[str, Any]) -> dict[str, Any]:
+    """The options that apply to ``kind`` (so ``--kind simulate,cluster --n 3 --length 1000``
+    gives each kind its own)."""
+    drop = _CLUSTER_ONLY if kind == "simulate" else _SIM_ONLY
+    if kind not in ("simulate", "cluster"):
+        drop = (*_SIM_ONLY, *_CLUSTER_ONLY)
+    return {k: v for k, v in options.items() if k not in drop}
+
+
 def write_table(table, out: Path) -> Path:
     """Write ``table`` to ``out`` (.csv or .parquet) atomically."""
     from ..sweeps import atomic_write
@@ -110,13 +124,15 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() not in (".csv", ".parquet", ".pq"):
         raise ParameterError(f"out must end in .csv or .parquet, got {args.out!r}")
     kinds = [k.strip() for k in args.kind.split(",") if k.strip()]
-    points = grid(
-        kinds,
+    options = options_from_args(args)
+    vmax, p, density = (
         _int_list("vmax", args.vmax),
         parse_densities(args.p),
         parse_densities(args.density),
-        **options_from_args(args),
     )
+    points = [
+        pt for kind in kinds for pt in grid(kind, vmax, p, density, **options_for(kind, options))
+    ]
     cache_dir = Path(args.cache_dir) if args.cache_dir else out.with_name(out.name + ".cache")
     table = run_sweep(
         points,

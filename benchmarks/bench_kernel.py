@@ -28,14 +28,19 @@ LENGTH, VMAX, P = 10**6, 5, 0.25
 REPEAT = 3
 
 
-def _best(run) -> float:
-    """Shortest of ``REPEAT`` wall-clock timings of ``run()`` (other load only adds time)."""
-    times = []
+def _best(run, threads: int = 1) -> np.ndarray:
+    """Shortest wall-clock and CPU time per thread of ``REPEAT`` runs of ``run()``.
+
+    Other load on the machine only adds time, so the shortest is the best estimate; the CPU
+    time (process time / threads) leaves out the time the threads waited for a core.
+    """
+    best = np.array([np.inf, np.inf])
     for _ in range(REPEAT):
-        t = time.perf_counter()
+        w, c = time.perf_counter(), time.process_time()
         run()
-        times.append(time.perf_counter() - t)
-    return min(times)
+        took = np.array([time.perf_counter() - w, (time.process_time() - c) / threads])
+        best = np.minimum(best, took)
+    return best
 
 
 def _start(cars: int, replicas: int, seed: int = 1):
@@ -48,7 +53,7 @@ def _start(cars: int, replicas: int, seed: int = 1):
     return pos, vel, states
 
 
-def bare(cars: int, steps: int, threads: int) -> float:
+def bare(cars: int, steps: int, threads: int) -> np.ndarray:
     """Car-updates/s of warm-up steps (the update alone), one replica per thread."""
     numba.set_num_threads(threads)
     pos, vel, states = _start(cars, threads)
@@ -64,17 +69,17 @@ def bare(cars: int, steps: int, threads: int) -> float:
         )  # fmt: skip
 
     go(1)
-    return cars * steps * threads / _best(lambda: go(steps))
+    return cars * steps * threads / _best(lambda: go(steps), threads)
 
 
-def with_observables(cars: int, steps: int, threads: int) -> float:
+def with_observables(cars: int, steps: int, threads: int) -> np.ndarray:
     """Car-updates/s of ``simulate`` with its default observables, measured steps only."""
     kw = dict(length=LENGTH, cars=cars, warmup=0, replicas=threads, threads=threads, seed=1)
     simulate(VMAX, P, steps=2, **kw)
-    return cars * steps * threads / _best(lambda: simulate(VMAX, P, steps=steps, **kw))
+    return cars * steps * threads / _best(lambda: simulate(VMAX, P, steps=steps, **kw), threads)
 
 
-def numpy_baseline(cars: int, steps: int) -> float:
+def numpy_baseline(cars: int, steps: int) -> np.ndarray:
     """A straightforward vectorised NumPy implementation of R1-R4 on car arrays."""
     rng = np.random.default_rng(1)
     pos = np.sort(rng.choice(LENGTH, size=cars, replace=False))
@@ -100,25 +105,29 @@ def main() -> None:
     REPEAT = args.repeat
     every = numba.config.NUMBA_NUM_THREADS
     print(f"length={LENGTH} vmax={VMAX} p={P}; threads available: {every}")
-    print(f"{'density':>7} {'what':<28} {'threads':>7} {'car-updates/s':>14}")
+    print("rates in car-updates/s: by wall-clock time, and by CPU time per thread")
+    print(f"{'density':>7} {'what':<28} {'threads':>7} {'wall':>10} {'CPU':>10}")
     for c in (0.2, 0.5):
         cars = int(c * LENGTH)
-        rows = []
+        rows = {}
         for threads in sorted({1, every}):
-            rows.append(("bare update", threads, bare(cars, args.steps, threads)))
+            rows["bare", threads] = bare(cars, args.steps, threads)
         for threads in sorted({1, every}):
-            rate = with_observables(cars, args.steps, threads)
-            rows.append(("default observables", threads, rate))
-        ref = numpy_baseline(cars, max(args.steps // 20, 5))
-        rows.append(("NumPy baseline", 1, ref))
-        for what, threads, rate in rows:
-            print(f"{c:>7} {what:<28} {threads:>7} {rate:>14.3e}")
-        one = rows[0][2]
-        print(f"{c:>7} {'bare / NumPy':<28} {'':>7} {one / ref:>14.1f}")
+            rows["default observables", threads] = with_observables(cars, args.steps, threads)
+        rows["NumPy baseline", 1] = numpy_baseline(cars, max(args.steps // 20, 5))
+        for (what, threads), (wall, cpu) in rows.items():
+            print(f"{c:>7} {what:<28} {threads:>7} {wall:>10.3e} {cpu:>10.3e}")
+        ratios = {
+            "bare / NumPy": rows["bare", 1] / rows["NumPy baseline", 1],
+            "observables / bare": rows["default observables", 1] / rows["bare", 1],
+        }
         if every > 1:
-            print(f"{c:>7} {'bare, all threads / one':<28} {'':>7} {rows[1][2] / one:>14.2f}")
-            print(f"{c:>7} {'observables, all / one':<28} {'':>7} {rows[3][2] / rows[2][2]:>14.2f}")
-        print(f"{c:>7} {'observables / bare (1 thr)':<28} {'':>7} {rows[2][2] / one:>14.2f}")
+            ratios[f"bare, {every} threads / 1"] = rows["bare", every] / rows["bare", 1]
+            ratios[f"observables, {every} thr / 1"] = (
+                rows["default observables", every] / rows["default observables", 1]
+            )
+        for what, (wall, cpu) in ratios.items():
+            print(f"{c:>7} {what:<28} {'':>7} {wall:>10.2f} {cpu:>10.2f}")
 
 
 if __name__ == "__main__":

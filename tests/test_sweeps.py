@@ -268,3 +268,23 @@ def test_default_starts_and_closes_its_own_local_cluster(tmp_path):
     cached = run_sweep(pts, func=noisy_point, workers=1, cache_dir=tmp_path, progress=False)
     again = run_sweep(pts, func=noisy_point, workers=1, cache_dir=tmp_path, progress=False)
     assert cached.attrs["sweep"]["computed"] == 2 and again.attrs["sweep"]["executor"] == "cache"
+
+
+def test_evaluate_point_flattens_simulation_and_theory():
+    from nasch.sweeps import MAX_ARRAY, evaluate_point
+
+    opts = {"length": 100, "steps": 400, "warmup": 100, "replicas": 2,
+            "observables": ("flow", "headway", "jams", "clusters")}  # fmt: skip
+    sim = evaluate_point(Point("simulate", 2, 0.5, 0.3, opts), 12345)
+    for col in ("flow", "flow_stderr", "g_0", "g_2_stderr", "headway_0", "jam_size_1",
+                "cluster3_010", "cluster3_010_stderr", "drift_flow", "density_used"):  # fmt: skip
+        assert col in sim, col
+    assert abs(sum(sim[f"g_{a}"] for a in range(3)) - 1) < 1e-12
+    assert abs(sum(sim[f"cluster3_{k:03b}"] for k in range(8)) - 1) < 1e-9
+    assert not any(c.startswith("headway_") and int(c.split("_")[1]) >= MAX_ARRAY for c in sim)
+    # Same seed, same row; the seed is what a sweep passes.
+    assert evaluate_point(Point("simulate", 2, 0.5, 0.3, opts), 12345) == sim
+    mf = evaluate_point(Point("mf", 1, 0.5, 0.5), 0)
+    assert mf["flow"] == pytest.approx(0.5 * 0.5 * 0.5) and "flow_stderr" not in mf
+    with pytest.raises(ParameterError, match="simulate point option"):
+        evaluate_point(Point("simulate", 1, 0.5, 0.5, {"n": 3}), 0)

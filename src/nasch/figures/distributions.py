@@ -172,6 +172,8 @@ def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
         )
         ax.plot(idx[sel], val[sel], label=label(kind, n), ms=4, **style)
     ax.set_yscale("log")
+    # Theory tails fall far below anything a simulation can see; keep the plot readable.
+    ax.set_ylim(bottom=max(ax.get_ylim()[0], 1e-9))
     ax.set_xlabel("jam size $n$")
     ax.set_ylabel("$C_n$")
     desc = ", ".join(

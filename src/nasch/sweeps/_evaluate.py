@@ -75,6 +75,15 @@ def flatten_result(result: Any) -> dict[str, Any]:
         if stem in ("headway",) and "headway_0" in row:
             continue  # a result with both gap_distribution and headway_distribution
         _put(row, stem, value, stderr, 1 if name == "jam_sizes" else 0)
+    # Stationarity check of a simulation: first vs second half in standard errors, and its
+    # warnings, so that a table shows which points had not relaxed.
+    drift = getattr(result, "drift", None)
+    if isinstance(drift, dict):
+        for name, value in drift.items():
+            row[f"drift_{name}"] = float(value)
+    warnings = getattr(result, "warnings", None)
+    if warnings:
+        row["warnings"] = "; ".join(str(w) for w in warnings)
     occupation = getattr(result, "cluster3_occupation", None)
     if occupation:
         for config, est in sorted(occupation.items()):

@@ -1,0 +1,233 @@
+"""Enumeration of the n-cluster transition W (Eq. master_struct), cached in memory and on disk.
+
+A window is ``L = n + 2 vmax`` consecutive cells ``j - vmax .. j + n + vmax - 1``; its cluster
+is the central ``n`` cells. One time step of R1-R4 applied to the window determines the
+cluster's next state exactly: cars can enter the cluster only from the ``vmax`` cells on its
+left, and every car that can reach or leave the cluster sees its whole gap (up to ``vmax``
+cells) inside the window. Each car whose braking (R3) changes the cluster's next state
+contributes a factor ``p`` (brakes) or ``q = 1 - p`` (does not); cars whose two outcomes give
+the same cluster state are summed out. So one window has at most ``2**K`` images, ``K`` the
+number of such cars, with weight ``p**k q**(K - k)``. We store the p-independent integer
+arrays ``(target, window, k, K)``; :func:`transition_matrix` turns them into a sparse matrix
+for one ``p``.
+
+Cell states (digits base ``S``): ``"R2341"`` (after acceleration) 0 = empty, ``v = 1..vmax`` a
+car of velocity v, ``S = vmax + 1``; ``"R1234"`` (after the move) 0 = empty, ``1 + v`` a car of
+velocity ``v = 0..vmax``, ``S = vmax + 2``. Cell 0 of a string is the most significant digit,
+so ``P.reshape((S,) * n)[s0, s1, ...]`` indexes cells left to right (cars move right).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import tempfile
+from pathlib import Path
+
+import numba
+import numpy as np
+import scipy.sparse
+
+from ..params import ParameterError
+
+__all__ = [
+    "FORMAT_VERSION",
+    "MAX_CLUSTER_STATES",
+    "MAX_WINDOWS",
+    "cache_dir",
+    "n_states",
+    "transition_entries",
+    "transition_matrix",
+]
+
+#: Bump when the stored arrays change meaning; part of the cache key.
+FORMAT_VERSION = 1
+#: Largest number of windows ``S**(n + 2 vmax)`` we enumerate (memory ~ 10 bytes per image).
+MAX_WINDOWS = 10**7
+#: Largest number of cluster states ``S**n`` (the unknowns of the Newton solve).
+MAX_CLUSTER_STATES = 3**9
+
+
+def n_states(vmax: int, ordering: str) -> int:
+    """Number of cell states ``S``: ``vmax + 1`` for R2341, ``vmax + 2`` for R1234."""
+    return vmax + 2 if ordering == "R1234" else vmax + 1
+
+
+def check_size(n: int, vmax: int, ordering: str) -> None:
+    """Reject an (n, vmax) whose window or cluster space is too large to enumerate."""
+    s = n_states(vmax, ordering)
+    windows = s ** (n + 2 * vmax)
+    if windows > MAX_WINDOWS:
+        raise ParameterError(
+            f"n={n} with vmax={vmax} ({ordering}) needs {s}^{n + 2 * vmax} = {windows} windows, "
+            f"more than the limit of {MAX_WINDOWS}; use a smaller n"
+        )
+    if s**n > MAX_CLUSTER_STATES:
+        raise ParameterError(
+            f"n={n} with vmax={vmax} ({ordering}) has {s}^{n} = {s**n} cluster states, more "
+            f"than the limit of {MAX_CLUSTER_STATES}; use a smaller n"
+        )
+
+
+@numba.njit(cache=True)
+def _decode(w, s, length, out):
+    for i in range(length - 1, -1, -1):
+        out[i] = w % s
+        w //= s
+
+
+@numba.njit(cache=True)
+def _cars(win, n, vmax, r1234, pos, move, relevant):
+    """Per car that can matter: position, unbraked move (R1+R2), whether R3 matters."""
+    first, last = vmax, vmax + n - 1
+    count = 0
+    for i in range(vmax + n):  # cars in the last vmax cells only move away
+        if win[i] == 0:
+            continue
+        v1 = min(win[i], vmax)  # R1 (in R2341 the state is already accelerated)
+        d = 0
+        for j in range(1, v1 + 1):  # R2: gap ahead, needed up to v1 cells
+            if win[i + j] != 0:
+                break
+            d += 1
+        a, b = i + d, i + d - 1  # landing cell without / with braking
+        in_a = first <= a <= last
+        in_b = d > 0 and first <= b <= last
+        if i < first and not in_a and not in_b:
+            continue  # a car left of the cluster that cannot reach it
+        pos[count] = i
+        move[count] = d
+        relevant[count] = d > 0 and (in_a or in_b)
+        count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _count(n, vmax, r1234, s):
+    length = n + 2 * vmax
+    total = s**length
+    win = np.empty(length, np.int64)
+    pos = np.empty(length, np.int64)
+    move = np.empty(length, np.int64)
+    rel = np.empty(length, np.bool_)
+    sizes = np.empty(total, np.int64)
+    for w in range(total):
+        _decode(w, s, length, win)
+        m = _cars(win, n, vmax, r1234, pos, move, rel)
+        k = 0
+        for c in range(m):
+            k += rel[c]
+        sizes[w] = 1 << k
+    return sizes
+
+
+@numba.njit(cache=True)
+def _fill(n, vmax, r1234, s, offsets, target, window, braked, random):
+    length = n + 2 * vmax
+    total = s**length
+    win = np.empty(length, np.int64)
+    pos = np.empty(length, np.int64)
+    move = np.empty(length, np.int64)
+    rel = np.empty(length, np.bool_)
+    cluster = np.empty(n, np.int64)
+    for w in range(total):
+        _decode(w, s, length, win)
+        m = _cars(win, n, vmax, r1234, pos, move, rel)
+        k_rel = 0
+        for c in range(m):
+            k_rel += rel[c]
+        out = offsets[w]
+        for combo in range(1 << k_rel):
+            cluster[:] = 0
+            nbrake = 0
+            b = 0
+            for c in range(m):
+                mv = move[c]
+                if rel[c]:
+                    bit = (combo >> b) & 1
+                    b += 1
+                    mv -= bit
+                    nbrake += bit
+                x = pos[c] + mv - vmax
+                if 0 <= x < n:
+                    # R1 of the next step is part of the R2341 state; R1234 stores the move.
+                    cluster[x] = mv + 1 if r1234 else min(mv + 1, vmax)
+            t = 0
+            for i in range(n):
+                t = t * s + cluster[i]
+            target[out] = t
+            window[out] = w
+            braked[out] = nbrake
+            random[out] = k_rel
+            out += 1
+
+
+def cache_dir() -> Path:
+    """``$NASCH_CACHE_DIR`` if set, else ``~/.cache/nasch``."""
+    env = os.environ.get("NASCH_CACHE_DIR")
+    return Path(env) if env else Path.home() / ".cache" / "nasch"
+
+
+def _enumerate(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
+    s = n_states(vmax, ordering)
+    r1234 = ordering == "R1234"
+    sizes = _count(n, vmax, r1234, s)
+    offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    total = int(sizes.sum())
+    target = np.empty(total, np.int32)
+    window = np.empty(total, np.int32)
+    braked = np.empty(total, np.int8)
+    random = np.empty(total, np.int8)
+    _fill(n, vmax, r1234, s, offsets, target, window, braked, random)
+    return {"target": target, "window": window, "braked": braked, "random": random}
+
+
+@functools.lru_cache(maxsize=8)
+def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
+    """The p-independent images of every window, from the disk cache or enumerated.
+
+    Returns
+    -------
+    dict of ndarray, each shape (E,)
+        ``target`` (cluster index), ``window`` (window index), ``braked`` (k) and ``random``
+        (K): the image has weight ``p**k (1 - p)**(K - k)``.
+    """
+    check_size(n, vmax, ordering)
+    path = cache_dir() / f"cluster-W-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
+    if path.exists():
+        try:
+            with np.load(path) as data:
+                return {key: data[key] for key in ("target", "window", "braked", "random")}
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged cache file is rebuilt below
+    entries = _enumerate(n, vmax, ordering)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # Write to a temporary file in the same directory and rename: readers never see a
+        # half-written cache, and concurrent writers just replace each other's equal result.
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+        with os.fdopen(fd, "wb") as handle:
+            np.savez(handle, **entries)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # an unwritable cache costs time, not correctness
+    return entries
+
+
+def transition_matrix(n: int, vmax: int, ordering: str, p: float) -> scipy.sparse.csr_matrix:
+    """``W(window -> cluster)`` at braking probability ``p``: shape ``(S**n, S**(n+2 vmax))``.
+
+    Every column sums to 1 (each window has exactly one future cluster state per outcome of
+    the random braking). Explicit zeros (``p`` = 0 or 1) are removed.
+    """
+    e = transition_entries(n, vmax, ordering)
+    k = e["braked"].astype(np.int64)
+    big_k = e["random"].astype(np.int64)
+    # 0.0**0 == 1 keeps p = 0 and p = 1 exact.
+    data = np.power(p, k) * np.power(1.0 - p, big_k - k)
+    s = n_states(vmax, ordering)
+    shape = (s**n, s ** (n + 2 * vmax))
+    w = scipy.sparse.csr_matrix((data, (e["target"], e["window"])), shape=shape)
+    w.sum_duplicates()
+    w.eliminate_zeros()
+    return w

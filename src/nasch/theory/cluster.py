@@ -1,0 +1,193 @@
+"""The n-cluster approximation (Sec. 3.2) for any (n, vmax), in either observation ordering.
+
+The stationary, translation-invariant, Kolmogorov-consistent n-cluster probabilities at fixed
+density are the fixed point of the master equation (Eq. master_struct) with the
+(n + 2 vmax)-cell window probability factorised into n-clusters (Eqs. condprob1, condprob2).
+The transition W is enumerated once per (n, vmax, ordering) (:mod:`._windows`, cached on disk);
+the equations, their Jacobian and the linear constraints are in :mod:`._cluster_system`; the
+observables of the resulting Markov measure in :mod:`._cluster_measure`. The method and its
+checks are described in ``docs/cluster.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
+from ._cluster_measure import ClusterMeasure
+from ._cluster_system import ClusterSystem, cluster_system
+from ._result import TheoryResult
+from ._solve import ConvergenceError, solve
+from ._windows import check_size
+
+__all__ = ["cluster"]
+
+
+def cluster(
+    vmax: int,
+    p: float,
+    density: float | Sequence[float] | np.ndarray,
+    *,
+    n: int = 2,
+    ordering: str = "R2341",
+    tol: float = 1e-12,
+    max_iter: int = 50,
+) -> TheoryResult | list[TheoryResult]:
+    """Stationary state of the n-cluster approximation.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability in [0, 1].
+    density : float or sequence of float
+        Car density(ies) in [0, 1]. A sequence gives one result per density, in the given
+        order; the points are solved in increasing density, each starting from the
+        extrapolation of its neighbours (continuation).
+    n : int
+        Cluster size, ``>= 1``; ``n = 1`` is mean-field theory.
+    ordering : {"R2341", "R1234"}
+        Observation time: after acceleration (the paper's choice; cell states empty and
+        ``v = 1..vmax``) or after the move (``v = 0..vmax``).
+    tol : float
+        Max-norm tolerance on the stationary equations and the constraints.
+    max_iter : int
+        Newton iterations per density point.
+
+    Returns
+    -------
+    TheoryResult or list of TheoryResult
+        ``flow``, ``g`` (moves in the next step), ``velocity_distribution`` (in
+        ``ordering``), ``cluster3_occupation`` (Fig. 9), ``gap_distribution``,
+        ``jam_sizes`` (Sec. 4.4), ``residual``, ``iterations``, ``seconds``;
+        ``extra["cluster_probabilities"]`` has shape ``(S,) * n`` indexed by cell states
+        left to right (cars move right), ``extra["n"]``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax``, ``p``, ``density``, ``n``, ``ordering``, or a window too large to
+        enumerate (the message gives its size and the limit).
+    ConvergenceError
+        If the solver does not reach ``tol``; the message gives the residual reached.
+
+    References
+    ----------
+    The paper, Sec. 3.2, Eqs. (master_struct), (condprob1), (condprob2), (2clustsol1).
+
+    Examples
+    --------
+    >>> r = cluster(1, 0.25, 0.3, n=2)
+    >>> round(r.flow, 12) == round(0.5 * (1 - (1 - 4 * 0.75 * 0.3 * 0.7) ** 0.5), 12)
+    True
+    """
+    vmax = check_vmax(vmax)
+    p = check_p(p)
+    n = check_int("n", n, low=1)
+    ordering = check_ordering(ordering)
+    check_size(n, vmax, ordering)
+    scalar = np.ndim(density) == 0
+    if np.ndim(density) > 1:
+        raise ParameterError(
+            f"density must be a number or a 1-d list, got shape {np.shape(density)}"
+        )
+    values = [check_density(c) for c in np.atleast_1d(np.asarray(density, dtype=object))]
+    system = cluster_system(n, vmax, ordering, p)
+    results: list[TheoryResult | None] = [None] * len(values)
+    solved: list[tuple[float, np.ndarray]] = []  # (density, solution) in increasing density
+    for i in sorted(range(len(values)), key=lambda j: values[j]):
+        start = time.perf_counter()
+        c = values[i]
+        x, residual, iterations = _solve_point(system, c, solved, tol, max_iter)
+        if 0.0 < c < 1.0:
+            solved.append((c, x))
+        result = _result(system, c, x, residual, iterations)
+        results[i] = dataclasses.replace(result, seconds=time.perf_counter() - start)
+    return results[0] if scalar else results
+
+
+def _trivial(system: ClusterSystem, c: float) -> np.ndarray:
+    """Density 0 (all cells empty) or 1 (a jam of stopped cars, state 1 in both orderings)."""
+    x = np.zeros(system.states.size)
+    target = 0 if c == 0.0 else sum(system.s**k for k in range(system.n))
+    x[np.flatnonzero(system.states == target)] = 1.0
+    return x
+
+
+def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, int]:
+    a_mat, b = system.a_matrix, system.rhs(c)
+    name = f"{system.n}-cluster vmax={system.vmax} p={system.p} density={c}"
+    if c in (0.0, 1.0):
+        x = _trivial(system, c)
+        res = max(np.abs(system.residual(x)).max(), np.abs(a_mat @ x - b).max())
+        return x, float(res), 0
+    kwargs = {"jacobian": system.jacobian, "constraints": (a_mat, b), "tol": tol}
+    if solved:
+        c1, x1 = solved[-1]
+        # Continuation: extrapolate the neighbouring solutions geometrically (probabilities
+        # span many decades and must stay positive; linear extrapolation of the small ones
+        # goes negative), else start from the previous solution. Neither has density c
+        # exactly; the bordered Newton step restores the linear constraints. (Not a mixture
+        # with the full jam: at low density that is a spurious, phase-separated
+        # near-solution of the n-cluster equations for large n.)
+        guesses = [x1]
+        if len(solved) >= 2:
+            c0, x0 = solved[-2]
+            ratio = np.divide(x1, x0, out=np.ones_like(x1), where=(x0 > 0) & (x1 > 0))
+            guesses.insert(0, x1 * ratio ** ((c - c1) / (c1 - c0)))
+        for guess in guesses:
+            try:
+                x, rep = solve(system.residual, guess, max_iter=max_iter, name=name, **kwargs)
+                return x, rep.residual, rep.iterations
+            except ConvergenceError:
+                pass  # next guess, then the cold start below
+    x, rep = solve(
+        system.residual,
+        system.cold_start(c),
+        fixed_point=system.step,
+        fixed_point_iter=5000,
+        switch_tol=1e-5,
+        max_iter=max_iter,
+        name=name,
+        **kwargs,
+    )
+    return x, rep.residual, rep.iterations
+
+
+def _result(system, c, x, residual, iterations) -> TheoryResult:
+    s, n, vmax = system.s, system.n, system.vmax
+    full = system.full_probabilities(x)
+    measure = ClusterMeasure(full, n, s)
+    single = measure.window(1)
+    moves = measure.moves(vmax, system.p, system.ordering)
+    if c > 0.0:
+        g = moves / moves.sum()
+        cars = single[1:] / single[1:].sum()
+    else:
+        # No cars: a test car would drive freely (g, velocities of the c -> 0 limit).
+        g = np.zeros(vmax + 1)
+        g[vmax], g[vmax - 1] = 1.0 - system.p, system.p
+        cars = g.copy() if system.ordering == "R1234" else np.eye(vmax)[vmax - 1]
+    velocities = cars if system.ordering == "R1234" else np.concatenate(([0.0], cars))
+    flow = float(np.dot(np.arange(vmax + 1), moves))
+    return TheoryResult(
+        method="cluster",
+        vmax=vmax,
+        p=system.p,
+        density=c,
+        flow=flow,
+        g=g,
+        velocity_distribution=velocities,
+        ordering=system.ordering,
+        residual=residual,
+        iterations=iterations,
+        gap_distribution=measure.gap_distribution() if 0.0 < c < 1.0 else None,
+        cluster3_occupation=measure.occupation3(),
+        jam_sizes=measure.jam_sizes() if 0.0 < c < 1.0 else None,
+        extra={"cluster_probabilities": full.reshape((s,) * n), "n": n},
+    )

@@ -54,10 +54,10 @@ def test_fractions_by_hand():
     assert r.flow == Fraction(3, 16)
     assert r.headway_distribution == [Fraction(1, 4), Fraction(1, 2), Fraction(1, 4)]
     assert r.g == [Fraction(5, 8), Fraction(3, 8)]
-    # A float p means the decimal it prints as; the float result is the rational rounded.
+    # With fraction=True a float p means the decimal it prints as.
     exact = ring_vmax1(0.3, length=30, cars=11, fraction=True)
     approx = ring_vmax1(0.3, length=30, cars=11)
-    assert exact.params.p == 0.3 and float(exact.flow) == approx.flow
+    assert exact.params.p == 0.3 and abs(float(exact.flow) - approx.flow) < 1e-15
     assert sum(exact.headway_distribution) == 1
     assert r.to_json()["flow"] == "3/16"
 
@@ -95,3 +95,18 @@ def test_bad_input():
         ring_vmax1(1, length=10, cars=3)
     with pytest.raises(ParameterError, match=r"cars must be an integer in \[0, 10\]"):
         ring_vmax1(0.5, length=10, cars=11)
+
+
+@pytest.mark.parametrize(
+    "p", [Fraction(1, 2), Fraction(3, 10), Fraction(7, 100), Fraction(93, 100)]
+)
+@pytest.mark.parametrize(("length", "cars"), [(300, 250), (1000, 20), (2000, 1000), (40, 39)])
+def test_float_path_equals_exact_rationals(p, length, cars):
+    exact = ring_vmax1(p, length=length, cars=cars, fraction=True)
+    approx = ring_vmax1(float(p), length=length, cars=cars)
+    assert abs(approx.flow - float(exact.flow)) < 1e-15
+    ref = np.array([float(x) for x in exact.headway_distribution])
+    got = np.array(approx.headway_distribution)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
+    big = ref > 1e-250
+    np.testing.assert_allclose(got[big], ref[big], rtol=1e-11, atol=0)

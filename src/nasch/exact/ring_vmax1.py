@@ -168,8 +168,9 @@ def ring_vmax1(
     Parameters
     ----------
     p : float or Fraction
-        Braking probability in (0, 1). A float is read as the decimal it prints as
-        (``0.1`` means 1/10).
+        Braking probability in (0, 1). With ``fraction=True`` a float is read as the decimal
+        it prints as (``0.1`` means 1/10); the exact arithmetic is cheap for short decimals
+        and slow for long ones (``0.1 + 0.2``), so pass a ``Fraction`` there.
     length, cars : int
         ``L >= 1`` and ``1 <= N <= L``.
     fraction : bool, default False
@@ -198,34 +199,91 @@ def ring_vmax1(
     if params.cars == 0:
         raise ParameterError("cars must be an integer >= 1, got 0")
     n, m = params.cars, params.length - params.cars
-    a, b = pf.numerator, pf.denominator
-    coef = _coefficients(n - 1, m, a, b)
-    # P_n is proportional to H(n) C_{M-n} with H(0) = a, H(n >= 1) = b (h scaled by b).
-    weights = [(a if k == 0 else b) * coef[m - k] for k in range(m + 1)]
-    total = sum(weights)
-    conv = (lambda x, y: Fraction(x, y)) if fraction else (lambda x, y: x / y)
-    headway = [conv(w, total) for w in weights]
-    q = 1 - pf
-    # g_1 = q (1 - P_0); flow = density * g_1.
-    g1 = Fraction(q.numerator * (total - weights[0]), q.denominator * total)
-    flow = g1 * Fraction(n, params.length)
-    g = [1 - g1, g1]
-    vel = g if ordering == "R1234" else [Fraction(0), Fraction(1)]
-    if not fraction:
-        g, vel = [float(x) for x in g], [float(x) for x in vel]
-        flow_out, g1_out = float(flow), float(g1)
+    if fraction:
+        headway = _headway_exact(n, m, pf)
+        g1 = (1 - pf) * (1 - headway[0])
+        flow = g1 * Fraction(n, params.length)
+        g = [1 - g1, g1]
+        vel = g if ordering == "R1234" else [Fraction(0), Fraction(1)]
     else:
-        flow_out, g1_out = flow, g1
+        pflt = params.p if isinstance(p, float) else float(pf)
+        headway = _headway_float(n, m, pflt).tolist()
+        g1 = (1.0 - pflt) * (1.0 - headway[0])
+        flow = g1 * n / params.length
+        g = [1.0 - g1, g1]
+        vel = g if ordering == "R1234" else [0.0, 1.0]
     return RingVmax1Result(
         params=params,
-        flow=flow_out,
-        mean_velocity=g1_out,
+        flow=flow,
+        mean_velocity=g1,
         g=g,
         velocity_distribution=vel,
         headway_distribution=headway,
         ordering=ordering,
         seconds=time.perf_counter() - start,
     )
+
+
+def _headway_exact(n: int, m: int, p: Fraction) -> list[Fraction]:
+    """``P_k = h(k) Z_{N-1}(M - k) / Z_N(M)`` in exact integer arithmetic."""
+    a, b = p.numerator, p.denominator
+    coef = _coefficients(n - 1, m, a, b)
+    # h scaled by b: H(0) = a, H(k >= 1) = b; the scale cancels in the ratio.
+    weights = [(a if k == 0 else b) * coef[m - k] for k in range(m + 1)]
+    total = sum(weights)
+    return [Fraction(w, total) for w in weights]
+
+
+def _headway_float(n: int, m: int, p: float) -> np.ndarray:
+    """The same in floating point, without huge numbers, for any ``p`` in (0, 1).
+
+    With a tilt ``t`` in (0, 1), ``t^m Z_K(m)`` is proportional to ``P(X + Y = m)`` for
+    independent ``X ~ Binomial(K, s)``, ``s = q t / (p + q t)``, and ``Y ~ NegBin(K, t)``
+    (expand ``((p + q t x)/(1 - t x))^K``), so ``P_k`` is proportional to
+    ``h(k) t^k P(X + Y = M - k)`` for every ``t``. ``t`` is chosen so that
+    ``E[X + Y] = M``: the convolution of the two mass functions is then largest near
+    ``M - k`` for the small ``k`` that carry the mass, and nothing overflows.
+    """
+    k_cars = n - 1
+    if m == 0:
+        return np.ones(1)
+    if k_cars == 0:
+        out = np.zeros(m + 1)
+        out[m] = 1.0
+        return out
+    q = 1.0 - p
+    lo, hi = 0.0, 1.0
+    for _ in range(200):  # bisection: the mean of X + Y grows with t
+        t = 0.5 * (lo + hi)
+        if k_cars * (q * t / (p + q * t) + t / (1.0 - t)) > m:
+            hi = t
+        else:
+            lo = t
+    t = 0.5 * (lo + hi)
+    s = q * t / (p + q * t)
+    j = np.arange(k_cars, dtype=np.float64)
+    binom = _unnormalised(np.log(k_cars - j) - np.log(j + 1) + math.log(s / (1.0 - s)))
+    r = np.arange(m, dtype=np.float64)
+    negbin = _unnormalised(np.log(r + k_cars) - np.log(r + 1) + math.log(t))
+    conv = np.convolve(binom, negbin)[: m + 1]
+    k = np.arange(m + 1)
+    with np.errstate(divide="ignore"):
+        logw = np.where(k == 0, math.log(p), 0.0) + k * math.log(t) + np.log(conv[m - k])
+    w = np.exp(logw - logw.max())
+    return w / w.sum()
+
+
+def _unnormalised(log_ratio: np.ndarray) -> np.ndarray:
+    """A mass function up to a constant from ``log(f[i + 1] / f[i])``, 1 at its mode.
+
+    The logarithms are summed outward from the mode, so the large terms carry only the
+    rounding of a few short sums (summing from one end would add ``eps * |log f|``).
+    """
+    mode = int(np.argmax(log_ratio < 0)) if np.any(log_ratio < 0) else len(log_ratio)
+    logf = np.zeros(len(log_ratio) + 1)
+    logf[mode + 1 :] = np.cumsum(log_ratio[mode:])
+    logf[:mode] = -np.cumsum(log_ratio[:mode][::-1])[::-1]
+    return np.exp(logf)
 
 
 def flow_infinite(p: float, density: float) -> float:

@@ -160,3 +160,18 @@ def test_bad_input_names_the_parameter(kwargs, name):
 def test_bad_configuration_message_points_at_the_character():
     with pytest.raises(ParameterError, match=r"'x' at position 5"):
         simulate(2, 0.5, init="..1..x..", steps=1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("vmax", "p", "c"), [(5, 0.01, 1 / 6), (2, 0.75, 0.15), (5, 0.25, 0.1)])
+def test_default_warmup_is_long_enough_for_its_error_bar(vmax, p, c):
+    # Near the flow maximum and at p near 0 or 1, where the issue reports a bias of a few
+    # 1e-4 after 1e4 steps at length 2e4: the default warm-up (4e4 steps here) agrees with a
+    # ten times longer one within 4 combined standard errors (seeds 1 and 2, 8 replicas).
+    kw = dict(length=20000, density=c, steps=20000, replicas=8)
+    short = simulate(vmax, p, seed=1, **kw)
+    long = simulate(vmax, p, seed=2, warmup=10 * short.warmup, **kw)
+    assert short.warmup == 40000
+    diff = short.flow.value - long.flow.value
+    assert abs(diff) < K * math.hypot(short.flow.stderr, long.flow.stderr)
+    assert not short.warnings and not long.warnings

@@ -15,7 +15,15 @@ from .. import __version__
 from ..figures import save_figure
 from ..sweeps import atomic_write, open_client, run_sweep
 from ._claims import Claim, evaluate_claims
-from ._data import ReportData, goe_table, p1_series, report_point, spacetime_data, xi_theory
+from ._data import (
+    ReportData,
+    goe_table,
+    p1_exhaustive,
+    p1_series,
+    report_point,
+    spacetime_data,
+    xi_theory,
+)
 from ._figures import FIGURES
 from ._html import render_index
 from ._plan import check_size, describe, sweep_plan
@@ -39,6 +47,7 @@ def _extras(data: ReportData, progress: bool) -> None:
         "spacetime": lambda: spacetime_data(data.size, data.seed),
         "p1_series": p1_series,
         "goe": goe_table,
+        "p1_exhaustive": lambda: p1_exhaustive(data.size),
         "xi_theory": xi_theory,
     }
     for name, job in jobs.items():

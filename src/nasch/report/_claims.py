@@ -599,20 +599,26 @@ def c_p1_metastable(data: ReportData) -> Claim:
 def c_p1_vanishing(data: ReportData) -> Claim:
     sim = select(data.table("p1"), kind="simulate")
     c = sim["density_used"] if "density_used" in sim else sim["density"]
-    above = sim[c > 1 / 3 + 1e-12]
-    below = sim[c <= 1 / 3 + 1e-12]
+    above, below = sim[c > 1 / 3 + 1e-12], sim[c <= 1 / 3 + 1e-12]
     zero = bool((above["flow"] == 0).all())
-    verdict = HOLDS if zero else FAILS
-    return Claim(
-        "5.2",
-        "p=1, vmax=2: for c > 1/3 all stationary states have vanishing flow; "
-        "from random starts the metastable states have vanishing weight",
-        f"simulated flow from random starts (random velocities), {data.size.replicas} "
-        f"replicas of {data.size.length} cells after {data.size.warmup} steps",
-        f"c > 1/3: max flow {_f(above['flow'].max())} over {len(above)} densities; "
-        f"c ≤ 1/3: max flow {_f(below['flow'].max()) if len(below) else 'n/a'}",
-        verdict,
-    )
+    numbers = (f"random starts: c > 1/3: max flow {_f(above['flow'].max())} over {len(above)} "
+               f"densities; c <= 1/3: max flow "
+               f"{_f(below['flow'].max()) if len(below) else 'n/a'}")  # fmt: skip
+    computed = (f"simulated flow from random starts (random velocities), {data.size.replicas} "
+                f"replicas of {data.size.length} cells after {data.size.warmup} steps")  # fmt: skip
+    try:
+        rings = data.extra("p1_exhaustive")
+        dense = rings[rings["density"] > 1 / 3 + 1e-12]
+        zero &= bool((dense["max_flow"] == 0).all())
+        numbers += "; every configuration of small rings: " + ", ".join(
+            f"L={r.length} N={r.cars}: {r.moving}/{r.configurations} keep moving "
+            f"(max flow {_f(r.max_flow)})" for r in rings.itertuples())  # fmt: skip
+        computed += f"; and from every configuration of rings with L <= {rings['length'].max()}"
+    except LookupError:
+        pass
+    return Claim("5.2", "p=1, vmax=2: for c > 1/3 all stationary states have vanishing flow; "
+                 "from random starts the metastable states have vanishing weight",
+                 computed, numbers, HOLDS if zero else FAILS)  # fmt: skip
 
 
 def c_goe(data: ReportData) -> Claim:

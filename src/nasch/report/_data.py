@@ -15,7 +15,15 @@ import pandas as pd
 from ..sweeps import Point, safe_evaluate
 from ._plan import SPACETIME_DENSITY, SPACETIME_P, SPACETIME_VMAX, Size
 
-__all__ = ["ReportData", "goe_table", "p1_series", "report_point", "spacetime_data", "xi_theory"]
+__all__ = [
+    "ReportData",
+    "goe_table",
+    "p1_exhaustive",
+    "p1_series",
+    "report_point",
+    "spacetime_data",
+    "xi_theory",
+]
 
 
 @dataclass
@@ -103,6 +111,37 @@ def p1_series(steps: int = 60) -> pd.DataFrame:
         flow = np.where(grid > 0, grid, 0).sum(axis=1) / grid.shape[1]
         frames.append(pd.DataFrame({"time": np.arange(len(flow)), "label": label, "flow": flow}))
     return pd.concat(frames, ignore_index=True)
+
+
+#: Small rings (length, cars) run from every configuration at p = 1, vmax = 2: c > 1/3, and
+#: the contrast c = 1/3 where the metastable state exists.
+P1_RINGS = {"tiny": ((7, 3), (8, 3), (9, 3)), "default": ((7, 3), (8, 3), (9, 3), (9, 4), (10, 4))}
+
+
+def p1_exhaustive(size: Size) -> pd.DataFrame:
+    """Sec. 5.2 by exhaustion: the flow reached from every configuration (all cells and all
+    velocities 0..2, Garden-of-Eden states included) of small rings at p = 1, vmax = 2, after
+    ``10 L`` steps, measured over ``3 L`` steps (the dynamics is deterministic)."""
+    import itertools
+
+    from ..lattice import format_configuration
+    from ..simulate import spacetime
+
+    rows = []
+    for length, cars in P1_RINGS.get(size.name, P1_RINGS["default"]):
+        flows = []
+        for cells in itertools.combinations(range(length), cars):
+            for vel in itertools.product(range(3), repeat=cars):
+                cfg = format_configuration(np.array(cells), np.array(vel), length)
+                grid = np.asarray(
+                    spacetime(2, 1.0, init=cfg, steps=3 * length, warmup=10 * length, seed=0)
+                )
+                flows.append(np.where(grid > 0, grid, 0).sum() / grid.size)
+        flows = np.asarray(flows)
+        rows.append({"length": length, "cars": cars, "density": cars / length,
+                     "configurations": flows.size, "max_flow": float(flows.max()),
+                     "moving": int((flows > 0).sum())})  # fmt: skip
+    return pd.DataFrame(rows)
 
 
 #: Fig. 11: a car at rest with a car two cells ahead that moved two cells: both cars would

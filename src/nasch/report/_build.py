@@ -144,6 +144,9 @@ def reproduce(
     figures, status = [], {}
     for job in FIGURES:
         entry: dict[str, Any] = {"stem": job.stem, "title": job.title, "caption": job.caption}
+        note = job.note(data)
+        if note:
+            entry["caption"] += f" [{note}]"
         try:
             fig, csv = job.build(data)
             save_figure(fig, out / "figures" / job.stem)

@@ -38,6 +38,19 @@ def _at(table: pd.DataFrame, densities) -> pd.DataFrame:
     return table[keep.any(axis=1)]
 
 
+def missing_note(d: ReportData, sweep: str, *kinds: str) -> str:
+    """Which of ``kinds`` have no successful row in ``sweep`` (and why), for the caption."""
+    table = d.tables.get(sweep)
+    if table is None or "error" not in table.columns:
+        return ""
+    notes = []
+    for kind in kinds:
+        rows = table[table["kind"] == kind]
+        if len(rows) and rows["error"].notna().all():
+            notes.append(f"{kind} not available: {rows['error'].iloc[0][:160]}")
+    return "; ".join(notes)
+
+
 @dataclass(frozen=True)
 class FigureJob:
     """A figure of the report: file stem, caption and how to draw it from the data."""
@@ -46,6 +59,11 @@ class FigureJob:
     title: str
     caption: str
     build: Callable[[ReportData], tuple[Figure, pd.DataFrame]]
+    #: (sweep, kinds) whose absence the caption reports.
+    needs: tuple[str, tuple[str, ...]] | None = None
+
+    def note(self, d: ReportData) -> str:
+        return missing_note(d, self.needs[0], *self.needs[1]) if self.needs else ""
 
 
 def _fig3(d: ReportData):
@@ -133,17 +151,19 @@ def _jams(d: ReportData):
 
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
-              "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3),
+              "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
+              ("vmax1_p0.5", ("exact", "mf"))),
     FigureJob("fig04_fund2", "Fig. 4", "vmax=2, p=1/2: simulation and the n-cluster "
-              "approximations.", _fig4),
+              "approximations.", _fig4, ("vmax2_p0.5", ("cluster",))),
     FigureJob("fig05_GoE", "Fig. 5", "vmax=2, p=1/2: simulation, mean-field (MF) and "
-              "paradisical mean-field (pMF).", _fig5),
+              "paradisical mean-field (pMF).", _fig5, ("vmax2_p0.5", ("mf", "pmf"))),
     FigureJob("fig06_COMF", "Fig. 6", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
               "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig6),
     FigureJob("fig07_smallp", "Fig. 7", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "
-              "3-cluster (full) (left), vs COMF (right).", _fig7),
+              "3-cluster (full) (left), vs COMF (right).", _fig7,
+              ("vmax2_p0.1", ("cluster", "comf"))),
     FigureJob("fig08_g1g2", "Fig. 8", "g_alpha for vmax=2, p=0.1: simulation (full, band ±2 "
-              "s.e.) vs COMF (dotted).", _fig8),
+              "s.e.) vs COMF (dotted).", _fig8, ("vmax2_p0.1", ("comf",))),
     FigureJob("fig09_P3", "Fig. 9", "The six 3-cluster probabilities, vmax=2, p=0.01: "
               "simulation vs 3-cluster approximation.", _p3("vmax2_p0.01", "Fig. 9")),
     FigureJob("fig10_P3_75", "Fig. 10", "As Fig. 9 at p=0.75 (the paper shows simulation only; "
@@ -152,9 +172,10 @@ FIGURES = [
               "verified by nasch.goe.has_predecessor (CSV: the test for vmax=2..5 and the vmax=1 "
               "patterns).", _fig11),
     FigureJob("sec51_p0", "Sec. 5.1", "p=0, vmax=5: flow from random and homogeneous starts and "
-              "f = min(vmax c, 1-c).", _p0),
+              "f = min(vmax c, 1-c).", _p0, ("p0", ("deterministic",))),
     FigureJob("sec52_p1", "Sec. 5.2", "p=1, vmax=2: the metastable state ..1..1..1.. and the same "
-              "ring with one stopped car (left); flow from random starts (right).", _p1),
+              "ring with one stopped car (left); flow from random starts (right).", _p1,
+              ("p1", ("deterministic",))),
     FigureJob("sec5_spacetime", "Sec. 5", f"Space-time diagrams, vmax={SPACETIME_VMAX}, "
               f"c={SPACETIME_DENSITY}, for p = 0, 0.1, 0.5, 0.75, 1.", _spacetime),
     FigureJob("sec43_xi", "Sec. 4.3", "Correlation length at c=1/2, vmax=1: exact (2-cluster) "

@@ -156,6 +156,7 @@ def solve(
     fixed_point_iter: int = 2000,
     switch_tol: float = 1e-6,
     constraints: tuple[object, np.ndarray] | None = None,
+    positive: bool = False,
     name: str = "system",
 ) -> tuple[np.ndarray, SolveReport]:
     """Solve ``residual(x) = 0``, optionally starting with a damped fixed-point iteration.
@@ -190,6 +191,9 @@ def solve(
         step solves the bordered system ``[[J, A^T], [A, 0]] [dx, mu] = [-r, b - A x]``;
         when ``residual`` keeps the constrained set invariant, ``mu`` is zero and this is
         Newton on the constrained manifold, with ``residual`` square and singular there.
+    positive : bool
+        The unknowns are positive (probabilities): Newton steps are shortened so that no
+        component loses more than 90% of its value (``x0`` must then be positive).
     name : str
         Name of the system in the report and in error messages.
 
@@ -271,6 +275,12 @@ def solve(
         # Backtracking on the max-norm: accept the full step when it helps, else halve. A
         # quadratic Newton step near the root always passes at lam = 1.
         lam = 1.0
+        if positive:
+            # Fraction to the boundary: no component may lose more than 90% in one step, so
+            # iterates stay positive and do not jump onto solutions with zero components.
+            shrink = dx < 0
+            if np.any(shrink):
+                lam = min(1.0, 0.9 * float(np.min(x[shrink] / -dx[shrink])))
         while True:
             x_new = x + lam * dx
             r_new = total(x_new)

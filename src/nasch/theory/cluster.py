@@ -126,7 +126,14 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
         x = _trivial(system, c)
         res = max(np.abs(system.residual(x)).max(), np.abs(a_mat @ x - b).max())
         return x, float(res), 0
-    kwargs = {"jacobian": system.jacobian, "constraints": (a_mat, b), "tol": tol}
+    kwargs = {
+        "jacobian": system.jacobian,
+        "constraints": (a_mat, b),
+        "tol": tol,
+        "positive": True,
+        "max_iter": max_iter,
+        "name": name,
+    }
     if solved:
         c1, x1 = solved[-1]
         # Continuation: extrapolate the neighbouring solutions geometrically (probabilities
@@ -142,8 +149,9 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
             guesses.insert(0, x1 * ratio ** ((c - c1) / (c1 - c0)))
         for guess in guesses:
             try:
-                x, rep = solve(system.residual, guess, max_iter=max_iter, name=name, **kwargs)
-                return x, rep.residual, rep.iterations
+                x, rep = solve(system.residual, guess, **kwargs)
+                if not _degenerate(system, x, c):
+                    return x, rep.residual, rep.iterations
             except ConvergenceError:
                 pass  # next guess, then the cold start below
     x, rep = solve(
@@ -152,11 +160,24 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
         fixed_point=system.step,
         fixed_point_iter=5000,
         switch_tol=1e-5,
-        max_iter=max_iter,
-        name=name,
         **kwargs,
     )
+    if _degenerate(system, x, c):
+        raise ConvergenceError(f"{name}: converged to a phase-separated (degenerate) solution", rep)
     return x, rep.residual, rep.iterations
+
+
+def _degenerate(system: ClusterSystem, x: np.ndarray, c: float) -> bool:
+    """Whether ``x`` is (near) a mixture of the empty road and the full jam.
+
+    Such mixtures solve the n-cluster equations exactly for n >= 2 (both are stationary
+    measures, and no window joins them), at every density, but no finite ring approaches
+    them. Their mark is a vanishing number of jam fronts ``P(empty, car)``; physical
+    solutions have ``P(empty, car)`` comparable to the flow (zero only at p = 1).
+    """
+    pairs = ClusterMeasure(system.full_probabilities(x), system.n, system.s).window(2)
+    fronts = pairs[0, 1:].sum()
+    return bool(fronts < 1e-4 * c * (1.0 - c) * (1.0 - system.p))
 
 
 def _result(system, c, x, residual, iterations) -> TheoryResult:

@@ -137,3 +137,12 @@ def test_progress_bar_gives_the_same_result(capsys):
     quiet = simulate(2, 0.5, **kw)
     loud = simulate(2, 0.5, progress=True, **kw)
     assert quiet.to_json() == loud.to_json()
+
+
+def test_samples_without_events_are_left_out():
+    from nasch.observables import ratio
+
+    est = ratio(np.array([1.0, 3.0, 0.0]), np.array([2.0, 2.0, 0.0]))
+    assert est.value == 1.0 and est.stderr == pytest.approx(0.5)
+    one = ratio(np.array([1.0, 0.0]), np.array([2.0, 0.0]))
+    assert one.value == 0.5 and np.isnan(one.stderr)

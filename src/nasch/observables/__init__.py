@@ -6,7 +6,7 @@ counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
 
 from __future__ import annotations
 
-from .estimators import correlation_length, drift, normalised, ratio, samples
+from .estimators import correlation_length, drift, normalised, ratio, samples, valid_mean
 
 __all__ = [
     "DEFAULT_OBSERVABLES",
@@ -17,6 +17,7 @@ __all__ = [
     "normalised",
     "ratio",
     "samples",
+    "valid_mean",
 ]
 
 #: Observable groups :func:`nasch.simulate.simulate` can measure. ``flow`` (flow and mean

@@ -6,7 +6,8 @@ and the replicas are the samples (their random streams are independent, so this 
 exact up to the replica count); with a single replica the blocks are the samples (blocking;
 valid when a block is much longer than the autocorrelation time, which the drift check and
 the block count of the caller make plausible, not certain). Every ratio (a distribution
-normalised by its total) is formed per sample and then averaged.
+normalised by its total) is formed per sample and then averaged over the samples in which
+it is defined (a sample without a single stopped car has no jam distances).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ __all__ = [
     "normalised",
     "ratio",
     "samples",
+    "valid_mean",
 ]
 
 
@@ -32,26 +34,49 @@ def samples(counts: np.ndarray, *, by_replica: bool) -> np.ndarray:
     return counts[0]
 
 
+def valid_mean(x: np.ndarray) -> Estimate:
+    """Mean and standard error over axis 0, leaving out NaN samples element by element.
+
+    A NaN sample is one in which a ratio had nothing to count (no stopped car, no car of some
+    velocity); the estimate uses the other samples (NaN if none, NaN error if one).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    ok = ~np.isnan(x)
+    k = ok.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(ok, x, 0.0).sum(axis=0) / k
+        dev = np.where(ok, x - mean, 0.0)
+        stderr = np.sqrt((dev**2).sum(axis=0) / (k - 1) / k)
+    mean = np.where(k > 0, mean, np.nan)
+    stderr = np.where(k > 1, stderr, np.nan)
+    if mean.ndim == 0:
+        return Estimate(float(mean), float(stderr))
+    return Estimate(mean, stderr)
+
+
 def ratio(numerator: np.ndarray, denominator: np.ndarray) -> Estimate:
     """Mean and standard error over samples of ``numerator / denominator``.
 
     ``denominator`` has shape ``(samples,)`` and broadcasts over the trailing axes of
-    ``numerator``; a zero denominator gives NaN for that sample.
+    ``numerator``; samples with a zero denominator are left out (:func:`valid_mean`).
     """
     den = np.asarray(denominator, dtype=np.float64)
     den = den.reshape(den.shape + (1,) * (np.ndim(numerator) - den.ndim))
     with np.errstate(invalid="ignore", divide="ignore"):
         x = np.where(den > 0, numerator / np.where(den > 0, den, 1.0), np.nan)
-    return Estimate.from_samples(x, axis=0)
+    return valid_mean(x)
 
 
 def normalised(counts: np.ndarray, axis: int = -1) -> Estimate:
-    """A distribution from ``(samples, ...)`` counts, normalised per sample along ``axis``."""
+    """A distribution from ``(samples, ...)`` counts, normalised per sample along ``axis``.
+
+    Samples whose total is zero are left out (:func:`valid_mean`).
+    """
     counts = np.asarray(counts, dtype=np.float64)
     total = counts.sum(axis=axis, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         x = np.where(total > 0, counts / np.where(total > 0, total, 1.0), np.nan)
-    return Estimate.from_samples(x, axis=0)
+    return valid_mean(x)
 
 
 def drift(first: Estimate, second: Estimate) -> float:

@@ -98,7 +98,7 @@ def numpy_baseline(cars: int, steps: int) -> np.ndarray:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=400, help="timed steps per figure")
+    parser.add_argument("--steps", type=int, default=1000, help="timed steps per figure")
     parser.add_argument("--repeat", type=int, default=3, help="timings per figure (best kept)")
     args = parser.parse_args()
     global REPEAT

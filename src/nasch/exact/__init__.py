@@ -1,13 +1,38 @@
 """Exact stationary states of finite rings: the ground truth for simulation and theory.
 
-* :func:`exact_stationary`: any ``vmax``, by enumerating the Markov chain of a small ring.
-* :func:`ring_vmax1`: ``vmax = 1`` on a ring of any size, in closed form.
-* :mod:`nasch.exact.goe_analysis`: Garden-of-Eden counts and minimal forbidden patterns.
+* :func:`exact_stationary`: any ``vmax``, by enumerating the Markov chain of a small ring
+  (:mod:`nasch.exact.enumerate`).
+* :func:`ring_vmax1`: ``vmax = 1`` on a ring of any size, from its product measure
+  (:mod:`nasch.exact.ring_vmax1`).
+* :func:`goe_counts`, :func:`forbidden_patterns`: Garden-of-Eden counts per ring and the
+  minimal forbidden local patterns (:mod:`nasch.exact.goe_analysis`).
 """
 
 from __future__ import annotations
 
 from ._result import CLUSTER3_KEYS, ExactResult
 from .enumerate import estimate_states, exact_stationary
+from .goe_analysis import GoECount, forbidden_patterns, goe_counts, pattern_counts
+from .ring_vmax1 import (
+    RingVmax1Result,
+    finite_size_deviation,
+    flow_infinite,
+    ring_vmax1,
+    stationary_weight,
+)
 
-__all__ = ["CLUSTER3_KEYS", "ExactResult", "estimate_states", "exact_stationary"]
+__all__ = [
+    "CLUSTER3_KEYS",
+    "ExactResult",
+    "GoECount",
+    "RingVmax1Result",
+    "estimate_states",
+    "exact_stationary",
+    "finite_size_deviation",
+    "flow_infinite",
+    "forbidden_patterns",
+    "goe_counts",
+    "pattern_counts",
+    "ring_vmax1",
+    "stationary_weight",
+]

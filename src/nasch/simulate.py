@@ -40,6 +40,9 @@ __all__ = ["DRIFT_LIMIT", "SimulationResult", "make_params", "simulate", "spacet
 #: bin counts larger values too when the ring allows larger ones.
 HIST_MAX = 4096
 
+#: Largest vmax of the simulator (its velocity-resolved arrays have vmax + 1 entries).
+MAX_VMAX = 2**16
+
 
 def make_params(
     vmax: int,
@@ -124,7 +127,7 @@ def simulate(
     Parameters
     ----------
     vmax : int
-        Maximum velocity, ``>= 1``.
+        Maximum velocity, ``1 <= vmax <= MAX_VMAX``.
     p : float
         Braking probability of R3, in [0, 1]; p = 0 and p = 1 draw no random numbers.
     length : int, optional
@@ -189,6 +192,8 @@ def simulate(
     params, cfg_pos, cfg_vel = make_params(
         vmax, p, length=length, density=density, cars=cars, init=init
     )
+    # The velocity-resolved arrays have vmax + 1 entries (times vmax + 1 for P_n(v)).
+    check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
     steps = check_int("steps", steps, low=1)
     warmup = max(10000, 2 * params.length) if warmup is None else check_int("warmup", warmup, low=0)
     replicas = check_int("replicas", replicas, low=1)
@@ -248,6 +253,11 @@ def simulate(
     )  # fmt: skip
 
 
+def _kernel_vmax(params: Params) -> int:
+    """vmax for the int32 kernels: a car never moves more than ``length - 1`` cells."""
+    return min(params.vmax, params.length)
+
+
 def _segments(total: int, parts: int) -> list[tuple[int, int]]:
     edges = np.linspace(0, total, parts + 1).round().astype(int)
     return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
@@ -275,7 +285,7 @@ def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progre
         plan += [(0, a, b) for a, b in _segments(steps, parts)]
         for w, t0, t1 in plan:
             run_replicas(
-                pos, vel, states, last, params.length, params.vmax, mode, threshold,
+                pos, vel, states, last, params.length, _kernel_vmax(params), mode, threshold,
                 w, t0, t1, steps, every, c.moved, c.hist, c.pairs, c.crossings, c.time_headway,
                 c.jams, c.jam_distances, c.samples, c.corr, c.clusters, c.shift_acc,
                 c.cluster_size, c.cluster_base, c.do_jams, c.do_cells,
@@ -304,7 +314,7 @@ def spacetime(
 
     Returns
     -------
-    ndarray of int8 or int16, shape (steps, length)
+    ndarray of int8 (int32 for velocities above 127), shape (steps, length)
         ``out[t, x]``: the velocity of the car in cell ``x`` at time ``t`` (after the move,
         R1234), or -1 for an empty cell. Row 0 is the state after ``warmup`` steps.
 
@@ -326,5 +336,7 @@ def spacetime(
     threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
     out = np.empty((steps, params.length), dtype=np.int32)
     state = seed_lanes(kernel_seq)
-    run_spacetime(pos, vel, state, params.length, params.vmax, mode, threshold, warmup, out)
-    return out.astype(np.int8 if params.vmax < 128 else np.int16)
+    run_spacetime(
+        pos, vel, state, params.length, _kernel_vmax(params), mode, threshold, warmup, out
+    )
+    return out.astype(np.int8 if params.length <= 128 or params.vmax < 128 else np.int32)

@@ -216,3 +216,35 @@ def test_iterative_solver_equals_sparse_lu(monkeypatch):
     krylov = exact_stationary(2, 0.2, length=11, cars=4, return_distribution=True)
     assert krylov.residual <= 1e-12
     np.testing.assert_allclose(krylov.extra["pi"], dense.extra["pi"], rtol=0, atol=1e-12)
+
+
+def test_simulator_agrees_in_the_other_ordering_and_distributions():
+    """R2341 velocities, headways and jam sizes within K = 4 standard errors (seed 7)."""
+    from nasch.simulate import simulate
+
+    k = 4.0
+    sim = simulate(
+        3,
+        0.3,
+        length=11,
+        cars=3,
+        steps=25_000,
+        warmup=1_000,
+        replicas=32,
+        seed=7,
+        ordering="R2341",
+    )
+    exact = exact_stationary(3, 0.3, length=11, cars=3, ordering="R2341")
+    assert sim.velocity_distribution.value[0] == 0.0 == exact.velocity_distribution[0]
+    assert np.all(
+        np.abs(sim.velocity_distribution[1:].deviation(exact.velocity_distribution[1:])) < k
+    )
+    for est, ref in (
+        (sim.headway_distribution, exact.headway_distribution),
+        (sim.jam_sizes, exact.jam_sizes),
+    ):
+        n = len(est.value)
+        assert np.all(ref[n:] == 0.0)  # the simulator trims nothing that can occur
+        seen = np.asarray(est.stderr) > 0
+        assert seen.sum() >= 3
+        assert np.all(np.abs(est[seen].deviation(ref[:n][seen])) < k)

@@ -1,0 +1,300 @@
+"""Paradisical mean-field theory, pMF (Sec. 3.4 of the paper): MF without Garden-of-Eden states.
+
+The excluded local patterns
+---------------------------
+Observed after the move (R1-R2-R3-R4), a car's velocity is the distance it just moved. For
+``0 < p < 1`` a configuration has a predecessor iff no car has velocity larger than the
+headway of the car behind it (see :mod:`nasch.goe`). The minimal Garden-of-Eden patterns are
+therefore "a car, ``d`` empty cells, a car with velocity ``v > d``" for ``d = 0..vmax-1``
+(:func:`goe_patterns`; for vmax=1 the paper's ``(0,1)`` and ``(1,1)``, for vmax=2 also
+``x2`` and ``x.2`` of Fig. 11). The tests check this set against the image of the update on
+every configuration of small rings, found by brute force.
+
+The restricted measure
+----------------------
+pMF keeps MF's independent cells but conditions them on avoiding these patterns: cell weights
+1 (empty) and ``x_v`` (car with velocity v), restricted to allowed configurations. The
+constraint on a new cell depends only on ``s``, the number of empty cells since the last car
+capped at ``vmax``, so the measure is the Markov chain of the transfer matrix
+
+    M[s, min(s + 1, vmax)] = 1    (an empty cell)
+    M[s, 0] = X_s = sum_{v <= s} x_v    (a car, allowed iff v <= s)
+
+with Perron root ``lambda`` and eigenvectors ``l``, ``r``. A car leaves the chain in state 0,
+so the headway in front of a car does not depend on its velocity:
+``P(headway = k) = X_min(k, vmax) / lambda^(k + 1)``, ``P(headway >= u) = r_min(u, vmax) /
+(lambda^u r_0)``, and ``c_v = x_v r_0 sum_{s >= v} l_s / (lambda l.r)``. pMF then applies
+one MF step (R1-R4 with this headway law) and asks the velocity densities to reproduce
+themselves: ``vmax + 1`` equations (density and ``c_1..c_vmax``) for the ``vmax + 1``
+weights, solved in ``ln x`` by the shared Newton solver.
+
+For vmax = 1 this reproduces Eq. (GoEc1), the exact flow (tested to 1e-12); the paper's
+pair renormalisation ``N = 1/(c_0 + d)`` happens to give the same flow there. For p = 0 and
+p = 1 more configurations are Garden-of-Eden states (the rules become deterministic), so pMF
+here needs ``0 < p < 1``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+
+from ..goe import has_predecessor
+from ..params import ParameterError, check_ordering, check_p, check_vmax
+from ._densities import map_densities
+from ._result import TheoryResult
+from ._solve import ConvergenceError, solve
+from .mean_field import mean_field
+
+__all__ = ["goe_patterns", "has_predecessor", "paradisical_mean_field"]
+
+
+def goe_patterns(vmax: int) -> list[str]:
+    """Minimal Garden-of-Eden windows for ``0 < p < 1`` (ordering R1234).
+
+    Returns
+    -------
+    list of str
+        ``"a" + "." * d + "v"`` for every front velocity ``v > d``, ``d = 0..vmax-1`` and
+        rear velocity ``a``; a configuration is GoE iff it contains one of them.
+
+    Examples
+    --------
+    >>> goe_patterns(1)
+    ['01', '11']
+    """
+    vmax = check_vmax(vmax)
+    return [
+        f"{a}{'.' * d}{v}"
+        for d in range(vmax)
+        for v in range(d + 1, vmax + 1)
+        for a in range(vmax + 1)
+    ]
+
+
+class _Measure:
+    """The restricted measure for weights ``x`` (shape (vmax + 1,)) and Perron root ``lam``.
+
+    ``lam`` is an unknown of the solver (with the characteristic equation below), because
+    the eigenvectors then follow in closed form, accurate where the weights differ by
+    orders of magnitude (near a jam): ``l_t = l_0 lam^-t`` (t < vmax),
+    ``l_vmax = l_(vmax-1) / (lam - 1)``, ``r_vmax = X_vmax r_0 / (lam - 1)`` and
+    ``r_s = (r_(s+1) + X_s r_0) / lam``; column 0 of ``l M = lam l`` is the equation.
+    """
+
+    def __init__(self, x: np.ndarray, lam: float) -> None:
+        vmax = x.size - 1
+        self.x, self.vmax, self.lam = x, vmax, lam
+        self.big_x = np.cumsum(x)
+        self.l = lam ** -np.arange(vmax + 1.0)
+        self.l[vmax] = lam ** -(vmax - 1.0) / (lam - 1.0)
+        self.r = np.empty(vmax + 1)
+        self.r[vmax] = self.big_x[vmax] / (lam - 1.0)
+        for t in range(vmax - 1, -1, -1):
+            self.r[t] = (self.r[t + 1] + self.big_x[t]) / lam
+        self.r /= self.r[0]
+        # Characteristic equation (column 0 of l M = lam l), divided by lam l_0.
+        self.char = float(self.l @ self.big_x) / lam - 1.0
+        self.norm = float(self.l @ self.r)
+        tail = np.cumsum(self.l[::-1])[::-1]  # sum_{s >= v} l_s
+        self.c_v = x * self.r[0] * tail / (lam * self.norm)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The transfer matrix ``M`` (shape (vmax + 1, vmax + 1))."""
+        vmax = self.vmax
+        m = np.zeros((vmax + 1, vmax + 1))
+        for s in range(vmax + 1):
+            m[s, min(s + 1, vmax)] += 1.0
+            m[s, 0] += self.big_x[s]
+        return m
+
+    def headway(self, k: int) -> float:
+        """``P(headway = k | car)``."""
+        return self.big_x[min(k, self.vmax)] / self.lam ** (k + 1)
+
+    def headway_at_least(self, u: int) -> float:
+        return self.r[min(u, self.vmax)] / (self.lam**u * self.r[0])
+
+    def step(self, p: float) -> np.ndarray:
+        """Velocity densities after one update with this headway law (R1-R4)."""
+        vmax = self.vmax
+        new = np.zeros(vmax + 1)
+        for v in range(vmax + 1):
+            u = min(v + 1, vmax)
+            limits = [(k, self.headway(k)) for k in range(u)] + [(u, self.headway_at_least(u))]
+            for v2, prob in limits:
+                if v2 == 0:
+                    new[0] += self.c_v[v] * prob
+                else:
+                    new[v2] += self.c_v[v] * prob * (1.0 - p)
+                    new[v2 - 1] += self.c_v[v] * prob * p
+        return new
+
+    def occupation3(self) -> dict[str, float]:
+        """``P(n_j, n_(j+1), n_(j+2))`` by summing the chain over cell types."""
+        vmax, out = self.vmax, {}
+        for occ in itertools.product((0, 1), repeat=3):
+            total = 0.0
+            for s0 in range(vmax + 1):
+                states = {s0: self.l[s0]}
+                for o in occ:
+                    nxt: dict[int, float] = {}
+                    for s, w in states.items():
+                        if o == 0:
+                            t = min(s + 1, vmax)
+                            nxt[t] = nxt.get(t, 0.0) + w
+                        else:
+                            nxt[0] = nxt.get(0, 0.0) + w * self.big_x[s]
+                    states = nxt
+                total += sum(w * self.r[s] for s, w in states.items())
+            out["".join(map(str, occ))] = total / (self.lam**3 * self.norm)
+        return out
+
+
+def _point(vmax, p, c, ordering, warm):
+    start = time.perf_counter()
+    if c in (0.0, 1.0):
+        # No neighbours (c = 0) or a full jam (c = 1): nothing is excluded, MF is exact.
+        r = mean_field(vmax, p, c)
+        velocity = r.velocity_distribution if ordering == "R1234" else _accelerate(r.g)
+        res = TheoryResult(
+            method="pmf", vmax=vmax, p=p, density=c, flow=r.flow, g=r.g,
+            velocity_distribution=velocity, ordering=ordering, residual=r.residual,
+            seconds=time.perf_counter() - start, gap_distribution=r.gap_distribution,
+            jam_sizes=r.jam_sizes, cluster3_occupation=r.cluster3_occupation,
+        )  # fmt: skip
+        return res, warm
+
+    def residual(y: np.ndarray) -> np.ndarray:
+        # All vmax + 2 equations (one is redundant: the step conserves the density), so the
+        # solver's residual is the one reported.
+        out = np.full(vmax + 3, np.inf)  # a trial step out of range: the solver halves it
+        if np.max(np.abs(y)) > 200.0:
+            return out
+        with np.errstate(all="ignore"):
+            meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
+            res = np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(p) - meas.c_v])
+        return res if np.all(np.isfinite(res)) else out
+
+    def jacobian(y: np.ndarray) -> np.ndarray:
+        # Central differences: the system is ill-conditioned near a jam at small p, where the
+        # solver's forward differences (error ~1e-8) stall Newton above 1e-10.
+        h = 1e-4
+        cols = [(residual(y + h * e) - residual(y - h * e)) / (2 * h) for e in np.eye(y.size)]
+        return np.array(cols).T
+
+    if warm is None:
+        # Start from MF: c_v ~ x_v r_0 / lambda with lambda ~ 1 / d.
+        cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
+        x0 = cv / (1.0 - c)
+        m = _Measure(x0, 2.0).matrix
+        warm = np.append(np.log(x0), np.log(max(np.max(np.linalg.eigvals(m).real) - 1.0, 1e-9)))
+    y, report = solve(residual, warm, jacobian=jacobian, name="paradisical mean field")
+    iterations = report.iterations
+    try:
+        # Newton stops once below 1e-10; a step more, where it helps, reaches round-off.
+        y, report = solve(
+            residual, y, jacobian=jacobian, tol=1e-13, max_iter=2, name="paradisical mean field"
+        )
+        iterations += report.iterations
+    except ConvergenceError:
+        pass
+    meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
+    new = meas.step(p)
+    res = float(np.max(np.abs(residual(y))))
+    pi = meas.c_v / meas.c_v.sum()
+    g = new / new.sum()
+    gaps = [meas.headway(k) for k in range(vmax)]
+    ratio = 1.0 / meas.lam  # geometric beyond vmax
+    n_tail = int(np.ceil(np.log(1e-16) / np.log(ratio))) if 0 < ratio < 1 else 0
+    gaps += [meas.headway(vmax) * ratio**k for k in range(n_tail)]
+    a = meas.x[0] / meas.lam  # after a car, the next cell holds a car (v = 0 only)
+    jams = (1 - a) * a ** np.arange(int(np.ceil(np.log(1e-16) / np.log(a))) if 0 < a < 1 else 1)
+    result = TheoryResult(
+        method="pmf",
+        vmax=vmax,
+        p=p,
+        density=c,
+        flow=float(np.arange(vmax + 1) @ new),
+        g=g,
+        velocity_distribution=pi if ordering == "R1234" else _accelerate(pi),
+        ordering=ordering,
+        residual=res,
+        iterations=iterations,
+        seconds=time.perf_counter() - start,
+        gap_distribution=np.array(gaps),
+        cluster3_occupation=meas.occupation3(),
+        jam_sizes=jams,
+        extra={"c_v": meas.c_v, "weights": meas.x, "transfer_matrix": meas.matrix},
+    )
+    return result, y
+
+
+def _accelerate(pi: np.ndarray) -> np.ndarray:
+    """Velocity distribution after R1 (ordering R2341) from the one after the move."""
+    vmax = pi.size - 1
+    out = np.zeros_like(pi)
+    for v, w in enumerate(pi):
+        out[min(v + 1, vmax)] += w
+    return out
+
+
+def paradisical_mean_field(
+    vmax: int, p: float, density, *, ordering: str = "R1234"
+) -> TheoryResult | list[TheoryResult]:
+    """Mean-field theory on the configurations that the dynamics can reach.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability, ``0 < p < 1``.
+    density : float or sequence of float
+        Car density in [0, 1].
+    ordering : {"R1234", "R2341"}
+        Ordering of ``velocity_distribution`` (the theory itself lives in R1234).
+
+    Returns
+    -------
+    TheoryResult or list of TheoryResult
+        ``extra``: ``c_v`` (shape (vmax + 1,)), the cell ``weights`` and the
+        ``transfer_matrix`` of the restricted measure.
+
+    References
+    ----------
+    Eqs. (pmf10), (pmf11), (GoEc1); Fig. 11.
+
+    Examples
+    --------
+    >>> r = paradisical_mean_field(1, 0.5, 0.5)
+    >>> round(r.flow, 12)   # exact: (1 - sqrt(p)) / 2
+    0.146446609407
+    """
+    vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    if not 0.0 < p < 1.0:
+        raise ParameterError(
+            f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"
+        )
+    return map_densities(density, lambda c, warm: _continued(vmax, p, c, ordering, warm))
+
+
+def _continued(vmax, p, c, ordering, warm, depth=0):
+    """``_point`` from the previous solution ``warm = (c_prev, y_prev)``; where Newton does
+    not converge (near a jam at small p the first step is tiny), approach ``c`` through the
+    midpoint density. A cold start that fails begins from mean field at c = 1/2."""
+    c_prev, y_prev = warm if warm is not None else (None, None)
+    try:
+        result, y = _point(vmax, p, c, ordering, y_prev)
+        return result, (c, y)
+    except ConvergenceError:
+        if depth >= 12 or c_prev == c:
+            raise
+    if c_prev is None:
+        c_prev, y_prev = 0.5, _point(vmax, p, 0.5, ordering, None)[1]
+    mid = 0.5 * (c_prev + c)
+    _, state = _continued(vmax, p, mid, ordering, (c_prev, y_prev), depth + 1)
+    return _continued(vmax, p, c, ordering, state, depth + 1)

@@ -277,3 +277,70 @@ def test_w_is_cached_on_disk(tmp_path, monkeypatch):
         _windows.transition_entries(2, 1, "R2341")["target"], first["target"]
     )
     _windows.transition_entries.cache_clear()
+
+
+# -- Monte Carlo: the n-cluster flow approaches the simulation as n grows ---------------------
+def simulate_flow(vmax, p, density, length, steps, warmup, rng):
+    """Plain NumPy NaSch ring (R1-R4, parallel update); flow = mean cars crossing a bond."""
+    cars = round(density * length)
+    pos = np.sort(rng.choice(length, cars, replace=False))
+    vel = np.zeros(cars, dtype=np.int64)
+    total = 0
+    for t in range(warmup + steps):
+        gap = (np.roll(pos, -1) - pos - 1) % length  # cars keep their cyclic order
+        vel = np.minimum(np.minimum(vel + 1, vmax), gap)  # R1, R2
+        brake = rng.random(cars) < p
+        vel = np.where(brake, np.maximum(vel - 1, 0), vel)  # R3
+        pos = (pos + vel) % length  # R4
+        if t >= warmup:
+            total += vel.sum()
+    return total / (steps * length)
+
+
+def monte_carlo(density, seed, replicas=8):
+    streams = np.random.SeedSequence([seed, round(density * 1000)]).spawn(replicas)
+    values = [
+        simulate_flow(2, 0.5, density, 20000, 5000, 2000, np.random.default_rng(s)) for s in streams
+    ]
+    return np.mean(values), np.std(values, ddof=1) / np.sqrt(replicas)
+
+
+#: vmax=2, p=0.5 flows computed once with ``monte_carlo(density, seed=20261212)`` above: a ring
+#: of 20000 cells, 2000 warm-up and 5000 measured steps from a random start, mean and standard
+#: error over 8 independent replicas. density -> (flow, stderr).
+MC_VMAX2_P05 = {
+    0.1: (0.14517803375, 3.37e-05),
+    0.2: (0.2384128775, 5.81e-05),
+    0.3: (0.2448079675, 7.41e-05),
+    0.5: (0.19675563, 3.26e-05),
+}
+
+
+def cluster_errors(n):
+    results = cluster(2, 0.5, list(MC_VMAX2_P05), n=n)
+    return np.array([abs(r.flow - MC_VMAX2_P05[r.density][0]) for r in results])
+
+
+def test_cluster_flow_approaches_monte_carlo():
+    worst = [cluster_errors(n).max() for n in range(1, 6)]
+    # The largest deviation shrinks with every n (0.083, 0.045, 0.016, 0.0057, 0.0027) ...
+    assert all(b < a for a, b in itertools.pairwise(worst)), worst
+    # ... to a few per cent of the maximal flow (~0.25) at n = 4 and about 1% at n = 5.
+    assert worst[3] < 0.01 and worst[4] < 0.003
+    # The n-cluster approximation is not exact for vmax = 2: n = 5 is still resolved by the
+    # simulation (well over 10 standard errors at every density).
+    stderr = np.array([MC_VMAX2_P05[c][1] for c in MC_VMAX2_P05])
+    assert np.all(cluster_errors(5) > 10 * stderr)
+
+
+@pytest.mark.slow
+def test_recorded_monte_carlo_reproduces_with_another_seed():
+    for density, (flow, stderr) in MC_VMAX2_P05.items():
+        value, err = monte_carlo(density, seed=7)
+        assert abs(value - flow) < 4 * np.hypot(stderr, err), (density, value, flow)
+
+
+@pytest.mark.slow
+def test_larger_clusters_keep_approaching_monte_carlo():
+    worst = [cluster_errors(n).max() for n in range(5, 9)]
+    assert all(b < a for a, b in itertools.pairwise(worst)), worst

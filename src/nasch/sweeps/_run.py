@@ -7,6 +7,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable
+from contextlib import closing
 from typing import Any
 
 import pandas as pd
@@ -52,7 +53,7 @@ class ClientHandle:
         self._client = None if self.serial else client
         self._cluster = None
         self._own = False
-        self.description = "serial" if self.serial else "dask client"
+        self.description = "serial" if self.serial else f"dask client {_address(client)}"
         if scheduler is not None and client is None:
             self._client = _connect(scheduler, timeout)
             self._own = True
@@ -94,6 +95,13 @@ class ClientHandle:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _address(client: Any) -> str:
+    try:
+        return str(client.scheduler.address)
+    except AttributeError:
+        return ""
 
 
 def _connect(address: str, timeout: float):
@@ -200,14 +208,16 @@ def run_sweep(
     try:
         if todo:
             bar = _progress_bar(len(unique), cached, name, progress)
+            # closing(): a failure here (e.g. a full disk) must still cancel the futures.
             try:
-                for pt, row in _execute(handle, todo, func, seed, retries):
-                    # A row that reports a failure (key "error") is not cached: the next
-                    # run tries that point again.
-                    if cache is not None and row.get("error") is None:
-                        cache.store(pt, seed, row)
-                    rows[pt.key] = row
-                    bar.update(1)
+                with closing(_execute(handle, todo, func, seed, retries)) as results:
+                    for pt, row in results:
+                        # A row that reports a failure (key "error") is not cached: the
+                        # next run tries that point again.
+                        if cache is not None and row.get("error") is None:
+                            cache.store(pt, seed, row)
+                        rows[pt.key] = row
+                        bar.update(1)
             finally:
                 bar.close()
     finally:

@@ -165,6 +165,13 @@ class SimulationResult:
         Second half minus first half of the measurement, in standard errors.
     warnings : tuple of str
     final_positions, final_velocities : ndarray of int64, shape (replicas, cars)
+
+    References
+    ----------
+    Rules R1-R4: Sec. 2 of the paper. Cell states and the orderings R1234 / R2341: Sec. 3.2.
+    Flow Eq. (v1flow) (vmax = 1), headways Eq. (gapdist), correlation Eq. (corrdef) and
+    Sec. 4.3, jam sizes Sec. 4.4, jam distances and time headways Sec. 4.5, occupation
+    3-clusters Fig. (fig_P3).
     """
 
     params: Params

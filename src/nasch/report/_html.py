@@ -57,6 +57,16 @@ def render_index(
     out += [
         "<h2>Claims</h2>",
         f"<p>{len(claims)} claims: {summary}.</p>",
+    ]
+    against = [c for c in claims if c.verdict in ("does not hold", "partly")]
+    if against:
+        out.append("<p>Where our numbers disagree with the paper, in full or in part:</p><ul>")
+        out += [
+            f"<li><b>{e(c.section)}</b> {e(c.claim)} &mdash; {e(c.verdict)}: {e(c.numbers)}</li>"
+            for c in against
+        ]
+        out.append("</ul>")
+    out += [
         "<table><tr><th>Section</th><th>Claim</th><th>What was computed</th>"
         "<th>Numbers</th><th>Verdict</th></tr>",
     ]

@@ -1,0 +1,72 @@
+"""``nasch theory METHOD``: an analytical method at one density or a fundamental diagram."""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+
+from ..params import ParameterError
+from ._common import parse_densities, positive_int, print_json
+
+#: Command-line method names, in the order of the paper.
+CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "theory",
+        help="analytical theories: mean field, pMF, n-cluster, COMF, exact vmax=1",
+        description=(
+            "Stationary state of an analytical method (Sec. 3-4 of the paper): flow, g, "
+            "velocity distribution, cluster probabilities, solver residual and time. "
+            "--density takes a number, a list a,b,c or a range start:stop:step."
+        ),
+    )
+    parser.add_argument("method", choices=CHOICES, help="the method")
+    parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
+    parser.add_argument("--p", type=_number, required=True, help="braking probability")
+    parser.add_argument("--density", required=True, help="density, list a,b,c or range a:b:step")
+    parser.add_argument("--n", type=positive_int, help="cluster size (method cluster only)")
+    parser.add_argument("--ordering", help="R1234 or R2341 (default: the method's own)")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..theory import get_method
+
+    densities = parse_densities(args.density)
+    if not densities:
+        raise ParameterError(f"density must name at least one value, got {args.density!r}")
+    func = get_method(args.method)
+    options = {}
+    if args.n is not None:
+        if "n" not in inspect.signature(func).parameters:
+            raise ParameterError(f"n applies only to method cluster, not {args.method}")
+        options["n"] = args.n
+    if args.ordering is not None:
+        options["ordering"] = args.ordering
+    single = len(densities) == 1 and "," not in args.density and ":" not in args.density
+    results = func(args.vmax, args.p, densities[0] if single else densities, **options)
+    records = [results] if single else results
+    if args.json:
+        print_json(records[0].to_json() if single else [r.to_json() for r in records])
+        return 0
+    vmax = records[0].vmax
+    head = ["density", "flow"] + [f"g{a}" for a in range(vmax + 1)]
+    head += ["residual", "iter", "seconds"]
+    print(f"{args.method}  vmax={vmax}  p={args.p}  ordering={records[0].ordering}")
+    print("  ".join(f"{h:>10}" for h in head))
+    for r in records:
+        row = [f"{r.density:10.4f}", f"{r.flow:10.6f}"]
+        row += [f"{x:10.6f}" for x in r.g]
+        row += [f"{r.residual:10.1e}", f"{r.iterations:10d}", f"{r.seconds:10.4f}"]
+        print("  ".join(row))
+    return 0

@@ -25,6 +25,8 @@ _LAZY = {
     "exact_vmax1": "exact_vmax1",
     "correlation_function": "exact_vmax1",
     "correlation_length": "exact_vmax1",
+    "pair_probabilities": "exact_vmax1",
+    "goe_patterns": "paradisical",
     "deterministic_flow": "deterministic",
     "p1_stationary_flow": "deterministic",
 }

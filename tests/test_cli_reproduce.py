@@ -130,3 +130,18 @@ def test_sweep_command_writes_csv_and_parquet(tmp_path, capsys):
     assert table.loc[table["kind"] == "mf", "n"].isna().all() and "length" not in table
     assert main([*args, "--out", str(tmp_path / "x.txt"), "--serial"]) == 2
     assert not Path(tmp_path / "x.txt").exists()
+
+
+@pytest.mark.slow
+def test_tiny_report_on_a_local_cluster_equals_the_serial_one(report, tmp_path):
+    """The whole tiny report on a 2-worker LocalCluster: every sweep table equals the serial
+    run's (compute times aside), so the verdicts are the same too."""
+    serial, _ = report
+    out = tmp_path / "dask"
+    assert main(["reproduce", "--out", str(out), "--tiny", "--workers", "2", "--no-progress"]) == 0
+    for path in sorted((serial / "tables").glob("*.csv")):
+        a = pd.read_csv(path).drop(columns=["seconds"])
+        b = pd.read_csv(out / "tables" / path.name).drop(columns=["seconds"])
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    claims = [pd.read_csv(d / "claims.csv")["verdict"] for d in (serial, out)]
+    pd.testing.assert_series_equal(*claims)

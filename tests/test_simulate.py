@@ -175,3 +175,38 @@ def test_default_warmup_is_long_enough_for_its_error_bar(vmax, p, c):
     diff = short.flow.value - long.flow.value
     assert abs(diff) < K * math.hypot(short.flow.stderr, long.flow.stderr)
     assert not short.warnings and not long.warnings
+
+
+def _vmax1_markov(p: float, c: float) -> float:
+    """Second eigenvalue of the exact vmax = 1 occupation chain along the ring.
+
+    The 2-cluster measure Eq. (2clustsol1) is a Markov chain with P(1|0) = P(1,0) / (1 - c)
+    and P(0|1) = P(1,0) / c, so <n_j n_{j+r}> - c^2 = c (1 - c) mu^r with
+    mu = 1 - P(1|0) - P(0|1) and xi = -1 / ln|mu|; the same as the transfer-matrix result of
+    Sec. 4.3 at z = 1, written without the fugacity.
+    """
+    q = 1 - p
+    p10 = (1 - math.sqrt(1 - 4 * q * c * (1 - c))) / (2 * q)
+    return 1 - p10 / (c * (1 - c))
+
+
+@pytest.mark.parametrize(("p", "c"), [(0.5, 0.5), (0.75, 0.2)])
+def test_vmax1_density_correlation(p, c):
+    length = 2000
+    mu = _vmax1_markov(p, c)
+    r = np.arange(6)
+    # Fixed car number: sum_r C(r) = 0 on the ring, which lowers C(r) by S(0)/L to first
+    # order, S(0) = c (1 - c) (1 + mu) / (1 - mu) (the r-sum of the infinite-ring C).
+    exact = c * (1 - c) * (mu**r - (1 + mu) / (1 - mu) / length)
+    res = simulate(1, p, length=length, density=c, steps=8000, warmup=8000, replicas=16,
+                   seed=11, observables=["correlation"], correlation_range=5)  # fmt: skip
+    assert res.correlation.value[0] == pytest.approx(c - c * c)
+    assert np.all(np.abs(res.correlation[1:].deviation(exact[1:])) < K)
+
+
+@pytest.mark.parametrize(("p", "c"), [(0.5, 0.5), (0.1, 0.5)])
+def test_vmax1_correlation_length(p, c):
+    xi = -1 / math.log(abs(_vmax1_markov(p, c)))
+    res = simulate(1, p, length=2000, density=c, steps=8000, warmup=8000, replicas=16,
+                   seed=11, observables=["correlation"], correlation_range=20)  # fmt: skip
+    assert abs(res.correlation_length.deviation(xi)) < K

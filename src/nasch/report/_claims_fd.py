@@ -1,0 +1,323 @@
+"""Claims about fundamental diagrams and cluster probabilities (Secs. 3-4.1, 5.3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..figures import OCCUPATIONS, select
+from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, zscore
+from ._data import ReportData
+
+
+def c_exact_methods_vmax1(data: ReportData) -> Claim:
+    table = data.table("vmax1_p0.5")
+    exact = select(table, kind="exact").set_index("density")["flow"]
+    parts, worst = [], 0.0
+    for kind, where, name in [
+        ("cluster", {"n": 2}, "2-cluster"),
+        ("cluster", {"n": 3}, "3-cluster"),
+        ("comf", {}, "COMF"),
+        ("pmf", {}, "pMF"),
+    ]:
+        th = select(table, kind=kind, **where).set_index("density")["flow"]
+        common = exact.index.intersection(th.index)
+        if len(common) == 0:
+            parts.append(f"{name}: not available")
+            continue
+        d = float(np.max(np.abs(th[common] - exact[common])))
+        worst = max(worst, d)
+        parts.append(f"{name}: max|Δf| = {d:.2g}")
+    ok = all("not available" not in x for x in parts)
+    verdict = (HOLDS if worst < 1e-8 else FAILS) if ok else (PARTLY if worst < 1e-8 else FAILS)
+    return Claim(
+        "3.2, 3.4, 4.1",
+        "For vmax=1 the 2-cluster approximation, COMF and pMF are "
+        "exact (Eq. v1flow); higher clusters give the same result",
+        "max over densities of |f_method - f_exact|, p=0.5; criterion < 1e-8",
+        "; ".join(parts),
+        verdict,
+    )
+
+
+def c_sim_vs_exact_vmax1(data: ReportData) -> Claim:
+    c, sim, err, exact = pair(data, "vmax1_p0.5", "exact")
+    d_inf = np.abs(sim - exact)
+    table = select(data.table("vmax1_p0.5"), kind="simulate")
+    numbers = (
+        f"vs infinite ring: max|Δf| = {fmt(d_inf.max())} = {fmt(nanmax(zscore(d_inf, err)))} s.e."
+    )
+    z = nanmax(zscore(d_inf, err))
+    computed = f"|f_sim - f_exact| (p=0.5, Eq. v1flow, infinite ring); criterion <= {K:g} s.e."
+    try:
+        from ..exact.ring_vmax1 import ring_vmax1
+
+        length = int(table["length"].iloc[0])
+        finite = np.array([ring_vmax1(0.5, length=length, cars=round(x * length)).flow
+                           for x in c])  # fmt: skip
+        d_fin = np.abs(sim - finite)
+        z = nanmax(zscore(d_fin, err))
+        numbers += (f"; vs exact ring of the simulated size (L={length}): max|Δf| = "
+                    f"{fmt(d_fin.max())} = {fmt(z)} s.e.")  # fmt: skip
+        computed = (f"|f_sim - f_exact| against the exact flow of the simulated ring "
+                    f"(nasch.exact.ring_vmax1) and of the infinite ring; criterion (finite "
+                    f"ring) <= {K:g} s.e.")  # fmt: skip
+    except (ImportError, AttributeError, KeyError, ValueError):
+        pass
+    return Claim("3.2 (Fig. 3)", "Simulations agree with the exact vmax=1 fundamental diagram",
+                 computed, numbers, HOLDS if z <= K else FAILS)  # fmt: skip
+
+
+def c_mf_underestimates(data: ReportData) -> Claim:
+    table = data.table("vmax1_p0.5")
+    ex = select(table, kind="exact").set_index("density")["flow"]
+    mf = select(table, kind="mf").set_index("density")["flow"]
+    c = ex.index.intersection(mf.index)
+    c = c[(c > 0) & (c < 1)]
+    gap = ex[c] - mf[c]
+    rel = gap / ex[c]
+    verdict = (
+        HOLDS if (gap > 0).all() and rel.max() >= 0.1 else (PARTLY if (gap > 0).all() else FAILS)
+    )
+    return Claim(
+        "4.1 (Fig. 3)",
+        "MF considerably underestimates the flow at intermediate densities (vmax=1)",
+        "f_exact - f_MF at every density, p=0.5; 'considerably': largest relative deficit ≥ 10 %",
+        f"f_exact > f_MF at {(gap > 0).sum()}/{len(gap)} densities; largest deficit "
+        f"{fmt(gap.max())} ({100 * rel.max():.1f} % at c={rel.idxmax():g})",
+        verdict,
+    )
+
+
+def c_particle_hole(data: ReportData) -> Claim:
+    parts, ok_all, positive = [], True, True
+    for sweep in ("vmax1_p0.5", "vmax2_p0.5"):
+        sim = select(data.table(sweep), kind="simulate")
+        sim = sim[(sim["density"] >= 0.1) & (sim["density"] <= 0.9)]
+        p10 = sim["cluster3_100"] + sim["cluster3_101"]
+        err = np.hypot(sim["cluster3_100_stderr"], sim["cluster3_101_stderr"])
+        x = (p10 - sim["density"] * (1 - sim["density"])).to_numpy(float)
+        z = np.sign(x) * zscore(np.abs(x), err)
+        ok_all &= bool((z > K).all())
+        positive &= bool((x > 0).all())
+        worst = sim["density"].iloc[int(np.nanargmin(z))]
+        parts.append(f"{sweep}: min z = {fmt(np.nanmin(z))} (c={worst:g}) over {len(z)} densities")
+    return Claim(
+        "4.1",
+        "Particle-hole attraction: P(1,0) > P(1)P(0) = c(1-c)",
+        "simulated P(1,0) = P(1,0,0) + P(1,0,1) - c(1-c) in s.e. (z), 0.1 ≤ c ≤ 0.9; "
+        f"criterion z > {K:g} everywhere (partly: all positive)",
+        "; ".join(parts),
+        HOLDS if ok_all else (PARTLY if positive else FAILS),
+    )
+
+
+def c_symmetry(data: ReportData) -> Claim:
+    sim = select(data.table("vmax1_p0.5"), kind="simulate").set_index("density")
+    idx = sim.index.to_numpy()
+    zs, ds = [], []
+    for c in idx[idx < 0.5]:
+        match = idx[np.isclose(idx, 1 - c)]
+        if len(match):
+            a, b = sim.loc[c], sim.loc[match[0]]
+            ds.append(abs(a["flow"] - b["flow"]))
+            zs.append(float(zscore(ds[-1], np.hypot(a["flow_stderr"], b["flow_stderr"]))))
+    if not zs:
+        raise LookupError("no density pairs c, 1-c")
+    z = max(zs)
+    return Claim(
+        "4.1",
+        "The vmax=1 fundamental diagram is symmetric about c=1/2 (particle-hole symmetry)",
+        f"|f(c) - f(1-c)| from simulation, {len(zs)} pairs; criterion ≤ {K:g} s.e.",
+        f"max = {fmt(max(ds))} = {fmt(z)} s.e.",
+        HOLDS if z <= K else FAILS,
+    )
+
+
+def c_cluster_convergence(data: ReportData) -> Claim:
+    devs = {}
+    for n in data.size.clusters:
+        try:
+            devs[n] = dev(data, "vmax2_p0.5", "cluster", n=n)
+        except LookupError:
+            continue
+    if 4 not in devs:
+        raise LookupError(
+            f"4-cluster not computed at size {data.size.name}"
+            if 4 not in data.size.clusters
+            else "4-cluster results missing"
+        )
+    numbers = "; ".join(f"n={n}: {fmt(d)} ({fmt(z)} s.e.)" for n, (d, z) in sorted(devs.items()))
+    d4, z4 = devs[4]
+    peak = select(data.table("vmax2_p0.5"), kind="simulate")["flow"].max()
+    decreasing = all(
+        devs[a][0] >= devs[b][0] for a, b in zip(sorted(devs), sorted(devs)[1:], strict=False)
+    )
+    verdict = HOLDS if z4 <= K and decreasing else (PARTLY if d4 <= 0.01 * peak else FAILS)
+    return Claim(
+        "3.2 (Fig. 4)",
+        "vmax=2, p=1/2: the n-cluster results converge rapidly; for "
+        "n=4 the difference to the simulation is extremely small",
+        f"max over densities of |f_sim - f_n| for each n; 'extremely small': ≤ {K:g} "
+        "s.e. (partly: ≤ 1 % of the peak flow)",
+        numbers,
+        verdict,
+    )
+
+
+def c_mf_worse_vmax2(data: ReportData) -> Claim:
+    d1 = dev(data, "vmax1_p0.5", "mf")[0]
+    d2 = dev(data, "vmax2_p0.5", "mf")[0]
+    p1 = select(data.table("vmax1_p0.5"), kind="simulate")["flow"].max()
+    p2 = select(data.table("vmax2_p0.5"), kind="simulate")["flow"].max()
+    verdict = HOLDS if d2 > d1 and d2 / p2 > d1 / p1 else (PARTLY if d2 > d1 else FAILS)
+    return Claim(
+        "4.1",
+        "For vmax=2 the difference between MF and Monte Carlo is even larger than for vmax=1",
+        "max |f_sim - f_MF| at p=0.5, absolute and relative to the peak flow",
+        f"vmax=1: {fmt(d1)} ({100 * d1 / p1:.1f} %); vmax=2: {fmt(d2)} ({100 * d2 / p2:.1f} %)",
+        verdict,
+    )
+
+
+def c_pmf_improves(data: ReportData) -> Claim:
+    dm, _ = dev(data, "vmax2_p0.5", "mf")
+    dp, zp = dev(data, "vmax2_p0.5", "pmf")
+    better, inexact = dp < 0.5 * dm, zp > K
+    verdict = HOLDS if better and inexact else (PARTLY if better or inexact else FAILS)
+    return Claim(
+        "3.4 (Fig. 5)",
+        "For vmax=2 pMF is not exact but considerably improves MF",
+        "max |f_sim - f| for MF and pMF at p=0.5; 'considerably': pMF error < half "
+        f"the MF error; 'not exact': pMF off by > {K:g} s.e.",
+        f"MF {fmt(dm)}; pMF {fmt(dp)} ({fmt(zp)} s.e.)",
+        verdict,
+    )
+
+
+def c_comf_between(data: ReportData) -> Claim:
+    parts, fractions = [], []
+    for sweep in ("vmax2_p0.01", "vmax2_p0.1", "vmax2_p0.5", "vmax2_p0.75"):
+        try:
+            table = data.table(sweep)
+        except LookupError:
+            continue
+        methods = {
+            "c2": dict(kind="cluster", n=2),
+            "c3": dict(kind="cluster", n=3),
+            "comf": dict(kind="comf"),
+        }
+        rows = {k: select(table, **w).set_index("density")["flow"] for k, w in methods.items()}
+        rows = {k: v for k, v in rows.items() if len(v)}
+        if len(rows) < 3:
+            continue
+        c = rows["c2"].index.intersection(rows["c3"].index).intersection(rows["comf"].index)
+        lo = np.minimum(rows["c2"][c], rows["c3"][c]) - 1e-9
+        hi = np.maximum(rows["c2"][c], rows["c3"][c]) + 1e-9
+        inside = ((rows["comf"][c] >= lo) & (rows["comf"][c] <= hi)).to_numpy()
+        fractions.append(inside.mean())
+        parts.append(f"p={sweep.split('_p')[1]}: {inside.sum()}/{len(c)}")
+    if not fractions:
+        raise LookupError("2-, 3-cluster and COMF flows not all available")
+    verdict = HOLDS if min(fractions) == 1 else (PARTLY if np.mean(fractions) >= 0.5 else FAILS)
+    return Claim(
+        "4.1",
+        "In general COMF's prediction lies between the 2- and 3-cluster approximation",
+        "densities where f_COMF is between f_2 and f_3 (vmax=2)",
+        "; ".join(parts),
+        verdict,
+    )
+
+
+def c_small_p_exact(data: ReportData) -> Claim:
+    res = {}
+    for sweep in ("vmax2_p0.1", "vmax2_p0.01"):
+        for name, kind, w in [
+            ("COMF", "comf", {}),
+            ("3-cl", "cluster", {"n": 3}),
+            ("2-cl", "cluster", {"n": 2}),
+        ]:
+            res[sweep, name] = dev(data, sweep, kind, **w)
+    peak = select(data.table("vmax2_p0.1"), kind="simulate")["flow"].max()
+    a = all(res["vmax2_p0.1", m][0] <= 0.01 * peak for m in ("COMF", "3-cl"))
+    b = res["vmax2_p0.1", "2-cl"][0] > 2 * max(res["vmax2_p0.1", m][0] for m in ("COMF", "3-cl"))
+    c = all(res["vmax2_p0.01", m][0] < res["vmax2_p0.1", m][0] for m in ("COMF", "3-cl"))
+    numbers = "; ".join(
+        f"p={s.split('_p')[1]} {m}: {fmt(d)} ({fmt(z)} s.e.)" for (s, m), (d, z) in res.items()
+    )
+    verdict = HOLDS if a and b and c else (PARTLY if a or b or c else FAILS)
+    return Claim(
+        "5.3 (Fig. 7)",
+        "For p→0 the COMF and 3-cluster fundamental diagrams become "
+        "exact, unlike the 2-cluster one; excellent agreement already at p≈0.1",
+        "max |f_sim - f| (vmax=2); criteria: (a) COMF, 3-cluster within 1 % of the peak "
+        "flow at p=0.1, (b) 2-cluster error > 2x theirs, (c) both errors shrink from "
+        f"p=0.1 to p=0.01 — (a) {a}, (b) {b}, (c) {c}",
+        numbers,
+        verdict,
+    )
+
+
+def c_comf_g(data: ReportData) -> Claim:
+    df, _ = dev(data, "vmax2_p0.1", "comf")
+    dg = {a: dev(data, "vmax2_p0.1", "comf", f"g_{a}") for a in (1, 2)}
+    big = min(dg[1][0], dg[2][0])
+    verdict = HOLDS if big > 5 * df and big > 0.02 else (PARTLY if big > 2 * df else FAILS)
+    return Claim(
+        "5.3 (Fig. 8)",
+        "Although COMF's flow agrees at p=0.1, its g_1 and g_2 deviate "
+        "considerably at intermediate densities",
+        "max |sim - COMF| for f, g_1, g_2 "
+        "(vmax=2, p=0.1); 'considerable': g errors > 0.02 and > 5x the flow error",
+        f"f: {fmt(df)}; g_1: {fmt(dg[1][0])} ({fmt(dg[1][1])} s.e.); g_2: {fmt(dg[2][0])} "
+        f"({fmt(dg[2][1])} s.e.)",
+        verdict,
+    )
+
+
+def c_p3_small_p(data: ReportData) -> Claim:
+    worst, zmax, where = 0.0, 0.0, ""
+    for occ in OCCUPATIONS:
+        c, s, e, t = pair(data, "vmax2_p0.01", "cluster", f"cluster3_{occ}", n=3)
+        d = np.abs(s - t)
+        if d.max() > worst:
+            worst, where = float(d.max()), f"P({','.join(occ)}) at c={c[d.argmax()]:g}"
+        zmax = max(zmax, nanmax(zscore(d, e)))
+    verdict = HOLDS if zmax <= K else (PARTLY if worst <= 0.01 else FAILS)
+    return Claim(
+        "5.3 (Fig. 9)",
+        "At p=0.01 the simulated 3-cluster probabilities agree very "
+        "well with the 3-cluster approximation (suggesting it is exact for p→0)",
+        f"max over the six P(n_j,n_j+1,n_j+2) and densities of |sim - 3-cluster|; "
+        f"criterion ≤ {K:g} s.e. (partly: ≤ 0.01)",
+        f"max |Δ| = {fmt(worst)} ({where}); max {fmt(zmax)} s.e.",
+        verdict,
+    )
+
+
+def c_p75_clustering(data: ReportData) -> Claim:
+    hi = select(data.table("vmax2_p0.75"), kind="simulate").set_index("density")
+    lo = select(data.table("vmax2_p0.01"), kind="simulate").set_index("density")
+    c = hi.index.intersection(lo.index)
+    c = c[c <= 0.3]
+    parts, ok, positive = [], True, True
+    for occ in ("011", "111"):
+        col = f"cluster3_{occ}"
+        x = (hi.loc[c, col] - lo.loc[c, col]).to_numpy(float)
+        z = np.sign(x) * zscore(
+            np.abs(x), np.hypot(hi.loc[c, f"{col}_stderr"], lo.loc[c, f"{col}_stderr"])
+        )
+        ok &= bool((z > K).all())
+        positive &= bool((x > 0).all())
+        parts.append(
+            f"P({','.join(occ)}): p=0.75 vs p=0.01 at c={c[0]:g}: "
+            f"{fmt(hi.loc[c[0], col])} vs {fmt(lo.loc[c[0], col])}, min z {fmt(z.min())}"
+        )
+    return Claim(
+        "5.3 (Fig. 10)",
+        "At p=0.75 and small densities P(0,1,1) and P(1,1,1) are "
+        "enhanced compared with p→0 (clustering)",
+        f"simulated P at p=0.75 minus p=0.01, c ≤ 0.3 ({len(c)} densities); criterion "
+        f"> {K:g} s.e. (partly: larger, not always significantly)",
+        "; ".join(parts),
+        HOLDS if ok else (PARTLY if positive else FAILS),
+    )

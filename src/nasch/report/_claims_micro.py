@@ -1,0 +1,260 @@
+"""Claims about correlations, headways, jams, the deterministic limits and Garden-of-Eden
+states (Secs. 3.4, 4.2-4.4, 5.1-5.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..figures import array_columns, select
+from ._compare import FAILS, HOLDS, PARTLY, Claim, fmt, zscore
+from ._data import ReportData
+from ._plan import HEADWAY_V1, HEADWAY_V5, JAM
+
+
+def c_xi_law(data: ReportData) -> Claim:
+    th = data.extra("xi_theory")
+    small = th[th["p"] <= 1e-3]
+    slope = float(np.polyfit(np.log(small["p"]), np.log(small["xi"]), 1)[0])
+    sim = select(data.table("xi_vmax1"), kind="simulate").sort_values("p")
+    sim = sim[np.isfinite(sim["correlation_length"])]
+    text = f"theory slope d ln ξ / d ln p = {slope:.4f} (p ≤ 1e-3)"
+    agree = ""
+    if len(sim) >= 2:
+        s_slope = float(np.polyfit(np.log(sim["p"]), np.log(sim["correlation_length"]), 1)[0])
+        exact = np.interp(np.log(sim["p"]), np.log(th["p"]), th["xi"])
+        z = zscore(np.abs(sim["correlation_length"] - exact), sim["correlation_length_stderr"])
+        agree = (
+            f"; simulation slope {s_slope:.3f} over p={sim['p'].min():g}..{sim['p'].max():g}"
+            f" (not yet asymptotic); simulated ξ vs exact: max {fmt(z.max())} s.e."
+        )
+    return Claim(
+        "4.3",
+        "ξ(c=1/2) ∝ p^(-1/2) for p→0 (vmax=1)",
+        "log-log slope of the exact ξ(p) at c=1/2; criterion |slope + 1/2| < 0.01",
+        text + agree,
+        HOLDS if abs(slope + 0.5) < 0.01 else FAILS,
+    )
+
+
+def c_xi_max_half(data: ReportData) -> Claim:
+    from ..theory import correlation_length
+
+    cs = np.linspace(0.02, 0.98, 49)
+    parts, ok = [], True
+    for p in (0.1, 0.5, 0.9):
+        xi = np.array([correlation_length(p, float(c)) for c in cs])
+        arg = float(cs[np.argmax(xi)])
+        ok &= abs(arg - 0.5) < 1e-9
+        parts.append(f"p={p:g}: argmax c={arg:g}")
+    return Claim(
+        "4.3",
+        "For fixed p, ξ is maximal at c=1/2",
+        "exact vmax=1 ξ(c) on c = 0.02, 0.04, ..., 0.98",
+        "; ".join(parts),
+        HOLDS if ok else FAILS,
+    )
+
+
+def _maxima(n: np.ndarray, v: np.ndarray, e: np.ndarray) -> list[int]:
+    """Modes of a headway distribution that stand out of the noise: ``0`` if ``P_0`` exceeds
+    ``P_1`` by 2 s.e.; and, among the ``k >= 1`` whose ``P_k`` rises by 2 s.e. above the
+    smallest of ``P_0..P_(k-1)`` and carries at least 0.5 %, the one with the largest
+    ``P_k``. Robust to the flat, noisy top of a broad low-density peak, where
+    neighbour-by-neighbour tests find no maximum."""
+    e = np.where(np.isfinite(e), e, 0.0)
+    out = []
+    if len(v) > 1 and n[0] == 0 and v[0] > v[1] + 2 * e[0]:
+        out.append(0)
+    rises = [k for k in range(1, len(v)) if v[k] >= 0.005 and v[k] > v[:k].min() + 2 * e[k]]
+    if rises:
+        out.append(int(n[max(rises, key=lambda k: v[k])]))
+    return out
+
+
+def _headway_rows(table: pd.DataFrame, kind: str, densities) -> dict[float, list[int]]:
+    out = {}
+    for _, row in select(table, kind=kind).iterrows():
+        if not np.isclose(densities, row["density"]).any():
+            continue
+        cols = array_columns(table, "headway")
+        n = np.array([i for i, _ in cols])
+        v = np.array([row[c] for _, c in cols], float)
+        e = np.array([row.get(f"{c}_stderr", np.nan) for _, c in cols], float)
+        keep = np.isfinite(v)
+        out[float(row["density"])] = _maxima(n[keep], v[keep], e[keep])
+    return out
+
+
+def c_headway_vmax1(data: ReportData) -> Claim:
+    table = data.table("vmax1_p0.5")
+    parts, ok = [], True
+    for kind in ("exact", "simulate"):
+        maxima = _headway_rows(table, kind, HEADWAY_V1)
+        if not maxima:
+            continue
+        one = all(len(m) == 1 for m in maxima.values())
+        cs = sorted(maxima)
+        ends = maxima[cs[0]] == [1] and maxima[cs[-1]] == [0]
+        ok &= one and ends
+        parts.append(f"{kind}: " + ", ".join(f"c={c:g}: {maxima[c]}" for c in cs))
+    if not parts:
+        raise LookupError("no headway distributions for vmax=1")
+    return Claim(
+        "4.2 (Fig. 6 left)",
+        "vmax=1: the headway distribution has one maximum, at n=1 "
+        "for small and at n=0 for large densities",
+        "positions of the local maxima of P_n (simulation: exceeding neighbours by 2 s.e.), p=0.5",
+        "; ".join(parts),
+        HOLDS if ok else FAILS,
+    )
+
+
+def c_headway_vmax5(data: ReportData) -> Claim:
+    maxima = _headway_rows(data.table("vmax5_p0.5"), "simulate", HEADWAY_V5)
+    if not maxima:
+        raise LookupError("no vmax=5 headway distributions")
+    cs = sorted(maxima)
+    low = bool(maxima[cs[0]]) and maxima[cs[0]][0] > 0
+    high = maxima[cs[-1]][:1] == [0]
+    two = [c for c in cs if len(maxima[c]) >= 2 and maxima[c][0] == 0]
+    verdict = HOLDS if low and high and two else (PARTLY if low and high else FAILS)
+    return Claim(
+        "4.2 (Fig. 6 right)",
+        "vmax=5: maximum at n=0 for high densities, at some "
+        "n>0 for low densities, two local maxima (n=0 and n>0) in between",
+        "local maxima of the simulated P_n (exceeding neighbours by 2 s.e.), p=0.5",
+        ", ".join(f"c={c:g}: {maxima[c]}" for c in cs)
+        + (f"; two maxima at c = {', '.join(f'{c:g}' for c in two)}" if two else ""),
+        verdict,
+    )
+
+
+def c_jam_sizes(data: ReportData) -> Claim:
+    table = select(data.table("vmax2_p0.75"), density=JAM["density"])
+    parts = []
+
+    def dist(kind, **w):
+        rows = select(table, kind=kind, **w)
+        if rows.empty:
+            return None
+        cols = array_columns(rows, "jam_size")
+        v = rows.iloc[0][[c for _, c in cols]].to_numpy(float)
+        return v[np.isfinite(v)]
+
+    comf, c2, sim = dist("comf"), dist("cluster", n=2), dist("simulate")
+    geometric = monotone2 = None
+    if comf is not None and len(comf) > 3:
+        r = comf[1:6] / comf[:5]
+        geometric = bool(np.ptp(r) < 1e-9 * max(r.max(), 1e-300))
+        parts.append(f"COMF C_(n+1)/C_n for n=1..5: {', '.join(fmt(x) for x in r)}")
+    if c2 is not None and len(c2) > 3:
+        monotone2 = bool(np.all(np.diff(c2[1:12]) <= 1e-15))
+        parts.append(f"2-cluster C_(n+1) ≤ C_n for n ≥ 2: {monotone2}")
+    if sim is not None and len(sim):
+        parts.append(
+            f"simulation: C_1 = {fmt(sim[0])}, C_2 = {fmt(sim[1])}, argmax n = "
+            f"{int(np.argmax(sim)) + 1}"
+        )
+    if geometric is None and monotone2 is None:
+        raise LookupError("no COMF or 2-cluster jam sizes")
+    checks = [x for x in (geometric, monotone2) if x is not None]
+    verdict = HOLDS if all(checks) and len(checks) == 2 else (PARTLY if any(checks) else FAILS)
+    return Claim(
+        "4.4",
+        "COMF's jam-size distribution is purely exponential (C_n = (1-P_0)"
+        "P_0^(n-1)); the 2-cluster C_n decays for n ≥ 2",
+        f"C_n at vmax={JAM['vmax']}, p={JAM['p']}, c={JAM['density']}",
+        "; ".join(parts),
+        verdict,
+    )
+
+
+def c_p0(data: ReportData) -> Claim:
+    sim = select(data.table("p0"), kind="simulate")
+    vmax = int(sim["vmax"].iloc[0])
+    c = sim["density_used"] if "density_used" in sim else sim["density"]
+    formula = np.minimum(vmax * c, 1 - c)
+    parts, ok = [], True
+    for init, rows in sim.groupby("init"):
+        d = np.abs(rows["flow"] - formula[rows.index])
+        bad = rows["density"][d > 1e-9]
+        ok &= bad.empty
+        parts.append(
+            f"{init} start: max|Δf| = {fmt(d.max())}"
+            + (f" (off at c = {', '.join(f'{x:g}' for x in bad)})" if len(bad) else "")
+        )
+    return Claim(
+        "5.1",
+        "p=0: f = vmax·c for c ≤ 1/(vmax+1), else 1-c",
+        f"simulated flow "
+        f"(vmax={vmax}, random and homogeneous starts) minus the formula at the ring's "
+        "actual density; criterion 1e-9 (deterministic)",
+        "; ".join(parts),
+        HOLDS if ok else FAILS,
+    )
+
+
+def c_p1_metastable(data: ReportData) -> Claim:
+    series = data.extra("p1_series")
+    labels = list(dict.fromkeys(series["label"]))
+    meta = series[series["label"] == labels[0]]["flow"].to_numpy()
+    pert = series[series["label"] == labels[1]]["flow"].to_numpy()
+    keeps = bool(np.allclose(meta, 1 / 3, atol=1e-12))
+    dies = bool(pert[-1] == 0)
+    t_zero = int(np.argmax(pert == 0)) if dies else -1
+    return Claim(
+        "5.2",
+        "p=1, vmax=2: the state ..1..1..1.. is stationary with flow 1/3; "
+        "stopping one car destroys the flow (metastable)",
+        f"flow per step from {len(meta)} steps of each start (ring of 30 cells)",
+        f"metastable: flow {fmt(meta.min())}..{fmt(meta.max())}; one car stopped: flow "
+        f"{fmt(pert[0])} → {fmt(pert[-1])}" + (f" (zero from step {t_zero})" if dies else ""),
+        HOLDS if keeps and dies else (PARTLY if keeps or dies else FAILS),
+    )
+
+
+def c_p1_vanishing(data: ReportData) -> Claim:
+    sim = select(data.table("p1"), kind="simulate")
+    c = sim["density_used"] if "density_used" in sim else sim["density"]
+    above, below = sim[c > 1 / 3 + 1e-12], sim[c <= 1 / 3 + 1e-12]
+    zero = bool((above["flow"] == 0).all())
+    numbers = (f"random starts: c > 1/3: max flow {fmt(above['flow'].max())} over {len(above)} "
+               f"densities; c <= 1/3: max flow "
+               f"{fmt(below['flow'].max()) if len(below) else 'n/a'}")  # fmt: skip
+    computed = (f"simulated flow from random starts (random velocities), {data.size.replicas} "
+                f"replicas of {data.size.length} cells after {data.size.warmup} steps")  # fmt: skip
+    try:
+        rings = data.extra("p1_exhaustive")
+        dense = rings[rings["density"] > 1 / 3 + 1e-12]
+        zero &= bool((dense["max_flow"] == 0).all())
+        numbers += "; every configuration of small rings: " + ", ".join(
+            f"L={r.length} N={r.cars}: {r.moving}/{r.configurations} keep moving "
+            f"(max flow {fmt(r.max_flow)})" for r in rings.itertuples())  # fmt: skip
+        computed += f"; and from every configuration of rings with L <= {rings['length'].max()}"
+    except LookupError:
+        pass
+    return Claim("5.2", "p=1, vmax=2: for c > 1/3 all stationary states have vanishing flow; "
+                 "from random starts the metastable states have vanishing weight",
+                 computed, numbers, HOLDS if zero else FAILS)  # fmt: skip
+
+
+def c_goe(data: ReportData) -> Claim:
+    table = data.extra("goe")
+    fig11 = table[table["vmax"] >= 2]
+    v1 = table[table["vmax"] == 1].set_index("configuration")["has_predecessor"]
+    ok11 = not fig11["has_predecessor"].any()
+    ok1 = (not v1["..01.."]) and (not v1["..11.."]) and v1["..10.."] and v1["...1.."]
+    return Claim(
+        "3.4 (Fig. 11)",
+        "..0.2.. is a Garden-of-Eden state for vmax ≥ 2; for vmax=1 "
+        "every state containing (0,1) or (1,1) is one",
+        "nasch.goe.has_predecessor "
+        "on windows of an open road (vmax=2..5; vmax=1 patterns 01, 11 and, as "
+        "controls, 10, .1)",
+        "; ".join(
+            f"{r.configuration} vmax={r.vmax}: {'predecessor' if r.has_predecessor else 'GoE'}"
+            for r in table.itertuples()
+        ),
+        HOLDS if ok11 and ok1 else FAILS,
+    )

@@ -1,0 +1,77 @@
+"""Shared pieces of the claims: the row type, the verdict words and the comparisons.
+
+Monte Carlo agreement uses ``K = 4`` standard errors for the maximum over all densities of a
+figure (about 20 points: 4 s.e. keeps the chance of a false "does not hold" below 0.2 % per
+claim for Gaussian errors). Systematic finite-size effects of the rings are O(1/length).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..figures import select
+from ._data import ReportData
+
+__all__ = ["FAILS", "HOLDS", "PARTLY", "Claim", "K", "dev", "fmt", "nanmax", "pair", "zscore"]
+
+K = 4.0
+HOLDS, FAILS, PARTLY = "holds", "does not hold", "partly"
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One row of the claims table."""
+
+    section: str
+    claim: str
+    computed: str = ""
+    numbers: str = ""
+    verdict: str = ""
+
+
+def fmt(x: float) -> str:
+    return f"{x:.3g}" if np.isfinite(x) else str(x)
+
+
+def pair(data: ReportData, sweep: str, kind: str, col: str = "flow", **where):
+    """Simulation and theory ``col`` on their common densities:
+    ``(density, sim, sim_stderr, theory)``."""
+    table = data.table(sweep)
+    sim = select(table, kind="simulate")
+    th = select(table, kind=kind, **where)
+    if sim.empty or th.empty or col not in th or col not in sim:
+        raise LookupError(f"no {kind} {where or ''} or simulation {col} in sweep {sweep}")
+    a = sim.set_index(sim["density"].round(9).rename("c"))
+    b = th.set_index(th["density"].round(9).rename("c"))
+    common = a.index.intersection(b.index)
+    err = a.loc[common, f"{col}_stderr"] if f"{col}_stderr" in a else np.nan
+    return (
+        np.asarray(common, float),
+        a.loc[common, col].to_numpy(float),
+        np.asarray(err, float) * np.ones(len(common)),
+        b.loc[common, col].to_numpy(float),
+    )
+
+
+def zscore(d, e) -> np.ndarray:
+    """``d / e`` in standard errors. A zero error means the value did not fluctuate in any
+    sample (e.g. a probability that stayed 0): its true error is unknown, so the ratio is
+    NaN (0 when ``d == 0``) and such points count only through ``|d|``."""
+    d, e = np.broadcast_arrays(np.asarray(d, float), np.asarray(e, float))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(e > 0, d / np.where(e > 0, e, 1.0), np.where(d == 0, 0.0, np.nan))
+    return np.where(np.isnan(e), np.nan, z)
+
+
+def nanmax(x) -> float:
+    x = np.asarray(x, float)
+    return float(np.nanmax(x)) if (~np.isnan(x)).any() else np.nan
+
+
+def dev(data, sweep, kind, col="flow", **where) -> tuple[float, float]:
+    """Max |sim - theory| and max |sim - theory| / stderr over densities."""
+    _, s, e, t = pair(data, sweep, kind, col, **where)
+    d = np.abs(s - t)
+    return float(d.max()), nanmax(zscore(d, e))

@@ -40,8 +40,8 @@ def render_index(
     e = escape
     out = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        "<title>nasch: reproduction of 'Analytical approaches to cellular automata for "
-        "traffic flow'</title>",
+        "<title>nasch: reproduction of 'The Nagel-Schreckenberg model revisited' "
+        "(A. Schadschneider)</title>",
         f"<style>{_CSS}</style></head><body>",
         "<h1>Reproduction report: the Nagel-Schreckenberg model revisited</h1>",
         f"<p>nasch {e(version)} &middot; size <b>{e(size['name'])}</b> &middot; base seed "

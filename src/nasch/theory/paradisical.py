@@ -168,28 +168,42 @@ def _point(vmax, p, c, ordering, warm):
         )  # fmt: skip
         return res, warm
 
-    def residual(y: np.ndarray) -> np.ndarray:
-        # All vmax + 2 equations (one is redundant: the step conserves the density), so the
-        # solver's residual is the one reported.
-        out = np.full(vmax + 3, np.inf)  # a trial step out of range: the solver halves it
+    def measure(y: np.ndarray) -> _Measure | None:
         if np.max(np.abs(y)) > 200.0:
+            return None
+        with np.errstate(all="ignore"):
+            return _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
+
+    def equations(y: np.ndarray) -> np.ndarray:
+        """The stationary equations as stated (reported): lambda, density, c_v' - c_v."""
+        meas = measure(y)
+        return np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(p) - meas.c_v])
+
+    def residual(y: np.ndarray) -> np.ndarray:
+        # Solver form: ln(c_v' / c_v). Near a jam c_vmax is ~1e-10, and absolute equations
+        # would leave its weight undetermined (Newton then drives it to 0). One equation is
+        # redundant (the step conserves the density); the solver takes least squares.
+        out = np.full(vmax + 3, np.inf)  # a trial step out of range: the solver halves it
+        meas = measure(y)
+        if meas is None:
             return out
         with np.errstate(all="ignore"):
-            meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
-            res = np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(p) - meas.c_v])
+            res = np.concatenate(
+                [[meas.char, meas.c_v.sum() / c - 1.0], np.log(meas.step(p) / meas.c_v)]
+            )
         return res if np.all(np.isfinite(res)) else out
 
     def jacobian(y: np.ndarray) -> np.ndarray:
         # Central differences: the system is ill-conditioned near a jam at small p, where the
         # solver's forward differences (error ~1e-8) stall Newton above 1e-10.
-        h = 1e-4
+        h = 1e-5
         cols = [(residual(y + h * e) - residual(y - h * e)) / (2 * h) for e in np.eye(y.size)]
         return np.array(cols).T
 
     if warm is None:
         # Start from MF: c_v ~ x_v r_0 / lambda with lambda ~ 1 / d.
         cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
-        x0 = cv / (1.0 - c)
+        x0 = cv / (1.0 - c) ** (np.arange(vmax + 1) + 1.0)
         m = _Measure(x0, 2.0).matrix
         warm = np.append(np.log(x0), np.log(max(np.max(np.linalg.eigvals(m).real) - 1.0, 1e-9)))
     y, report = solve(residual, warm, jacobian=jacobian, name="paradisical mean field")
@@ -197,14 +211,14 @@ def _point(vmax, p, c, ordering, warm):
     try:
         # Newton stops once below 1e-10; a step more, where it helps, reaches round-off.
         y, report = solve(
-            residual, y, jacobian=jacobian, tol=1e-13, max_iter=2, name="paradisical mean field"
+            residual, y, jacobian=jacobian, tol=1e-12, max_iter=5, name="paradisical mean field"
         )
         iterations += report.iterations
     except ConvergenceError:
         pass
     meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
     new = meas.step(p)
-    res = float(np.max(np.abs(residual(y))))
+    res = float(np.max(np.abs(equations(y))))
     pi = meas.c_v / meas.c_v.sum()
     g = new / new.sum()
     gaps = [meas.headway(k) for k in range(vmax)]

@@ -28,8 +28,7 @@ def test_json_record_matches_the_library(capsys, method, func, vmax):
     assert data["flow"] == pytest.approx(lib.flow, abs=1e-12)
     assert np.allclose(data["g"], lib.g, atol=1e-12, rtol=0)
     assert data["residual"] <= 1e-10
-    if method != "comf":
-        assert set(data["cluster3_occupation"]) == {f"{i:03b}" for i in range(8)}
+    assert set(data["cluster3_occupation"]) == {f"{i:03b}" for i in range(8)}
 
 
 def test_cluster_dispatches_n_and_ordering(capsys):

@@ -19,6 +19,9 @@ def test_vmax1_is_exact_and_solves_eq_comfv1(p, c):
     assert abs(r.flow - e.flow) < 1e-10
     n = min(r.gap_distribution.size, e.gap_distribution.size)
     assert np.max(np.abs(r.gap_distribution[:n] - e.gap_distribution[:n])) < 1e-10  # (gapdist)
+    if 0 < c < 1:
+        for key, value in e.cluster3_occupation.items():
+            assert abs(r.cluster3_occupation[key] - value) < 1e-10, key
     m = min(r.jam_sizes.size, e.jam_sizes.size)
     assert np.max(np.abs(r.jam_sizes[:m] - e.jam_sizes[:m])) < 1e-10  # COMF = 2-cluster
     # Eq. (comfv1) as printed, with g = q (1 - P_0).
@@ -71,6 +74,10 @@ def test_general_vmax_is_stationary_under_the_literal_master_equation(vmax, p, c
     assert abs(r.flow - c * (np.arange(vmax + 1) @ r.g)) < 1e-15
     assert r.velocity_distribution[0] == 0.0 and abs(r.velocity_distribution.sum() - 1) < 1e-12
     assert abs(r.jam_sizes.sum() - 1) < 1e-12
+    occ = r.cluster3_occupation
+    assert abs(sum(occ.values()) - 1) < 1e-12 and min(occ.values()) >= 0
+    assert abs(occ["010"] + occ["011"] + occ["110"] + occ["111"] - c) < 1e-12
+    assert abs(occ["100"] + occ["101"] + occ["110"] + occ["111"] - c) < 1e-12
 
 
 def test_fundamental_diagram_vmax2_under_a_second_and_warm_starts():

@@ -241,6 +241,7 @@ def _result(vmax, p, c, ordering, g, pn, residual, iterations, start) -> TheoryR
         count = int(np.ceil(np.log(1e-16) / np.log(gaps[0]))) if gaps[0] > 0 else 0
         jams = (1.0 - gaps[0]) * gaps[0] ** np.arange(count + 1)
     return TheoryResult(
+        cluster3_occupation=_occupation3(c, gaps) if gaps is not None else None,
         method="comf",
         vmax=vmax,
         p=p,
@@ -256,6 +257,24 @@ def _result(vmax, p, c, ordering, g, pn, residual, iterations, start) -> TheoryR
         jam_sizes=jams,
         extra={"P_nv": pn} if pn is not None else {},
     )
+
+
+def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
+    """``P(n_j, n_(j+1), n_(j+2))`` of the renewal measure COMF assumes (independent,
+    identically distributed headways; the headway behind a car has the same law)."""
+    p0 = gaps[0]
+    p1 = gaps[1] if gaps.size > 1 else 0.0
+    occ = {
+        "111": c * p0 * p0,
+        "110": c * p0 * (1.0 - p0),
+        "011": c * (1.0 - p0) * p0,
+        "101": c * p1,
+        "100": c * (1.0 - p0 - p1),
+        "001": c * (1.0 - p0 - p1),
+        "010": c * (1.0 - p0) ** 2,
+    }
+    occ["000"] = 1.0 - sum(occ.values())
+    return dict(sorted(occ.items()))
 
 
 def comf(

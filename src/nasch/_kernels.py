@@ -57,7 +57,7 @@ def _gap(x, nxt, length):
 
 
 # The update loops index with uint64: numba then knows no index is negative, drops the
-# wrap-around branch of signed indexing and LLVM vectorises the loop (about 3x faster).
+# wrap-around branch of signed indexing and LLVM vectorises the loop (2.6x faster here).
 @njit(cache=True, inline="always")
 def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
     # Every intermediate is cast back to int32: numba widens int32 arithmetic to int64, and

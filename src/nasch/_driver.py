@@ -49,6 +49,8 @@ def run_replicas(
         rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
         cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
         gaps = np.empty_like(src)
+        idx = np.empty_like(src)
+        sub = np.zeros((4, max(jams.shape[2], jam_dist.shape[2])), dtype=np.int64)
         for _ in range(warmup):
             advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
             src, dst = dst, src
@@ -68,7 +70,7 @@ def run_replicas(
                 compute_gaps(src, length, gaps)
                 pairs[r, b] += measure_cars(gaps, v, hist[r, b])
                 if do_jams:
-                    measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b])
+                    measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b], idx, sub)
                 if do_cells:
                     measure_cells(
                         src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],

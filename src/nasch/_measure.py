@@ -61,54 +61,68 @@ def measure_cars(gaps, vel, hist):
     return pairs
 
 
+@njit(cache=True, inline="always")
+def _spread(sub, values, k, length, cap):
+    """Histogram of cyclic differences of ``values[:k]`` into 4 interleaved rows of ``sub``.
+
+    The difference ``values[m] - values[m - 1]`` (``length`` added when it is not positive)
+    goes to row ``m & 3``: four independent chains of increments instead of one, since most
+    differences are equal (1) and would otherwise wait on each other's stores.
+    """
+    d = values[0] - values[k - 1]
+    if d <= 0:
+        d += length
+    sub[0, min(d, cap)] += 1
+    for m in range(1, k):
+        d = values[m] - values[m - 1]
+        if d <= 0:
+            d += length
+        sub[m & 3, min(d, cap)] += 1
+
+
 @njit(cache=True)
-def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist):
+def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist, idx, sub):
     """Compact jams (runs of consecutive occupied cells) and distances between stopped cars.
 
     ``jam_hist[min(n, last)] += 1`` for every run of ``n`` occupied cells bounded by empty
     cells (a full ring counts as one run of ``length``). ``dist_hist[min(d, last)] += 1`` for
     every stopped car (velocity 0) and the distance ``d`` in cells to the next stopped car
     ahead (``length`` if it is the only one), as in the paper's Sec. 4.5.
+
+    ``idx`` (int32, shape (cars,)) and ``sub`` (int64, shape (4, >= both histogram
+    lengths), zero) are scratch. The runs end at the cars with a non-empty gap, so a jam's
+    size is the difference of the indices of two consecutive such cars; both scans first
+    compact the cars of interest (branch-free), then histogram the differences.
     """
     n = pos.shape[0]
     if n == 0:
         return
-    jmax = jam_hist.shape[0] - 1
-    dmax = dist_hist.shape[0] - 1
-    # Start after a car with a non-empty gap, so that no run straddles the start.
-    start = -1
-    for i in range(n):
-        if gaps[i] != 0:
-            start = i
-            break
-    if start < 0:  # full ring: one jam of all cars
-        jam_hist[min(n, jmax)] += 1
+    k = 0
+    for j in range(n):  # indices of the cars that end a jam
+        idx[k] = j
+        k += gaps[j] != 0
+    if k == 0:  # full ring: one jam of all cars
+        jam_hist[min(n, jam_hist.shape[0] - 1)] += 1
     else:
-        # Branch-free (the branches are unpredictable): a car with an empty cell ahead
-        # closes its run; every other car adds to bin 0, which is never read.
-        run = 0
-        for t in range(start + 1, start + n + 1):
-            j = t if t < n else t - n
-            run += 1
-            ends = gaps[j] != 0
-            jam_hist[min(run, jmax) * ends] += 1
-            run *= 1 - ends
-    first = -1
-    for i in range(n):
-        if vel[i] == 0:
-            first = i
-            break
-    if first < 0:
-        return
-    last_x = pos[first]
-    for t in range(first + 1, first + n + 1):
-        j = t if t < n else t - n
-        x = pos[j]
-        stopped = vel[j] == 0
-        d = x - last_x - 1
-        d += length * (d < 0)
-        dist_hist[min(d + 1, dmax) * stopped] += 1  # bin 0 again collects the rest
-        last_x = x if stopped else last_x
+        _spread(sub, idx, k, n, jam_hist.shape[0] - 1)
+        _fold(sub, jam_hist)
+    k = 0
+    for j in range(n):  # positions of the stopped cars
+        idx[k] = pos[j]
+        k += vel[j] == 0
+    if k > 0:
+        _spread(sub, idx, k, length, dist_hist.shape[0] - 1)
+        _fold(sub, dist_hist)
+
+
+@njit(cache=True, inline="always")
+def _fold(sub, hist):
+    for b in range(hist.shape[0]):
+        hist[b] += sub[0, b] + sub[1, b] + sub[2, b] + sub[3, b]
+        sub[0, b] = 0
+        sub[1, b] = 0
+        sub[2, b] = 0
+        sub[3, b] = 0
 
 
 @njit(cache=True)

@@ -340,7 +340,14 @@ def comf(
         c_from, x = warm if warm is not None else (max(c, COLD), None)
         iterations = 0
         if x is None:
-            x, _, _, its = _walk(chains, vmax, p, c_from, None, c_from, 1e-8)
+            try:
+                x, _, _, its = _walk(chains, vmax, p, c_from, None, c_from, 1e-8)
+            except ConvergenceError:
+                if c_from == COLD:
+                    raise
+                # Mean field is too far off near a jam for large vmax: come from COLD.
+                c_from = COLD
+                x, _, _, its = _walk(chains, vmax, p, c_from, None, c_from, 1e-8)
             iterations += its
         hops = int(np.ceil(abs(np.log(c / c_from)) / np.log(STEP)))
         c_prev = c_from

@@ -15,6 +15,7 @@ from ._claims_fd import (
     c_cluster_convergence,
     c_comf_between,
     c_comf_g,
+    c_comf_g1_overestimated,
     c_exact_methods_vmax1,
     c_mf_underestimates,
     c_mf_worse_vmax2,
@@ -28,6 +29,7 @@ from ._claims_fd import (
 )
 from ._claims_micro import (
     c_goe,
+    c_headway_exact_vmax1,
     c_headway_vmax1,
     c_headway_vmax5,
     c_jam_sizes,
@@ -58,10 +60,12 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("4.1", "COMF lies between the 2- and 3-cluster approximation", c_comf_between),
     ("5.3 (Fig. 7)", "COMF and 3-cluster exact for p→0, 2-cluster not", c_small_p_exact),
     ("5.3 (Fig. 8)", "COMF g_1, g_2 deviate although the flow agrees", c_comf_g),
+    ("5.4", "COMF overestimates g_1 (.1.1.1. structure)", c_comf_g1_overestimated),
     ("5.3 (Fig. 9)", "3-cluster probabilities agree at p=0.01", c_p3_small_p),
     ("5.3 (Fig. 10)", "P(0,1,1), P(1,1,1) enhanced at p=0.75", c_p75_clustering),
     ("4.3", "ξ(c=1/2) ∝ p^(-1/2)", c_xi_law),
     ("4.3", "ξ maximal at c=1/2", c_xi_max_half),
+    ("4.2 (Fig. 6 left)", "vmax=1 headway distribution exact (Eq. gapdist)", c_headway_exact_vmax1),
     ("4.2 (Fig. 6 left)", "vmax=1 headway distribution: one maximum", c_headway_vmax1),
     ("4.2 (Fig. 6 right)", "vmax=5 headway distribution: two maxima in between", c_headway_vmax5),
     ("4.4", "COMF jam sizes exponential, 2-cluster decaying", c_jam_sizes),

@@ -321,3 +321,21 @@ def c_p75_clustering(data: ReportData) -> Claim:
         "; ".join(parts),
         HOLDS if ok else (PARTLY if positive else FAILS),
     )
+
+
+def c_comf_g1_overestimated(data: ReportData) -> Claim:
+    """Sec. 5.4: COMF treats headways as independent, so it overweights .1.1.1. (g_1)."""
+    c, sim, err, comf = pair(data, "vmax2_p0.1", "comf", "g_1")
+    mid = (c >= 0.2) & (c <= 0.6)
+    z = (comf[mid] - sim[mid]) / np.where(err[mid] > 0, err[mid], np.nan)
+    over = int(np.sum(z > K))
+    verdict = HOLDS if over == mid.sum() else (PARTLY if over > 0 else FAILS)
+    return Claim(
+        "5.4",
+        "COMF overestimates the weight of the unstable .1.1.1. structure, hence g_1 "
+        "(vmax=2, small p)",
+        f"g_1(COMF) - g_1(simulation) at p=0.1, 0.2 <= c <= 0.6; criterion > {K:g} s.e. at "
+        "every density",
+        f"{over}/{int(mid.sum())} densities; largest excess {fmt(np.max(comf[mid] - sim[mid]))}",
+        verdict,
+    )

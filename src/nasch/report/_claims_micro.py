@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ..figures import array_columns, select
-from ._compare import FAILS, HOLDS, PARTLY, Claim, fmt, zscore
+from ._compare import FAILS, HOLDS, PARTLY, Claim, K, fmt, nanmax, zscore
 from ._data import ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM
 
@@ -257,4 +257,36 @@ def c_goe(data: ReportData) -> Claim:
             for r in table.itertuples()
         ),
         HOLDS if ok11 and ok1 else FAILS,
+    )
+
+
+def c_headway_exact_vmax1(data: ReportData) -> Claim:
+    """Fig. 6 left: simulated P_n against the exact vmax=1 result (COMF is exact there)."""
+    from ..exact.ring_vmax1 import ring_vmax1
+
+    table = data.table("vmax1_p0.5")
+    sim = select(table, kind="simulate")
+    sim = sim[np.isclose(sim["density"].to_numpy()[:, None], HEADWAY_V1).any(axis=1)]
+    if sim.empty:
+        raise LookupError("no vmax=1 headway distributions")
+    worst, zmax, where = 0.0, 0.0, ""
+    for _, row in sim.iterrows():
+        length = int(row["length"])
+        exact = ring_vmax1(0.5, length=length, cars=round(row["density"] * length))
+        cols = [(n, c) for n, c in array_columns(table, "headway") if n <= 20]
+        v = np.array([row[c] for _, c in cols], float)
+        e = np.array([row[f"{c}_stderr"] for _, c in cols], float)
+        ex = np.asarray(exact.headway_distribution, float)[[n for n, _ in cols]]
+        d = np.abs(v - ex)
+        z = nanmax(zscore(d, e))
+        zmax = max(zmax, z)
+        if d.max() > worst:
+            worst, where = float(d.max()), f"c={row['density']:g}, n={cols[int(d.argmax())][0]}"
+    return Claim(
+        "4.2 (Fig. 6 left)",
+        "vmax=1: the headway distribution is given exactly by Eq. (gapdist) (COMF is exact)",
+        "simulated P_n (n <= 20, 5 densities, p=0.5) against the exact P_n of a ring of the "
+        f"simulated size (nasch.exact.ring_vmax1); criterion <= {K:g} s.e.",
+        f"max |ΔP_n| = {fmt(worst)} ({where}); max {fmt(zmax)} s.e.",
+        HOLDS if zmax <= K else FAILS,
     )

@@ -66,7 +66,7 @@ def report_point(point: Point, seed: int) -> dict[str, Any]:
         from .. import theory
 
         if point.p == 0.0:
-            return {"flow": _flow_of(theory.deterministic_flow(point.vmax, point.density))}
+            return {"flow": _flow_of(theory.deterministic_flow(point.vmax, 0.0, point.density))}
         if point.p == 1.0:
             return {"flow": _flow_of(theory.p1_stationary_flow(point.vmax, point.density))}
         return {"error": f"ParameterError: deterministic needs p = 0 or 1, got {point.p}"}

@@ -223,6 +223,15 @@ def test_unreachable_scheduler_fails_fast_and_writes_nothing(tmp_path):
     assert not (tmp_path / "cache").exists()
 
 
+@pytest.mark.parametrize("address", ["garbage", "tcp://host", "tcp://host:port", ""])
+def test_malformed_scheduler_address_is_rejected_at_once(address, tmp_path):
+    start = time.monotonic()
+    with pytest.raises(ParameterError, match="scheduler must be an address"):
+        run_sweep(grid("noisy", 1, 0.5, [0.1]), func=noisy_point, scheduler=address,
+                  cache_dir=tmp_path / "c", progress=False)  # fmt: skip
+    assert time.monotonic() - start < 1 and not (tmp_path / "c").exists()
+
+
 def test_failing_point_names_the_point(tmp_path):
     def bad(point, seed):
         raise ValueError("boom")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -104,8 +105,15 @@ def _address(client: Any) -> str:
         return ""
 
 
+_ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:]+\]|[^:/\s]+):\d{1,5}$")
+
+
 def _connect(address: str, timeout: float):
     from distributed import Client
+
+    # A malformed address would make distributed fail slowly and noisily: reject it here.
+    if not isinstance(address, str) or not _ADDRESS.match(address):
+        raise ParameterError(f"scheduler must be an address tcp://HOST:PORT, got {address!r}")
 
     try:
         return Client(address, timeout=timeout, set_as_default=False)

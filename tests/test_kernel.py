@@ -61,16 +61,18 @@ def test_brake_threshold_realises_p():
 
 
 def _kernel_randoms(state: np.ndarray, cars: int) -> np.ndarray:
-    """The uniform numbers :func:`advance` draws for one step (by car index)."""
-    from nasch._kernels import CHUNK
+    """The uniform numbers :func:`advance` draws for one step (by car index).
+
+    One step of all lanes per block of ``BLOCK = 2 * LANES`` cars, the last block partly
+    used; drawn here with the buffered :func:`fill_uint32`, not the kernel's own loop.
+    """
+    from nasch._kernels import BLOCK
 
     chunks = []
-    for a in range(0, cars, CHUNK):
-        m = min(CHUNK, cars - a)
-        words = ((m + 1) // 2 + LANES - 1) // LANES * LANES
-        buf = np.empty(words, dtype=np.uint64)
-        fill_uint32(state, buf, words)
-        chunks.append(buf.view(np.uint32)[:m])
+    for a in range(0, cars, BLOCK):
+        buf = np.empty(LANES, dtype=np.uint64)
+        fill_uint32(state, buf, LANES)
+        chunks.append(buf.view(np.uint32)[: min(BLOCK, cars - a)])
     return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.uint32)
 
 
@@ -124,7 +126,10 @@ def _run_both(length, cars, vmax, p, steps, seed, velocities="random"):
         (30, 0, 2, 0.5),  # no cars
         (45, 15, 3, 0.0),
         (45, 15, 3, 1.0),
-        (3000, 2100, 4, 0.7),  # several random-number chunks
+        (3000, 2100, 4, 0.7),  # many random-number blocks
+        (70, 32, 2, 0.4),  # exactly one block
+        (80, 33, 3, 0.4),  # one block and the last car alone
+        (100, 64, 2, 0.5),  # two whole blocks
     ],
 )
 def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):

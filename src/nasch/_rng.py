@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["LANES", "brake_threshold", "fill_uint32", "seed_lanes"]
+__all__ = ["LANES", "brake_threshold", "fill_uint32", "seed_lanes", "step_lanes"]
 
 #: Independent xoshiro256++ streams per replica (two or four SIMD registers of uint64).
 LANES = 16
@@ -50,6 +50,32 @@ def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
+@njit(cache=True, inline="always")
+def step_lanes(state, out64, at):
+    """Advance every lane once; lane ``l`` writes its output to ``out64[at + l]``."""
+    s0 = state[0]
+    s1 = state[1]
+    s2 = state[2]
+    s3 = state[3]
+    for lane in range(LANES):
+        a0 = s0[lane]
+        a1 = s1[lane]
+        a2 = s2[lane]
+        a3 = s3[lane]
+        out64[at + lane] = _rotl(a0 + a3, 23) + a0
+        t = a1 << np.uint64(17)
+        a2 ^= a0
+        a3 ^= a1
+        a1 ^= a2
+        a0 ^= a3
+        a2 ^= t
+        a3 = _rotl(a3, 45)
+        s0[lane] = a0
+        s1[lane] = a1
+        s2[lane] = a2
+        s3[lane] = a3
+
+
 @njit(cache=True)
 def fill_uint32(state: np.ndarray, out64: np.ndarray, words: int) -> None:
     """Write ``words`` (a multiple of ``LANES``) 64-bit outputs into ``out64``.
@@ -57,25 +83,5 @@ def fill_uint32(state: np.ndarray, out64: np.ndarray, words: int) -> None:
     ``out64.view(np.uint32)`` then holds ``2 * words`` uniform 32-bit numbers. Lane ``l``
     writes the positions ``l, l + LANES, ...``, so the result depends only on the state.
     """
-    s0 = state[0]
-    s1 = state[1]
-    s2 = state[2]
-    s3 = state[3]
     for b in range(0, words, LANES):
-        for lane in range(LANES):
-            a0 = s0[lane]
-            a1 = s1[lane]
-            a2 = s2[lane]
-            a3 = s3[lane]
-            out64[b + lane] = _rotl(a0 + a3, 23) + a0
-            t = a1 << np.uint64(17)
-            a2 ^= a0
-            a3 ^= a1
-            a1 ^= a2
-            a0 ^= a3
-            a2 ^= t
-            a3 = _rotl(a3, 45)
-            s0[lane] = a0
-            s1[lane] = a1
-            s2[lane] = a2
-            s3[lane] = a3
+        step_lanes(state, out64, b)

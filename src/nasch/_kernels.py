@@ -32,8 +32,8 @@ __all__ = [
 
 #: Cars per block: one step of the generator's lanes gives 2 * LANES 32-bit numbers, used
 #: at once by the block's cars (generating them block by block, instead of a buffer of 1024
-#: numbers first, made the update about 30 % faster: the numbers never leave the L1 cache
-#: and the two loops overlap).
+#: numbers first, made the update about 25 % faster: the numbers stay in the L1 cache and
+#: the generator's and the update's instructions overlap).
 BLOCK = 2 * LANES
 MODE_NEVER, MODE_ALWAYS, MODE_RANDOM = 0, 1, 2
 

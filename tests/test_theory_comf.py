@@ -157,3 +157,19 @@ def test_comf_finite_approaches_infinite_comf():
         comf_finite(0.5, 0.8, length=10)
     with pytest.raises(ParameterError, match="vmax must be 1"):
         comf_finite(0.5, 0.3, length=10, vmax=2)
+
+
+@pytest.mark.slow
+def test_comf_and_pmf_against_monte_carlo_vmax2():
+    """Paper, Sec. 5.3: COMF agrees excellently with simulations at p = 0.1; pMF improves on
+    MF but stays below the simulation (p = 0.5). Simulator: L = 2000, 4 replicas, seed 2."""
+    from nasch.simulate import simulate
+    from nasch.theory import mean_field, paradisical_mean_field
+
+    for c in (0.15, 0.25):
+        mc = simulate(2, 0.1, length=2000, density=c, steps=10000, replicas=4, seed=2).flow
+        assert abs(comf(2, 0.1, c).flow - mc.value) < 0.01 * mc.value + 4 * mc.stderr
+    for c in (0.1, 0.2, 0.3):
+        mc = simulate(2, 0.5, length=2000, density=c, steps=10000, replicas=4, seed=2).flow
+        pmf = paradisical_mean_field(2, 0.5, c).flow
+        assert mean_field(2, 0.5, c).flow < pmf < mc.value - 4 * mc.stderr

@@ -22,9 +22,14 @@ Solving it: for fixed ``g`` the equation is a linear Markov chain on ``(n, v)``,
 stationary mass in the top ``vmax`` headways is below 1e-16). Stationarity conserves the mean
 headway, which makes ``sum_alpha alpha G_alpha = sum_alpha alpha g_alpha`` automatic, so the
 unknowns ``g_1..g_vmax`` are fixed by the ``vmax`` self-consistency equations together with
-the density; the shared Newton solver works on these with an analytic Jacobian (one sparse LU
-per step, reused for the derivative of the stationary vector). The chain's structure does not
-depend on the density and is built once per call.
+the density. The shared Newton solver works on the logits ``ln(g_alpha / g_0)`` (so ``g``
+stays a distribution) with the equations in the form ``G_alpha / g_alpha - 1`` and
+``c(g)/c - 1`` (well scaled near a jam, where ``g_vmax`` is tiny, and near free flow, where
+the mean headway diverges), and an analytic Jacobian (one sparse LU per step, reused for the
+derivative of the stationary vector). The reported ``residual`` is the max-norm of the
+equations as stated above. Each density continues from the previous one in hops of at most
+a factor 1.5, halved where Newton fails. The chains do not depend on the density and are
+built once per call and ``n_max``.
 
 At ``p = 0`` and ``p = 1`` the gap chain has no unique stationary state (at p=0 any headways
 ``>= vmax`` are frozen, at p=1 stopped cars never restart), so COMF needs ``0 < p < 1``.
@@ -122,8 +127,7 @@ class _Point:
                 # A trial step where some g_alpha underflowed to 0 and the chain split: a
                 # non-finite residual makes the solver's line search step back.
                 self.lu, u = None, np.full(self.chain.size, np.nan)
-            self.total = u.sum()
-            self.pi = u / self.total
+            self.pi = u / u.sum()
             self._key = x.tobytes()
         return self.lu, self.pi
 

@@ -46,7 +46,7 @@ def test_errors_are_one_line_with_exit_code_2(capsys):
     argv = ["exact", "--vmax", "3", "--p", "0.5", "--length", "40", "--cars", "20"]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "state space too large: about" in err and "limit is max_states=" in err
+    assert "state space too large: at least" in err and "limit is max_states=" in err
     assert err.count("\n") == 1
     assert main(["exact", "--vmax", "2", "--p", "1", "--length", "9", "--cars", "3"]) == 2
     assert "depends on the start" in capsys.readouterr().err

@@ -8,7 +8,12 @@ import pytest
 from nasch import ParameterError, has_predecessor
 from nasch.exact import exact_stationary
 from nasch.exact._chain import transition_matrix
-from nasch.exact._space import count_sequences, decode, enumerate_necklaces
+from nasch.exact._space import (
+    count_sequences,
+    count_sequences_slow,
+    decode,
+    enumerate_necklaces,
+)
 from nasch.exact.enumerate import _orbit_sizes, estimate_states
 
 CASES = [(1, 0.5, 6, 3), (2, 0.3, 8, 3), (2, 0.75, 7, 4), (3, 0.5, 9, 3), (3, 0.1, 6, 2)]
@@ -23,6 +28,16 @@ def test_rows_sum_to_one_and_orbits_count_all_sequences(vmax, p, length, cars, i
     # Every (gap, velocity) sequence with a marked car is one rotation of one necklace.
     period = _orbit_sizes(rows, length) * cars // length
     assert period.sum() == count_sequences(length, cars, vmax, image=image)
+
+
+def test_state_counts_in_closed_form_equal_the_direct_convolution():
+    for vmax in (1, 2, 3):
+        for length in range(1, 13):
+            for cars in range(1, length + 1):
+                for image, weight2 in itertools.product((True, False), repeat=2):
+                    fast = count_sequences(length, cars, vmax, image=image, weight2=weight2)
+                    slow = count_sequences_slow(length, cars, vmax, image=image, weight2=weight2)
+                    assert fast == slow, (vmax, length, cars, image, weight2)
 
 
 @pytest.mark.parametrize(("vmax", "p", "length", "cars"), CASES)
@@ -171,9 +186,15 @@ def test_deterministic_limits_depend_on_the_start():
 
 
 def test_too_large_state_space_is_refused_before_allocating():
-    states, _ = estimate_states(3, 0.5, length=40, cars=20)
+    # Huge rings are refused on a lower bound (compositions of the gaps), instantly.
+    with pytest.raises(ParameterError, match=r"at least 10\^296 states .* limit is max_states="):
+        exact_stationary(2, 0.5, length=1000, cars=500)
+    # Two cars, M = L - 2 gaps: sum over d0 of (min(2, d0) + 1)(min(2, M - d0) + 1) = 9M - 9
+    # sequences, half as many necklaces (rounded up).
+    states = estimate_states(2, 0.5, length=10**6, cars=2)[0]
+    assert states == -(-(9 * (10**6 - 2) - 9) // 2)
     with pytest.raises(ParameterError, match=rf"about {states} states .* limit is max_states="):
-        exact_stationary(3, 0.5, length=40, cars=20)
+        exact_stationary(2, 0.5, length=10**6, cars=2)
     with pytest.raises(ParameterError, match=r"limit is max_transitions=10"):
         exact_stationary(2, 0.5, length=10, cars=3, max_transitions=10)
     with pytest.raises(ParameterError, match=r"cars must be an integer"):

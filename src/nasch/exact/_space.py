@@ -24,6 +24,7 @@ from ..params import ParameterError
 __all__ = [
     "canonical",
     "count_sequences",
+    "count_sequences_slow",
     "decode",
     "enumerate_necklaces",
     "row_keys",
@@ -37,26 +38,60 @@ def count_sequences(
 ) -> int:
     """Number of (gap, velocity) sequences with car 0 marked, computed without enumerating.
 
+    The count is the coefficient of ``x^M`` (``M = L - N``) in ``W(x)^N``, where
+    ``W(x) = sum_d w(d) x^d`` is the number of choices a gap of ``d`` cells leaves.
     ``image=True`` counts only sequences that satisfy the predecessor condition for
-    ``0 < p < 1`` (``v_{i+1} <= d_i``, :mod:`nasch.goe`); each gap ``d_i`` then allows
-    ``min(vmax, d_i) + 1`` velocities of the car ahead. ``weight2=True`` weights every
-    sequence by ``2**(number of non-zero gaps)``: the number of random-decision patterns
-    of rule R3 that one update has to enumerate.
+    ``0 < p < 1`` (``v_{i+1} <= d_i``, :mod:`nasch.goe`): each gap ``d`` allows
+    ``min(vmax, d) + 1`` velocities of the car ahead, and
+    ``W = (1 + x + ... + x^vmax) / (1 - x) = (1 - x^(vmax+1)) / (1 - x)^2``. Otherwise
+    ``W = (vmax + 1) / (1 - x)``. ``weight2=True`` weights every sequence by
+    ``2**(number of non-zero gaps)``, the number of random-decision patterns of rule R3
+    that one update has to enumerate: ``W -> 2 W - w(0)``. Expanding these powers by the
+    binomial theorem gives short exact sums. :func:`count_sequences_slow` is the direct
+    convolution they are tested against.
     """
-    gaps_total = length - cars
+    m, n = length - cars, cars
+    if n == 0:
+        return 1
+    if not image:
+        if not weight2:
+            return comb(m + n - 1, n - 1) * (vmax + 1) ** n
+        # ((vmax + 1) (1 + x) / (1 - x))^N
+        return (vmax + 1) ** n * sum(
+            comb(n, i) * comb(m - i + n - 1, n - 1) for i in range(min(n, m) + 1)
+        )
+    if not weight2:
+        return _image_power(n, m, vmax)
+    # (2 W - 1)^N = sum_k C(N, k) 2^k W^k (-1)^(N - k)
+    return sum(comb(n, k) * 2**k * (-1) ** (n - k) * _image_power(k, m, vmax) for k in range(n + 1))
+
+
+def _image_power(k: int, m: int, vmax: int) -> int:
+    """``[x^m] ((1 - x^(vmax+1)) / (1 - x)^2)^k`` by inclusion-exclusion."""
+    if k == 0:
+        return int(m == 0)
+    step = vmax + 1
+    return sum(
+        (-1) ** i * comb(k, i) * comb(m - i * step + 2 * k - 1, 2 * k - 1)
+        for i in range(min(k, m // step) + 1)
+    )
+
+
+def count_sequences_slow(
+    length: int, cars: int, vmax: int, *, image: bool, weight2: bool = False
+) -> int:
+    """The same count by repeated truncated convolution, ``O(N M^2)`` (a test reference)."""
+    m = length - cars
     if cars == 0:
         return 1
-    if not image and not weight2:
-        return comb(gaps_total + cars - 1, cars - 1) * (vmax + 1) ** cars
-    # Coefficient of x^M in (sum_d w(d) x^d)^N by repeated truncated convolution.
     w = [
         ((min(vmax, d) + 1) if image else (vmax + 1)) * (2 if (weight2 and d > 0) else 1)
-        for d in range(gaps_total + 1)
+        for d in range(m + 1)
     ]
-    poly = [1] + [0] * gaps_total
+    poly = [1] + [0] * m
     for _ in range(cars):
-        poly = [sum(poly[k] * w[m - k] for k in range(m + 1)) for m in range(gaps_total + 1)]
-    return poly[gaps_total]
+        poly = [sum(poly[k] * w[j - k] for k in range(j + 1)) for j in range(m + 1)]
+    return poly[m]
 
 
 def canonical(rows: np.ndarray) -> np.ndarray:

@@ -20,7 +20,9 @@ for ``0 < p < 1``: a unique class is taken, several give a ``ParameterError``.
 
 from __future__ import annotations
 
+import math
 import time
+from math import comb
 
 import numpy as np
 import scipy.sparse as sp
@@ -129,19 +131,33 @@ def exact_stationary(
     ordering = check_ordering(ordering)
     if params.cars == 0:
         raise ParameterError("cars must be an integer >= 1 for the exact enumeration, got 0")
-    n_states, n_trans = estimate_states(
-        params.vmax,
-        params.p,
-        length=params.length,
-        cars=params.cars,
-        include_garden_of_eden=include_garden_of_eden,
-    )
+    # The state count first: it is cheap, and the pattern count is slow on huge rings.
+    # Cheaper still, a lower bound: every composition of the gaps gives at least one state.
+    image = not include_garden_of_eden
+    per_car = max(params.cars, 1)
+    m = params.length - params.cars
+    lower = comb(m + params.cars - 1, params.cars - 1) // per_car
+    if lower > max_states:
+        shown = str(lower) if lower < 10**30 else f"10^{int(math.log10(lower))}"
+        raise ParameterError(
+            f"state space too large: at least {shown} states up to translation for "
+            f"vmax={params.vmax}, length={params.length}, cars={params.cars}; "
+            f"the limit is max_states={max_states}"
+        )
+    n_states = -(-count_sequences(params.length, params.cars, params.vmax, image=image) // per_car)
     if n_states > max_states:
         raise ParameterError(
             f"state space too large: about {n_states} states up to translation for "
             f"vmax={params.vmax}, length={params.length}, cars={params.cars}; "
             f"the limit is max_states={max_states}"
         )
+    _, n_trans = estimate_states(
+        params.vmax,
+        params.p,
+        length=params.length,
+        cars=params.cars,
+        include_garden_of_eden=include_garden_of_eden,
+    )
     if n_trans > max_transitions:
         raise ParameterError(
             f"state space too large: about {n_trans} transitions for vmax={params.vmax}, "

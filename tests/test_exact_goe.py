@@ -73,8 +73,8 @@ def _order(patterns):
         (2, 0.0),
         (2, 1.0),
         (3, 0.5),
-        pytest.param(3, 0.0, marks=pytest.mark.slow),
-        pytest.param(3, 1.0, marks=pytest.mark.slow),
+        (3, 0.0),
+        (3, 1.0),
     ],
 )
 def test_minimal_patterns_are_the_closed_description_and_reproduce_the_counts(vmax, p):

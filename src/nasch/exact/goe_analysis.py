@@ -93,6 +93,11 @@ def _allowed(window: str, vmax: int, p: float, extra: int) -> bool:
     The window is closed into rings of ``len(window) + k`` cells, ``k = 0..extra``, with
     every filling of the ``k`` extra cells, emptier fillings first (they succeed soonest).
     """
+    # A car whose leader lies inside the window fails the same test in every ring that
+    # contains the window, so the window test of nasch.goe rules a window out soundly and
+    # at once; only windows it passes need the search for a closing.
+    if not has_predecessor(window, vmax=vmax, p=p, ring=False):
+        return False
     alphabet = "." + "".join(str(v) for v in range(vmax + 1))
     for k in range(extra + 1):
         fills = sorted(itertools.product(alphabet, repeat=k), key=lambda f: k - f.count("."))
@@ -110,7 +115,9 @@ def forbidden_patterns(
     A window of consecutive cells is forbidden if it occurs in no configuration with a
     predecessor on any ring of up to ``len(window) + extra`` cells; it is minimal if no
     shorter contiguous part of it is forbidden. Only windows all of whose parts are allowed
-    are searched, shortest first.
+    are searched, shortest first; a window that already fails the window test of
+    :func:`nasch.goe.has_predecessor` (``ring=False``, which checks exactly the cars whose
+    leader is inside the window) needs no search.
 
     Parameters
     ----------

@@ -78,23 +78,40 @@ class _Chain:
         v_next = np.minimum(beta + 1, vmax)
         # Transposed (column-stochastic) pieces: pi' = sum_alpha g_alpha T_alpha^T pi.
         self.pieces = []
+        rows, cols, vals, which = [], [], [], []
         for alpha in range(vmax + 1):
             n_next = np.minimum(n[src] - beta + alpha, n_max)
             dest = n_next * vmax + v_next - 1
             self.pieces.append(scipy.sparse.csc_matrix((weight, (dest, src)), shape=(size, size)))
+            rows.append(dest), cols.append(src), vals.append(weight)
+            which.append(np.full(src.size, alpha))
         self.size = size
-        self.eye = scipy.sparse.identity(size, format="csr")
-        mask = np.ones(size)
-        mask[0] = 0.0
-        self.keep_rows = scipy.sparse.diags(mask, format="csr")
-        self.pin = scipy.sparse.csr_matrix(([1.0], ([0], [0])), shape=(size, size))
+        # The system matrix sum_alpha g_alpha T_alpha^T - I with row 0 replaced by e_0 has a
+        # fixed sparsity pattern: store it once in CSC form with one coefficient column per
+        # alpha and one for the constant part, so that system(g) is a product, not sparse sums.
+        eye = np.arange(size)
+        rows.append(eye), cols.append(eye), vals.append(-np.ones(size))
+        which.append(np.full(size, vmax + 1))
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        vals, which = np.concatenate(vals), np.concatenate(which)
+        keep = rows != 0
+        rows, cols, vals, which = rows[keep], cols[keep], vals[keep], which[keep]
+        rows, cols = np.append(rows, 0), np.append(cols, 0)
+        vals, which = np.append(vals, 1.0), np.append(which, vmax + 1)
+        keys, inverse = np.unique(cols * size + rows, return_inverse=True)
+        self.coef = np.zeros((keys.size, vmax + 2))
+        np.add.at(self.coef, (inverse, which), vals)
+        self.indices = (keys % size).astype(np.int32)
+        self.indptr = np.searchsorted(keys // size, np.arange(size + 1)).astype(np.int32)
 
     def system(self, g: np.ndarray) -> scipy.sparse.csc_matrix:
         """``A`` with ``A u = e_0``: stationarity with the equation of state (n=0, v=1)
         replaced by ``u_0 = 1`` (a sparse row: a dense row of ones would spread round-off
         of ~1e-14 over the far tail of the headway distribution)."""
-        t = sum(g[a] * self.pieces[a] for a in range(self.vmax + 1))
-        return (self.keep_rows @ (t - self.eye) + self.pin).tocsc()
+        data = self.coef @ np.append(g, 1.0)
+        return scipy.sparse.csc_matrix(
+            (data, self.indices, self.indptr), shape=(self.size, self.size)
+        )
 
 
 def _unknowns_to_g(x: np.ndarray) -> np.ndarray:
@@ -121,7 +138,8 @@ class _Point:
             rhs = np.zeros(self.chain.size)
             rhs[0] = 1.0
             try:
-                self.lu = scipy.sparse.linalg.splu(self.chain.system(g))
+                # Banded by headway: the natural order fills in less than COLAMD.
+                self.lu = scipy.sparse.linalg.splu(self.chain.system(g), permc_spec="NATURAL")
                 u = self.lu.solve(rhs)
             except RuntimeError:
                 # A trial step where some g_alpha underflowed to 0 and the chain split: a

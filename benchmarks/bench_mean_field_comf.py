@@ -1,0 +1,39 @@
+"""Timings of the non-cluster theories: a 50-density fundamental diagram each.
+
+Run: ``python benchmarks/bench_mean_field_comf.py``. Prints method, vmax, p, wall time and the
+largest residual. Targets of the issue: MF and COMF (vmax = 2) under 1 s.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from nasch.theory import comf, exact_vmax1, mean_field, paradisical_mean_field
+
+DENSITIES = np.linspace(0.02, 0.98, 50)
+
+
+def bench(name, func, vmax: int, p: float) -> None:
+    start = time.perf_counter()
+    results = func(vmax, p, DENSITIES)
+    seconds = time.perf_counter() - start
+    residual = max(r.residual for r in results)
+    print(f"{name:6s} vmax={vmax} p={p}: {seconds:7.3f} s, max residual {residual:.1e}")
+
+
+def main() -> None:
+    for vmax in (1, 2, 5):
+        bench("mf", mean_field, vmax, 0.5)
+    bench("exact", exact_vmax1, 1, 0.5)
+    for vmax in (1, 2, 3, 5):
+        bench("pmf", paradisical_mean_field, vmax, 0.5)
+    for p in (0.1, 0.5, 0.9):
+        bench("comf", comf, 2, p)  # target: < 1 s
+    for vmax in (1, 3, 4):
+        bench("comf", comf, vmax, 0.5)
+
+
+if __name__ == "__main__":
+    main()

@@ -228,7 +228,7 @@ def correlation_length(p: float, density: float) -> float:
     --------
     >>> xi = correlation_length(1e-4, 0.5)   # ~ 1 / (2 sqrt(p))
     >>> round(xi, 3)
-    49.999
+    49.998
     """
     p, c = check_p(p), check_density(density)
     if c in (0.0, 1.0):

@@ -30,6 +30,13 @@ def test_rows_sum_to_one_and_orbits_count_all_sequences(vmax, p, length, cars, i
     assert period.sum() == count_sequences(length, cars, vmax, image=image)
 
 
+@pytest.mark.parametrize("image", [True, False])
+def test_chunked_generation_gives_the_same_states(image):
+    whole = enumerate_necklaces(12, 5, 3, image=image)
+    pieces = enumerate_necklaces(12, 5, 3, image=image, chunk=37)
+    assert np.array_equal(whole, pieces)
+
+
 def test_state_counts_in_closed_form_equal_the_direct_convolution():
     for vmax in (1, 2, 3):
         for length in range(1, 13):

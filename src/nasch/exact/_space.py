@@ -136,31 +136,41 @@ def _compositions(total: int, parts: int) -> np.ndarray:
     return np.diff(edges, axis=1) - 1
 
 
-def enumerate_necklaces(length: int, cars: int, vmax: int, *, image: bool) -> np.ndarray:
+def enumerate_necklaces(
+    length: int, cars: int, vmax: int, *, image: bool, chunk: int = 1_000_000
+) -> np.ndarray:
     """Canonical symbol rows of every state, sorted; shape ``(n_states, cars)``.
 
     ``image=True`` keeps only states with a predecessor for ``0 < p < 1``: these contain
-    every recurrent state at every ``p`` and are closed under the update.
+    every recurrent state at every ``p`` and are closed under the update. Sequences are
+    generated about ``chunk`` at a time, so memory follows the number of necklaces, not the
+    ``N`` times larger number of sequences.
     """
     if cars == 0:
         raise ParameterError("cars must be >= 1 for the exact enumeration, got 0")
-    d = _compositions(length - cars, cars)
+    d_all = _compositions(length - cars, cars)
     # Velocity of car i ranges over 0..cap[i]; car i's constraint comes from the gap behind it.
-    cap = np.minimum(np.roll(d, 1, axis=1), vmax) if image else np.full_like(d, vmax)
-    radix = cap + 1
-    per = np.prod(radix, axis=1)
-    which = np.repeat(np.arange(len(d)), per)
-    # Index of each sequence within its composition, decoded in mixed radix.
-    local = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
-    v = np.empty((len(which), cars), dtype=np.int64)
-    rad = radix[which]
-    for i in range(cars):
-        v[:, i] = local % rad[:, i]
-        local //= rad[:, i]
-    rows = (d[which] * (vmax + 1) + v).astype(SYMBOL)
-    canon = canonical(rows)
-    # Every sequence is generated once; exactly one rotation of each necklace is its minimum.
-    keep = np.all(canon == rows, axis=1)
-    rows = rows[keep]
+    cap = np.minimum(np.roll(d_all, 1, axis=1), vmax) if image else np.full_like(d_all, vmax)
+    radix_all = cap + 1
+    per_all = np.prod(radix_all, axis=1)
+    # Split the compositions so that every piece generates about `chunk` sequences.
+    cuts = np.searchsorted(np.cumsum(per_all), np.arange(chunk, per_all.sum(), chunk))
+    kept = []
+    for piece in np.split(np.arange(len(d_all)), np.unique(cuts)):
+        if piece.size == 0:
+            continue
+        d, radix, per = d_all[piece], radix_all[piece], per_all[piece]
+        which = np.repeat(np.arange(len(d)), per)
+        # Index of each sequence within its composition, decoded in mixed radix.
+        local = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+        v = np.empty((len(which), cars), dtype=np.int64)
+        rad = radix[which]
+        for i in range(cars):
+            v[:, i] = local % rad[:, i]
+            local //= rad[:, i]
+        rows = (d[which] * (vmax + 1) + v).astype(SYMBOL)
+        # Every sequence is generated once; exactly one rotation of a necklace is its minimum.
+        kept.append(rows[np.all(canonical(rows) == rows, axis=1)])
+    rows = np.concatenate(kept)
     order = np.argsort(row_keys(rows), kind="stable")
     return rows[order]

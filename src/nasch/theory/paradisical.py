@@ -25,8 +25,10 @@ so the headway in front of a car does not depend on its velocity:
 ``P(headway = k) = X_min(k, vmax) / lambda^(k + 1)``, ``P(headway >= u) = r_min(u, vmax) /
 (lambda^u r_0)``, and ``c_v = x_v r_0 sum_{s >= v} l_s / (lambda l.r)``. pMF then applies
 one MF step (R1-R4 with this headway law) and asks the velocity densities to reproduce
-themselves: ``vmax + 1`` equations (density and ``c_1..c_vmax``) for the ``vmax + 1``
-weights, solved in ``ln x`` by the shared Newton solver.
+themselves: the density and ``c_v' = c_v`` (one of them redundant) plus the characteristic
+equation of ``lambda``, for the unknowns ``ln x_v`` and ``ln(lambda - 1)``. The shared
+Newton solver works on ``ln(c_v' / c_v)`` (rare velocities near a jam stay resolved); the
+reported ``residual`` is the max-norm of the equations as stated.
 
 For vmax = 1 this reproduces Eq. (GoEc1), the exact flow (tested to 1e-12); the paper's
 pair renormalisation ``N = 1/(c_0 + d)`` happens to give the same flow there. For p = 0 and
@@ -201,7 +203,9 @@ def _point(vmax, p, c, ordering, warm):
         return np.array(cols).T
 
     if warm is None:
-        # Start from MF: c_v ~ x_v r_0 / lambda with lambda ~ 1 / d.
+        # Start from MF: x_v ~ c_v / d, divided by d^v, the MF chance of the v empty cells
+        # that a car of velocity v needs behind it (without it, Newton can end up at a
+        # weight of 0 for vmax >= 4).
         cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
         x0 = cv / (1.0 - c) ** (np.arange(vmax + 1) + 1.0)
         m = _Measure(x0, 2.0).matrix

@@ -77,15 +77,19 @@ def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.nd
 
 
 def transition_matrix(
-    states: np.ndarray, vmax: int, p: float, *, chunk: int = 20000
+    states: np.ndarray, vmax: int, p: float, *, budget: int = 500_000
 ) -> sp.csr_matrix:
     """Row-stochastic sparse matrix ``T[i, j]`` = probability of state ``j`` after ``i``.
 
     ``states`` are sorted canonical rows closed under the update (every successor is among
-    them); a missing successor is a programming error and raises ``RuntimeError``.
+    them); a missing successor is a programming error and raises ``RuntimeError``. States
+    are processed in chunks of at most about ``budget`` successors (``2**N`` per state at
+    most), which bounds the temporary arrays.
     """
     keys = row_keys(states)
     n = len(states)
+    patterns = 1 if p in (0.0, 1.0) else 2 ** states.shape[1]
+    chunk = max(1, budget // patterns)
     src_all, dst_all, prob_all = [], [], []
     for start in range(0, n, chunk):
         src, tgt, prob = successors(states[start : start + chunk], vmax, p)

@@ -274,10 +274,11 @@ def _stationary(matrix: sp.csr_matrix, *, tol: float = 1e-13) -> tuple[np.ndarra
     busy machine, unlike a threaded dense solve). The LU fills in almost completely (the
     chain mixes in a few steps), so larger classes, which for ``0 < p < 1`` are aperiodic
     (the compact jam at rest stays put with probability ``p``), are solved by power
-    iteration down to a residual near rounding (``1e-16``, far below ``tol`` so that the
-    error, residual over the spectral gap, is small too), polished by BiCGSTAB on the
-    regular system ``(I - T^T + 1 1^T / n) pi = 1 / n`` if that stalls (the rank-one term
-    moves the zero eigenvalue of ``I - T^T`` to 1; ``sum(pi) = 1`` follows).
+    iteration down to a summed residual of ``1e-15`` or until rounding stops it (far below
+    ``tol``, so that the error, residual over the spectral gap, is small too), polished by
+    BiCGSTAB on the regular system ``(I - T^T + 1 1^T / n) pi = 1 / n`` if that stalls
+    (the rank-one term moves the zero eigenvalue of ``I - T^T`` to 1; ``sum(pi) = 1``
+    follows).
     """
     n = matrix.shape[0]
     if n == 1:
@@ -293,12 +294,20 @@ def _stationary(matrix: sp.csr_matrix, *, tol: float = 1e-13) -> tuple[np.ndarra
         pi = lu.solve(e)
         pi = pi + lu.solve(e - a @ pi)
     else:
-        pi = rhs.copy()
-        for k in range(POWER_ITERATIONS):
+        # Stop on the sum of the residuals, not its largest entry: with 10^5 states an
+        # entry-wise 1e-16 still leaves 1e-13 in a sum such as the flow. Stop as well when
+        # rounding stops the residual from falling.
+        pi, best, stalled = rhs.copy(), np.inf, 0
+        for _ in range(POWER_ITERATIONS):
             new = tt @ pi
-            if k % 10 == 0 and np.max(np.abs(new - pi)) <= 1e-16:
-                break
+            res1 = float(np.abs(new - pi).sum())
             pi = new
+            if res1 <= 1e-15:
+                break
+            stalled = stalled + 1 if res1 >= best else 0
+            best = min(best, res1)
+            if stalled >= 50:
+                break
         if np.max(np.abs(tt @ pi - pi)) > tol:
             op = spla.LinearOperator(
                 (n, n), matvec=lambda x: x - tt @ x + x.sum() / n, dtype=np.float64

@@ -344,3 +344,14 @@ def test_recorded_monte_carlo_reproduces_with_another_seed():
 def test_larger_clusters_keep_approaching_monte_carlo():
     worst = [cluster_errors(n).max() for n in range(5, 9)]
     assert all(b < a for a, b in itertools.pairwise(worst)), worst
+
+
+@pytest.mark.parametrize("ordering", ["R1234", "R2341"])
+def test_n1_equals_the_mean_field_module(ordering):
+    mean_field = pytest.importorskip("nasch.theory.mean_field").mean_field
+    for vmax in (1, 2, 3):
+        ours = cluster(vmax, 0.35, DENSITIES, n=1, ordering=ordering)
+        theirs = mean_field(vmax, 0.35, DENSITIES, ordering=ordering)
+        for a, b in zip(ours, theirs, strict=True):
+            assert abs(a.flow - b.flow) < 1e-12
+            np.testing.assert_allclose(a.velocity_distribution, b.velocity_distribution, atol=1e-12)

@@ -112,3 +112,13 @@ def test_linear_constraints_bordered_newton():
     ref = np.real(v[:, np.argmin(abs(w - 1))])
     assert np.allclose(x, ref / ref.sum(), atol=1e-12)
     assert rep.converged and abs(x.sum() - 1) < 1e-12
+
+
+def test_polish_goes_below_tol_but_floor_is_not_an_error():
+    x, rep = solve(lambda x: x**2 - 2.0, np.array([1.0]), tol=1e-6, polish_tol=1e-15)
+    assert rep.residual <= 1e-15 and rep.converged
+    # A residual with a noise floor of 1e-9: converged at tol=1e-8, polishing stops quietly.
+    x, rep = solve(
+        lambda x: x - 1.0 + 1e-9 * np.sin(1e9 * x), np.array([0.0]), tol=1e-8, polish_tol=1e-14
+    )
+    assert rep.converged and abs(x[0] - 1.0) < 1e-8

@@ -157,6 +157,7 @@ def solve(
     switch_tol: float = 1e-6,
     constraints: tuple[object, np.ndarray] | None = None,
     positive: bool = False,
+    polish_tol: float | None = None,
     name: str = "system",
 ) -> tuple[np.ndarray, SolveReport]:
     """Solve ``residual(x) = 0``, optionally starting with a damped fixed-point iteration.
@@ -194,6 +195,10 @@ def solve(
     positive : bool
         The unknowns are positive (probabilities): Newton steps are shortened so that no
         component loses more than 90% of its value (``x0`` must then be positive).
+    polish_tol : float, optional
+        Newton goes on below ``tol`` towards ``polish_tol`` while the residual still
+        decreases (cheap: convergence is quadratic there); success is judged by ``tol``, so
+        a round-off floor between the two is not an error.
     name : str
         Name of the system in the report and in error messages.
 
@@ -259,7 +264,8 @@ def solve(
         res = _norm(r)
 
     # A non-finite residual (res == inf) cannot be repaired by Newton: report it.
-    while tol < res < np.inf and n_newton < max_iter:
+    goal = tol if polish_tol is None else min(tol, polish_tol)
+    while goal < res < np.inf and n_newton < max_iter:
         m = r.size if a_mat is None else r.size - a_mat.shape[0]
         jac = jacobian(x) if jacobian is not None else _fd_jacobian(residual, x, r[:m])
         try:
@@ -285,10 +291,10 @@ def solve(
             x_new = x + lam * dx
             r_new = total(x_new)
             res_new = _norm(r_new)
-            if res_new < res or lam < 1e-4:
-                break
+            if res_new < res or lam < 1e-4 or res <= tol:
+                break  # (below tol only full steps that still help are polishing)
             lam *= 0.5
-        if res_new >= res and lam < 1e-4:
+        if res_new >= res and (lam < 1e-4 or res <= tol):
             # No descent even with tiny steps: at the round-off floor or stuck.
             break
         x, r, res = x_new, r_new, res_new

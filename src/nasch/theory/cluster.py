@@ -34,7 +34,7 @@ def cluster(
     *,
     n: int = 2,
     ordering: str = "R2341",
-    tol: float = 1e-12,
+    tol: float = 1e-10,
     max_iter: int = 50,
 ) -> TheoryResult | list[TheoryResult]:
     """Stationary state of the n-cluster approximation.
@@ -55,7 +55,8 @@ def cluster(
         Observation time: after acceleration (the paper's choice; cell states empty and
         ``v = 1..vmax``) or after the move (``v = 0..vmax``).
     tol : float
-        Max-norm tolerance on the stationary equations and the constraints.
+        Max-norm tolerance on the stationary equations and the constraints (Newton goes on
+        to 1e-12 where round-off allows).
     max_iter : int
         Newton iterations per density point.
 
@@ -130,6 +131,7 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
         "jacobian": system.jacobian,
         "constraints": (a_mat, b),
         "tol": tol,
+        "polish_tol": 1e-12,  # a further Newton step where round-off allows
         "positive": True,
         "max_iter": max_iter,
         "name": name,

@@ -1,0 +1,97 @@
+"""Wall times of the analytical theories: 50-density fundamental diagrams on one core.
+
+Prints, per method: the time to build W (first enumeration, into an empty cache directory,
+and the cached reload), the time of the whole fundamental diagram, the largest residual and
+the number of solver iterations. Run with ``python benchmarks/bench_theory.py [--quick]``.
+BLAS is limited to one thread so the numbers are one-core numbers.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from nasch.theory import _windows  # noqa: E402
+from nasch.theory._cluster_system import cluster_system  # noqa: E402
+from nasch.theory.cluster import cluster  # noqa: E402
+
+DENSITIES = np.linspace(0.02, 0.98, 50)
+#: (vmax, n, budget in seconds from the issue, or None where "minutes are fine").
+CASES = [(2, 3, 2.0), (2, 5, 20.0), (2, 6, 60.0), (2, 7, None), (2, 8, None), (3, 3, None)]
+CASES += [(3, 4, None)]
+
+
+def bench_cluster(vmax: int, n: int, p: float) -> dict[str, float]:
+    _windows.transition_entries.cache_clear()
+    cluster_system.cache_clear()
+    t0 = time.perf_counter()
+    _windows.transition_entries(n, vmax, "R2341")  # enumerate (empty cache dir) and store
+    t1 = time.perf_counter()
+    _windows.transition_entries.cache_clear()
+    _windows.transition_entries(n, vmax, "R2341")  # reload from disk
+    t2 = time.perf_counter()
+    results = cluster(vmax, p, DENSITIES, n=n)
+    t3 = time.perf_counter()
+    flows = np.array([r.flow for r in results])
+    return {
+        "build_s": t1 - t0,
+        "load_s": t2 - t1,
+        "diagram_s": t3 - t2,
+        "residual": max(r.residual for r in results),
+        "iterations": sum(r.iterations for r in results),
+        "max_flow": float(flows.max()),
+        "states": cluster_system(n, vmax, "R2341", p).states.size,
+    }
+
+
+def bench_other(name: str, vmax: int, p: float) -> str:
+    try:
+        module = importlib.import_module("nasch.theory")
+        method = getattr(module, name)
+    except (ImportError, AttributeError):
+        return f"{name:>10s} vmax={vmax}: not available"
+    method(vmax, p, 0.3)  # compile / import once
+    t0 = time.perf_counter()
+    results = method(vmax, p, DENSITIES)
+    dt = time.perf_counter() - t0
+    res = max(r.residual for r in results)
+    return f"{name:>10s} vmax={vmax}: {dt:8.3f} s  residual {res:.1e}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--p", type=float, default=0.5)
+    parser.add_argument("--quick", action="store_true", help="only the cases with a budget")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["NASCH_CACHE_DIR"] = tmp
+        cluster(2, args.p, 0.3, n=2)  # load numba-compiled enumeration once
+        print(f"n-cluster (R2341), 50 densities in [0.02, 0.98], p={args.p}, one core")
+        print(" vmax  n  states  build W  load W  diagram  budget  max residual  iters  max flow")
+        for vmax, n, budget in CASES:
+            if args.quick and budget is None:
+                continue
+            r = bench_cluster(vmax, n, args.p)
+            limit = f"{budget:5.0f} s" if budget else "   -   "
+            print(
+                f" {vmax:4d} {n:2d} {r['states']:7d} {r['build_s']:7.2f}s {r['load_s']:6.2f}s "
+                f"{r['diagram_s']:7.2f}s {limit} {r['residual']:12.1e} {r['iterations']:6d} "
+                f"{r['max_flow']:9.5f}",
+                flush=True,
+            )
+    for name in ("mean_field", "comf"):
+        for vmax in (2, 5):
+            print(bench_other(name, vmax, args.p))
+
+
+if __name__ == "__main__":
+    main()

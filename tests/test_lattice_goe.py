@@ -73,3 +73,19 @@ def test_paper_examples():
     assert not has_predecessor("01.", vmax=1)  # the cell behind a v=1 car must be empty
     assert not has_predecessor("0.2", vmax=2, ring=False)  # Fig. 11
     assert has_predecessor("..1..1..1..", vmax=2, p=1.0)  # the p=1 metastable state
+
+
+@pytest.mark.parametrize("vmax", [1, 2])
+@pytest.mark.parametrize("p", [0.5, 0.0, 1.0])
+def test_window_test_equals_search_over_closing_rings(vmax, p):
+    """A window has a predecessor iff some ring that contains it has one (brute force)."""
+    alphabet = "." + "".join(str(v) for v in range(vmax + 1))
+    extra = vmax + 2
+    for m in range(1, 6 - vmax):
+        for window in map("".join, itertools.product(alphabet, repeat=m)):
+            found = any(
+                has_predecessor(window + "".join(fill), vmax=vmax, p=p)
+                for k in range(extra + 1)
+                for fill in itertools.product(alphabet, repeat=k)
+            )
+            assert has_predecessor(window, vmax=vmax, p=p, ring=False) == found, window

@@ -72,20 +72,28 @@ def has_predecessor(
         pos, vel = (np.asarray(a, dtype=np.int64) for a in configuration)
         if length is None:
             raise ValueError("length is required when positions and velocities are given")
+        if not ring:
+            raise ValueError("ring=False needs the window as a string")
     if pos.size == 0:
         return True
     d = gaps(pos, length)
     v_ahead = np.roll(vel, -1)
-    if ring:
-        mask = np.ones(pos.size, dtype=bool)
-    else:
-        # The last car's leader lies outside the window and can be chosen freely.
-        mask = np.arange(pos.size) < pos.size - 1
-    d, v, v_ahead = d[mask], vel[mask], v_ahead[mask]
     if p == 0.0:
-        ok = (v_ahead <= d) & ((v > 0) | (d == v_ahead))
+        ok = (v_ahead <= d) & ((vel > 0) | (d == v_ahead))
     elif p == 1.0:
-        ok = np.where(v > 0, (v < vmax) & (v_ahead <= d - 1), v_ahead <= d)
+        ok = np.where(vel > 0, (vel < vmax) & (v_ahead <= d - 1), v_ahead <= d)
     else:
         ok = v_ahead <= d
+    if not ring:
+        # The last car's leader lies outside the window: its gap is at least the empty cells
+        # that end the window, and leader and gap can be chosen freely beyond that. What
+        # remains is the part of the condition that does not involve the leader.
+        trailing = length - 1 - pos[-1]
+        if p == 0.0:
+            # v = 0 needs gap == leader's velocity <= vmax, and the gap is >= trailing.
+            ok[-1] = vel[-1] > 0 or trailing <= vmax
+        elif p == 1.0:
+            ok[-1] = vel[-1] < vmax
+        else:
+            ok[-1] = True
     return bool(np.all(ok))

@@ -228,11 +228,12 @@ def test_density_zero_and_one():
 
 
 def test_array_keeps_order_and_matches_scalar_calls():
-    densities = [0.6, 0.1, 0.35]
+    densities = [0.6, 0.1, 0.35, 0.1, 0.1, 1.0, 0.0]
     results = cluster(2, 0.5, densities, n=3)
     assert [r.density for r in results] == densities
     for r in results:
         assert abs(r.flow - cluster(2, 0.5, r.density, n=3).flow) < 1e-11
+    assert isinstance(cluster(2, 0.5, np.float64(0.2), n=2).flow, float)
 
 
 @pytest.mark.parametrize(

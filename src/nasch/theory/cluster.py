@@ -142,10 +142,9 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
         # span many decades and must stay positive; linear extrapolation of the small ones
         # goes negative), else start from the previous solution. Neither has density c
         # exactly; the bordered Newton step restores the linear constraints. (Not a mixture
-        # with the full jam: at low density that is a spurious, phase-separated
-        # near-solution of the n-cluster equations for large n.)
+        # with the full jam: that is an exact but unphysical solution, see _degenerate.)
         guesses = [x1]
-        if len(solved) >= 2:
+        if len(solved) >= 2 and solved[-2][0] != c1:
             c0, x0 = solved[-2]
             ratio = np.divide(x1, x0, out=np.ones_like(x1), where=(x0 > 0) & (x1 > 0))
             guesses.insert(0, x1 * ratio ** ((c - c1) / (c1 - c0)))

@@ -356,3 +356,13 @@ def test_n1_equals_the_mean_field_module(ordering):
         for a, b in zip(ours, theirs, strict=True):
             assert abs(a.flow - b.flow) < 1e-12
             np.testing.assert_allclose(a.velocity_distribution, b.velocity_distribution, atol=1e-12)
+
+
+@pytest.mark.parametrize("p", [0.01, 0.99])
+def test_small_and_large_p_diagrams_converge_and_are_unimodal(p):
+    # Near the deterministic limits many probabilities are ~p^k or (1-p)^k: the continuation
+    # must neither stall nor jump to the degenerate empty-road + jam solution.
+    flows = np.array([r.flow for r in cluster(2, p, np.linspace(0.02, 0.98, 25), n=4)])
+    peak = flows.argmax()
+    assert np.all(np.diff(flows[: peak + 1]) > 0) and np.all(np.diff(flows[peak:]) < 0)
+    assert flows.min() > 0

@@ -132,7 +132,6 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
         "constraints": (a_mat, b),
         "tol": tol,
         "polish_tol": 1e-12,  # a further Newton step where round-off allows
-        "positive": True,
         "max_iter": max_iter,
         "name": name,
     }
@@ -149,23 +148,37 @@ def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, i
             ratio = np.divide(x1, x0, out=np.ones_like(x1), where=(x0 > 0) & (x1 > 0))
             guesses.insert(0, x1 * ratio ** ((c - c1) / (c1 - c0)))
         for guess in guesses:
-            try:
-                x, rep = solve(system.residual, guess, **kwargs)
-                if not _degenerate(system, x, c):
-                    return x, rep.residual, rep.iterations
-            except ConvergenceError:
-                pass  # next guess, then the cold start below
-    x, rep = solve(
-        system.residual,
-        system.cold_start(c),
-        fixed_point=system.step,
-        fixed_point_iter=5000,
-        switch_tol=1e-5,
-        **kwargs,
-    )
-    if _degenerate(system, x, c):
-        raise ConvergenceError(f"{name}: converged to a phase-separated (degenerate) solution", rep)
-    return x, rep.residual, rep.iterations
+            found, _ = _attempt(system, guess, c, kwargs, unrestricted=False)
+            if found is not None:
+                return found
+    cold = {"fixed_point": system.step, "fixed_point_iter": 5000, "switch_tol": 1e-5}
+    found, error = _attempt(system, system.cold_start(c), c, kwargs | cold, unrestricted=True)
+    if found is None:
+        raise error
+    return found
+
+
+def _attempt(system, start, c, kwargs, *, unrestricted: bool):
+    """Newton from ``start`` keeping the iterates positive (which keeps them away from the
+    degenerate solutions), then, if ``unrestricted``, without that (at small p true
+    probabilities are ~1e-19 and positive steps crawl there); a degenerate result is
+    discarded.
+
+    Returns ``((x, residual, iterations), None)`` or ``(None, ConvergenceError)``.
+    """
+    error = None
+    for positive in (True, False) if unrestricted else (True,):
+        try:
+            x, rep = solve(system.residual, start, positive=positive, **kwargs)
+        except ConvergenceError as err:
+            error = err
+            continue
+        if not _degenerate(system, x, c):
+            return (x, rep.residual, rep.iterations), None
+        error = ConvergenceError(
+            f"{kwargs['name']}: converged to a phase-separated (degenerate) solution", rep
+        )
+    return None, error
 
 
 def _degenerate(system: ClusterSystem, x: np.ndarray, c: float) -> bool:

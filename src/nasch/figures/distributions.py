@@ -124,7 +124,16 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
     n_{j+2})`` vs density; simulation (full) vs 3-cluster approximation (dotted)."""
     fig, axes = new_figure(3, 2, width=3.6, height=2.8)
     sim = select(table, kind="simulate")
-    theory = select(table, kind="cluster", n=3)
+    # One curve per observation ordering the table holds (the cluster factorisation differs).
+    orderings = (
+        sorted(set(select(table, kind="cluster", n=3)["ordering"].dropna()))
+        if "ordering" in table
+        else []
+    )
+    theories = {o: select(table, kind="cluster", n=3, ordering=o) for o in orderings} or {
+        "": select(table, kind="cluster", n=3)
+    }
+    styles = {"R1234": dict(color="tab:orange", ls="--"), "": dict(color="tab:blue", ls=":")}
     for ax, occ in zip(axes.ravel(), OCCUPATIONS, strict=True):
         col = f"cluster3_{occ}"
         if col in sim:
@@ -137,7 +146,9 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
                 lw=1.2,
                 label="simulation",
             )
-        theory_line(ax, theory, col, color="tab:blue", ls=":", lw=2, label="3-cluster")
+        for o, theory in theories.items():
+            name = f"3-cluster {o}".strip()
+            theory_line(ax, theory, col, lw=2, label=name, **styles.get(o, styles[""]))
         ax.set_title(f"$P({','.join(occ)})$", fontsize="medium")
         ax.set_xlim(0, 1)
         ax.set_ylim(bottom=0)

@@ -202,8 +202,8 @@ def c_comf_between(data: ReportData) -> Claim:
         except LookupError:
             continue
         methods = {
-            "c2": dict(kind="cluster", n=2),
-            "c3": dict(kind="cluster", n=3),
+            "c2": dict(kind="cluster", n=2, ordering="R2341"),
+            "c3": dict(kind="cluster", n=3, ordering="R2341"),
             "comf": dict(kind="comf"),
         }
         rows = {k: select(table, **w).set_index("density")["flow"] for k, w in methods.items()}
@@ -233,8 +233,8 @@ def c_small_p_exact(data: ReportData) -> Claim:
     for sweep in ("vmax2_p0.1", "vmax2_p0.01"):
         for name, kind, w in [
             ("COMF", "comf", {}),
-            ("3-cl", "cluster", {"n": 3}),
-            ("2-cl", "cluster", {"n": 2}),
+            ("3-cl", "cluster", {"n": 3, "ordering": "R2341"}),
+            ("2-cl", "cluster", {"n": 2, "ordering": "R2341"}),
         ]:
             res[sweep, name] = dev(data, sweep, kind, **w)
     peak = select(data.table("vmax2_p0.1"), kind="simulate")["flow"].max()
@@ -275,21 +275,43 @@ def c_comf_g(data: ReportData) -> Claim:
 
 
 def c_p3_small_p(data: ReportData) -> Claim:
-    worst, zmax, where = 0.0, 0.0, ""
-    for occ in OCCUPATIONS:
-        c, s, e, t = pair(data, "vmax2_p0.01", "cluster", f"cluster3_{occ}", n=3)
-        d = np.abs(s - t)
-        if d.max() > worst:
-            worst, where = float(d.max()), f"P({','.join(occ)}) at c={c[d.argmax()]:g}"
-        zmax = max(zmax, nanmax(zscore(d, e)))
-    verdict = HOLDS if zmax <= K else (PARTLY if worst <= 0.01 else FAILS)
+    # The cluster factorisation depends on the observation ordering, so the 3-cluster
+    # approximation is a different approximation in R2341 (the paper's choice in Sec. 3.2)
+    # and in R1234; the claim is tested for each that the sweep computed.
+    results = {}
+    for ordering in ("R2341", "R1234"):
+        worst, zmax, where = 0.0, 0.0, ""
+        try:
+            for occ in OCCUPATIONS:
+                col = f"cluster3_{occ}"
+                c, s, e, t = pair(data, "vmax2_p0.01", "cluster", col, n=3, ordering=ordering)
+                d = np.abs(s - t)
+                if d.max() > worst:
+                    worst, where = float(d.max()), f"P({','.join(occ)}) at c={c[d.argmax()]:g}"
+                zmax = max(zmax, nanmax(zscore(d, e)))
+        except LookupError:
+            continue
+        results[ordering] = (worst, zmax, where)
+    if not results:
+        raise LookupError("no 3-cluster probabilities at p=0.01")
+    verdicts = {
+        o: HOLDS if z <= K else (PARTLY if w <= 0.01 else FAILS) for o, (w, z, _) in results.items()
+    }
+    if len(set(verdicts.values())) == 1:
+        verdict = next(iter(verdicts.values()))
+    else:
+        verdict = PARTLY if HOLDS in verdicts.values() or PARTLY in verdicts.values() else FAILS
     return Claim(
         "5.3 (Fig. 9)",
         "At p=0.01 the simulated 3-cluster probabilities agree very "
         "well with the 3-cluster approximation (suggesting it is exact for p→0)",
-        f"max over the six P(n_j,n_j+1,n_j+2) and densities of |sim - 3-cluster|; "
-        f"criterion ≤ {K:g} s.e. (partly: ≤ 0.01)",
-        f"max |Δ| = {fmt(worst)} ({where}); max {fmt(zmax)} s.e.",
+        f"max over the six P(n_j,n_j+1,n_j+2) and densities of |sim - 3-cluster|, for the "
+        f"cluster factorisation in each observation ordering; criterion ≤ {K:g} s.e. "
+        "(partly: ≤ 0.01, or holds in one ordering only)",
+        "; ".join(
+            f"{o}: max |Δ| = {fmt(w)} ({where}), max {fmt(z)} s.e. → {verdicts[o]}"
+            for o, (w, z, where) in results.items()
+        ),
         verdict,
     )
 

@@ -99,8 +99,9 @@ def _sim(size: Size, vmax, p, densities, **extra) -> list[Point]:
     return grid("simulate", vmax, p, densities, **opts)
 
 
-def _cluster(vmax: int, p: float, densities, ns) -> list[Point]:
-    return [pt for n in ns for pt in grid("cluster", vmax, p, densities, n=n)]
+def _cluster(vmax: int, p: float, densities, ns, ordering: str = "R2341") -> list[Point]:
+    # The ordering is explicit so that both variants can live in one sweep table.
+    return [pt for n in ns for pt in grid("cluster", vmax, p, densities, n=n, ordering=ordering)]
 
 
 #: The observables the figures and claims read (the density correlation only where needed:
@@ -146,7 +147,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
         SweepSpec(
             "vmax2_p0.01",
             "Fig. 9 (3-cluster probabilities, p=0.01)",
-            _sim(s, 2, 0.01, dens) + grid("comf", 2, 0.01, dens) + _cluster(2, 0.01, dens, (2, 3)),
+            _sim(s, 2, 0.01, dens)
+            + grid("comf", 2, 0.01, dens)
+            + _cluster(2, 0.01, dens, (2, 3))
+            # The cluster factorisation differs between the two orderings (Sec. 3.2).
+            + _cluster(2, 0.01, dens, (3,), ordering="R1234"),
         ),
         SweepSpec(
             "vmax2_p0.75",

@@ -214,7 +214,7 @@ def solve(
 
     Examples
     --------
-    >>> x, rep = solve(lambda x: x**2 - 2.0, np.array([1.0]))
+    >>> x, rep = solve(lambda x: x**2 - 2.0, np.array([1.0]), tol=1e-14)
     >>> bool(abs(x[0] - 2**0.5) < 1e-12), rep.converged
     (True, True)
     """

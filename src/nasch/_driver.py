@@ -18,6 +18,18 @@ from ._measure import compute_gaps, measure_cars, measure_cells, measure_jams
 __all__ = ["run_replicas", "run_spacetime"]
 
 
+@njit(cache=True)
+def _private_buffer(words):
+    """A buffer of ``words`` uint64 with a cache line of padding on each side.
+
+    Small buffers of two threads can share a cache line (adjacent allocations, or adjacent
+    rows of one array). The generator state and its output buffer are rewritten every 32
+    cars, so sharing a line made two threads slower than one (false sharing, measured 0.75x).
+    The padding keeps each thread's words on lines of its own.
+    """
+    return np.empty(words + 16, dtype=np.uint64)[8 : 8 + words]
+
+
 @njit(cache=True, parallel=True)
 def run_replicas(
     pos, vel, states, last, length, vmax, mode, threshold, warmup, t0, t1, steps, every,
@@ -45,8 +57,9 @@ def run_replicas(
         src = pos[r].copy()
         dst = np.empty_like(src)
         v = vel[r].copy()
-        state = states[r]
-        rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+        state = _private_buffer(states[r].size).reshape(states[r].shape)
+        state[:] = states[r]
+        rbuf = _private_buffer(random_buffer_words())
         cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
         gaps = np.empty_like(src)
         idx = np.empty_like(src)
@@ -77,6 +90,7 @@ def run_replicas(
                         cluster_size, cluster_base,
                     )  # fmt: skip
         last[r] = prev
+        states[r] = state
         pos[r, :] = src
         vel[r, :] = v
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..lattice import INITS
 from ..params import ParameterError
 from ._common import positive_int, print_json
 
@@ -63,12 +64,16 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+def check_ring_arguments(args: argparse.Namespace) -> None:
+    """A named initial condition needs ``--length``; a configuration string brings its own."""
+    if args.length is None and args.init in INITS:
+        raise ParameterError("length must be given (--length, an integer >= 1)")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..simulate import simulate
 
-    if args.length is None and args.init in ("random", "random-velocities", "homogeneous",
-                                             "megajam"):  # fmt: skip
-        raise ParameterError("length must be given (--length, an integer >= 1)")
+    check_ring_arguments(args)
     result = simulate(
         args.vmax,
         args.p,

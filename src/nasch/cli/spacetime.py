@@ -6,9 +6,8 @@ import argparse
 
 import numpy as np
 
-from ..params import ParameterError
 from ._common import positive_int
-from .simulate import add_ring_arguments
+from .simulate import add_ring_arguments, check_ring_arguments
 
 
 def register(subparsers) -> None:
@@ -30,9 +29,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..simulate import spacetime
 
-    if args.length is None and args.init in ("random", "random-velocities", "homogeneous",
-                                             "megajam"):  # fmt: skip
-        raise ParameterError("length must be given (--length, an integer >= 1)")
+    check_ring_arguments(args)
     diagram = spacetime(
         args.vmax,
         args.p,

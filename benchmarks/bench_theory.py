@@ -20,9 +20,8 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from nasch.theory import _windows  # noqa: E402
+from nasch.theory import _windows, cluster  # noqa: E402
 from nasch.theory._cluster_system import cluster_system  # noqa: E402
-from nasch.theory.cluster import cluster  # noqa: E402
 
 DENSITIES = np.linspace(0.02, 0.98, 50)
 #: (vmax, n, budget in seconds from the issue, or None where "minutes are fine").

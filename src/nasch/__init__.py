@@ -8,9 +8,7 @@ The public API, by layer (data flows left to right)::
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from ._lazy import lazy_getattr
 from .estimates import Estimate
 from .goe import has_predecessor
 from .lattice import format_configuration, parse_configuration
@@ -37,9 +35,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    if name in ("theory", "exact", "sweeps", "figures", "report", "observables"):
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(
+    __name__,
+    {**_LAZY, **{m: m for m in ("theory", "exact", "sweeps", "figures", "report", "observables")}},
+)

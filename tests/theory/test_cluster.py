@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 
 from nasch.params import ParameterError
-from nasch.theory import _windows
+from nasch.theory import _windows, cluster
 from nasch.theory._cluster_system import cluster_system
 from nasch.theory._solve import ConvergenceError
-from nasch.theory.cluster import cluster
 
 DENSITIES = np.linspace(0.05, 0.95, 19)
 
@@ -349,7 +348,8 @@ def test_larger_clusters_keep_approaching_monte_carlo():
 
 @pytest.mark.parametrize("ordering", ["R1234", "R2341"])
 def test_n1_equals_the_mean_field_module(ordering):
-    mean_field = pytest.importorskip("nasch.theory.mean_field").mean_field
+    from nasch.theory import mean_field
+
     for vmax in (1, 2, 3):
         ours = cluster(vmax, 0.35, DENSITIES, n=1, ordering=ordering)
         theirs = mean_field(vmax, 0.35, DENSITIES, ordering=ordering)

@@ -7,7 +7,7 @@ import pytest
 
 from nasch import ParameterError
 from nasch.theory import correlation_function, correlation_length, exact_vmax1
-from nasch.theory.exact_vmax1 import _cluster2_map, pair_probabilities
+from nasch.theory._exact_vmax1 import _cluster2_map, pair_probabilities
 
 GRID = [(p, c) for p in (0.01, 0.25, 0.5, 0.9) for c in (0.05, 0.3, 0.5, 0.8)]
 

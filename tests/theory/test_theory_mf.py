@@ -8,7 +8,7 @@ import pytest
 
 from nasch import ParameterError
 from nasch.theory import mean_field
-from nasch.theory.mean_field import move_kernel
+from nasch.theory._mean_field import move_kernel
 
 GRID = [(p, c) for p in (0.0, 0.1, 0.5, 0.9) for c in (0.05, 0.3, 0.5, 0.77, 0.95)]
 

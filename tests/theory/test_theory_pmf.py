@@ -8,7 +8,7 @@ import pytest
 from nasch import ParameterError, has_predecessor
 from nasch.lattice import format_configuration
 from nasch.theory import exact_vmax1, mean_field, paradisical_mean_field
-from nasch.theory.paradisical import goe_patterns
+from nasch.theory._paradisical import goe_patterns
 
 
 def _images(length, vmax):

@@ -7,28 +7,24 @@ solver in :mod:`nasch.theory._solve`. ``METHODS`` maps the command-line names to
 
 from __future__ import annotations
 
-import importlib
-import sys
-import types
-from typing import Any
-
+from .._lazy import lazy_getattr
 from ._result import TheoryResult
 
-# Public name -> module that defines it. Loaded on first use so that importing nasch.theory
-# does not pay for every solver.
+# Public name -> private module that defines it. Loaded on first use so that importing
+# nasch.theory does not pay for every solver.
 _LAZY = {
-    "mean_field": "mean_field",
-    "paradisical_mean_field": "paradisical",
-    "cluster": "cluster",
-    "comf": "comf",
-    "comf_finite": "comf",
-    "exact_vmax1": "exact_vmax1",
-    "correlation_function": "exact_vmax1",
-    "correlation_length": "exact_vmax1",
-    "pair_probabilities": "exact_vmax1",
-    "goe_patterns": "paradisical",
-    "deterministic_flow": "deterministic",
-    "p1_stationary_flow": "deterministic",
+    "mean_field": "_mean_field",
+    "paradisical_mean_field": "_paradisical",
+    "cluster": "_cluster",
+    "comf": "_comf",
+    "comf_finite": "_comf",
+    "exact_vmax1": "_exact_vmax1",
+    "correlation_function": "_exact_vmax1",
+    "correlation_length": "_exact_vmax1",
+    "pair_probabilities": "_exact_vmax1",
+    "goe_patterns": "_paradisical",
+    "deterministic_flow": "_deterministic",
+    "p1_stationary_flow": "_deterministic",
 }
 
 #: Command-line method names -> public function names.
@@ -42,30 +38,7 @@ METHODS = {
 
 __all__ = ["METHODS", "TheoryResult", "get_method", *_LAZY]
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        module = importlib.import_module(f"{__name__}.{_LAZY[name]}")
-        return getattr(module, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-class _Package(types.ModuleType):
-    """This package, keeping a function where it shares its module's name.
-
-    Importing ``nasch.theory.mean_field`` (also indirectly) makes the import system bind the
-    submodule to the package attribute ``mean_field``, shadowing the function of that name
-    (likewise ``comf`` and ``cluster``); then ``from nasch.theory import mean_field`` would
-    depend on import order. Binding the function instead keeps it stable.
-    """
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if isinstance(value, types.ModuleType) and _LAZY.get(name) == name:
-            value = getattr(value, name, value)
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package
+__getattr__ = lazy_getattr(__name__, _LAZY)
 
 
 def get_method(name: str):

@@ -46,9 +46,9 @@ import numpy as np
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
 from ._densities import map_densities
+from ._mean_field import mean_field
 from ._result import TheoryResult
 from ._solve import ConvergenceError, solve
-from .mean_field import mean_field
 
 __all__ = ["goe_patterns", "has_predecessor", "paradisical_mean_field"]
 

@@ -46,9 +46,9 @@ import scipy.sparse.linalg
 
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
 from ._densities import map_densities
+from ._mean_field import mean_field
 from ._result import TheoryResult
 from ._solve import ConvergenceError, solve
-from .mean_field import mean_field
 
 __all__ = ["comf", "comf_finite"]
 

@@ -58,17 +58,20 @@ def test_vmax1_gap_and_jam_distributions_are_the_exact_chains():
     r = cluster(1, p, c, n=3)
     p10 = exact_p10(p, c)
     p00, p11, d = 1 - c - p10, c - p10, 1 - c
-    k = np.arange(1, r.gap_distribution.size)
+    k = np.arange(1, r.headway_distribution.size)
     # P_0 = P(1|1); P_k = P(0|1) P(0|0)^(k-1) P(1|0): the 2-cluster chain is exact.
     gaps = np.concatenate(([p11 / c], (p10 / c) * (p00 / d) ** (k - 1) * (p10 / d)))
-    np.testing.assert_allclose(r.gap_distribution, gaps, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(r.headway_distribution, gaps, atol=1e-12, rtol=0)
     jam_len = np.arange(1, r.jam_sizes.size + 1)
     np.testing.assert_allclose(
         r.jam_sizes, (p11 / c) ** (jam_len - 1) * (p10 / c), atol=1e-12, rtol=0
     )
     # The truncated tails are below 1e-16 and the mean gap is 1/c - 1.
-    assert abs(r.gap_distribution.sum() - 1) < 1e-14 and abs(r.jam_sizes.sum() - 1) < 1e-14
-    assert abs(np.dot(np.arange(r.gap_distribution.size), r.gap_distribution) - (1 / c - 1)) < 1e-12
+    assert abs(r.headway_distribution.sum() - 1) < 1e-14 and abs(r.jam_sizes.sum() - 1) < 1e-14
+    assert (
+        abs(np.dot(np.arange(r.headway_distribution.size), r.headway_distribution) - (1 / c - 1))
+        < 1e-12
+    )
 
 
 # -- n = 1 is mean-field theory ---------------------------------------------------------------
@@ -143,10 +146,11 @@ def test_consistency_density_and_residual(vmax, n, ordering):
         occ3 = r.cluster3_occupation
         assert abs(sum(occ3.values()) - 1) < 1e-12
         assert abs(occ3["100"] - occ3["001"]) < 1e-12 and abs(occ3["110"] - occ3["011"]) < 1e-12
-        assert abs(r.gap_distribution.sum() - 1) < 1e-12
+        assert abs(r.headway_distribution.sum() - 1) < 1e-12
         assert (
             abs(
-                np.dot(np.arange(r.gap_distribution.size), r.gap_distribution) - (1 / r.density - 1)
+                np.dot(np.arange(r.headway_distribution.size), r.headway_distribution)
+                - (1 / r.density - 1)
             )
             < 1e-9
         )

@@ -17,8 +17,10 @@ def test_vmax1_is_exact_and_solves_eq_comfv1(p, c):
     r, e = comf(1, p, c), exact_vmax1(1, p, c)
     assert r.residual <= 1e-10
     assert abs(r.flow - e.flow) < 1e-10
-    n = min(r.gap_distribution.size, e.gap_distribution.size)
-    assert np.max(np.abs(r.gap_distribution[:n] - e.gap_distribution[:n])) < 1e-10  # (gapdist)
+    n = min(r.headway_distribution.size, e.headway_distribution.size)
+    assert (
+        np.max(np.abs(r.headway_distribution[:n] - e.headway_distribution[:n])) < 1e-10
+    )  # (gapdist)
     if 0 < c < 1:
         for key, value in e.cluster3_occupation.items():
             assert abs(r.cluster3_occupation[key] - value) < 1e-10, key
@@ -26,7 +28,7 @@ def test_vmax1_is_exact_and_solves_eq_comfv1(p, c):
     assert np.max(np.abs(r.jam_sizes[:m] - e.jam_sizes[:m])) < 1e-10  # COMF = 2-cluster
     # Eq. (comfv1) as printed, with g = q (1 - P_0).
     q = 1 - p
-    pn = np.concatenate([r.gap_distribution, [0.0, 0.0]])
+    pn = np.concatenate([r.headway_distribution, [0.0, 0.0]])
     g = q * (1 - pn[0])
     gb = 1 - g
     assert abs(g - r.g[1]) < 1e-10
@@ -103,7 +105,7 @@ def test_orderings_limits_and_errors():
     assert np.array_equal(r.velocity_distribution, r.g)
     assert comf(2, 0.5, 1.0).flow == 0.0
     free = comf(2, 0.5, 0.0)
-    assert free.g.tolist() == [0.0, 0.5, 0.5] and free.gap_distribution is None
+    assert free.g.tolist() == [0.0, 0.5, 0.5] and free.headway_distribution is None
     for p in (0.0, 1.0):
         with pytest.raises(ParameterError, match=r"p must be in \(0, 1\)"):
             comf(2, p, 0.3)
@@ -141,7 +143,7 @@ def _brute_force_flow(length, cars, p):
 @pytest.mark.parametrize(("length", "cars", "p"), [(8, 3, 0.25), (10, 4, 0.5), (9, 6, 0.75)])
 def test_comf_finite_sum_rules_and_position_between_infinite_and_exact_ring(length, cars, p):
     r = comf_finite(p, cars / length, length=length)
-    pn = r.gap_distribution
+    pn = r.headway_distribution
     assert pn.size == length - cars + 1 and r.residual <= 1e-10
     assert abs(pn.sum() - 1) < 1e-12
     assert abs(np.arange(1, pn.size + 1) @ pn - length / cars) < 1e-10

@@ -24,12 +24,14 @@ def test_flow_pairs_and_gaps_match_printed_closed_forms(p, c):
     assert abs(pair["11"] - (c - y)) < 1e-12
     p0 = (2 * q * c - 1 + root) / (2 * q * c)  # Eq. (gapdist)
     ratio = p * (1 - p0) / (p0 + p * (1 - p0))
-    n = np.arange(1, r.gap_distribution.size)
-    assert r.gap_distribution[-1] < 1e-15
-    assert abs(r.gap_distribution[0] - p0) < 1e-12
-    assert np.max(np.abs(r.gap_distribution[1:] - p0 / p * ratio**n)) < 1e-12
-    assert abs(r.gap_distribution.sum() - 1) < 1e-14  # Eq. (COMFnorm)
-    assert abs(np.arange(1, r.gap_distribution.size + 1) @ r.gap_distribution - 1 / c) < 1e-12
+    n = np.arange(1, r.headway_distribution.size)
+    assert r.headway_distribution[-1] < 1e-15
+    assert abs(r.headway_distribution[0] - p0) < 1e-12
+    assert np.max(np.abs(r.headway_distribution[1:] - p0 / p * ratio**n)) < 1e-12
+    assert abs(r.headway_distribution.sum() - 1) < 1e-14  # Eq. (COMFnorm)
+    assert (
+        abs(np.arange(1, r.headway_distribution.size + 1) @ r.headway_distribution - 1 / c) < 1e-12
+    )
     # Stationary under one literal step of the 2-cluster master equation.
     assert r.residual < 1e-15
     assert abs(r.g[1] * c - r.flow) < 1e-15

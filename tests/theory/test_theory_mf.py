@@ -97,7 +97,7 @@ def test_edges_and_lists():
     assert mean_field(2, 0.0, 0.0).flow == 0.0 and mean_field(2, 0.0, 1e-9).g[2] > 1 - 1e-8
     r = mean_field(2, 0.3, 0.4)
     assert abs(sum(r.cluster3_occupation.values()) - 1) < 1e-14
-    assert abs(r.gap_distribution.sum() - 1) < 1e-14 and abs(r.jam_sizes.sum() - 1) < 1e-14
+    assert abs(r.headway_distribution.sum() - 1) < 1e-14 and abs(r.jam_sizes.sum() - 1) < 1e-14
 
 
 def test_fifty_densities_under_a_second():

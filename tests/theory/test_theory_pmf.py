@@ -111,7 +111,7 @@ def test_measure_against_direct_transfer_matrix_products(vmax, p, c):
         (np.linalg.matrix_power(empty, k) @ sum(car) @ right)[0] / (lam ** (k + 1) * right[0])
         for k in range(3 * vmax)
     ]
-    assert np.max(np.abs(np.array(gaps) - r.gap_distribution[: 3 * vmax])) < 1e-10
+    assert np.max(np.abs(np.array(gaps) - r.headway_distribution[: 3 * vmax])) < 1e-10
     # One MF step with this headway law reproduces the velocity densities.
     kern = np.zeros(vmax + 1)
     for v in range(vmax + 1):

@@ -25,7 +25,6 @@ _ARRAYS = {
     "g": "g",
     "velocity_distribution": "velocity",
     "headway_distribution": "headway",
-    "gap_distribution": "headway",
     "jam_sizes": "jam_size",
 }
 _SCALARS = ("flow", "mean_velocity", "correlation_length", "residual", "iterations")
@@ -72,8 +71,6 @@ def flatten_result(result: Any) -> dict[str, Any]:
             row[name] = int(value)
             continue
         stem = _ARRAYS.get(name, name)
-        if stem in ("headway",) and "headway_0" in row:
-            continue  # a result with both gap_distribution and headway_distribution
         _put(row, stem, value, stderr, 1 if name == "jam_sizes" else 0)
     # Stationarity check of a simulation: first vs second half in standard errors, and its
     # warnings, so that a table shows which points had not relaxed.

@@ -64,7 +64,7 @@ def cluster(
     -------
     TheoryResult or list of TheoryResult
         ``flow``, ``g`` (moves in the next step), ``velocity_distribution`` (in
-        ``ordering``), ``cluster3_occupation`` (Fig. 9), ``gap_distribution``,
+        ``ordering``), ``cluster3_occupation`` (Fig. 9), ``headway_distribution``,
         ``jam_sizes`` (Sec. 4.4), ``residual``, ``iterations``, ``seconds``;
         ``extra["cluster_probabilities"]`` has shape ``(S,) * n`` indexed by cell states
         left to right (cars move right), ``extra["n"]``.
@@ -221,7 +221,7 @@ def _result(system, c, x, residual, iterations) -> TheoryResult:
         ordering=system.ordering,
         residual=residual,
         iterations=iterations,
-        gap_distribution=measure.gap_distribution() if 0.0 < c < 1.0 else None,
+        headway_distribution=measure.headway_distribution() if 0.0 < c < 1.0 else None,
         cluster3_occupation=measure.occupation3(),
         jam_sizes=measure.jam_sizes() if 0.0 < c < 1.0 else None,
         extra={"cluster_probabilities": full.reshape((s,) * n), "n": n},

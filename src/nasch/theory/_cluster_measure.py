@@ -64,7 +64,7 @@ class ClusterMeasure:
             u = step @ u
         return np.array(out)
 
-    def gap_distribution(self) -> np.ndarray | None:
+    def headway_distribution(self) -> np.ndarray | None:
         """``P_k``: probability that a car has ``k`` empty cells in front, k = 0, 1, ..."""
         car = np.arange(self.s) > 0
         start = self._extend(self.marginal, car)

@@ -275,7 +275,7 @@ def _result(vmax, p, c, ordering, g, pn, residual, iterations, start) -> TheoryR
         residual=float(residual),
         iterations=int(iterations),
         seconds=time.perf_counter() - start,
-        gap_distribution=gaps,
+        headway_distribution=gaps,
         jam_sizes=jams,
         extra={"P_nv": pn} if pn is not None else {},
     )
@@ -321,7 +321,7 @@ def comf(
     Returns
     -------
     TheoryResult or list of TheoryResult
-        ``g`` (``g_alpha``), ``gap_distribution`` (``P_n = sum_v P_n(v)``), ``jam_sizes``
+        ``g`` (``g_alpha``), ``headway_distribution`` (``P_n = sum_v P_n(v)``), ``jam_sizes``
         (Eq. COMFjamdist), ``extra["P_nv"]``: ndarray, shape (n_max + 1, vmax), ``P_n(v)``.
 
     References
@@ -356,7 +356,9 @@ def comf(
             velocity_free[0, -1] = 1.0
             res = _result(vmax, p, c, ordering, g, velocity_free, 0.0, 0, start)
             # No headway distribution in the empty limit (every headway infinite).
-            return dataclasses.replace(res, gap_distribution=None, jam_sizes=None, extra={}), warm
+            return dataclasses.replace(
+                res, headway_distribution=None, jam_sizes=None, extra={}
+            ), warm
         # Continuation from the previous density (or from mean field at COLD, a good
         # enough start there): hops of at most a factor STEP, halved where Newton fails.
         c_from, x = warm if warm is not None else (max(c, COLD), None)
@@ -406,7 +408,7 @@ def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> Theo
     Returns
     -------
     TheoryResult
-        ``gap_distribution``: ``P_0 .. P_M``; ``extra["cars"]``, ``extra["length"]``.
+        ``headway_distribution``: ``P_0 .. P_M``; ``extra["cars"]``, ``extra["length"]``.
 
     References
     ----------
@@ -470,6 +472,6 @@ def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> Theo
         residual=max(report.residual, float(np.max(np.abs(matrix(x[0]) @ pn - pn)))),
         iterations=report.iterations,
         seconds=time.perf_counter() - start,
-        gap_distribution=pn,
+        headway_distribution=pn,
         extra={"cars": cars, "length": length},
     )

@@ -149,7 +149,7 @@ def _point(p: float, c: float, ordering: str) -> TheoryResult:
         residual=float(residual),
         iterations=0,
         seconds=time.perf_counter() - start,
-        gap_distribution=gap,
+        headway_distribution=gap,
         cluster3_occupation=occ,
         jam_sizes=jams,
         extra=extra,
@@ -192,7 +192,7 @@ def exact_vmax1(
     Returns
     -------
     TheoryResult or list of TheoryResult
-        ``flow`` Eq. (v1flow); ``gap_distribution`` Eq. (gapdist); ``jam_sizes`` from the
+        ``flow`` Eq. (v1flow); ``headway_distribution`` Eq. (gapdist); ``jam_sizes`` from the
         2-cluster measure; ``cluster3_occupation`` of the Markov measure; ``extra``:
         ``pair_probabilities`` (Eq. 2clustsol1), ``fugacity``, ``lambda_plus``,
         ``lambda_minus``, ``correlation_length``. ``residual``: max-norm of one step of the

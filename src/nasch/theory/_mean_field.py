@@ -136,7 +136,7 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
         residual=residual,
         iterations=0,
         seconds=time.perf_counter() - start,
-        gap_distribution=c * d ** np.arange(n_gap) if n_gap <= MAX_TAIL else None,
+        headway_distribution=c * d ** np.arange(n_gap) if n_gap <= MAX_TAIL else None,
         cluster3_occupation=occ,
         jam_sizes=d * c ** np.arange(n_jam) if c < 1.0 and n_jam <= MAX_TAIL else None,
         extra={"c_v": c * pi},
@@ -173,7 +173,7 @@ def mean_field(
     -------
     TheoryResult or list of TheoryResult
         ``extra["c_v"]``: densities ``c_v`` of cars with velocity ``v`` (shape (vmax + 1,)).
-        ``gap_distribution``: ``c d^n``; ``jam_sizes``: ``d c^(n-1)``;
+        ``headway_distribution``: ``c d^n``; ``jam_sizes``: ``d c^(n-1)``;
         ``cluster3_occupation``: products of ``c`` and ``d``.
 
     References

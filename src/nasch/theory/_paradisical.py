@@ -165,7 +165,7 @@ def _point(vmax, p, c, ordering, warm):
         res = TheoryResult(
             method="pmf", vmax=vmax, p=p, density=c, flow=r.flow, g=r.g,
             velocity_distribution=velocity, ordering=ordering, residual=r.residual,
-            seconds=time.perf_counter() - start, gap_distribution=r.gap_distribution,
+            seconds=time.perf_counter() - start, headway_distribution=r.headway_distribution,
             jam_sizes=r.jam_sizes, cluster3_occupation=r.cluster3_occupation,
         )  # fmt: skip
         return res, warm
@@ -243,7 +243,7 @@ def _point(vmax, p, c, ordering, warm):
         residual=res,
         iterations=iterations,
         seconds=time.perf_counter() - start,
-        gap_distribution=np.array(gaps),
+        headway_distribution=np.array(gaps),
         cluster3_occupation=meas.occupation3(),
         jam_sizes=jams,
         extra={"c_v": meas.c_v, "weights": meas.x, "transfer_matrix": meas.matrix},

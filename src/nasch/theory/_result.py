@@ -35,7 +35,7 @@ class TheoryResult:
         Solver iterations (0 for a closed form).
     seconds : float
         Wall time of this density point.
-    gap_distribution : ndarray or None
+    headway_distribution : ndarray or None
         ``P_n``, probability that a car has ``n`` empty cells in front, ``n = 0, 1, ...``
         (truncated where the tail is below 1e-16).
     cluster3_occupation : dict or None
@@ -57,7 +57,7 @@ class TheoryResult:
     residual: float = 0.0
     iterations: int = 0
     seconds: float = 0.0
-    gap_distribution: np.ndarray | None = None
+    headway_distribution: np.ndarray | None = None
     cluster3_occupation: dict[str, float] | None = None
     jam_sizes: np.ndarray | None = None
     extra: dict[str, Any] = field(default_factory=dict)
@@ -83,8 +83,8 @@ class TheoryResult:
             "iterations": int(self.iterations),
             "seconds": float(self.seconds),
         }
-        if self.gap_distribution is not None:
-            out["headway_distribution"] = [float(x) for x in self.gap_distribution]
+        if self.headway_distribution is not None:
+            out["headway_distribution"] = [float(x) for x in self.headway_distribution]
         if self.cluster3_occupation is not None:
             out["cluster3_occupation"] = {k: float(v) for k, v in self.cluster3_occupation.items()}
         if self.jam_sizes is not None:

@@ -105,7 +105,7 @@ def options_for(kind: str, options: dict[str, Any]) -> dict[str, Any]:
 
 def write_table(table, out: Path) -> Path:
     """Write ``table`` to ``out`` (.csv or .parquet) atomically."""
-    from ..sweeps import atomic_write
+    from .._io import atomic_write
 
     suffix = out.suffix.lower()
     if suffix == ".csv":

@@ -4,14 +4,18 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
-from matplotlib.figure import Figure
 
 from .. import figures as F
 from ._data import GOE_CONFIG, ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX
+
+if TYPE_CHECKING:
+    # matplotlib is imported by nasch.figures only; here it is just a type name.
+    from matplotlib.figure import Figure
 
 __all__ = ["FIGURES", "FigureJob"]
 

@@ -1,10 +1,9 @@
-"""The on-disk cache of finished sweep points, and atomic file writes.
+"""The on-disk cache of finished sweep points.
 
 One JSON file per finished point, named by a hash of the point, the base seed and the
-package version. Every file is written to a temporary name in the same directory and then
-renamed with :func:`os.replace`, which is atomic on POSIX and Windows: an interrupted run
-leaves either the old file, the new file, or a stray ``.tmp`` file that no reader opens,
-never a half-written result.
+package version, written by :func:`nasch._io.atomic_write`: an interrupted run leaves the old
+file, the new file or nothing, never a half-written result. ``atomic_write`` is re-exported
+here because :mod:`nasch.sweeps` has it in its public API.
 """
 
 from __future__ import annotations
@@ -12,32 +11,13 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from .._io import atomic_write
 from ._points import Point
 
 __all__ = ["PointCache", "atomic_write"]
-
-
-def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file, fsync, :func:`os.replace`)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(data, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        # Ctrl-C or a full disk: leave no temporary file behind.
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 class PointCache:

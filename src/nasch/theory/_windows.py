@@ -20,14 +20,15 @@ so ``P.reshape((S,) * n)[s0, s1, ...]`` indexes cells left to right (cars move r
 from __future__ import annotations
 
 import functools
+import io
 import os
-import tempfile
 from pathlib import Path
 
 import numba
 import numpy as np
 import scipy.sparse
 
+from .._io import atomic_write
 from ..params import ParameterError
 
 __all__ = [
@@ -202,13 +203,11 @@ def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray
             pass  # a damaged cache file is rebuilt below
     entries = _enumerate(n, vmax, ordering)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        # Write to a temporary file in the same directory and rename: readers never see a
-        # half-written cache, and concurrent writers just replace each other's equal result.
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **entries)
-        os.replace(tmp, path)
+        # Atomic: readers never see a half-written cache, and concurrent writers just
+        # replace each other's equal result.
+        buffer = io.BytesIO()
+        np.savez(buffer, **entries)
+        atomic_write(path, buffer.getvalue())
     except OSError:
         pass  # an unwritable cache costs time, not correctness
     return entries

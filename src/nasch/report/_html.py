@@ -1,26 +1,62 @@
-"""The report's index.html: figures, claims table, sweeps and their run times."""
+"""The report's index.html, rendered from a Jinja2 template with autoescape on.
+
+:func:`render_index` turns the report's results into plain rows of text (numbers formatted,
+missing fields empty) and renders :data:`._template.INDEX` with them; the template escapes
+every inserted text, so a claim, message or file name cannot inject markup.
+"""
 
 from __future__ import annotations
 
-from html import escape
+from collections.abc import Mapping
 from typing import Any
+
+from ._template import INDEX
 
 __all__ = ["render_index"]
 
-_CSS = """
-body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;width:100%;font-size:90%}
-td,th{border:1px solid #bbb;padding:4px 6px;vertical-align:top;text-align:left}
-th{background:#eee} figure{margin:1.5em 0} img{max-width:100%;border:1px solid #ddd}
-.holds{background:#e3f6e3} .partly{background:#fff4d6} .fails{background:#fbe0e0}
-.na{background:#eee;color:#666} .note{background:#fff8e0;padding:.6em;border:1px solid #eb3}
-"""
+#: Row colour of each verdict on the page.
+_VERDICT_CSS = {"holds": "holds", "partly": "partly", "does not hold": "fails"}
 
 
-def _verdict_class(verdict: str) -> str:
-    if verdict.startswith("not available"):
-        return "na"
-    return {"holds": "holds", "partly": "partly", "does not hold": "fails"}.get(verdict, "")
+def _template():
+    # jinja2 ships with dask's distributed, a dependency of the report; imported here so that
+    # importing nasch.report stays cheap.
+    import jinja2
+
+    env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
+    return env.from_string(INDEX)
+
+
+def _field(obj: Any, name: str, default: Any = None) -> Any:
+    """``obj[name]`` of a mapping, else ``obj.name``; ``default`` when absent."""
+    if isinstance(obj, Mapping):
+        return obj.get(name, default)
+    return getattr(obj, name, default)
+
+
+def _verdict_key(verdict: str) -> str:
+    return "not available" if verdict.startswith("not available") else verdict
+
+
+def _claim_row(claim: Any) -> dict[str, str]:
+    row = {k: str(_field(claim, k, "")) for k in ("section", "claim", "computed", "numbers")}
+    verdict = str(claim.verdict)
+    css = "na" if _verdict_key(verdict) == "not available" else _VERDICT_CSS.get(verdict, "")
+    return {**row, "verdict": verdict, "css": css}
+
+
+def _figure_row(fig: Any) -> dict[str, Any]:
+    fields = ("stem", "title", "caption", "missing")
+    return {**{k: str(_field(fig, k) or "") for k in fields}, "files": _field(fig, "files")}
+
+
+def _sweep_row(sweep: Mapping[str, Any]) -> dict[str, str]:
+    text = ("name", "purpose", "parameters", "points", "cached", "computed", "failed",
+            "executor", "table", "missing")  # fmt: skip
+    row = {k: "" if sweep.get(k) is None else str(sweep[k]) for k in text}
+    for k in ("seconds", "compute_seconds"):
+        row[k] = f"{sweep.get(k) or 0:.1f}"
+    return row
 
 
 def render_index(
@@ -30,89 +66,47 @@ def render_index(
     seed: int,
     executor: str,
     seconds: float,
-    figures: list[dict[str, Any]],
+    figures: list[Any],
     claims: list[Any],
     sweeps: list[dict[str, Any]],
     files: dict[str, str],
 ) -> str:
-    """The HTML text. ``figures``: dicts with stem, title, caption and either ``files``
-    (png, svg, csv: paths relative to the report) or ``missing`` (the reason)."""
-    e = escape
-    out = [
-        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        "<title>nasch: reproduction of 'The Nagel-Schreckenberg model revisited' "
-        "(A. Schadschneider)</title>",
-        f"<style>{_CSS}</style></head><body>",
-        "<h1>Reproduction report: the Nagel-Schreckenberg model revisited</h1>",
-        f"<p>nasch {e(version)} &middot; size <b>{e(size['name'])}</b> &middot; base seed "
-        f"{seed} &middot; {e(executor)} &middot; total {seconds:.1f} s</p>",
-    ]
-    if size.get("note"):
-        out.append(f"<p class='note'>{e(size['note'])}.</p>")
+    """The report's HTML text.
+
+    Parameters
+    ----------
+    version, size, seed, executor, seconds
+        The header: package version, :meth:`Size.to_dict`, base seed, where the sweeps ran
+        and the total run time.
+    figures : list
+        :class:`~nasch.report._stages.FigureOutcome` or dicts with ``stem``, ``title``,
+        ``caption`` and either ``files`` (``png``, ``svg``, ``csv``: paths relative to the
+        report) or ``missing`` (the reason).
+    claims : list of Claim
+    sweeps : list of dict
+        The rows of ``sweeps.csv``.
+    files : dict
+        Link text -> path of the report's other files.
+
+    Returns
+    -------
+    str
+        The page; every inserted text is HTML-escaped.
+    """
+    rows = [_claim_row(c) for c in claims]
     counts: dict[str, int] = {}
-    for c in claims:
-        key = "not available" if c.verdict.startswith("not available") else c.verdict
-        counts[key] = counts.get(key, 0) + 1
-    summary = ", ".join(f"{v} {e(k)}" for k, v in counts.items())
-    out += [
-        "<h2>Claims</h2>",
-        f"<p>{len(claims)} claims: {summary}.</p>",
-    ]
-    against = [c for c in claims if c.verdict in ("does not hold", "partly")]
-    if against:
-        out.append("<p>Where our numbers disagree with the paper, in full or in part:</p><ul>")
-        out += [
-            f"<li><b>{e(c.section)}</b> {e(c.claim)} &mdash; {e(c.verdict)}: {e(c.numbers)}</li>"
-            for c in against
-        ]
-        out.append("</ul>")
-    out += [
-        "<table><tr><th>Section</th><th>Claim</th><th>What was computed</th>"
-        "<th>Numbers</th><th>Verdict</th></tr>",
-    ]
-    for c in claims:
-        out.append(
-            f"<tr class='{_verdict_class(c.verdict)}'><td>{e(c.section)}</td><td>{e(c.claim)}</td>"
-            f"<td>{e(c.computed)}</td><td>{e(c.numbers)}</td><td>{e(c.verdict)}</td></tr>"
-        )
-    out.append("</table>")
-    out.append("<h2>Figures</h2>")
-    for fig in figures:
-        out.append(f"<figure id='{e(fig['stem'])}'><h3>{e(fig['title'])}</h3>")
-        if "files" in fig:
-            f = fig["files"]
-            out.append(f"<img src='{e(f['png'])}' alt='{e(fig['title'])}'>")
-            links = " &middot; ".join(
-                f"<a href='{e(f[k])}'>{k.upper()}</a>" for k in ("svg", "png", "csv")
-            )
-            out.append(f"<figcaption>{e(fig['caption'])} [{links}]</figcaption>")
-        else:
-            out.append(
-                f"<p class='na'>{e(fig['caption'])}<br>not available: {e(fig['missing'])}</p>"
-            )
-        out.append("</figure>")
-    out += [
-        "<h2>Sweeps</h2>",
-        "<table><tr><th>Sweep</th><th>Purpose</th><th>Parameters</th><th>Points</th>"
-        "<th>Cached</th><th>Computed</th><th>Failed points</th><th>Wall time (s)</th>"
-        "<th>Compute time (s, sum)</th><th>Ran on</th><th>Table</th></tr>",
-    ]
-    for s in sweeps:
-        link = f"<a href='{e(s['table'])}'>CSV</a>" if s.get("table") else e(s.get("missing", ""))
-        out.append(
-            f"<tr><td>{e(s['name'])}</td><td>{e(s['purpose'])}</td>"
-            f"<td>{e(s.get('parameters', ''))}</td><td>{s['points']}</td>"
-            f"<td>{s.get('cached', '')}</td><td>{s.get('computed', '')}</td>"
-            f"<td>{e(str(s.get('failed', '')))}</td><td>{s.get('seconds', 0):.1f}</td>"
-            f"<td>{s.get('compute_seconds', 0):.1f}</td><td>{e(s.get('executor', ''))}</td>"
-            f"<td>{link}</td></tr>"
-        )
-    out.append("</table>")
-    out.append("<h2>Parameters</h2><table>")
-    for k, v in size.items():
-        out.append(f"<tr><th>{e(k)}</th><td>{e(str(v))}</td></tr>")
-    out.append("</table><h2>Files</h2><ul>")
-    for name, path in files.items():
-        out.append(f"<li><a href='{e(path)}'>{e(name)}</a></li>")
-    out.append("</ul></body></html>\n")
-    return "\n".join(out)
+    for row in rows:
+        counts[_verdict_key(row["verdict"])] = counts.get(_verdict_key(row["verdict"]), 0) + 1
+    return _template().render(
+        version=version,
+        size={k: str(v) for k, v in size.items()},
+        seed=seed,
+        executor=executor,
+        seconds=f"{seconds:.1f}",
+        summary=", ".join(f"{n} {k}" for k, n in counts.items()),
+        claims=rows,
+        against=[r for r in rows if r["verdict"] in ("does not hold", "partly")],
+        figures=[_figure_row(f) for f in figures],
+        sweeps=[_sweep_row(s) for s in sweeps],
+        files=files,
+    )

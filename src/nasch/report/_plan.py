@@ -50,8 +50,8 @@ SIZES = {
     "tiny": Size(
         "tiny", length=200, warmup=500, steps=1000, replicas=4, slow_warmup=1000, step=0.25,
         xi_p=(0.05, 0.2), clusters=(1, 2, 3), spacetime=(60, 60),
-        note="smoke-test size: rings of 200 cells, 4 x 1000 measured steps, 3 densities, "
-        "clusters n <= 3; the numbers are rough",
+        note="smoke-test size: rings of 200 cells, 4 x 1000 measured steps, 4 densities "
+        "(8 at vmax=1), clusters n <= 3; the numbers are rough",
     ),
     "quick": Size(
         "quick", length=1000, warmup=4000, steps=10000, replicas=8, slow_warmup=20000,

@@ -1,0 +1,252 @@
+"""The report's named stages: plan → sweeps → tables → figures → claims → page.
+
+Each stage is a function with explicit inputs and outputs, so a test can run one alone on
+data of its own; :func:`nasch.report.reproduce` is their composition. Every file goes through
+:func:`nasch._io.atomic_write`.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from .._io import atomic_write
+from ..figures import save_figure
+from ..sweeps import run_sweep
+from ._claims import Claim, evaluate_claims
+from ._data import (
+    ReportData,
+    goe_table,
+    p1_exhaustive,
+    p1_series,
+    report_point,
+    spacetime_data,
+    xi_theory,
+)
+from ._figures import FIGURES, FigureJob
+from ._html import render_index
+from ._plan import Size, SweepSpec, check_size, describe, sweep_plan
+
+__all__ = [
+    "FigureOutcome",
+    "Plan",
+    "SweepRun",
+    "stage_claims",
+    "stage_figures",
+    "stage_page",
+    "stage_plan",
+    "stage_sweeps",
+    "stage_tables",
+]
+
+#: Files of the report that are not figures or sweep tables (link text -> path).
+FILES = {"claims table (CSV)": "claims.csv", "sweep run times (CSV)": "sweeps.csv"}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a report computes and where it goes: directory, size, base seed, sweeps."""
+
+    out: Path
+    size: Size
+    seed: int
+    sweeps: list[SweepSpec]
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """One sweep's outcome: its table, or why there is none."""
+
+    spec: SweepSpec
+    table: pd.DataFrame | None = None
+    missing: str | None = None
+
+
+@dataclass(frozen=True)
+class FigureOutcome:
+    """One figure of the page: ``files`` (png, svg, csv paths relative to the report) when
+    drawn, else ``missing`` (the reason)."""
+
+    stem: str
+    title: str
+    caption: str
+    files: dict[str, str] | None = None
+    missing: str | None = None
+
+    @property
+    def status(self) -> str:
+        """``"ok"`` or ``"not available: <reason>"``."""
+        return "ok" if self.missing is None else f"not available: {self.missing}"
+
+
+def _reason(exc: Exception) -> str:
+    # A LookupError's message is the reason itself (e.g. "sweep x did not run").
+    text = str(exc) if isinstance(exc, LookupError) else f"{type(exc).__name__}: {exc}"
+    return text.strip("'")
+
+
+def _csv(table: pd.DataFrame) -> str:
+    return table.to_csv(index=False)
+
+
+def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
+    """The plan of a report at ``size`` with base ``seed``, written to ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Report directory (not created here).
+    size : str or Size
+        ``"tiny"``, ``"quick"``, ``"full"`` or a :class:`Size`.
+    seed : int
+        Base seed of every sweep.
+
+    Returns
+    -------
+    Plan
+    """
+    spec_size = check_size(size)
+    return Plan(out=Path(out), size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
+
+
+def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[SweepRun]:
+    """Run every sweep of ``plan`` on ``client``, cached in ``plan.out / "cache"``.
+
+    A sweep that fails as a whole becomes a :class:`SweepRun` with ``missing`` set; a point
+    that fails is an error row of its table.
+    """
+    runs = []
+    for spec in plan.sweeps:
+        try:
+            table = run_sweep(
+                spec.points,
+                func=report_point,
+                seed=plan.seed,
+                client=client,
+                cache_dir=plan.out / "cache",
+                progress=progress,
+                name=spec.name,
+            )
+        except Exception as exc:
+            runs.append(SweepRun(spec, missing=f"sweep {spec.name} failed: {_reason(exc)}"))
+            continue
+        runs.append(SweepRun(spec, table=table))
+    return runs
+
+
+def _failed(table: pd.DataFrame) -> int | str:
+    """The number of error rows, with the first error when there are any."""
+    failed = int(table["error"].notna().sum()) if "error" in table else 0
+    if not failed:
+        return 0
+    first = table.loc[table["error"].notna(), ["kind", "density", "error"]].iloc[0]
+    return f"{failed} (e.g. {first['kind']} c={first['density']:g}: {first['error'][:120]})"
+
+
+def sweep_row(run: SweepRun, table_path: str | None) -> dict[str, Any]:
+    """The row of ``sweeps.csv`` and of the page's sweep table for one sweep."""
+    spec = run.spec
+    row: dict[str, Any] = {
+        "name": spec.name,
+        "purpose": spec.purpose,
+        "parameters": describe(spec.points),
+        "points": len(spec.points),
+    }
+    if run.table is None:
+        return {**row, "missing": run.missing}
+    row.update(run.table.attrs["sweep"])
+    row["compute_seconds"] = float(run.table["seconds"].sum()) if len(run.table) else 0.0
+    return {**row, "failed": _failed(run.table), "table": table_path}
+
+
+def _extras(data: ReportData, progress: bool) -> None:
+    """The data that are not sweep rows; a failure is recorded in ``data.missing``."""
+    jobs = {
+        "spacetime": lambda: spacetime_data(data.size, data.seed),
+        "p1_series": p1_series,
+        "goe": goe_table,
+        "p1_exhaustive": lambda: p1_exhaustive(data.size),
+        "xi_theory": xi_theory,
+    }
+    for name, job in jobs.items():
+        try:
+            data.extras[name] = job()
+        except Exception as exc:
+            data.missing[name] = _reason(exc)
+            if progress:
+                print(f"nasch reproduce: {name} not available: {exc}", file=sys.stderr)
+
+
+def stage_tables(
+    plan: Plan, runs: list[SweepRun], *, progress: bool = True
+) -> tuple[ReportData, list[dict[str, Any]]]:
+    """Write ``tables/<sweep>.csv`` and ``sweeps.csv``; gather the data of figures and claims.
+
+    Returns
+    -------
+    data : ReportData
+        The sweep tables (failed sweeps in ``missing``) and the extra data.
+    sweeps : list of dict
+        One row per sweep (:func:`sweep_row`), as written to ``sweeps.csv``.
+    """
+    data = ReportData(size=plan.size, seed=plan.seed)
+    rows = []
+    for run in runs:
+        path = None
+        if run.table is not None:
+            data.tables[run.spec.name] = run.table
+            path = f"tables/{run.spec.name}.csv"
+            atomic_write(plan.out / path, _csv(run.table))
+        else:
+            data.missing[run.spec.name] = run.missing
+        rows.append(sweep_row(run, path))
+    atomic_write(plan.out / "sweeps.csv", _csv(pd.DataFrame(rows)))
+    _extras(data, progress)
+    return data, rows
+
+
+def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
+    """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data)."""
+    note = job.note(data)
+    caption = f"{job.caption} [{note}]" if note else job.caption
+    try:
+        fig, table = job.build(data)
+        save_figure(fig, out / "figures" / job.stem)
+        atomic_write(out / "figures" / f"{job.stem}.csv", _csv(table))
+    except Exception as exc:
+        return FigureOutcome(job.stem, job.title, caption, missing=_reason(exc))
+    files = {k: f"figures/{job.stem}.{k}" for k in ("png", "svg", "csv")}
+    return FigureOutcome(job.stem, job.title, caption, files=files)
+
+
+def stage_figures(plan: Plan, data: ReportData) -> list[FigureOutcome]:
+    """Every figure of :data:`~nasch.report.FIGURES`; one that cannot be drawn says why."""
+    return [draw_figure(job, data, plan.out) for job in FIGURES]
+
+
+def stage_claims(plan: Plan, data: ReportData) -> list[Claim]:
+    """Evaluate every claim and write ``claims.csv``."""
+    claims = evaluate_claims(data)
+    atomic_write(plan.out / "claims.csv", _csv(pd.DataFrame([asdict(c) for c in claims])))
+    return claims
+
+
+def stage_page(
+    plan: Plan,
+    *,
+    version: str,
+    executor: str,
+    seconds: float,
+    figures: list[FigureOutcome],
+    claims: list[Claim],
+    sweeps: list[dict[str, Any]],
+) -> Path:
+    """Write ``index.html``; returns its path."""
+    html = render_index(version=version, size=plan.size.to_dict(), seed=plan.seed,
+                        executor=executor, seconds=seconds, figures=figures, claims=claims,
+                        sweeps=sweeps, files=FILES)  # fmt: skip
+    return atomic_write(plan.out / "index.html", html)

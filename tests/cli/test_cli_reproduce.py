@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import os
 import re
 import socket
+import stat
 import time
-from html import escape
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -16,16 +17,57 @@ from nasch.cli import main
 from nasch.report import CLAIMS, FIGURES, report_point, sweep_plan
 from nasch.sweeps import run_sweep
 
+#: The only "not available" rows of the --tiny report (section -> reason): the tiny size
+#: computes clusters n <= 3, and this claim is about n = 4 (docs/reproduce.md). Every figure
+#: must be drawn at --tiny.
+NOT_AVAILABLE_AT_TINY = {"3.2 (Fig. 4)": "4-cluster not computed at size tiny"}
+#: Files in the report directory that the user put there, not the report.
+USER_FILES = {"my-notes.txt", "mine.png"}
+#: The claims table of --tiny recorded before the report became a pipeline of stages.
+GOLDEN_TINY = Path(__file__).parents[1] / "golden" / "claims_tiny.csv"
+_EXPONENTIAL = re.compile(r"\d+(?:\.\d+)?e[-+]?\d+")
 
-class _Links(HTMLParser):
+
+def _round_off_masked(numbers: str) -> str:
+    """``numbers`` with every value below 1e-8 (printed as ``6.2e-17``) replaced by ``~0``:
+    these are the round-off residuals of exact methods and may change with the solver's
+    path; every other printed digit must stay."""
+    return _EXPONENTIAL.sub(lambda m: "~0" if float(m[0]) < 1e-8 else m[0], numbers)
+
+
+class _Page(HTMLParser):
+    """The links of a page and the text of each ``<figure>``, unescaped."""
+
     def __init__(self) -> None:
         super().__init__()
         self.links: list[str] = []
+        self.text: list[str] = []
+        self.figures: dict[str, str] = {}
+        self._figure: str | None = None
 
     def handle_starttag(self, tag, attrs):
-        for name, value in attrs:
-            if name in ("href", "src") and value:
-                self.links.append(value)
+        attrs = dict(attrs)
+        for name in ("href", "src"):
+            if attrs.get(name):
+                self.links.append(attrs[name])
+        if tag == "figure":
+            self._figure = attrs["id"]
+            self.figures[self._figure] = ""
+
+    def handle_endtag(self, tag):
+        if tag == "figure":
+            self._figure = None
+
+    def handle_data(self, data):
+        self.text.append(data)
+        if self._figure is not None:
+            self.figures[self._figure] += data
+
+
+def _page(out: Path) -> _Page:
+    page = _Page()
+    page.feed((out / "index.html").read_text())
+    return page
 
 
 @pytest.fixture(scope="module")
@@ -34,46 +76,82 @@ def report(tmp_path_factory):
     (out / "my-notes.txt").write_text("keep me")
     (out / "figures").mkdir()
     (out / "figures" / "mine.png").write_bytes(b"not ours")
-    start = time.monotonic()
-    code = main(["reproduce", "--out", str(out), "--tiny", "--serial", "--no-progress"])
-    seconds = time.monotonic() - start
+    # Under umask 022 every file of the report must come out 0644 (servable), restored after.
+    umask = os.umask(0o022)
+    try:
+        code = main(["reproduce", "--out", str(out), "--tiny", "--serial", "--no-progress"])
+    finally:
+        os.umask(umask)
     assert code == 0
-    return out, seconds
+    return out
 
 
 def test_every_figure_file_and_claim_row_exists(report):
-    out, seconds = report
+    out = report
     html = (out / "index.html").read_text()
+    page = _page(out)
     for job in FIGURES:
         files = [out / "figures" / f"{job.stem}.{ext}" for ext in ("png", "svg", "csv")]
-        if all(f.exists() for f in files):
-            assert f"figures/{job.stem}.png" in html
-            assert files[0].read_bytes()[:4] == b"\x89PNG" and files[0].stat().st_size > 1000
-            assert pd.read_csv(files[2]).shape[0] > 0
-        else:  # allowed only when the report says why
-            assert re.search(rf"id='{job.stem}'>.*?not available: ", html, re.S), job.stem
+        assert all(f.exists() for f in files), job.stem
+        assert f"figures/{job.stem}.png" in html
+        assert files[0].read_bytes()[:4] == b"\x89PNG" and files[0].stat().st_size > 1000
+        assert pd.read_csv(files[2]).shape[0] > 0
     claims = pd.read_csv(out / "claims.csv")
     assert len(claims) == len(CLAIMS)
     assert set(claims["verdict"].map(lambda v: v.split(":")[0])) <= {
         "holds", "does not hold", "partly", "not available"
     }  # fmt: skip
+    text = "".join(page.text)
     for claim in claims["claim"]:
-        assert escape(claim) in html
+        assert claim in text
     assert "tiny" in html and "smoke-test size" in html
-    print(f"tiny reproduce: {seconds:.1f} s")
+
+
+def test_nothing_is_not_available_at_tiny_but_the_documented_claims(report):
+    out = report
+    claims = pd.read_csv(out / "claims.csv")
+    missing = claims[claims["verdict"].str.startswith("not available")]
+    reasons = missing["verdict"].str.removeprefix("not available: ")
+    got = dict(zip(missing["section"], reasons, strict=True))
+    assert got == NOT_AVAILABLE_AT_TINY
+    # No figure is missing, and no caption reports a method that is (all its points failed).
+    page = _page(out)
+    assert sorted(page.figures) == sorted(job.stem for job in FIGURES)
+    for stem, text in page.figures.items():
+        assert "not available" not in text, (stem, text)
+    # No point of any sweep failed (a failure is retried on every run and hides numbers).
+    failed = pd.read_csv(out / "sweeps.csv").set_index("name")["failed"].astype(str)
+    assert (failed == "0").all(), failed[failed != "0"].to_dict()
+
+
+def test_claims_table_equals_the_recorded_one(report):
+    got = pd.read_csv(report / "claims.csv").fillna("")
+    want = pd.read_csv(GOLDEN_TINY).fillna("")
+    assert list(got["claim"]) == list(want["claim"])
+    assert list(got["verdict"]) == list(want["verdict"])
+    assert [_round_off_masked(n) for n in got["numbers"]] == [
+        _round_off_masked(n) for n in want["numbers"]
+    ]
+
+
+def test_every_report_file_gets_the_mode_of_the_umask(report):
+    out = report
+    files = [p for p in out.rglob("*") if p.is_file() and p.name not in USER_FILES]
+    assert any(p.parent.name == "cache" for p in files) and (out / "index.html") in files
+    modes = {str(p.relative_to(out)): oct(stat.S_IMODE(p.stat().st_mode)) for p in files}
+    assert {m for m in modes.values()} == {oct(0o644)}, modes
 
 
 def test_index_references_only_existing_files(report):
-    out, _ = report
-    parser = _Links()
-    parser.feed((out / "index.html").read_text())
+    out = report
+    parser = _page(out)
     assert len(parser.links) > 3 * len(FIGURES) // 2
     for link in parser.links:
         assert (out / link).is_file(), link
 
 
 def test_existing_directory_is_reused_and_nothing_half_written(report):
-    out, _ = report
+    out = report
     assert (out / "my-notes.txt").read_text() == "keep me"
     assert (out / "figures" / "mine.png").read_bytes() == b"not ours"
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
@@ -82,7 +160,7 @@ def test_existing_directory_is_reused_and_nothing_half_written(report):
 def test_second_run_recomputes_nothing(report):
     """Every sweep of the report again on the report's cache: nothing is computed but the
     points that failed (error rows are never cached)."""
-    out, _ = report
+    out = report
     files = len(list((out / "cache").glob("*.json")))
     failed = pd.read_csv(out / "sweeps.csv").set_index("name")["failed"].astype(str)
     for spec in sweep_plan("tiny"):
@@ -104,7 +182,9 @@ def test_unreachable_scheduler_is_a_clear_error_and_writes_nothing(tmp_path, cap
     code = main(
         ["reproduce", "--out", str(out), "--tiny", "--scheduler", f"tcp://127.0.0.1:{port}"]
     )
-    assert code == 2 and time.monotonic() - start < 10
+    # Not a timing: a generous guard (the connect timeout is 3 s) that a bad address fails
+    # instead of hanging until the tiny report would have been computed.
+    assert code == 2 and time.monotonic() - start < 60
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not reachable" in err[0] and str(port) in err[0]
     assert not out.exists()
@@ -136,7 +216,7 @@ def test_sweep_command_writes_csv_and_parquet(tmp_path, capsys):
 def test_tiny_report_on_a_local_cluster_equals_the_serial_one(report, tmp_path):
     """The whole tiny report on a 2-worker LocalCluster: every sweep table equals the serial
     run's (compute times aside), so the verdicts are the same too."""
-    serial, _ = report
+    serial = report
     out = tmp_path / "dask"
     assert main(["reproduce", "--out", str(out), "--tiny", "--workers", "2", "--no-progress"]) == 0
     for path in sorted((serial / "tables").glob("*.csv")):

@@ -3,14 +3,43 @@ not, missing data is 'not available' with its reason; the plan's sizes are consi
 
 from __future__ import annotations
 
+import ast
+import re
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
 
+import nasch.report
 from nasch.params import ParameterError
-from nasch.report import CLAIMS, SIZES, ReportData, check_size, evaluate_claims, sweep_plan
+from nasch.report import (
+    CLAIMS,
+    FIGURES,
+    SIZES,
+    Claim,
+    ReportData,
+    SweepSpec,
+    check_size,
+    evaluate_claims,
+    sweep_plan,
+)
 from nasch.report._claims import c_p0, c_particle_hole, c_sim_vs_exact_vmax1, c_symmetry
 from nasch.report._html import render_index
+from nasch.report._stages import (
+    FigureOutcome,
+    Plan,
+    SweepRun,
+    stage_claims,
+    stage_figures,
+    stage_page,
+    stage_plan,
+    stage_sweeps,
+    stage_tables,
+)
+from nasch.sweeps import grid
+
+FILES = ("png", "svg", "csv")
 
 
 def _exact(c):
@@ -140,18 +169,114 @@ def test_sizes_and_plan():
     assert slow and all(pt.option("warmup") == SIZES["quick"].slow_warmup for pt in slow)
 
 
-def test_html_escapes_text():
-    from nasch.report import Claim
-
+def test_page_escapes_every_inserted_text():
+    """Markup in a claim, a number, a message, a caption or a file name reaches the page as
+    text, never as markup."""
+    evil = "<script>alert(1)</script> & 'x'"
     html = render_index(
         version="0",
         size={"name": "tiny", "note": "n<1"},
         seed=0,
-        executor="serial",
+        executor="serial <b>",
         seconds=1.0,
-        figures=[{"stem": "a", "title": "A", "caption": "x<y", "missing": "r&d"}],
-        claims=[Claim("1", "<b>", "c", "n", "holds")],
-        sweeps=[],
-        files={},
+        figures=[
+            {"stem": "a", "title": "A", "caption": "x<y", "missing": "r&d"},
+            FigureOutcome("b", "B", evil, files={k: f"figures/{evil}.{k}" for k in FILES}),
+        ],
+        claims=[Claim("1", "<b>", "c", evil, "does not hold"), Claim("2", "d", "e", "f", evil)],
+        sweeps=[{"name": "s", "purpose": evil, "points": 1, "missing": f"sweep failed: {evil}"}],
+        files={evil: "claims.csv"},
     )
+    assert "<script>" not in html and "<b>&lt;" not in html
+    assert "&lt;script&gt;alert(1)&lt;/script&gt; &amp; &#39;x&#39;" in html
     assert "&lt;b&gt;" in html and "x&lt;y" in html and "not available: r&amp;d" in html
+    assert "serial &lt;b&gt;" in html and "n&lt;1" in html
+    # The file name in an attribute is escaped too (quotes included).
+    assert 'src="figures/&lt;script&gt;alert(1)&lt;/script&gt; &amp; &#39;x&#39;.png"' in html
+    # The only tags are the template's.
+    tags = set(re.findall(r"<([a-zA-Z0-9]+)", html))
+    assert tags <= {"html", "head", "meta", "title", "style", "body", "h1", "h2", "h3", "p",
+                    "b", "ul", "li", "table", "tr", "th", "td", "figure", "img", "figcaption",
+                    "a", "br"}  # fmt: skip
+
+
+def _plan(tmp_path) -> Plan:
+    """A plan with one tiny sweep of cheap theory points."""
+    spec = SweepSpec("vmax1_p0.5", "test", grid(["exact", "mf"], 1, 0.5, [0.2, 0.5]))
+    return Plan(out=tmp_path, size=SIZES["tiny"], seed=0, sweeps=[spec])
+
+
+def test_stage_plan_is_the_sweep_plan(tmp_path):
+    plan = stage_plan(tmp_path, size="tiny", seed=3)
+    assert plan.size is SIZES["tiny"] and plan.seed == 3 and plan.out == tmp_path
+    assert [s.name for s in plan.sweeps] == [s.name for s in sweep_plan("tiny")]
+    with pytest.raises(ParameterError, match="size"):
+        stage_plan(tmp_path, size="huge", seed=0)
+
+
+def test_stage_sweeps_and_tables_write_one_csv_per_sweep(tmp_path):
+    plan = _plan(tmp_path)
+    runs = stage_sweeps(plan, "serial", progress=False)
+    assert [r.spec.name for r in runs] == ["vmax1_p0.5"] and runs[0].missing is None
+    assert len(runs[0].table) == 4 and (tmp_path / "cache").is_dir()
+    data, rows = stage_tables(plan, runs, progress=False)
+    assert list(data.tables) == ["vmax1_p0.5"]
+    assert rows[0]["table"] == "tables/vmax1_p0.5.csv" and rows[0]["failed"] == 0
+    assert len(pd.read_csv(tmp_path / "tables" / "vmax1_p0.5.csv")) == 4
+    assert pd.read_csv(tmp_path / "sweeps.csv")["name"].tolist() == ["vmax1_p0.5"]
+
+
+def test_a_failed_sweep_is_missing_with_its_reason(tmp_path):
+    plan = _plan(tmp_path)
+    runs = [SweepRun(plan.sweeps[0], missing="sweep vmax1_p0.5 failed: boom")]
+    data, rows = stage_tables(plan, runs, progress=False)
+    assert data.missing["vmax1_p0.5"].endswith("boom") and "table" not in rows[0]
+    claims = stage_claims(plan, data)
+    assert any("boom" in c.verdict for c in claims)
+    assert len(pd.read_csv(tmp_path / "claims.csv")) == len(CLAIMS)
+
+
+def test_stage_figures_says_why_a_figure_is_missing(tmp_path):
+    data = ReportData(size=SIZES["tiny"], seed=0)
+    data.missing["vmax1_p0.5"] = "sweep vmax1_p0.5 failed: boom"
+    figures = stage_figures(_plan(tmp_path), data)
+    assert [f.stem for f in figures] == [job.stem for job in FIGURES]
+    assert all(f.files is None and f.status.startswith("not available: ") for f in figures)
+    assert figures[0].status == "not available: sweep vmax1_p0.5 failed: boom"
+    assert not (tmp_path / "figures").exists()
+
+
+def test_stage_page_renders_the_stages_outcome(tmp_path):
+    plan = _plan(tmp_path)
+    fig = FigureOutcome("f", "Fig. X", "cap", missing="why")
+    claim = Claim("9", "a claim", "c", "n", "holds")
+    index = stage_page(plan, version="0", executor="serial", seconds=2.0, figures=[fig],
+                       claims=[claim], sweeps=[])  # fmt: skip
+    html = index.read_text()
+    assert index == tmp_path / "index.html"
+    assert "a claim" in html and "not available: why" in html and 'id="f"' in html
+
+
+def _runtime_imports(tree: ast.Module) -> set[str]:
+    """Top names of the modules a file imports, ``if TYPE_CHECKING:`` blocks left out."""
+    names: set[str] = set()
+
+    def visit(node: ast.AST) -> None:
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            return
+        if isinstance(node, ast.Import):
+            names.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+        for child in ast.iter_child_nodes(node):
+            visit(child)
+
+    visit(tree)
+    return names
+
+
+def test_the_report_draws_only_through_nasch_figures():
+    """matplotlib is imported under nasch/figures only; the report names its types only."""
+    package = Path(nasch.report.__file__).parent
+    for path in sorted(package.glob("*.py")):
+        assert "matplotlib" not in _runtime_imports(ast.parse(path.read_text())), path.name

@@ -14,17 +14,12 @@ from collections.abc import Callable
 from ._claims_fd import (
     c_cluster_convergence,
     c_comf_between,
-    c_comf_g,
-    c_comf_g1_overestimated,
     c_exact_methods_vmax1,
     c_mf_underestimates,
     c_mf_worse_vmax2,
-    c_p3_small_p,
-    c_p75_clustering,
     c_particle_hole,
     c_pmf_improves,
     c_sim_vs_exact_vmax1,
-    c_small_p_exact,
     c_symmetry,
 )
 from ._claims_micro import (
@@ -38,6 +33,13 @@ from ._claims_micro import (
     c_p1_vanishing,
     c_xi_law,
     c_xi_max_half,
+)
+from ._claims_small_p import (
+    c_comf_g,
+    c_comf_g1_overestimated,
+    c_p3_small_p,
+    c_p75_clustering,
+    c_small_p_exact,
 )
 from ._compare import Claim
 from ._data import ReportData

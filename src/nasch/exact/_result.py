@@ -12,18 +12,19 @@ from typing import Any
 
 import numpy as np
 
+from .._results import CLUSTER3_KEYS, StationaryResult, plain_list
 from ..params import Params
 from ._space import decode
 
 __all__ = ["CLUSTER3_KEYS", "ExactResult", "observables"]
 
-#: Keys of the 3-cluster occupation probabilities ``P(n_j, n_{j+1}, n_{j+2})``.
-CLUSTER3_KEYS = tuple(f"{a}{b}{c}" for a in "01" for b in "01" for c in "01")
-
 
 @dataclass(frozen=True)
-class ExactResult:
+class ExactResult(StationaryResult):
     """Exact stationary state of one finite ring.
+
+    The quantities it shares with the simulation and the theories have their names
+    (:data:`nasch._results.QUANTITIES`); numbers are plain floats, without error bars.
 
     Attributes
     ----------
@@ -45,7 +46,7 @@ class ExactResult:
         ``P_n(v)``: probability of headway ``n`` given velocity ``v`` (NaN for a velocity
         that does not occur, as in the simulator; ``null`` in JSON).
     cluster3_occupation : dict of str to float
-        ``P(n_j, n_{j+1}, n_{j+2})`` keyed ``"000"``..``"111"`` (occupation numbers).
+        ``P(n_j, n_{j+1}, n_{j+2})`` keyed by ``CLUSTER3_KEYS``, ``"000"``..``"111"``.
     jam_sizes : ndarray, shape (N,)
         ``C_n`` at index ``n - 1``: probability that a jam (a maximal run of occupied cells)
         has ``n`` cars, the expected number of such jams over the expected number of jams.
@@ -89,14 +90,14 @@ class ExactResult:
             "ordering": self.ordering,
             "flow": float(self.flow),
             "mean_velocity": float(self.mean_velocity),
-            "g": [float(x) for x in self.g],
-            "velocity_distribution": [float(x) for x in self.velocity_distribution],
-            "headway_distribution": [float(x) for x in self.headway_distribution],
+            "g": plain_list(self.g),
+            "velocity_distribution": plain_list(self.velocity_distribution),
+            "headway_distribution": plain_list(self.headway_distribution),
             "headway_by_velocity": [
                 [None if np.isnan(x) else float(x) for x in row] for row in self.headway_by_velocity
             ],
             "cluster3_occupation": {k: float(v) for k, v in self.cluster3_occupation.items()},
-            "jam_sizes": [float(x) for x in self.jam_sizes],
+            "jam_sizes": plain_list(self.jam_sizes),
             "states": int(self.states),
             "recurrent_states": int(self.recurrent_states),
             "recurrent_configurations": int(self.recurrent_configurations),

@@ -44,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from .._results import StationaryResult
 from ..params import ParameterError, Params
 
 __all__ = [
@@ -56,7 +57,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class RingVmax1Result:
+class RingVmax1Result(StationaryResult):
     """Closed-form stationary state of a ``vmax = 1`` ring.
 
     Attributes

@@ -6,19 +6,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._results import CLUSTER3_KEYS, StationaryResult
 from ..estimates import Estimate
 from ..lattice import format_configuration
 from ..params import ParameterError, Params
 from .estimators import correlation_length, drift, normalised, ratio, samples
 
-__all__ = ["DRIFT_LIMIT", "OCCUPATION3_KEYS", "Counts", "SimulationResult"]
+__all__ = ["CLUSTER3_KEYS", "DRIFT_LIMIT", "Counts", "SimulationResult"]
 
 #: A drift (second half minus first half of the measurement) beyond this many standard
 #: errors makes a warning: the run has visibly not relaxed.
 DRIFT_LIMIT = 4.0
-
-#: Keys of the occupation 3-clusters P(n_j, n_{j+1}, n_{j+2}).
-OCCUPATION3_KEYS = ("000", "001", "010", "011", "100", "101", "110", "111")
 
 
 @dataclass
@@ -115,8 +113,11 @@ def _trim(est: Estimate) -> list:
 
 
 @dataclass(frozen=True, eq=False)
-class SimulationResult:
+class SimulationResult(StationaryResult):
     """Estimates of one :func:`nasch.simulate.simulate` run, with the parameters used.
+
+    The quantities it shares with the theories and the exact results have their names
+    (:data:`nasch._results.QUANTITIES`); here each is an :class:`~nasch.estimates.Estimate`.
 
     Every :class:`~nasch.estimates.Estimate` has its standard error from independent
     replicas (``replicas >= 2``: one sample per replica) or, for one replica, from ``blocks``
@@ -142,7 +143,7 @@ class SimulationResult:
         ``P_n(v)``: the gap distribution of cars with velocity ``v`` (ordering as above),
         conditional on ``v`` (NaN for a velocity that never occurs).
     cluster3_occupation : dict of str to Estimate
-        ``P(n_j, n_{j+1}, n_{j+2})`` of occupation numbers, keys ``"000"``..``"111"``.
+        ``P(n_j, n_{j+1}, n_{j+2})`` of occupation numbers, keyed by ``CLUSTER3_KEYS``.
     jam_sizes : Estimate
         ``C_n`` at index ``n - 1``: fraction of compact jams (runs of occupied cells) of
         ``n`` cars. Sampled every ``sample_every``-th step.
@@ -342,7 +343,7 @@ def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
         part = {"001": n2, "010": p010, "011": p011, "100": n2, "101": n1, "110": p011}
         part["111"] = p111
         part["000"] = L * nsamp - sum(part.values())
-        out["cluster3_occupation"] = {k: ratio(part[k], L * nsamp) for k in OCCUPATION3_KEYS}
+        out["cluster3_occupation"] = {k: ratio(part[k], L * nsamp) for k in CLUSTER3_KEYS}
     out["jam_sizes"] = out["jam_distances"] = None
     if c.do_jams:
         out["jam_sizes"] = normalised(S(c.jams)[:, 1:])

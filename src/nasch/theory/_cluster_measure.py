@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse
 
+from .._results import CLUSTER3_KEYS
+
 __all__ = ["ClusterMeasure"]
 
 #: A tail (gap or jam longer than the returned ones) below this is cut off.
@@ -87,7 +89,7 @@ class ClusterMeasure:
         occ = np.zeros((2, 2, 2))
         for idx in np.ndindex(w.shape):
             occ[tuple(int(t > 0) for t in idx)] += w[idx]
-        return {f"{a}{b}{c}": float(occ[a, b, c]) for a in (0, 1) for b in (0, 1) for c in (0, 1)}
+        return {k: float(occ[tuple(int(b) for b in k)]) for k in CLUSTER3_KEYS}
 
     def moves(self, vmax: int, p: float, ordering: str) -> np.ndarray:
         """Joint probability that a cell holds a car that moves alpha cells in the next step.

@@ -44,6 +44,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .._results import CLUSTER3_KEYS
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
 from ._densities import map_densities
 from ._mean_field import mean_field
@@ -296,7 +297,7 @@ def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
         "010": c * (1.0 - p0) ** 2,
     }
     occ["000"] = 1.0 - sum(occ.values())
-    return dict(sorted(occ.items()))
+    return {k: occ[k] for k in CLUSTER3_KEYS}
 
 
 def comf(

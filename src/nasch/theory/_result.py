@@ -7,12 +7,17 @@ from typing import Any
 
 import numpy as np
 
+from .._results import StationaryResult, plain_list
+
 __all__ = ["TheoryResult"]
 
 
 @dataclass(frozen=True)
-class TheoryResult:
+class TheoryResult(StationaryResult):
     """Stationary state of one analytical method at one (vmax, p, density).
+
+    The quantities it shares with the simulation and the exact results have their names
+    (:data:`nasch._results.QUANTITIES`); numbers are plain floats, without error bars.
 
     Attributes
     ----------
@@ -39,7 +44,7 @@ class TheoryResult:
         ``P_n``, probability that a car has ``n`` empty cells in front, ``n = 0, 1, ...``
         (truncated where the tail is below 1e-16).
     cluster3_occupation : dict or None
-        ``P(n_j, n_{j+1}, n_{j+2})`` keyed ``"000"``..``"111"`` (occupation numbers).
+        ``P(n_j, n_{j+1}, n_{j+2})`` keyed by ``CLUSTER3_KEYS``, ``"000"``..``"111"``.
     jam_sizes : ndarray or None
         ``C_n`` for ``n = 1, 2, ...`` stored at index ``n - 1`` (Sec. 4.4).
     extra : dict
@@ -77,16 +82,16 @@ class TheoryResult:
             "ordering": self.ordering,
             "flow": float(self.flow),
             "mean_velocity": self.mean_velocity,
-            "g": [float(x) for x in self.g],
-            "velocity_distribution": [float(x) for x in self.velocity_distribution],
+            "g": plain_list(self.g),
+            "velocity_distribution": plain_list(self.velocity_distribution),
             "residual": float(self.residual),
             "iterations": int(self.iterations),
             "seconds": float(self.seconds),
         }
         if self.headway_distribution is not None:
-            out["headway_distribution"] = [float(x) for x in self.headway_distribution]
+            out["headway_distribution"] = plain_list(self.headway_distribution)
         if self.cluster3_occupation is not None:
             out["cluster3_occupation"] = {k: float(v) for k, v in self.cluster3_occupation.items()}
         if self.jam_sizes is not None:
-            out["jam_sizes"] = [float(x) for x in self.jam_sizes]
+            out["jam_sizes"] = plain_list(self.jam_sizes)
         return out

@@ -1,0 +1,134 @@
+"""One vocabulary of results: the names every result type gives the quantities it shares.
+
+A Monte Carlo run (:class:`~nasch.observables.result.SimulationResult`, numbers are
+:class:`~nasch.estimates.Estimate`), an analytical method
+(:class:`~nasch.theory.TheoryResult`, plain numbers) and an exact enumeration
+(:class:`~nasch.exact.ExactResult`, plain numbers) call the same stationary quantity by the
+same attribute and JSON key, listed once in :data:`QUANTITIES`. All three derive from
+:class:`StationaryResult`, so sweeps and figures read any of them by these names, without a
+renaming table in between.
+
+This module imports nothing of nasch: the theories depend only on the parameters and their
+solver, and may use it as well as the observables and the exact enumeration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+__all__ = [
+    "CLUSTER3_KEYS",
+    "DIAGNOSTICS",
+    "QUANTITIES",
+    "Quantity",
+    "StationaryResult",
+    "plain_list",
+]
+
+#: Keys of the occupation 3-clusters ``P(n_j, n_{j+1}, n_{j+2})``, ``"000"`` .. ``"111"``
+#: (occupation numbers of three consecutive cells, in binary order).
+CLUSTER3_KEYS: tuple[str, ...] = tuple(f"{a}{b}{c}" for a in "01" for b in "01" for c in "01")
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A stationary quantity that several result types carry under one name.
+
+    Attributes
+    ----------
+    name : str
+        Attribute of the result and key of its JSON.
+    kind : {"scalar", "array", "cluster3"}
+        A number, a distribution indexed from ``first``, or a dict keyed by
+        :data:`CLUSTER3_KEYS`.
+    column : str
+        Stem of the sweep-table columns (``headway_3``, ``cluster3_011``); part of the
+        table format of ``nasch sweep`` and of cached sweep points, so it stays as it is.
+    first : int
+        Index of entry 0 of an array (jam sizes start at ``n = 1``).
+    doc : str
+        What the quantity is.
+    """
+
+    name: str
+    kind: Literal["scalar", "array", "cluster3"]
+    column: str
+    first: int
+    doc: str
+
+
+#: Every quantity that more than one result type carries, in the order of the tables.
+QUANTITIES: tuple[Quantity, ...] = (
+    Quantity("flow", "scalar", "flow", 0, "Cars passing a bond per step."),
+    Quantity("mean_velocity", "scalar", "mean_velocity", 0, "Cells per step and car."),
+    Quantity("correlation_length", "scalar", "correlation_length", 0, "Decay length of C(r)."),
+    Quantity("g", "array", "g", 0, "g[alpha]: probability that a car moves alpha cells."),
+    Quantity(
+        "velocity_distribution",
+        "array",
+        "velocity",
+        0,
+        "Probability of velocity v in the result's ordering (R2341: entry 0 is 0).",
+    ),
+    Quantity(
+        "headway_distribution",
+        "array",
+        "headway",
+        0,
+        "P_n: probability that a car has n empty cells in front.",
+    ),
+    Quantity(
+        "jam_sizes",
+        "array",
+        "jam_size",
+        1,
+        "C_n: fraction of jams (runs of occupied cells) of n cars, at index n - 1.",
+    ),
+    Quantity(
+        "cluster3_occupation",
+        "cluster3",
+        "cluster3",
+        0,
+        "P(n_j, n_{j+1}, n_{j+2}) keyed by CLUSTER3_KEYS.",
+    ),
+)
+
+#: How a solved result converged: max-norm residual and solver iterations.
+DIAGNOSTICS: tuple[str, ...] = ("residual", "iterations")
+
+_NAMES = frozenset(q.name for q in QUANTITIES)
+
+
+class StationaryResult:
+    """Base of every result type: the shared quantities of :data:`QUANTITIES` by name.
+
+    A result type need not carry every quantity (a theory has no correlation length, a
+    simulation without the observable ``headway`` no headway distribution); the ones it
+    lacks read as ``None``. The base holds no fields, so each result type keeps its own
+    dataclass layout and constructor.
+    """
+
+    __slots__ = ()
+
+    def quantity(self, name: str) -> Any:
+        """The value of the shared quantity ``name``, or ``None`` when this result lacks it.
+
+        Raises
+        ------
+        KeyError
+            ``name`` is not in :data:`QUANTITIES`.
+        """
+        if name not in _NAMES:
+            raise KeyError(f"{name!r} is not a shared quantity; known: {sorted(_NAMES)}")
+        return getattr(self, name, None)
+
+    def quantities(self) -> dict[str, Any]:
+        """Every shared quantity this result carries, in the order of :data:`QUANTITIES`."""
+        out = {q.name: getattr(self, q.name, None) for q in QUANTITIES}
+        return {k: v for k, v in out.items() if v is not None}
+
+
+def plain_list(values: Any) -> list[float]:
+    """A distribution as a JSON list of floats."""
+    return [float(x) for x in values]

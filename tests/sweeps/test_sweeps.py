@@ -144,7 +144,8 @@ def test_killed_sweep_resumes_and_computes_only_the_rest(tmp_path):
         """
     )
     proc = subprocess.Popen([sys.executable, "-c", script])
-    deadline = time.monotonic() + 60
+    # A guard against a hang (the subprocess never writing), not a speed test.
+    deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         if cache.is_dir() and len(list(cache.glob("*.json"))) >= 2:
             break
@@ -192,6 +193,14 @@ def test_local_cluster_gives_the_serial_table(cluster_client, tmp_path):
     assert not np.array_equal(other["flow"], serial["flow"])
 
 
+def test_local_cluster_solves_theory_curves_as_serially(cluster_client):
+    """Theory curves are one task each on the cluster too, with the serial rows."""
+    pts = grid(["mf", "pmf"], 2, [0.25, 0.5], np.linspace(0.1, 0.9, 5))
+    serial = run_sweep(pts, client="serial", progress=False)
+    dask = run_sweep(pts, client=cluster_client, progress=False)
+    pd.testing.assert_frame_equal(serial.drop(columns=TIMING), dask.drop(columns=TIMING))
+
+
 def test_killed_worker_loses_nothing(cluster_client, tmp_path):
     marker, cache = tmp_path / "killed", tmp_path / "cache"
     pts = grid("kill", 1, 0.5, np.linspace(0.1, 0.9, 8), marker=str(marker))
@@ -205,11 +214,10 @@ def test_killed_worker_loses_nothing(cluster_client, tmp_path):
     assert np.array_equal(table["flow"], expected["flow"])
 
 
-def test_unreachable_scheduler_fails_fast_and_writes_nothing(tmp_path):
+def test_unreachable_scheduler_fails_and_writes_nothing(tmp_path):
     with socket.socket() as s:  # a port nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    start = time.monotonic()
     with pytest.raises(SchedulerUnreachable, match=f"127.0.0.1:{port}"):
         run_sweep(
             grid("noisy", 1, 0.5, [0.1]),
@@ -219,17 +227,39 @@ def test_unreachable_scheduler_fails_fast_and_writes_nothing(tmp_path):
             timeout=2,
             progress=False,
         )
-    assert time.monotonic() - start < 10
     assert not (tmp_path / "cache").exists()
 
 
+def test_the_connect_timeout_reaches_distributed(monkeypatch, tmp_path):
+    """Failing fast is distributed's connect timeout: ``timeout`` must be passed on to it."""
+    import distributed
+
+    asked = {}
+
+    def refuse(address, **kw):
+        asked.update(kw, address=address)
+        raise OSError("connection refused")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    with pytest.raises(SchedulerUnreachable, match=r"within 1\.5 s"):
+        run_sweep(grid("noisy", 1, 0.5, [0.1]), func=noisy_point, scheduler="tcp://h:1",
+                  cache_dir=tmp_path / "c", timeout=1.5, progress=False)  # fmt: skip
+    assert asked["timeout"] == 1.5 and asked["address"] == "tcp://h:1"
+    assert not (tmp_path / "c").exists()
+
+
 @pytest.mark.parametrize("address", ["garbage", "tcp://host", "tcp://host:port", ""])
-def test_malformed_scheduler_address_is_rejected_at_once(address, tmp_path):
-    start = time.monotonic()
+def test_malformed_scheduler_address_is_rejected_before_connecting(address, tmp_path, monkeypatch):
+    import distributed
+
+    def connect(*args, **kw):
+        raise AssertionError("a malformed address must not reach distributed")
+
+    monkeypatch.setattr(distributed, "Client", connect)
     with pytest.raises(ParameterError, match="scheduler must be an address"):
         run_sweep(grid("noisy", 1, 0.5, [0.1]), func=noisy_point, scheduler=address,
                   cache_dir=tmp_path / "c", progress=False)  # fmt: skip
-    assert time.monotonic() - start < 1 and not (tmp_path / "c").exists()
+    assert not (tmp_path / "c").exists()
 
 
 def test_failing_point_names_the_point(tmp_path):

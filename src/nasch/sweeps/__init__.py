@@ -1,7 +1,8 @@
 """Sweeps: grids of simulation or theory points, run serially or on Dask, cached, resumable.
 
 A sweep is a list of :class:`Point` (kind, vmax, p, density, options). :func:`run_sweep`
-computes each point once (with a seed derived from the base seed and the point, so the
+computes each point once (the theory points of one curve together, so that the method
+warm-starts along the densities) (with a seed derived from the base seed and the point, so the
 result does not depend on where it ran), stores every finished point atomically in a cache
 directory as soon as it completes, and returns a tidy :class:`pandas.DataFrame`.
 
@@ -22,6 +23,7 @@ from ._run import (
     ClientHandle,
     SchedulerUnreachable,
     compute_point,
+    compute_task,
     open_client,
     run_sweep,
 )
@@ -34,6 +36,7 @@ __all__ = [
     "SchedulerUnreachable",
     "atomic_write",
     "compute_point",
+    "compute_task",
     "evaluate_point",
     "flatten_result",
     "grid",

@@ -3,7 +3,8 @@
 A row is a flat dict of plain values, so that a sweep is a tidy table: one column per
 scalar (``flow``, ``flow_stderr``), one column per array entry (``g_0``, ``g_0_stderr``,
 ``headway_3``, ``cluster3_011``, ``jam_size_2``; jam sizes are indexed by the jam length
-``n >= 1``). Long distributions are cut at :data:`MAX_ARRAY` entries.
+``n >= 1``). The quantities and their column stems are those every result type shares
+(:data:`nasch._results.QUANTITIES`). Long distributions are cut at :data:`MAX_ARRAY` entries.
 """
 
 from __future__ import annotations
@@ -12,22 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from .._results import DIAGNOSTICS, QUANTITIES
+from ..estimates import Estimate
 from ..params import ParameterError
+from ._curves import curve_result
 from ._points import Point
 
 __all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result", "safe_evaluate"]
 
 #: Entries kept of a headway or jam-size distribution (the paper's figures show n <= 20).
 MAX_ARRAY = 64
-
-#: Result attribute -> column stem. ``jam_sizes`` start at n = 1, the others at 0.
-_ARRAYS = {
-    "g": "g",
-    "velocity_distribution": "velocity",
-    "headway_distribution": "headway",
-    "jam_sizes": "jam_size",
-}
-_SCALARS = ("flow", "mean_velocity", "correlation_length", "residual", "iterations")
 
 _SIM_OPTIONS = ("length", "cars", "steps", "warmup", "replicas", "init", "ordering", "observables")
 
@@ -38,9 +33,15 @@ def _plain(x: Any) -> Any:
     return x
 
 
-def _put(row: dict[str, Any], stem: str, value: Any, stderr: Any, offset: int) -> None:
-    if value is None:
-        return
+def _split(field: Any) -> tuple[Any, Any]:
+    """(value, stderr) of an Estimate; (value, None) of a plain number or array."""
+    if isinstance(field, Estimate):
+        return field.value, field.stderr
+    return field, None
+
+
+def _put(row: dict[str, Any], stem: str, field: Any, offset: int) -> None:
+    value, stderr = _split(field)
     if np.ndim(value) == 0:
         row[stem] = float(value)
         if stderr is not None:
@@ -55,23 +56,27 @@ def _put(row: dict[str, Any], stem: str, value: Any, stderr: Any, offset: int) -
 
 
 def flatten_result(result: Any) -> dict[str, Any]:
-    """Flatten a ``SimulationResult`` (fields are ``Estimate``) or a ``TheoryResult``
-    (fields are floats and arrays) into a row of plain values; missing fields are skipped."""
+    """Flatten a result into a row of plain values, reading the shared quantities by name.
+
+    ``result`` is a :class:`~nasch.observables.result.SimulationResult` (its quantities are
+    ``Estimate``: a column and a ``_stderr`` column each), a
+    :class:`~nasch.theory.TheoryResult` or an :class:`~nasch.exact.ExactResult` (plain
+    numbers), or anything with some of the attributes of :data:`nasch._results.QUANTITIES`;
+    quantities it lacks are skipped.
+    """
     row: dict[str, Any] = {}
-    names = [*_SCALARS, *_ARRAYS]
-    for name in names:
-        field = getattr(result, name, None)
-        if field is None:
-            continue
-        if hasattr(field, "stderr"):
-            value, stderr = field.value, field.stderr
-        else:
-            value, stderr = field, None
-        if name == "iterations":
-            row[name] = int(value)
-            continue
-        stem = _ARRAYS.get(name, name)
-        _put(row, stem, value, stderr, 1 if name == "jam_sizes" else 0)
+    present = [(q, getattr(result, q.name, None)) for q in QUANTITIES]
+    present = [(q, field) for q, field in present if field is not None]
+    for q, field in present:
+        if q.kind == "scalar":
+            _put(row, q.column, field, 0)
+    for name in DIAGNOSTICS:
+        value = getattr(result, name, None)
+        if value is not None:
+            row[name] = int(value) if name == "iterations" else float(value)
+    for q, field in present:
+        if q.kind == "array":
+            _put(row, q.column, field, q.first)
     # Stationarity check of a simulation: first vs second half in standard errors, and its
     # warnings, so that a table shows which points had not relaxed.
     drift = getattr(result, "drift", None)
@@ -81,11 +86,10 @@ def flatten_result(result: Any) -> dict[str, Any]:
     warnings = getattr(result, "warnings", None)
     if warnings:
         row["warnings"] = "; ".join(str(w) for w in warnings)
-    occupation = getattr(result, "cluster3_occupation", None)
-    if occupation:
-        for config, est in sorted(occupation.items()):
-            stderr = getattr(est, "stderr", None)
-            _put(row, f"cluster3_{config}", getattr(est, "value", est), stderr, 0)
+    for q, field in present:
+        if q.kind == "cluster3":
+            for key, entry in sorted(field.items()):
+                _put(row, f"{q.column}_{key}", entry, 0)
     return row
 
 
@@ -96,7 +100,10 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     (``length``, ``steps``, ``warmup``, ``replicas``, ``init``, ``ordering``, ...) and the
     point's ``seed``. Any other kind: the theory method of that name
     (:func:`nasch.theory.get_method`) with the point's options as keywords (``n``,
-    ``ordering``, ...); ``seed`` is not used.
+    ``ordering``, ...); ``seed`` is not used. Inside a sweep task that holds several points
+    of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called
+    once for all their densities, warm-starting each from its neighbour; the row is the
+    same as computed alone, up to the solver's tolerance.
     """
     options = dict(point.options)
     if point.kind == "simulate":
@@ -114,9 +121,11 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
             options["density"] = point.density
         result = simulate(point.vmax, point.p, seed=seed, **options)
     else:
-        from ..theory import get_method
+        result = curve_result(point)
+        if result is None:
+            from ..theory import get_method
 
-        result = get_method(point.kind)(point.vmax, point.p, point.density, **options)
+            result = get_method(point.kind)(point.vmax, point.p, point.density, **options)
     row = flatten_result(result)
     params = getattr(result, "params", None)
     if params is not None and hasattr(params, "density"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import os
 import re
@@ -16,10 +17,18 @@ import pandas as pd
 from .. import __version__
 from ..params import ParameterError, check_int
 from ._cache import PointCache
+from ._curves import group_curves, theory_curve
 from ._evaluate import evaluate_point
 from ._points import Point, point_seed
 
-__all__ = ["ClientHandle", "SchedulerUnreachable", "compute_point", "open_client", "run_sweep"]
+__all__ = [
+    "ClientHandle",
+    "SchedulerUnreachable",
+    "compute_point",
+    "compute_task",
+    "open_client",
+    "run_sweep",
+]
 
 PointFunction = Callable[[Point, int], dict[str, Any]]
 
@@ -146,6 +155,21 @@ def compute_point(point: Point, func: PointFunction, base_seed: int) -> dict[str
     return {**point.to_dict(), **meta, "seconds": seconds, **result}
 
 
+def compute_task(points: tuple[Point, ...], func: PointFunction, base_seed: int) -> list[dict]:
+    """The rows of one task of a sweep: one point, or the points of one theory curve.
+
+    The points of a curve are computed inside :func:`~nasch.sweeps._curves.theory_curve`,
+    so the default point function solves them in one warm-started call of the method; the
+    curve's time is then shared equally among its rows' ``seconds``.
+    """
+    if len(points) == 1:
+        return [compute_point(points[0], func, base_seed)]
+    with theory_curve(points):
+        rows = [compute_point(pt, func, base_seed) for pt in points]
+    share = sum(row["seconds"] for row in rows) / len(rows)
+    return [{**row, "seconds": share} for row in rows]
+
+
 def run_sweep(
     points: Iterable[Point],
     *,
@@ -166,6 +190,9 @@ def run_sweep(
     ----------
     points : iterable of Point
         Duplicates (same key) are computed once; rows keep the order of first appearance.
+        The theory points of one curve (same method, ``vmax``, ``p`` and options) that are
+        not cached run as one task, which the default ``func`` solves with warm starts
+        along the densities; every other point is a task of its own.
     func : callable ``(point, seed) -> dict``
         The point function; must be importable by name on Dask workers. Default:
         :func:`evaluate_point` (simulation or theory by ``point.kind``).
@@ -192,7 +219,8 @@ def run_sweep(
     -------
     pandas.DataFrame
         Columns: the point fields and options, ``seed``, ``base_seed``, ``version``, ``key``,
-        ``seconds`` (compute time of the point), then the result columns. ``df.attrs["sweep"]``
+        ``seconds`` (compute time of the point; the points of one theory curve share their
+        task's time equally), then the result columns. ``df.attrs["sweep"]``
         holds ``name``, ``points``, ``cached``, ``computed``, ``seconds`` (wall) and
         ``executor``.
     """
@@ -252,38 +280,56 @@ def _progress_bar(total: int, initial: int, name: str, enabled: bool):
 
 
 def _execute(handle: ClientHandle, todo: list[Point], func: PointFunction, seed: int, retries: int):
-    """Yield ``(point, row)`` as points finish, in completion order."""
+    """Yield ``(point, row)`` as tasks finish, in completion order."""
+    tasks = group_curves(todo)
     client = handle.get()
     if client is None:
-        for pt in todo:
-            yield pt, _annotated(compute_point, pt, func, seed)
+        for task in tasks:
+            yield from zip(task, _annotated(task, func, seed), strict=True)
         return
     from distributed import as_completed
 
-    keys = [f"nasch-point-{pt.key}-{seed}-{__version__}" for pt in todo]
+    keys = [_task_key(task, seed) for task in tasks]
     # Client.map's own first argument is called ``func``: pass ours positionally.
-    n = len(todo)
+    n = len(tasks)
     futures = client.map(
-        compute_point, todo, [func] * n, [seed] * n, key=keys, retries=retries, pure=False
+        compute_task, tasks, [func] * n, [seed] * n, key=keys, retries=retries, pure=False
     )
-    by_key = dict(zip(keys, todo, strict=True))
+    by_key = dict(zip(keys, tasks, strict=True))
     try:
         for future in as_completed(futures, loop=client.loop):
-            pt = by_key[future.key]
+            task = by_key[future.key]
             try:
-                row = future.result()
+                rows = future.result()
             except Exception as exc:
-                exc.add_note(f"in sweep point {pt.to_dict()}")
+                exc.add_note(f"in sweep point {_describe(task)}")
                 raise
-            yield pt, row
+            yield from zip(task, rows, strict=True)
     finally:
         # Ctrl-C or a failed point: stop the rest; what finished is already cached.
         client.cancel([f for f in futures if not f.done()])
 
 
-def _annotated(fn, pt: Point, func: PointFunction, seed: int) -> dict[str, Any]:
+def _task_key(task: tuple[Point, ...], seed: int) -> str:
+    """A Dask key: the point's for one point, a hash of the points' keys for a curve."""
+    if len(task) == 1:
+        name = task[0].key
+    else:
+        name = hashlib.sha256(" ".join(pt.key for pt in task).encode()).hexdigest()[:16]
+    kind = "point" if len(task) == 1 else "curve"
+    return f"nasch-{kind}-{name}-{seed}-{__version__}"
+
+
+def _describe(task: tuple[Point, ...]) -> str:
+    """The point, or the curve's first point and its densities, for an error note."""
+    if len(task) == 1:
+        return str(task[0].to_dict())
+    return f"{task[0].to_dict()} (curve of densities {[pt.density for pt in task]})"
+
+
+def _annotated(task: tuple[Point, ...], func: PointFunction, seed: int) -> list[dict]:
     try:
-        return fn(pt, func, seed)
+        return compute_task(task, func, seed)
     except Exception as exc:
-        exc.add_note(f"in sweep point {pt.to_dict()}")
+        exc.add_note(f"in sweep point {_describe(task)}")
         raise

@@ -1,0 +1,99 @@
+"""Theory curves: the points of one method at one (vmax, p, options), solved in one call.
+
+A theory method given a list of densities walks it with warm starts (each density starts
+from its neighbour's solution), which is faster and more robust than solving every density
+cold. A sweep therefore runs the theory points of one curve as one task
+(:func:`group_curves`); while the task runs (:func:`theory_curve`),
+:func:`~nasch.sweeps.evaluate_point` takes each point's result from one call of the method
+with all the task's densities. Each point keeps its own key, seed and cache file, so a
+resumed sweep solves only the densities still missing, and the row is the one the point
+gives alone, up to the solver's tolerance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
+from typing import Any
+
+from ._points import Point
+
+__all__ = ["curve_key", "curve_result", "group_curves", "theory_curve"]
+
+
+def curve_key(point: Point) -> Hashable | None:
+    """What the points of one theory curve share (``None`` for a point that is no theory).
+
+    Theory points with the same method, ``vmax``, ``p`` and options, differing only in
+    density, are one curve.
+    """
+    from ..theory import METHODS
+
+    if point.kind not in METHODS:
+        return None
+    return (point.kind, point.vmax, point.p, point.options)
+
+
+def group_curves(points: Iterable[Point]) -> list[tuple[Point, ...]]:
+    """The tasks of a sweep: the points of each theory curve together, every other point
+    alone, in the order of first appearance."""
+    tasks: dict[Hashable, list[Point]] = {}
+    for i, pt in enumerate(points):
+        key = curve_key(pt)
+        tasks.setdefault(("point", i) if key is None else ("curve", key), []).append(pt)
+    return [tuple(task) for task in tasks.values()]
+
+
+class _Curve:
+    """The points of one curve and, once asked for, their results from one method call."""
+
+    def __init__(self, points: Sequence[Point]) -> None:
+        self.points = {pt.key: pt for pt in points}
+        self.results: dict[str, Any] | None = None
+
+    def result(self, point: Point) -> Any:
+        if point.key not in self.points:
+            return None
+        if self.results is None:
+            self.results = self._solve()
+        return self.results.get(point.key)
+
+    def _solve(self) -> dict[str, Any]:
+        from ..theory import get_method
+
+        pts = sorted(self.points.values(), key=lambda pt: pt.density)
+        first = pts[0]
+        method = get_method(first.kind)
+        try:
+            out = method(first.vmax, first.p, [pt.density for pt in pts], **dict(first.options))
+        except Exception:
+            # One density the walk cannot reach fails the whole call: solve every point
+            # alone instead, so that only the failing ones become error rows.
+            return {}
+        return {pt.key: result for pt, result in zip(pts, out, strict=True)}
+
+
+_ACTIVE: ContextVar[_Curve | None] = ContextVar("nasch_sweep_curve", default=None)
+
+
+@contextmanager
+def theory_curve(points: Sequence[Point]) -> Iterator[None]:
+    """Within this block, the theory points of ``points`` (one curve) are solved together.
+
+    Only the points of a curve (:func:`group_curves`) with at least two densities make
+    sense here; the method is called on first demand, so a point function that never asks
+    (a custom one) costs nothing.
+    """
+    token = _ACTIVE.set(_Curve(points) if len(points) > 1 else None)
+    try:
+        yield
+    finally:
+        _ACTIVE.reset(token)
+
+
+def curve_result(point: Point) -> Any:
+    """The result of ``point`` from the curve being solved, or ``None`` outside one (or when
+    the curve's call failed): then the caller solves the point alone."""
+    curve = _ACTIVE.get()
+    return None if curve is None else curve.result(point)

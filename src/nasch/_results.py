@@ -23,6 +23,7 @@ __all__ = [
     "QUANTITIES",
     "Quantity",
     "StationaryResult",
+    "column",
     "plain_list",
 ]
 
@@ -97,7 +98,22 @@ QUANTITIES: tuple[Quantity, ...] = (
 #: How a solved result converged: max-norm residual and solver iterations.
 DIAGNOSTICS: tuple[str, ...] = ("residual", "iterations")
 
-_NAMES = frozenset(q.name for q in QUANTITIES)
+_BY_NAME = {q.name: q for q in QUANTITIES}
+_NAMES = frozenset(_BY_NAME)
+
+
+def column(name: str) -> str:
+    """The sweep-table column stem of the shared quantity ``name`` (``"headway"`` for
+    ``"headway_distribution"``: columns ``headway_0``, ``headway_1``, ...).
+
+    Raises
+    ------
+    KeyError
+        ``name`` is not in :data:`QUANTITIES`.
+    """
+    if name not in _BY_NAME:
+        raise KeyError(f"{name!r} is not a shared quantity; known: {sorted(_NAMES)}")
+    return _BY_NAME[name].column
 
 
 class StationaryResult:
@@ -119,8 +135,7 @@ class StationaryResult:
         KeyError
             ``name`` is not in :data:`QUANTITIES`.
         """
-        if name not in _NAMES:
-            raise KeyError(f"{name!r} is not a shared quantity; known: {sorted(_NAMES)}")
+        column(name)  # a name outside the vocabulary is an error, not a missing value
         return getattr(self, name, None)
 
     def quantities(self) -> dict[str, Any]:

@@ -127,3 +127,35 @@ def test_pyplot_never_imported(module):
         "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.fixture(scope="module")
+def sweep_table() -> pd.DataFrame:
+    """A real sweep table: columns as the sweeps name them, not as this file spells them."""
+    from nasch.sweeps import grid, run_sweep
+
+    sim = {"length": 60, "steps": 200, "warmup": 50, "replicas": 2}
+    points = (
+        grid("simulate", 2, 0.5, [0.2, 0.5], **sim)
+        + grid("comf", 2, 0.5, [0.2, 0.5])
+        + grid("cluster", 2, 0.5, [0.2, 0.5], n=3)
+    )
+    return run_sweep(points, client="serial", progress=False)
+
+
+def _data_points(fig: Figure) -> int:
+    return sum(len(line.get_xdata()) for ax in fig.axes for line in ax.get_lines())
+
+
+def test_distributions_draw_the_columns_of_a_real_sweep(sweep_table):
+    """Every distribution figure finds its data under the sweeps' column names (a figure
+    looking for columns the sweeps do not write draws lines without points)."""
+    figures = {
+        "fig6": F.fig6_headways(sweep_table, sweep_table),
+        "fig8": F.fig8_g(sweep_table),
+        "fig9": F.fig9_p3(sweep_table),
+        "jams": F.fig_jam_sizes(sweep_table.query("density == 0.5")),
+    }
+    for name, fig in figures.items():
+        lines = [line for ax in fig.axes for line in ax.get_lines()]
+        assert lines and all(len(line.get_xdata()) > 0 for line in lines), name

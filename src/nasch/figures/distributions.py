@@ -9,12 +9,18 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from .._results import CLUSTER3_KEYS, column
 from ._style import CLUSTER_COLORS, label, new_figure, select, sim_errorbar, theory_line
 
 __all__ = ["OCCUPATIONS", "array_columns", "fig6_headways", "fig8_g", "fig9_p3", "fig_jam_sizes"]
 
 #: The six distinct 3-cluster probabilities (P(001)=P(100) and P(011)=P(110) by symmetry).
-OCCUPATIONS = ("000", "001", "010", "011", "101", "111")
+OCCUPATIONS = tuple(k for k in CLUSTER3_KEYS if k <= k[::-1])
+
+#: Column stems of the quantities drawn here (sweep tables, :mod:`nasch.sweeps`).
+HEADWAY, JAM_SIZE, G, CLUSTER3 = (
+    column(name) for name in ("headway_distribution", "jam_sizes", "g", "cluster3_occupation")
+)
 
 
 def array_columns(table: pd.DataFrame, stem: str) -> list[tuple[int, str]]:
@@ -41,7 +47,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
         for i, c in enumerate(sorted(set(table["density"])))
     }
     for _, row in select(table, kind=theory).iterrows():
-        n, v, _ = _array(row, "headway")
+        n, v, _ = _array(row, HEADWAY)
         sel = n <= nmax
         ax.plot(
             n[sel],
@@ -51,7 +57,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
             label=f"{label(theory)} c={row['density']:g}",
         )
     for _, row in sim.iterrows():
-        n, v, e = _array(row, "headway")
+        n, v, e = _array(row, HEADWAY)
         sel = n <= nmax
         sim_errorbar(
             ax,
@@ -96,7 +102,7 @@ def fig8_g(table: pd.DataFrame) -> Figure:
     sim = select(table, kind="simulate")
     comf = select(table, kind="comf")
     for alpha, color in zip(range(3), ["tab:gray", "tab:blue", "tab:red"], strict=True):
-        col = f"g_{alpha}"
+        col = f"{G}_{alpha}"
         if col in sim:
             ax.plot(sim["density"], sim[col], "-", color=color, label=f"$g_{alpha}$ simulation")
             err = sim.get(f"{col}_stderr")
@@ -135,7 +141,7 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
     }
     styles = {"R1234": dict(color="tab:orange", ls="--"), "": dict(color="tab:blue", ls=":")}
     for ax, occ in zip(axes.ravel(), OCCUPATIONS, strict=True):
-        col = f"cluster3_{occ}"
+        col = f"{CLUSTER3}_{occ}"
         if col in sim:
             sim_errorbar(
                 ax,
@@ -172,7 +178,7 @@ def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
     styles = {"comf": dict(color="tab:purple", ls="--", marker="s", mfc="none")}
     for i, ((kind, n), rows) in enumerate(_by_method(table)):
         row = rows.iloc[0]
-        idx, val, err = _array(row, "jam_size")
+        idx, val, err = _array(row, JAM_SIZE)
         sel = (idx <= nmax) & (val > 0)
         if kind == "simulate":
             sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation")

@@ -11,20 +11,27 @@ checks are described in ``docs/cluster.md``.
 
 from __future__ import annotations
 
-import dataclasses
-import time
 from collections.abc import Sequence
 
 import numpy as np
 
-from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
+from ..params import ParameterError, check_int, check_ordering, check_p, check_vmax
 from ._cluster_measure import ClusterMeasure
 from ._cluster_system import ClusterSystem, cluster_system
+from ._densities import Walk, check_densities, continuation, geometric_extrapolation
 from ._result import TheoryResult
 from ._solve import ConvergenceError, solve
 from ._windows import check_size
 
 __all__ = ["cluster"]
+
+#: Continuation: the next density starts from the geometric extrapolation of the previous
+#: two solutions (probabilities span many decades and must stay positive; linear
+#: extrapolation of the small ones goes negative), else from the previous solution, else
+#: cold. Neither guess has density c exactly; the bordered Newton step restores the linear
+#: constraints. (Not a mixture with the full jam: that is an exact but unphysical solution,
+#: see _degenerate.)
+WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation)
 
 
 def cluster(
@@ -92,93 +99,67 @@ def cluster(
     n = check_int("n", n, low=1)
     ordering = check_ordering(ordering)
     check_size(n, vmax, ordering)
-    scalar = np.ndim(density) == 0
-    if np.ndim(density) > 1:
-        raise ParameterError(
-            f"density must be a number or a 1-d list, got shape {np.shape(density)}"
-        )
-    values = [check_density(c) for c in np.atleast_1d(np.asarray(density, dtype=object))]
+    if not 0.0 < tol < 1.0:
+        raise ParameterError(f"tol must be in (0, 1), got {tol!r}")
+    max_iter = check_int("max_iter", max_iter, low=1)
+    check_densities(density)  # before the (possibly slow) enumeration
     system = cluster_system(n, vmax, ordering, p)
-    results: list[TheoryResult | None] = [None] * len(values)
-    solved: list[tuple[float, np.ndarray]] = []  # (density, solution) in increasing density
-    for i in sorted(range(len(values)), key=lambda j: values[j]):
-        start = time.perf_counter()
-        c = values[i]
-        x, residual, iterations = _solve_point(system, c, solved, tol, max_iter)
-        if 0.0 < c < 1.0:
-            solved.append((c, x))
-        result = _result(system, c, x, residual, iterations)
-        results[i] = dataclasses.replace(result, seconds=time.perf_counter() - start)
-    return results[0] if scalar else results
-
-
-def _trivial(system: ClusterSystem, c: float) -> np.ndarray:
-    """Density 0 (all cells empty) or 1 (a jam of stopped cars, state 1 in both orderings)."""
-    x = np.zeros(system.states.size)
-    target = 0 if c == 0.0 else sum(system.s**k for k in range(system.n))
-    x[np.flatnonzero(system.states == target)] = 1.0
-    return x
-
-
-def _solve_point(system, c, solved, tol, max_iter) -> tuple[np.ndarray, float, int]:
-    a_mat, b = system.a_matrix, system.rhs(c)
-    name = f"{system.n}-cluster vmax={system.vmax} p={system.p} density={c}"
-    if c in (0.0, 1.0):
-        x = _trivial(system, c)
-        res = max(np.abs(system.residual(x)).max(), np.abs(a_mat @ x - b).max())
-        return x, float(res), 0
     kwargs = {
         "jacobian": system.jacobian,
-        "constraints": (a_mat, b),
         "tol": tol,
         "polish_tol": 1e-12,  # a further Newton step where round-off allows
         "max_iter": max_iter,
-        "name": name,
     }
-    if solved:
-        c1, x1 = solved[-1]
-        # Continuation: extrapolate the neighbouring solutions geometrically (probabilities
-        # span many decades and must stay positive; linear extrapolation of the small ones
-        # goes negative), else start from the previous solution. Neither has density c
-        # exactly; the bordered Newton step restores the linear constraints. (Not a mixture
-        # with the full jam: that is an exact but unphysical solution, see _degenerate.)
-        guesses = [x1]
-        if len(solved) >= 2 and solved[-2][0] != c1:
-            c0, x0 = solved[-2]
-            ratio = np.divide(x1, x0, out=np.ones_like(x1), where=(x0 > 0) & (x1 > 0))
-            guesses.insert(0, x1 * ratio ** ((c - c1) / (c1 - c0)))
-        for guess in guesses:
-            found, _ = _attempt(system, guess, c, kwargs, unrestricted=False)
-            if found is not None:
-                return found
     cold = {"fixed_point": system.step, "fixed_point_iter": 5000, "switch_tol": 1e-5}
-    found, error = _attempt(system, system.cold_start(c), c, kwargs | cold, unrestricted=True)
-    if found is None:
-        raise error
-    return found
+    return continuation(
+        density,
+        lambda c, x0: _attempt(system, x0, c, kwargs, unrestricted=False),
+        lambda c: _attempt(system, system.cold_start(c), c, kwargs | cold, unrestricted=True),
+        limit=lambda c: _limit(system, c),
+        walk=WALK,
+    )
 
 
-def _attempt(system, start, c, kwargs, *, unrestricted: bool):
+def _limit(system: ClusterSystem, c: float) -> TheoryResult | None:
+    """Density 0 (all cells empty) or 1 (a jam of stopped cars, state 1 in both orderings)."""
+    if c not in (0.0, 1.0):
+        return None
+    x = np.zeros(system.states.size)
+    target = 0 if c == 0.0 else sum(system.s**k for k in range(system.n))
+    x[np.flatnonzero(system.states == target)] = 1.0
+    res = max(np.abs(system.residual(x)).max(), np.abs(system.a_matrix @ x - system.rhs(c)).max())
+    return _result(system, c, x, float(res), 0)
+
+
+def _attempt(system, start, c, kwargs, *, unrestricted: bool) -> tuple[TheoryResult, np.ndarray]:
     """Newton from ``start`` keeping the iterates positive (which keeps them away from the
     degenerate solutions), then, if ``unrestricted``, without that (at small p true
     probabilities are ~1e-19 and positive steps crawl there); a degenerate result is
     discarded.
 
-    Returns ``((x, residual, iterations), None)`` or ``(None, ConvergenceError)``.
+    Raises
+    ------
+    ConvergenceError
+        If no attempt converges to a physical solution.
     """
+    name = f"{system.n}-cluster vmax={system.vmax} p={system.p} density={c}"
+    constraints = (system.a_matrix, system.rhs(c))
     error = None
     for positive in (True, False) if unrestricted else (True,):
         try:
-            x, rep = solve(system.residual, start, positive=positive, **kwargs)
+            x, rep = solve(
+                system.residual, start, positive=positive, constraints=constraints, name=name,
+                **kwargs,
+            )  # fmt: skip
         except ConvergenceError as err:
             error = err
             continue
         if not _degenerate(system, x, c):
-            return (x, rep.residual, rep.iterations), None
+            return _result(system, c, x, rep.residual, rep.iterations), x
         error = ConvergenceError(
-            f"{kwargs['name']}: converged to a phase-separated (degenerate) solution", rep
+            f"{name}: converged to a phase-separated (degenerate) solution", rep
         )
-    return None, error
+    raise error
 
 
 def _degenerate(system: ClusterSystem, x: np.ndarray, c: float) -> bool:

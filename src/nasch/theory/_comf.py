@@ -28,8 +28,8 @@ stays a distribution) with the equations in the form ``G_alpha / g_alpha - 1`` a
 the mean headway diverges), and an analytic Jacobian (one sparse LU per step, reused for the
 derivative of the stationary vector). The reported ``residual`` is the max-norm of the
 equations as stated above. Each density continues from the previous one in hops of at most
-a factor 1.5, halved where Newton fails. The chains do not depend on the density and are
-built once per call and ``n_max``.
+a factor 1.5, halved where Newton fails (:func:`._densities.continuation`). The chains do
+not depend on the density and are built once per call and ``n_max``.
 
 At ``p = 0`` and ``p = 1`` the gap chain has no unique stationary state (at p=0 any headways
 ``>= vmax`` are frozen, at p=1 stopped cars never restart), so COMF needs ``0 < p < 1``.
@@ -45,10 +45,11 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
-from ._densities import map_densities
+from ._densities import Walk, continuation
+from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
 from ._result import TheoryResult
-from ._solve import ConvergenceError, solve
+from ._solve import solve
 
 __all__ = ["comf", "comf_finite"]
 
@@ -194,7 +195,10 @@ class _Point:
 
 #: Continuation: largest density ratio between two Newton solves, and the density of a cold
 #: start (mean field is a good enough start at and above it, see the tests for vmax <= 5).
+#: Hops are halved geometrically where Newton fails. No predictor: a linear one made the
+#: diagram for vmax = 4 slower, not faster.
 STEP, COLD = 1.5, 0.3
+WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True, max_depth=10)
 
 
 def _solve_point(chains: dict, vmax: int, p: float, c: float, x0: np.ndarray, tol: float):
@@ -205,18 +209,16 @@ def _solve_point(chains: dict, vmax: int, p: float, c: float, x0: np.ndarray, to
             chains[n_max] = _Chain(vmax, p, n_max)
         problem = _Point(chains[n_max], c)
         # Newton from a neighbouring density converges in a few steps; fail fast otherwise
-        # so that the continuation halves the step.
+        # so that the continuation halves the step. Below tol it goes on towards round-off.
         x, report = solve(
-            problem.residual, x0, jacobian=problem.jacobian, tol=tol, max_iter=20, name="COMF"
+            problem.residual,
+            x0,
+            jacobian=problem.jacobian,
+            tol=tol,
+            max_iter=20,
+            polish_tol=1e-12,
+            name="COMF",
         )
-        try:
-            # Newton stops as soon as the residual is below tol; one more step, where it
-            # helps, leaves the answer good to the round-off floor.
-            x, report = solve(
-                problem.residual, x, jacobian=problem.jacobian, tol=1e-12, max_iter=3, name="COMF"
-            )
-        except ConvergenceError:
-            pass
         problem._factor(x)
         pn = np.clip(problem.pi, 0.0, None).reshape(n_max + 1, vmax)
         if pn[-vmax:].sum() < 1e-16:
@@ -229,39 +231,20 @@ def _solve_point(chains: dict, vmax: int, p: float, c: float, x0: np.ndarray, to
         n_max, x0 = 2 * n_max, x
 
 
-def _walk(chains, vmax, p, c_from, x, c, tol, depth=0):
-    """Solve at ``c`` from the solution ``x`` at ``c_from`` (``x=None``: from mean field at
-    ``c``), bisecting the density step geometrically where Newton does not converge."""
-    x0 = _g_to_unknowns(mean_field(vmax, p, c).g) if x is None else x
-    try:
-        x, pn, residual, report = _solve_point(chains, vmax, p, c, x0, tol)
-        return x, pn, residual, report.iterations
-    except ConvergenceError:
-        if x is None or depth >= 10:
-            raise
-    mid = float(np.sqrt(c_from * c))
-    x_mid, _, _, its1 = _walk(chains, vmax, p, c_from, x, mid, 1e-8, depth + 1)
-    x, pn, residual, its2 = _walk(chains, vmax, p, mid, x_mid, c, tol, depth + 1)
-    return x, pn, residual, its1 + its2
-
-
 def _n_max_guess(c: float, vmax: int) -> int:
     # A power of two, so that a fundamental diagram shares few chains.
     guess = min(max(40.0 / c + 20 * vmax, 64), 200_000)
     return int(2 ** np.ceil(np.log2(guess)))
 
 
-def _result(vmax, p, c, ordering, g, pn, residual, iterations, start) -> TheoryResult:
+def _result(vmax, p, c, ordering, g, pn, residual, iterations) -> TheoryResult:
     gaps = pn.sum(axis=1) if pn is not None else None
     if gaps is not None:
         keep = np.nonzero(gaps > 1e-16)[0]
         gaps = gaps[: keep[-1] + 1 if keep.size else 1]
     velocity = g.copy() if ordering == "R1234" else np.concatenate([[0.0], pn.sum(axis=0)])
-    jams = None
-    if gaps is not None and gaps[0] < 1.0:
-        # Eq. (COMFjamdist): C_n = (1 - P_0) P_0^(n-1).
-        count = int(np.ceil(np.log(1e-16) / np.log(gaps[0]))) if gaps[0] > 0 else 0
-        jams = (1.0 - gaps[0]) * gaps[0] ** np.arange(count + 1)
+    # Eq. (COMFjamdist): C_n = (1 - P_0) P_0^(n-1).
+    jams = geometric_tail(1.0 - gaps[0], gaps[0]) if gaps is not None else None
     return TheoryResult(
         cluster3_occupation=_occupation3(c, gaps) if gaps is not None else None,
         method="comf",
@@ -274,7 +257,6 @@ def _result(vmax, p, c, ordering, g, pn, residual, iterations, start) -> TheoryR
         ordering=ordering,
         residual=float(residual),
         iterations=int(iterations),
-        seconds=time.perf_counter() - start,
         headway_distribution=gaps,
         jam_sizes=jams,
         extra={"P_nv": pn} if pn is not None else {},
@@ -341,50 +323,37 @@ def comf(
         raise ParameterError(f"tol must be in (0, 1e-10], got {tol}")
     chains: dict[int, _Chain] = {}  # density-independent, shared by all densities
 
-    def point(c: float, warm):
-        start = time.perf_counter()
-        if c == 1.0:
-            g = np.zeros(vmax + 1)
-            g[0] = 1.0
-            pn = np.zeros((1, vmax))
-            pn[0, 0] = 1.0
-            return _result(vmax, p, c, ordering, g, pn, 0.0, 0, start), warm
-        if c == 0.0:
-            g = np.zeros(vmax + 1)
-            g[vmax], g[vmax - 1] = 1.0 - p, g[vmax - 1] + p
-            velocity_free = np.zeros((1, vmax))
-            velocity_free[0, -1] = 1.0
-            res = _result(vmax, p, c, ordering, g, velocity_free, 0.0, 0, start)
-            # No headway distribution in the empty limit (every headway infinite).
-            return dataclasses.replace(
-                res, headway_distribution=None, jam_sizes=None, extra={}
-            ), warm
-        # Continuation from the previous density (or from mean field at COLD, a good
-        # enough start there): hops of at most a factor STEP, halved where Newton fails.
-        c_from, x = warm if warm is not None else (max(c, COLD), None)
-        iterations = 0
-        if x is None:
-            try:
-                x, _, _, its = _walk(chains, vmax, p, c_from, None, c_from, 1e-8)
-            except ConvergenceError:
-                if c_from == COLD:
-                    raise
-                # Mean field is too far off near a jam for large vmax: come from COLD.
-                c_from = COLD
-                x, _, _, its = _walk(chains, vmax, p, c_from, None, c_from, 1e-8)
-            iterations += its
-        hops = int(np.ceil(abs(np.log(c / c_from)) / np.log(STEP)))
-        c_prev = c_from
-        for k in range(1, hops):
-            c_k = c_from * (c / c_from) ** (k / hops)
-            x, pn, residual, its = _walk(chains, vmax, p, c_prev, x, c_k, 1e-8)
-            iterations, c_prev = iterations + its, c_k
-        x, pn, residual, its = _walk(chains, vmax, p, c_prev, x, c, tol)
-        iterations += its
+    def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
+        x, pn, residual, report = _solve_point(chains, vmax, p, c, x0, tol)
         g = _unknowns_to_g(x)
-        return _result(vmax, p, c, ordering, g, pn, residual, iterations, start), (c, x)
+        return _result(vmax, p, c, ordering, g, pn, residual, report.iterations), x
 
-    return map_densities(density, point)
+    return continuation(
+        density,
+        point,
+        lambda c: point(c, _g_to_unknowns(mean_field(vmax, p, c).g)),
+        limit=lambda c: _limit(vmax, p, c, ordering),
+        walk=WALK,
+    )
+
+
+def _limit(vmax: int, p: float, c: float, ordering: str) -> TheoryResult | None:
+    """The full jam (c = 1) and the free-flow limit c -> 0 (one car alone)."""
+    if c == 1.0:
+        g = np.zeros(vmax + 1)
+        g[0] = 1.0
+        pn = np.zeros((1, vmax))
+        pn[0, 0] = 1.0
+        return _result(vmax, p, c, ordering, g, pn, 0.0, 0)
+    if c == 0.0:
+        g = np.zeros(vmax + 1)
+        g[vmax], g[vmax - 1] = 1.0 - p, g[vmax - 1] + p
+        velocity_free = np.zeros((1, vmax))
+        velocity_free[0, -1] = 1.0
+        res = _result(vmax, p, c, ordering, g, velocity_free, 0.0, 0)
+        # No headway distribution in the empty limit (every headway infinite).
+        return dataclasses.replace(res, headway_distribution=None, jam_sizes=None, extra={})
+    return None
 
 
 def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> TheoryResult:
@@ -445,11 +414,7 @@ def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> Theo
         return m
 
     def stationary(g: float) -> np.ndarray:
-        a = matrix(g) - np.eye(big_m + 1)
-        a[-1, :] = 1.0
-        rhs = np.zeros(big_m + 1)
-        rhs[-1] = 1.0
-        return np.linalg.solve(a, rhs)
+        return stationary_vector(matrix(g).T)  # matrix(g) is column-stochastic
 
     def residual(x: np.ndarray) -> np.ndarray:
         pn = stationary(x[0])

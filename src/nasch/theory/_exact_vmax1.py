@@ -42,6 +42,7 @@ import numpy as np
 
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
 from ._densities import map_densities
+from ._markov import geometric_tail
 from ._result import TheoryResult
 from ._solve import solve
 
@@ -110,13 +111,10 @@ def _point(p: float, c: float, ordering: str) -> TheoryResult:
     velocity = g.copy() if ordering == "R1234" else np.array([0.0, 1.0])
     gap = jams = None
     if 0.0 < c < 1.0:
-        ratio = 1.0 - y / d
-        n_tail = _tail(ratio)
-        gap = np.empty(n_tail + 1)
-        gap[0] = 1.0 - y / c
-        gap[1:] = (y / c) * (y / d) * ratio ** np.arange(n_tail)
+        tail = geometric_tail((y / c) * (y / d), 1.0 - y / d)
+        gap = np.concatenate([[1.0 - y / c], tail])
         a = pair["11"] / c
-        jams = (1.0 - a) * a ** np.arange(_tail(a) + 1)
+        jams = geometric_tail(1.0 - a, a)
     elif c == 1.0:
         gap = np.array([1.0])
     occ = None
@@ -154,14 +152,6 @@ def _point(p: float, c: float, ordering: str) -> TheoryResult:
         jam_sizes=jams,
         extra=extra,
     )
-
-
-def _tail(ratio: float) -> int:
-    """Number of powers ``ratio^n`` (n >= 0) down to 1e-16."""
-    ratio = abs(ratio)
-    if ratio <= 0.0:
-        return 0
-    return int(np.ceil(np.log(1e-16) / np.log(ratio))) if ratio < 1.0 else 0
 
 
 def _xi(lam: float) -> float:

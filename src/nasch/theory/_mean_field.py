@@ -38,12 +38,10 @@ import numpy as np
 
 from ..params import check_ordering, check_p, check_vmax
 from ._densities import map_densities
+from ._markov import geometric_tail, stationary_vector
 from ._result import TheoryResult
 
 __all__ = ["mean_field", "move_kernel"]
-
-#: Longest geometric tail stored in a result (``None`` beyond: density within ~1e-4 of 0 or 1).
-MAX_TAIL = 1_000_000
 
 
 def move_kernel(vmax: int, p: float, density: float) -> np.ndarray:
@@ -77,19 +75,6 @@ def move_kernel(vmax: int, p: float, density: float) -> np.ndarray:
     return kern
 
 
-def _stationary(trans: np.ndarray) -> np.ndarray:
-    """Stationary row vector of a stochastic matrix (unique, else LinAlgError)."""
-    n = trans.shape[0]
-    a = trans.T - np.eye(n)
-    a[-1, :] = 1.0
-    b = np.zeros(n)
-    b[-1] = 1.0
-    pi = np.linalg.solve(a, b)
-    if np.linalg.cond(a) > 1e12:
-        raise np.linalg.LinAlgError("stationary vector not unique")
-    return pi
-
-
 def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
     start = time.perf_counter()
     kern = move_kernel(vmax, p, c)
@@ -105,7 +90,7 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
                 trans[u, up[w]] += kern[u, w]
         trans[0, 1] = 1.0  # keep the matrix stochastic; state 0 is transient
     try:
-        pi = _stationary(trans)
+        pi = stationary_vector(trans)
     except np.linalg.LinAlgError:
         # Only p = 1 at c = 0: every velocity is frozen. Take the limit c -> 0+, where a
         # standing car never restarts, so all cars end at rest.
@@ -117,7 +102,6 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
     residual = float(np.max(np.abs(c * (pi @ trans - pi))))
     flow = c * float(np.dot(np.arange(vmax + 1), g))
     d = 1.0 - c
-    n_gap, n_jam = _tail_length(d), _tail_length(c)
     occ = {
         f"{a}{b}{e}": (c if a else d) * (c if b else d) * (c if e else d)
         for a in (0, 1)
@@ -136,20 +120,11 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
         residual=residual,
         iterations=0,
         seconds=time.perf_counter() - start,
-        headway_distribution=c * d ** np.arange(n_gap) if n_gap <= MAX_TAIL else None,
+        headway_distribution=geometric_tail(c, d),
         cluster3_occupation=occ,
-        jam_sizes=d * c ** np.arange(n_jam) if c < 1.0 and n_jam <= MAX_TAIL else None,
+        jam_sizes=geometric_tail(d, c),
         extra={"c_v": c * pi},
     )
-
-
-def _tail_length(ratio: float) -> int:
-    """Terms of a geometric series ``ratio^n`` until it drops below 1e-16 (at least 1)."""
-    if ratio <= 0.0:
-        return 1
-    if ratio >= 1.0:
-        return 1
-    return int(np.ceil(np.log(1e-16) / np.log(ratio))) + 1
 
 
 def mean_field(

@@ -39,16 +39,17 @@ here needs ``0 < p < 1``.
 from __future__ import annotations
 
 import itertools
-import time
 
 import numpy as np
 
+from .._ordering import after_acceleration
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
-from ._densities import map_densities
+from ._densities import Walk, continuation
+from ._markov import geometric_tail
 from ._mean_field import mean_field
 from ._result import TheoryResult
-from ._solve import ConvergenceError, solve
+from ._solve import solve
 
 __all__ = ["goe_patterns", "has_predecessor", "paradisical_mean_field"]
 
@@ -74,6 +75,12 @@ def goe_patterns(vmax: int) -> list[str]:
         for v in range(d + 1, vmax + 1)
         for a in range(vmax + 1)
     ]
+
+
+#: Continuation: where Newton does not converge (near a jam at small p the first step is
+#: tiny), approach the density through midpoints; a cold start that fails begins from mean
+#: field at c = 1/2.
+WALK = Walk(anchor=0.5, max_depth=12)
 
 
 class _Measure:
@@ -156,19 +163,32 @@ class _Measure:
         return out
 
 
-def _point(vmax, p, c, ordering, warm):
-    start = time.perf_counter()
-    if c in (0.0, 1.0):
-        # No neighbours (c = 0) or a full jam (c = 1): nothing is excluded, MF is exact.
-        r = mean_field(vmax, p, c)
-        velocity = r.velocity_distribution if ordering == "R1234" else _accelerate(r.g)
-        res = TheoryResult(
-            method="pmf", vmax=vmax, p=p, density=c, flow=r.flow, g=r.g,
-            velocity_distribution=velocity, ordering=ordering, residual=r.residual,
-            seconds=time.perf_counter() - start, headway_distribution=r.headway_distribution,
-            jam_sizes=r.jam_sizes, cluster3_occupation=r.cluster3_occupation,
-        )  # fmt: skip
-        return res, warm
+def _limit(vmax, p, c, ordering) -> TheoryResult | None:
+    """No neighbours (c = 0) or a full jam (c = 1): nothing is excluded, MF is exact."""
+    if c not in (0.0, 1.0):
+        return None
+    r = mean_field(vmax, p, c)
+    velocity = r.velocity_distribution if ordering == "R1234" else after_acceleration(r.g)
+    return TheoryResult(
+        method="pmf", vmax=vmax, p=p, density=c, flow=r.flow, g=r.g,
+        velocity_distribution=velocity, ordering=ordering, residual=r.residual,
+        headway_distribution=r.headway_distribution, jam_sizes=r.jam_sizes,
+        cluster3_occupation=r.cluster3_occupation,
+    )  # fmt: skip
+
+
+def _cold_guess(vmax, p, c) -> np.ndarray:
+    """Start from MF: x_v ~ c_v / d, divided by d^v, the MF chance of the v empty cells
+    that a car of velocity v needs behind it (without it, Newton can end up at a weight of
+    0 for vmax >= 4)."""
+    cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
+    x0 = cv / (1.0 - c) ** (np.arange(vmax + 1) + 1.0)
+    m = _Measure(x0, 2.0).matrix
+    return np.append(np.log(x0), np.log(max(np.max(np.linalg.eigvals(m).real) - 1.0, 1e-9)))
+
+
+def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
+    """Newton at density ``c`` from ``y0`` (unknowns ``ln x_v`` and ``ln(lambda - 1)``)."""
 
     def measure(y: np.ndarray) -> _Measure | None:
         if np.max(np.abs(y)) > 200.0:
@@ -202,62 +222,33 @@ def _point(vmax, p, c, ordering, warm):
         cols = [(residual(y + h * e) - residual(y - h * e)) / (2 * h) for e in np.eye(y.size)]
         return np.array(cols).T
 
-    if warm is None:
-        # Start from MF: x_v ~ c_v / d, divided by d^v, the MF chance of the v empty cells
-        # that a car of velocity v needs behind it (without it, Newton can end up at a
-        # weight of 0 for vmax >= 4).
-        cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
-        x0 = cv / (1.0 - c) ** (np.arange(vmax + 1) + 1.0)
-        m = _Measure(x0, 2.0).matrix
-        warm = np.append(np.log(x0), np.log(max(np.max(np.linalg.eigvals(m).real) - 1.0, 1e-9)))
-    y, report = solve(residual, warm, jacobian=jacobian, name="paradisical mean field")
-    iterations = report.iterations
-    try:
-        # Newton stops once below 1e-10; a step more, where it helps, reaches round-off.
-        y, report = solve(
-            residual, y, jacobian=jacobian, tol=1e-12, max_iter=5, name="paradisical mean field"
-        )
-        iterations += report.iterations
-    except ConvergenceError:
-        pass
+    # Newton goes on below 1e-10 towards round-off where a step still helps.
+    y, report = solve(
+        residual, y0, jacobian=jacobian, polish_tol=1e-12, name="paradisical mean field"
+    )
     meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
     new = meas.step(p)
-    res = float(np.max(np.abs(equations(y))))
     pi = meas.c_v / meas.c_v.sum()
-    g = new / new.sum()
     gaps = [meas.headway(k) for k in range(vmax)]
-    ratio = 1.0 / meas.lam  # geometric beyond vmax
-    n_tail = int(np.ceil(np.log(1e-16) / np.log(ratio))) if 0 < ratio < 1 else 0
-    gaps += [meas.headway(vmax) * ratio**k for k in range(n_tail)]
+    tail = geometric_tail(meas.headway(vmax), 1.0 / meas.lam)  # geometric beyond vmax
     a = meas.x[0] / meas.lam  # after a car, the next cell holds a car (v = 0 only)
-    jams = (1 - a) * a ** np.arange(int(np.ceil(np.log(1e-16) / np.log(a))) if 0 < a < 1 else 1)
     result = TheoryResult(
         method="pmf",
         vmax=vmax,
         p=p,
         density=c,
         flow=float(np.arange(vmax + 1) @ new),
-        g=g,
-        velocity_distribution=pi if ordering == "R1234" else _accelerate(pi),
+        g=new / new.sum(),
+        velocity_distribution=pi if ordering == "R1234" else after_acceleration(pi),
         ordering=ordering,
-        residual=res,
-        iterations=iterations,
-        seconds=time.perf_counter() - start,
-        headway_distribution=np.array(gaps),
+        residual=float(np.max(np.abs(equations(y)))),
+        iterations=report.iterations,
+        headway_distribution=None if tail is None else np.concatenate([gaps, tail]),
         cluster3_occupation=meas.occupation3(),
-        jam_sizes=jams,
+        jam_sizes=geometric_tail(1 - a, a),
         extra={"c_v": meas.c_v, "weights": meas.x, "transfer_matrix": meas.matrix},
     )
     return result, y
-
-
-def _accelerate(pi: np.ndarray) -> np.ndarray:
-    """Velocity distribution after R1 (ordering R2341) from the one after the move."""
-    vmax = pi.size - 1
-    out = np.zeros_like(pi)
-    for v, w in enumerate(pi):
-        out[min(v + 1, vmax)] += w
-    return out
 
 
 def paradisical_mean_field(
@@ -297,22 +288,10 @@ def paradisical_mean_field(
         raise ParameterError(
             f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"
         )
-    return map_densities(density, lambda c, warm: _continued(vmax, p, c, ordering, warm))
-
-
-def _continued(vmax, p, c, ordering, warm, depth=0):
-    """``_point`` from the previous solution ``warm = (c_prev, y_prev)``; where Newton does
-    not converge (near a jam at small p the first step is tiny), approach ``c`` through the
-    midpoint density. A cold start that fails begins from mean field at c = 1/2."""
-    c_prev, y_prev = warm if warm is not None else (None, None)
-    try:
-        result, y = _point(vmax, p, c, ordering, y_prev)
-        return result, (c, y)
-    except ConvergenceError:
-        if depth >= 12 or c_prev == c:
-            raise
-    if c_prev is None:
-        c_prev, y_prev = 0.5, _point(vmax, p, 0.5, ordering, None)[1]
-    mid = 0.5 * (c_prev + c)
-    _, state = _continued(vmax, p, mid, ordering, (c_prev, y_prev), depth + 1)
-    return _continued(vmax, p, c, ordering, state, depth + 1)
+    return continuation(
+        density,
+        lambda c, y0: _solve(vmax, p, c, ordering, y0),
+        lambda c: _solve(vmax, p, c, ordering, _cold_guess(vmax, p, c)),
+        limit=lambda c: _limit(vmax, p, c, ordering),
+        walk=WALK,
+    )

@@ -15,12 +15,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..params import ParameterError, check_int, check_ordering, check_p, check_vmax
+from ..params import check_int, check_ordering, check_p, check_vmax
 from ._cluster_measure import ClusterMeasure
 from ._cluster_system import ClusterSystem, cluster_system
 from ._densities import Walk, check_densities, continuation, geometric_extrapolation
 from ._result import TheoryResult
-from ._solve import ConvergenceError, solve
+from ._solve import ConvergenceError, check_tolerance, solve
 from ._windows import check_size
 
 __all__ = ["cluster"]
@@ -99,8 +99,7 @@ def cluster(
     n = check_int("n", n, low=1)
     ordering = check_ordering(ordering)
     check_size(n, vmax, ordering)
-    if not 0.0 < tol < 1.0:
-        raise ParameterError(f"tol must be in (0, 1), got {tol!r}")
+    tol = check_tolerance("tol", tol, high=1.0)
     max_iter = check_int("max_iter", max_iter, low=1)
     check_densities(density)  # before the (possibly slow) enumeration
     system = cluster_system(n, vmax, ordering, p)

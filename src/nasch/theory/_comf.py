@@ -49,7 +49,7 @@ from ._densities import Walk, continuation
 from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
 from ._result import TheoryResult
-from ._solve import solve
+from ._solve import check_tolerance, solve
 
 __all__ = ["comf", "comf_finite"]
 
@@ -319,8 +319,7 @@ def comf(
     vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
     if not 0.0 < p < 1.0:
         raise ParameterError(f"p must be in (0, 1) for COMF (no unique stationary state), got {p}")
-    if not 0.0 < tol <= 1e-10:
-        raise ParameterError(f"tol must be in (0, 1e-10], got {tol}")
+    tol = check_tolerance("tol", tol, high=1e-10)
     chains: dict[int, _Chain] = {}  # density-independent, shared by all densities
 
     def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:

@@ -12,6 +12,7 @@ Jacobian otherwise. It never returns an unconverged ``x``: it raises
 
 from __future__ import annotations
 
+import numbers
 import time
 import warnings
 from collections.abc import Callable
@@ -22,7 +23,9 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-__all__ = ["ConvergenceError", "SolveReport", "solve"]
+from ..params import ParameterError, check_int
+
+__all__ = ["ConvergenceError", "SolveReport", "check_tolerance", "solve"]
 
 #: Largest system for which the finite-difference Jacobian is formed (one residual call per
 #: unknown, a dense n x n matrix).
@@ -75,12 +78,40 @@ def _norm(r: np.ndarray) -> float:
     return value if np.isfinite(value) else np.inf
 
 
+def check_tolerance(name: str, value: object, *, high: float = np.inf, zero: bool = False) -> float:
+    """``value`` as a float if it is a real number in (0, high] (or [0, high] with ``zero``;
+    ``high = inf`` itself is excluded), else :class:`ParameterError` naming ``name``."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if ok:  # NaN fails both comparisons
+        above = value >= 0.0 if zero else value > 0.0
+        ok = above and (value <= high if high < np.inf else value < np.inf)
+    if not ok:
+        low = "[0" if zero else "(0"
+        top = "inf)" if high == np.inf else f"{high:g}]"
+        raise ParameterError(f"{name} must be a number in {low}, {top}, got {value!r}")
+    return float(value)
+
+
+def _check_options(x0, damping, tol, max_iter, fixed_point_iter, switch_tol, polish_tol):
+    """``x0`` as a new float array, after checking every option of :func:`solve`."""
+    if not (isinstance(damping, numbers.Real) and 0.0 < damping <= 1.0):
+        raise ParameterError(f"damping must be in (0, 1], got {damping!r}")
+    check_tolerance("tol", tol)
+    check_tolerance("switch_tol", switch_tol, zero=True)
+    if polish_tol is not None:
+        check_tolerance("polish_tol", polish_tol)
+    check_int("max_iter", max_iter, low=0)
+    check_int("fixed_point_iter", fixed_point_iter, low=0)
+    try:
+        x = np.array(x0, dtype=float, copy=True)
+    except (TypeError, ValueError):
+        raise ParameterError(f"x0 must be a 1-d array of numbers, got {x0!r}") from None
+    if x.ndim != 1 or not np.all(np.isfinite(x)):
+        raise ParameterError(f"x0 must be a finite 1-d array, got shape {x.shape}")
+    return x
+
+
 def _fd_jacobian(residual: Callable, x: np.ndarray, r0: np.ndarray) -> np.ndarray:
-    if x.size > FD_MAX_UNKNOWNS:
-        raise ValueError(
-            f"finite-difference Jacobian limited to {FD_MAX_UNKNOWNS} unknowns, got {x.size}; "
-            "pass jacobian="
-        )
     jac = np.empty((r0.size, x.size))
     for k in range(x.size):
         # Step ~ sqrt(machine eps) relative to the component: the usual optimum for forward
@@ -211,6 +242,9 @@ def solve(
     ------
     ConvergenceError
         If ``max|residual(x)| > tol`` after all iterations (message: residual and iterations).
+    ParameterError
+        An option out of its range, ``x0`` not a finite 1-d array,
+        or more than ``FD_MAX_UNKNOWNS`` unknowns without ``jacobian``.
 
     Examples
     --------
@@ -218,10 +252,13 @@ def solve(
     >>> bool(abs(x[0] - 2**0.5) < 1e-12), rep.converged
     (True, True)
     """
-    if not 0.0 < damping <= 1.0:
-        raise ValueError(f"damping must be in (0, 1], got {damping}")
+    x = _check_options(x0, damping, tol, max_iter, fixed_point_iter, switch_tol, polish_tol)
+    if jacobian is None and x.size > FD_MAX_UNKNOWNS:
+        raise ParameterError(
+            f"x0: the finite-difference Jacobian is limited to {FD_MAX_UNKNOWNS} unknowns, "
+            f"got {x.size}; pass jacobian="
+        )
     start = time.perf_counter()
-    x = np.array(x0, dtype=float, copy=True)
     n_fp = 0
     n_newton = 0
 

@@ -13,12 +13,6 @@ from nasch.theory._solve import ConvergenceError
 DENSITIES = np.linspace(0.05, 0.95, 19)
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    # One on-disk W cache for the whole session, outside the user's home.
-    monkeypatch.setenv("NASCH_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "nasch-cache"))
-
-
 def exact_p10(p, c):
     """P(1, 0) of the exact vmax=1 stationary state, Eq. (2clustsol1)."""
     q = 1.0 - p

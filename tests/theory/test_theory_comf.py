@@ -1,7 +1,6 @@
 """COMF: exact for vmax=1, the general-vmax master equation evaluated literally, COMFfinite."""
 
 import itertools
-import time
 
 import numpy as np
 import pytest
@@ -90,14 +89,6 @@ def test_fundamental_diagram_warm_starts_equal_cold_starts():
         assert abs(comf(2, 0.5, dens[k]).flow - res[k].flow) < 1e-10
     flows = np.array([r.flow for r in res])
     assert np.all(flows > 0) and np.argmax(flows) not in (0, 49)
-
-
-@pytest.mark.slow
-def test_fundamental_diagram_vmax2_under_a_second():
-    # Wall time depends on the machine's load, so this is opt-in (measured: 0.5-0.65 s).
-    start = time.perf_counter()
-    comf(2, 0.5, np.linspace(0.02, 0.98, 50))
-    assert time.perf_counter() - start < 1.0
 
 
 def test_orderings_limits_and_errors():

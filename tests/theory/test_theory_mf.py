@@ -1,7 +1,6 @@
 """Mean-field theory: the paper's closed forms and an independent enumeration for any vmax."""
 
 import itertools
-import time
 
 import numpy as np
 import pytest
@@ -100,10 +99,13 @@ def test_edges_and_lists():
     assert abs(r.headway_distribution.sum() - 1) < 1e-14 and abs(r.jam_sizes.sum() - 1) < 1e-14
 
 
-def test_fifty_densities_under_a_second():
-    start = time.perf_counter()
-    mean_field(5, 0.5, np.linspace(0.01, 0.99, 50))
-    assert time.perf_counter() - start < 1.0
+def test_fifty_densities_in_one_call_equal_single_calls():
+    # (Its wall time is in benchmarks/bench_mean_field_comf.py.)
+    dens = np.linspace(0.01, 0.99, 50)
+    res = mean_field(5, 0.5, dens[::-1])
+    assert [r.density for r in res] == dens[::-1].tolist()
+    for k in (0, 20, 49):
+        assert res[k].flow == mean_field(5, 0.5, dens[::-1][k]).flow
 
 
 @pytest.mark.parametrize(

@@ -188,7 +188,10 @@ def _step(c, path, solve, cold, walk: Walk, depth: int) -> TheoryResult:
     if walk.extrapolate is not None and len(path) >= 2 and path[-2][0] != c1:
         c0, x0 = path[-2]
         guesses.insert(0, walk.extrapolate(c, c0, x0, c1, x1))
+    error = None
     for guess in guesses:
+        if not np.all(np.isfinite(guess)):
+            continue  # an extrapolation that overflowed
         try:
             result, x = solve(c, guess)
         except ConvergenceError as err:

@@ -45,7 +45,7 @@ import numpy as np
 from .._ordering import after_acceleration
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
-from ._densities import Walk, continuation
+from ._densities import Walk, continuation, linear_extrapolation
 from ._markov import geometric_tail
 from ._mean_field import mean_field
 from ._result import TheoryResult
@@ -77,10 +77,12 @@ def goe_patterns(vmax: int) -> list[str]:
     ]
 
 
-#: Continuation: where Newton does not converge (near a jam at small p the first step is
-#: tiny), approach the density through midpoints; a cold start that fails begins from mean
-#: field at c = 1/2.
-WALK = Walk(anchor=0.5, max_depth=12)
+#: Continuation: a secant predictor in the unknowns (logarithms, so it is the geometric one
+#: in the weights; 50 densities 0.02..0.98 for vmax 1, 3, 5 and p 0.01, 0.5, 0.99 take ~20%
+#: fewer Newton steps than from the previous solution). Where Newton does not converge (near
+#: a jam at small p the first step is tiny), approach the density through midpoints; a cold
+#: start that fails begins from mean field at c = 1/2.
+WALK = Walk(anchor=0.5, max_depth=12, extrapolate=linear_extrapolation)
 
 
 class _Measure:

@@ -44,15 +44,13 @@ def test_configuration_init_fixes_length_and_cars(capsys):
 @pytest.mark.parametrize(
     ("change", "name"),
     [
-        (["--vmax", "0"], "vmax"),
         (["--p", "1.5"], "p"),
         (["--p", "nan"], "p"),
         (["--density", "2"], "density"),
-        (["--steps", "-3"], "steps"),
         (["--ordering", "R9"], "ordering"),
         (["--observables", "flow,speed"], "observables"),
         (["--init", "..1.x"], "configuration"),
-        (["--length", "0"], "length"),
+        (["--cluster-size", "9"], "cluster_size"),
     ],
 )
 def test_bad_input_exit_2_names_the_parameter(change, name, capsys):
@@ -79,10 +77,52 @@ def test_argparse_type_errors_exit_2(capsys):
     assert exc.value.code == 2 and "--vmax" in capsys.readouterr().err
 
 
-def test_spacetime_text_and_image(capsys, tmp_path):
+def test_spacetime_text(capsys):
     args = ["spacetime", "--vmax", "2", "--p", "1", "--init", "..1..1..1", "--steps", "3"]
     assert main(args) == 0
     assert capsys.readouterr().out.split() == ["..1..1..1", "1..1..1..", ".1..1..1."]
+
+
+def test_spacetime_image_is_written_through_the_figures_layer(capsys, tmp_path):
+    from matplotlib.image import imread
+
+    args = ["spacetime", "--vmax", "2", "--p", "0.5", "--length", "40", "--density", "0.3",
+            "--steps", "30", "--seed", "3"]  # fmt: skip
     out = tmp_path / "st.png"
     assert main([*args, "--out", str(out)]) == 0
+    assert capsys.readouterr().out == ""
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    pixels = imread(out)
+    # A real drawing: white empty cells and dark cars, wider than tall for 40 cells x 30 steps.
+    assert pixels.shape[1] > pixels.shape[0] > 100
+    grey = pixels[..., :3].mean(axis=2)
+    assert grey.max() == 1.0 and grey.min() < 0.2
+    assert (out.stat().st_mode & 0o777) != 0o600  # the umask's mode, not a private temp file
+    svg = tmp_path / "st.svg"
+    assert main([*args, "--out", str(svg)]) == 0
+    assert b"<svg" in svg.read_bytes()[:400]
+
+
+def test_spacetime_unknown_image_format_is_one_line(capsys, tmp_path):
+    args = ["spacetime", "--vmax", "1", "--p", "0.5", "--length", "10", "--cars", "3",
+            "--steps", "2", "--out", str(tmp_path / "st.docx")]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "--out must end in one of" in err and ".png" in err and err.count("\n") == 1
+    assert not (tmp_path / "st.docx").exists()
+
+
+def test_spacetime_draws_no_pyplot_figure():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, tempfile, os\n"
+        "from nasch.cli import main\n"
+        "d = tempfile.mkdtemp()\n"
+        "main(['spacetime', '--vmax', '1', '--p', '0.5', '--length', '8', '--cars', '2',\n"
+        "      '--steps', '2', '--out', os.path.join(d, 'a.png')])\n"
+        "print('matplotlib.pyplot' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

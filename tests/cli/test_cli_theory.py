@@ -67,7 +67,7 @@ def test_table_output(capsys):
         (["mf", "--vmax", "2", "--p", "1.5", "--density", "0.2"], "p must"),
         (["mf", "--vmax", "2", "--p", "0.5", "--density", "x"], "density must"),
         (["comf", "--vmax", "2", "--p", "0.0", "--density", "0.2"], "p must be in"),
-        (["mf", "--vmax", "0", "--p", "0.5", "--density", "0.2"], "vmax"),
+        (["mf", "--vmax", "2", "--p", "0.5", "--density", "1.5"], "density must"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):

@@ -2,8 +2,8 @@
 
 No physics lives here. Each sub-command is a module of this package with a
 ``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
-returns the exit code. A :class:`~nasch.params.ParameterError` anywhere becomes a one-line
-message on stderr and exit code 2.
+returns the exit code. A :class:`~nasch.params.ParameterError` anywhere, like an argument
+that argparse rejects, becomes a one-line message on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -19,11 +19,18 @@ from ..params import ParameterError
 __all__ = ["main"]
 
 
+class _Parser(argparse.ArgumentParser):
+    """Bad arguments give one line on stderr and exit code 2, like a ``ParameterError``."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every sub-command module of this package registered."""
     from .. import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="nasch",
         description="Nagel-Schreckenberg model: simulation, theories and the paper's figures.",
     )

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..params import ParameterError
 
-__all__ = ["parse_densities", "print_json"]
+__all__ = ["nonnegative_int", "parse_densities", "positive_int", "print_json"]
 
 
 def parse_densities(text: str) -> list[float]:
@@ -45,9 +45,21 @@ def print_json(data: Any) -> None:
     sys.stdout.write("\n")
 
 
-def positive_int(text: str) -> int:
-    """argparse type for an integer (range checks happen in the library)."""
+def _integer(text: str, low: int, what: str) -> int:
     try:
-        return int(text)
+        value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if value < low:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type for an integer ``>= 1`` (``"0"`` and negatives are rejected)."""
+    return _integer(text, 1, "an integer >= 1")
+
+
+def nonnegative_int(text: str) -> int:
+    """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
+    return _integer(text, 0, "an integer >= 0")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import positive_int
+from ._common import nonnegative_int, positive_int
 
 
 def register(subparsers) -> None:
@@ -38,7 +38,7 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--workers", type=positive_int, help="local worker processes (default: all cores)"
     )
-    parser.add_argument("--seed", type=positive_int, default=0, help="base seed (default 0)")
+    parser.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (default 0)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=run, size="full")
 

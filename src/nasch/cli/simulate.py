@@ -7,7 +7,7 @@ import sys
 
 from ..lattice import INITS
 from ..params import ParameterError
-from ._common import positive_int, print_json
+from ._common import nonnegative_int, positive_int, print_json
 
 
 def _number(text: str) -> float:
@@ -24,14 +24,14 @@ def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--length", type=positive_int, help="ring length in cells")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--density", type=_number, help="density, rounded to whole cars")
-    group.add_argument("--cars", type=positive_int, help="number of cars")
+    group.add_argument("--cars", type=nonnegative_int, help="number of cars")
     parser.add_argument(
         "--init",
         default="random",
         help="random | random-velocities | homogeneous | megajam | a configuration string "
         "such as '..1..1..1..' (fixes length and cars)",
     )
-    parser.add_argument("--seed", type=positive_int, help="root seed (default: fresh entropy)")
+    parser.add_argument("--seed", type=nonnegative_int, help="root seed (default: fresh entropy)")
 
 
 def register(subparsers) -> None:
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
     add_ring_arguments(parser)
     parser.add_argument("--steps", type=positive_int, default=20000, help="measured steps")
     parser.add_argument(
-        "--warmup", type=positive_int, help="discarded steps (default max(10000, 2*length))"
+        "--warmup", type=nonnegative_int, help="discarded steps (default max(10000, 2*length))"
     )
     parser.add_argument("--replicas", type=positive_int, default=4, help="independent rings")
     parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
@@ -55,7 +55,7 @@ def register(subparsers) -> None:
         help="comma-separated among flow, detector, headway, jams, correlation, clusters "
         "(default flow,detector,headway,jams)",
     )
-    parser.add_argument("--correlation-range", type=positive_int, default=20)
+    parser.add_argument("--correlation-range", type=nonnegative_int, default=20)
     parser.add_argument("--cluster-size", type=positive_int, default=3)
     parser.add_argument("--sample-every", type=positive_int, default=10)
     parser.add_argument("--threads", type=positive_int, help="threads (default: all)")

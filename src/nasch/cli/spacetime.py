@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from ._common import positive_int
+from ._common import nonnegative_int, positive_int
 from .simulate import add_ring_arguments, check_ring_arguments
 
 
@@ -21,7 +21,7 @@ def register(subparsers) -> None:
     )
     add_ring_arguments(parser)
     parser.add_argument("--steps", type=positive_int, default=200, help="rows (time steps)")
-    parser.add_argument("--warmup", type=positive_int, default=0, help="steps before row 0")
+    parser.add_argument("--warmup", type=nonnegative_int, default=0, help="steps before row 0")
     parser.add_argument("--out", help="image file (png, pdf, svg) instead of text")
     parser.set_defaults(func=run)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..params import ParameterError
-from ._common import parse_densities, positive_int
+from ._common import nonnegative_int, parse_densities, positive_int
 
 
 def register(subparsers) -> None:
@@ -35,7 +35,7 @@ def register(subparsers) -> None:
     parser.add_argument("--ordering", help="observation ordering R1234 or R2341")
     parser.add_argument("--length", type=positive_int, help="ring length (simulate)")
     parser.add_argument("--steps", type=positive_int, help="measured steps (simulate)")
-    parser.add_argument("--warmup", type=positive_int, help="discarded steps (simulate)")
+    parser.add_argument("--warmup", type=nonnegative_int, help="discarded steps (simulate)")
     parser.add_argument("--replicas", type=positive_int, help="independent replicas (simulate)")
     parser.add_argument("--init", help="initial condition (simulate): random, homogeneous, ...")
     parser.add_argument(
@@ -45,7 +45,7 @@ def register(subparsers) -> None:
         metavar="NAME=VALUE",
         help="any other keyword of the point function (repeatable)",
     )
-    parser.add_argument("--seed", type=positive_int, default=0, help="base seed (default 0)")
+    parser.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (default 0)")
     parser.add_argument("--out", required=True, help="output table, .csv or .parquet")
     parser.add_argument("--cache-dir", help="cache of finished points (default: OUT.cache/)")
     where = parser.add_mutually_exclusive_group()

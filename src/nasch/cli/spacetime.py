@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import io
+from pathlib import Path
 
 import numpy as np
 
+from ..params import ParameterError
 from ._common import nonnegative_int, positive_int
 from .simulate import add_ring_arguments, check_ring_arguments
 
@@ -42,28 +45,24 @@ def run(args: argparse.Namespace) -> int:
         init=args.init,
     )
     if args.out:
-        figure = plot_spacetime(diagram, vmax=args.vmax)
-        figure.savefig(args.out, dpi=150, bbox_inches="tight")
+        _save_image(diagram, args.vmax, args.out)
         return 0
     for row in diagram:
         print("".join("." if v < 0 else (str(v) if v <= 9 else "*") for v in row.tolist()))
     return 0
 
 
-def plot_spacetime(diagram: np.ndarray, *, vmax: int):
-    """A matplotlib Figure of a space-time diagram (``-1`` empty, else the velocity).
+def _save_image(diagram: np.ndarray, vmax: int, out: str) -> None:
+    """Draw through :mod:`nasch.figures` and write the file atomically, format by suffix."""
+    from .._io import atomic_write
+    from ..figures import spacetime_figure
 
-    Cars are drawn dark (stopped cars darkest), empty cells white; time runs downwards.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    steps, length = diagram.shape
-    shade = np.where(diagram < 0, 0.0, 1.0 - 0.6 * diagram / max(vmax, 1))
-    fig, ax = plt.subplots(figsize=(min(12, 2 + length / 80), min(10, 2 + steps / 80)))
-    ax.imshow(shade, cmap="Greys", vmin=0, vmax=1, aspect="auto", interpolation="nearest")
-    ax.set_xlabel("cell")
-    ax.set_ylabel("time step")
-    return fig
+    figure = spacetime_figure(diagram, vmax=vmax)
+    fmt = Path(out).suffix.lstrip(".").lower() or "png"
+    formats = figure.canvas.get_supported_filetypes()
+    if fmt not in formats:
+        shown = ", .".join(sorted(formats))
+        raise ParameterError(f"--out must end in one of .{shown}, got {out!r}")
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=fmt, dpi=150)
+    atomic_write(out, buffer.getvalue())

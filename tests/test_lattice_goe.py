@@ -89,3 +89,54 @@ def test_window_test_equals_search_over_closing_rings(vmax, p):
                 for fill in itertools.product(alphabet, repeat=k)
             )
             assert has_predecessor(window, vmax=vmax, p=p, ring=False) == found, window
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: parse_configuration(""), r"^configuration must be a non-empty string"),
+        (lambda: parse_configuration(["0", "."]), r"^configuration must be a non-empty string"),
+        (lambda: parse_configuration("..1", vmax=0), r"^vmax must be an integer >= 1, got 0"),
+        (lambda: format_configuration([0, 2], [1], 5), r"^positions and velocities must have"),
+        (lambda: format_configuration([3, 1], [0, 0], 5), r"^positions must be strictly incr"),
+        (lambda: format_configuration([1, 1], [0, 0], 5), r"^positions must be strictly incr"),
+        (lambda: format_configuration([-1], [0], 5), r"^positions must be .* in \[0, 4\]"),
+        (lambda: format_configuration([5], [0], 5), r"^positions must be .* in \[0, 4\]"),
+        (lambda: format_configuration([0], [-1], 5), r"^velocities must be >= 0, got \[-1\]"),
+        (lambda: format_configuration([0.5], [0], 5), r"^positions must be a 1-d array of int"),
+        (lambda: format_configuration([0], [0], 0), r"^length must be an integer >= 1, got 0"),
+        (lambda: gaps([0, 3], 3), r"^positions must be .* in \[0, 2\]"),
+        (lambda: gaps([[0, 1]], 3), r"^positions must be a 1-d array"),
+        (lambda: has_predecessor("0.2", vmax=0), r"^vmax must be"),
+        (lambda: has_predecessor("0.2", vmax=2, p=2), r"^p must be a number in \[0, 1\]"),
+        (lambda: has_predecessor("0.2", vmax=2, ring="no"), r"^ring must be True or False"),
+        (lambda: has_predecessor("0.3", vmax=2), r"velocity 3 at position 2, above vmax=2"),
+        (lambda: has_predecessor("0.2", vmax=2, length=4), r"^length=4 contradicts the conf"),
+        (lambda: has_predecessor(([0], [0]), vmax=2), r"^length is required when positions"),
+        (lambda: has_predecessor(([0], [0]), vmax=1, length=3, ring=False), r"ring=False needs"),
+        (lambda: has_predecessor(([0], [2]), vmax=1, length=3), r"^velocities must be in \[0, 1\]"),
+        (lambda: has_predecessor(([0], [0]), vmax=1, length=0), r"^length must be an integer"),
+        (lambda: has_predecessor(5, vmax=1), r"^configuration must be a string .* got int"),
+    ],
+)
+def test_bad_arguments_raise_parameter_error_naming_them(call, message):
+    with pytest.raises(ParameterError, match=message):
+        call()
+
+
+def test_initial_configuration_checks_its_arguments():
+    params = Params(vmax=2, p=0.5, length=10, cars=3)
+    rng = np.random.default_rng(0)
+    with pytest.raises(ParameterError, match=r"^init must be one of random, "):
+        initial_configuration(params, "jammed", rng)
+    with pytest.raises(ParameterError, match=r"^params must be a Params, got dict"):
+        initial_configuration({"vmax": 2}, "random", rng)
+    with pytest.raises(ParameterError, match=r"^rng must be a numpy.random.Generator, got int"):
+        initial_configuration(params, "random", 0)
+
+
+def test_arrays_and_lists_are_accepted_alike():
+    assert format_configuration([], [], 3) == "..."
+    assert format_configuration(np.array([1], np.int32), [12], 3) == ".*."
+    assert has_predecessor([[0, 2], [0, 0]], vmax=1, length=4)
+    assert gaps(np.array([], dtype=np.int64), 4).tolist() == []

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .params import ParameterError
+
 __all__ = ["Estimate"]
 
 
@@ -29,15 +31,45 @@ class Estimate:
     value: float | np.ndarray
     stderr: float | np.ndarray
 
+    def __post_init__(self) -> None:
+        if np.shape(self.value) != np.shape(self.stderr):
+            raise ParameterError(
+                f"value and stderr must have the same shape, got {np.shape(self.value)} "
+                f"and {np.shape(self.stderr)}"
+            )
+
     @classmethod
     def from_samples(cls, samples: np.ndarray, axis: int = 0) -> Estimate:
         """Mean and standard error of the mean over independent samples along ``axis``.
 
         The samples must be statistically independent (replicas, or blocks longer than the
         autocorrelation time); ``stderr = std(ddof=1) / sqrt(n)``.
+
+        Parameters
+        ----------
+        samples : array_like of float
+            At least one sample along ``axis``.
+        axis : int, default 0
+
+        Examples
+        --------
+        >>> Estimate.from_samples([1.0, 2.0, 3.0])
+        Estimate(value=2.0, stderr=0.5773502691896258)
         """
-        samples = np.asarray(samples, dtype=np.float64)
+        try:
+            samples = np.asarray(samples, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(f"samples must be an array of numbers, got {samples!r}") from None
+        if isinstance(axis, bool) or not isinstance(axis, int | np.integer):
+            raise ParameterError(f"axis must be an integer, got {axis!r}")
+        if not -samples.ndim <= axis < samples.ndim:
+            raise ParameterError(
+                f"axis must be in [{-samples.ndim}, {samples.ndim - 1}] for samples of shape "
+                f"{samples.shape}, got {axis}"
+            )
         n = samples.shape[axis]
+        if n == 0:
+            raise ParameterError(f"samples must hold at least one sample along axis {axis}")
         value = samples.mean(axis=axis)
         if n > 1:
             stderr = samples.std(axis=axis, ddof=1) / np.sqrt(n)

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lattice import gaps, parse_configuration
-from .params import check_p, check_vmax
+from .lattice import _gaps_unchecked, check_configuration, parse_configuration
+from .params import ParameterError, check_bool, check_int, check_p, check_vmax
 
 __all__ = ["has_predecessor"]
 
@@ -50,11 +50,19 @@ def has_predecessor(
         ``True``: the string is a whole periodic ring. ``False``: it is a window of an infinite
         road whose cells outside the window are arbitrary; then the question is whether the
         window occurs in some configuration that has a predecessor.
+    length : int, optional
+        Ring length; required with arrays, and if given with a string it must be its length.
 
     Returns
     -------
     bool
         ``False`` for a Garden-of-Eden configuration.
+
+    Raises
+    ------
+    ParameterError
+        A bad ``vmax``, ``p`` or ``ring``, or a configuration that is not one of a ring of
+        ``length`` cells with velocities in ``0..vmax``.
 
     Examples
     --------
@@ -65,18 +73,40 @@ def has_predecessor(
     """
     vmax = check_vmax(vmax)
     p = check_p(p)
+    ring = check_bool("ring", ring)
     if isinstance(configuration, str):
         pos, vel = parse_configuration(configuration, vmax=vmax)
+        if length is not None and check_int("length", length, low=1) != len(configuration):
+            raise ParameterError(
+                f"length={length} contradicts the configuration string (length "
+                f"{len(configuration)})"
+            )
         length = len(configuration)
-    else:
-        pos, vel = (np.asarray(a, dtype=np.int64) for a in configuration)
+    elif isinstance(configuration, tuple | list) and len(configuration) == 2:
         if length is None:
-            raise ValueError("length is required when positions and velocities are given")
+            raise ParameterError("length is required when positions and velocities are given")
         if not ring:
-            raise ValueError("ring=False needs the window as a string")
+            raise ParameterError("ring=False needs the window as a string, got arrays")
+        pos, vel, length = check_configuration(*configuration, length, vmax=vmax)
+    else:
+        raise ParameterError(
+            "configuration must be a string such as '..1..0' or a tuple (positions, "
+            f"velocities), got {type(configuration).__name__}"
+        )
+    return _predecessor_exists(pos, vel, length, vmax, p, ring)
+
+
+def _predecessor_exists(
+    pos: np.ndarray, vel: np.ndarray, length: int, vmax: int, p: float, ring: bool
+) -> bool:
+    """:func:`has_predecessor` on a configuration already validated (no checks here).
+
+    For the exhaustive loops of :mod:`nasch.exact.goe_analysis`, which call it once per
+    configuration of a ring and would otherwise spend most of their time validating.
+    """
     if pos.size == 0:
         return True
-    d = gaps(pos, length)
+    d = _gaps_unchecked(pos, length)
     v_ahead = np.roll(vel, -1)
     if p == 0.0:
         ok = (v_ahead <= d) & ((vel > 0) | (d == v_ahead))

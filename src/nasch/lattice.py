@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import ParameterError, Params
+from .params import ParameterError, Params, check_int, check_int_array, check_vmax
 
 __all__ = [
     "INITS",
+    "check_configuration",
     "format_configuration",
     "gaps",
     "initial_configuration",
@@ -48,6 +49,8 @@ def parse_configuration(text: str, *, vmax: int | None = None) -> tuple[np.ndarr
         raise ParameterError(
             f"configuration must be a non-empty string of '.' and digits, got {text!r}"
         )
+    if vmax is not None:
+        vmax = check_vmax(vmax)
     positions, velocities = [], []
     for i, ch in enumerate(text):
         if ch == ".":
@@ -67,16 +70,88 @@ def parse_configuration(text: str, *, vmax: int | None = None) -> tuple[np.ndarr
     return np.array(positions, dtype=np.int64), np.array(velocities, dtype=np.int64)
 
 
+def check_configuration(
+    positions: object, velocities: object, length: object, *, vmax: int | None = None
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Validate a configuration given as arrays; returns them as int64 and ``length`` as int.
+
+    Parameters
+    ----------
+    positions : array_like of int, shape (cars,)
+        Cells of the cars, strictly increasing, in ``[0, length)``.
+    velocities : array_like of int, shape (cars,)
+        Velocities ``>= 0`` (and ``<= vmax`` if ``vmax`` is given).
+    length : int
+        Ring length, ``>= 1``.
+    vmax : int, optional
+
+    Raises
+    ------
+    ParameterError
+        Naming the first condition that fails.
+    """
+    length = check_int("length", length, low=1)
+    pos, vel = check_int_array("positions", positions), check_int_array("velocities", velocities)
+    if pos.shape != vel.shape:
+        raise ParameterError(
+            f"positions and velocities must have the same length, got {pos.size} and {vel.size}"
+        )
+    if pos.size and (pos[0] < 0 or pos[-1] >= length or np.any(np.diff(pos) <= 0)):
+        raise ParameterError(
+            f"positions must be strictly increasing cells in [0, {length - 1}], got {pos.tolist()}"
+        )
+    high = None if vmax is None else check_vmax(vmax)
+    if vel.size and (vel.min() < 0 or (high is not None and vel.max() > high)):
+        allowed = ">= 0" if high is None else f"in [0, {high}]"
+        raise ParameterError(f"velocities must be {allowed}, got {vel.tolist()}")
+    return pos, vel, length
+
+
 def format_configuration(positions: np.ndarray, velocities: np.ndarray, length: int) -> str:
-    """Inverse of :func:`parse_configuration` (velocities above 9 are written as ``*``)."""
-    cells = ["."] * int(length)
-    for x, v in zip(np.asarray(positions).tolist(), np.asarray(velocities).tolist(), strict=True):
+    """Inverse of :func:`parse_configuration` (velocities above 9 are written as ``*``).
+
+    Raises
+    ------
+    ParameterError
+        If the arrays are not a configuration of a ring of ``length`` cells
+        (:func:`check_configuration`).
+
+    Examples
+    --------
+    >>> format_configuration([2, 5], [1, 0], 6)
+    '..1..0'
+    """
+    pos, vel, length = check_configuration(positions, velocities, length)
+    cells = ["."] * length
+    for x, v in zip(pos.tolist(), vel.tolist(), strict=True):
         cells[x] = str(v) if v <= 9 else "*"
     return "".join(cells)
 
 
 def gaps(positions: np.ndarray, length: int) -> np.ndarray:
-    """Number of empty cells in front of each car (the headway ``d_j`` of rule R2)."""
+    """Number of empty cells in front of each car (the headway ``d_j`` of rule R2).
+
+    Parameters
+    ----------
+    positions : array_like of int, shape (cars,)
+        Strictly increasing cells in ``[0, length)``.
+    length : int
+
+    Returns
+    -------
+    ndarray of int64, shape (cars,)
+
+    Examples
+    --------
+    >>> gaps([0, 3], 5).tolist()
+    [2, 1]
+    """
+    pos, _, length = check_configuration(positions, np.zeros(np.size(positions), int), length)
+    return _gaps_unchecked(pos, length)
+
+
+def _gaps_unchecked(positions: np.ndarray, length: int) -> np.ndarray:
+    """:func:`gaps` without the checks, for callers that validated the configuration."""
     positions = np.asarray(positions, dtype=np.int64)
     if positions.size == 0:
         return positions.copy()
@@ -103,6 +178,10 @@ def initial_configuration(
     -------
     positions, velocities : ndarray of int64, shape (cars,)
     """
+    if not isinstance(params, Params):
+        raise ParameterError(f"params must be a Params, got {type(params).__name__}")
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     n, length = params.cars, params.length
     if init == "random":
         pos = np.sort(rng.choice(length, size=n, replace=False)).astype(np.int64)

@@ -11,12 +11,16 @@ import math
 import numbers
 from dataclasses import dataclass
 
+import numpy as np
+
 __all__ = [
     "ORDERINGS",
     "ParameterError",
     "Params",
+    "check_bool",
     "check_density",
     "check_int",
+    "check_int_array",
     "check_ordering",
     "check_p",
     "check_vmax",
@@ -43,16 +47,35 @@ class ParameterError(ValueError):
 
 def check_int(name: str, value: object, *, low: int | None = None, high: int | None = None) -> int:
     """Return ``value`` as ``int`` if it is an integer in ``[low, high]``, else raise."""
-    rng = _range_text(low, high)
+    rng = f" {_range_text(low, high)}".rstrip()
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         else:
-            raise ParameterError(f"{name} must be an integer {rng}, got {value!r}")
+            raise ParameterError(f"{name} must be an integer{rng}, got {value!r}")
     value = int(value)
     if (low is not None and value < low) or (high is not None and value > high):
-        raise ParameterError(f"{name} must be an integer {rng}, got {value}")
+        raise ParameterError(f"{name} must be an integer{rng}, got {value}")
     return value
+
+
+def check_bool(name: str, value: object) -> bool:
+    """``value`` must be ``True`` or ``False`` (NumPy booleans too); 0, 1 and "no" are not."""
+    if not isinstance(value, bool | np.bool_):
+        raise ParameterError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_int_array(name: str, values: object) -> np.ndarray:
+    """``values`` as a 1-d int64 array, or a ParameterError naming ``name``."""
+    arr = np.asarray(values)
+    if arr.ndim == 1 and arr.size == 0:
+        return np.zeros(0, dtype=np.int64)  # [] is float64 for NumPy; no car is no car
+    if arr.ndim != 1 or not np.issubdtype(arr.dtype, np.integer):
+        raise ParameterError(
+            f"{name} must be a 1-d array of integers, got {arr.dtype} of shape {arr.shape}"
+        )
+    return arr.astype(np.int64, copy=False)
 
 
 def check_vmax(vmax: object) -> int:

@@ -29,8 +29,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse import csgraph
 
-from ..lattice import gaps, parse_configuration
-from ..params import ParameterError, Params, check_ordering
+from ..lattice import check_configuration, gaps, parse_configuration
+from ..params import ParameterError, Params, check_bool, check_int, check_ordering
 from ._chain import closed_classes, transition_matrix
 from ._result import ExactResult, observables
 from ._space import SYMBOL, canonical, count_sequences, enumerate_necklaces, row_keys
@@ -62,7 +62,7 @@ def estimate_states(
     """
     params = Params(vmax=vmax, p=p, length=length, cars=cars)
     n_cars = max(params.cars, 1)
-    image = not include_garden_of_eden
+    image = not check_bool("include_garden_of_eden", include_garden_of_eden)
     seq = count_sequences(params.length, params.cars, params.vmax, image=image)
     if params.p in (0.0, 1.0):
         trans = seq
@@ -131,6 +131,12 @@ def exact_stationary(
     ordering = check_ordering(ordering)
     if params.cars == 0:
         raise ParameterError("cars must be an integer >= 1 for the exact enumeration, got 0")
+    include_garden_of_eden = check_bool("include_garden_of_eden", include_garden_of_eden)
+    return_distribution = check_bool("return_distribution", return_distribution)
+    max_states = check_int("max_states", max_states, low=1)
+    max_transitions = check_int("max_transitions", max_transitions, low=1)
+    if initial is not None:
+        _initial_arrays(params, initial)  # a bad start is reported before any work
     # The state count first: it is cheap, and the pattern count is slow on huge rings.
     # Cheaper still, a lower bound: every composition of the gaps gives at least one state.
     image = not include_garden_of_eden
@@ -246,8 +252,13 @@ def _initial_arrays(params: Params, initial) -> tuple[np.ndarray, np.ndarray]:
             raise ParameterError(
                 f"initial must have length={params.length} cells, got {len(initial)}"
             )
+    elif isinstance(initial, tuple | list) and len(initial) == 2:
+        pos, vel, _ = check_configuration(*initial, params.length, vmax=params.vmax)
     else:
-        pos, vel = (np.asarray(a, dtype=np.int64) for a in initial)
+        raise ParameterError(
+            "initial must be a configuration string or a tuple (positions, velocities), "
+            f"got {type(initial).__name__}"
+        )
     if pos.size != params.cars:
         raise ParameterError(f"initial must have cars={params.cars} cars, got {pos.size}")
     return pos, vel

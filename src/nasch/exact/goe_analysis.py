@@ -22,10 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..goe import has_predecessor
-from ..params import check_int, check_p, check_vmax
+from ..goe import _predecessor_exists, has_predecessor
+from ..params import ParameterError, check_int, check_p, check_vmax
 
 __all__ = ["GoECount", "all_configurations", "forbidden_patterns", "goe_counts", "pattern_counts"]
+
+#: Longest ring enumerated configuration by configuration (``(vmax + 2) ** 12`` rows).
+MAX_LENGTH = 12
 
 
 @dataclass(frozen=True)
@@ -40,7 +43,15 @@ class GoECount:
 
 
 def all_configurations(length: int, vmax: int) -> np.ndarray:
-    """Every configuration of a ring as cell codes (0 empty, ``1 + v`` a car), ``(n, L)``."""
+    """Every configuration of a ring as cell codes (0 empty, ``1 + v`` a car), ``(n, L)``.
+
+    Parameters
+    ----------
+    length : int
+        Ring length, ``1 <= length <= 12`` (there are ``(vmax + 2) ** length`` rows).
+    vmax : int
+    """
+    length, vmax = check_int("length", length, low=1, high=MAX_LENGTH), check_vmax(vmax)
     base = vmax + 2
     codes = np.arange(base**length, dtype=np.int64)
     cells = np.empty((codes.size, length), dtype=np.int64)
@@ -55,7 +66,7 @@ def _has_predecessor_rows(cells: np.ndarray, vmax: int, p: float) -> np.ndarray:
     out = np.empty(len(cells), dtype=bool)
     for i, row in enumerate(cells):
         pos = np.flatnonzero(row)
-        out[i] = has_predecessor((pos, row[pos] - 1), vmax=vmax, p=p, length=length)
+        out[i] = _predecessor_exists(pos, row[pos] - 1, length, vmax, p, True)
     return out
 
 
@@ -75,7 +86,7 @@ def goe_counts(vmax: int, p: float = 0.5, *, max_length: int) -> list[GoECount]:
     list of GoECount
     """
     vmax, p = check_vmax(vmax), check_p(p)
-    max_length = check_int("max_length", max_length, low=1, high=12)
+    max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)
     out = []
     for length in range(1, max_length + 1):
         cells = all_configurations(length, vmax)
@@ -150,6 +161,20 @@ def forbidden_patterns(
     return forbidden
 
 
+def _check_patterns(patterns: object, vmax: int) -> list[str]:
+    top = min(vmax, 9)
+    allowed = set("." + "".join(str(v) for v in range(top + 1)))
+    ok = isinstance(patterns, list | tuple) and all(
+        isinstance(pat, str) and pat and set(pat) <= allowed for pat in patterns
+    )
+    if not ok:
+        raise ParameterError(
+            f"patterns must be a list of non-empty strings of '.' and digits 0-{top}, "
+            f"got {patterns!r}"
+        )
+    return list(patterns)
+
+
 def pattern_counts(
     patterns: list[str], vmax: int, *, max_length: int
 ) -> dict[tuple[int, int], int]:
@@ -157,8 +182,18 @@ def pattern_counts(
 
     Comparing with ``configurations - garden_of_eden`` of :func:`goe_counts` tells whether
     the patterns describe the GoE states of these rings completely.
+
+    Parameters
+    ----------
+    patterns : list of str
+        Windows of ``.`` and digits ``0..vmax``.
+    vmax : int
+    max_length : int
+        Longest ring, ``1 <= max_length <= 12``.
     """
     vmax = check_vmax(vmax)
+    max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)
+    patterns = _check_patterns(patterns, vmax)
     base = vmax + 2
     out = {}
     for length in range(1, max_length + 1):

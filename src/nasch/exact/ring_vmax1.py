@@ -44,7 +44,15 @@ from typing import Any
 
 import numpy as np
 
-from ..params import ParameterError, Params
+from ..params import (
+    ParameterError,
+    Params,
+    check_bool,
+    check_density,
+    check_int,
+    check_int_array,
+    check_p,
+)
 
 __all__ = [
     "RingVmax1Result",
@@ -129,7 +137,27 @@ def stationary_weight(gaps: np.ndarray, velocities: np.ndarray, p: float | Fract
     -------
     float or Fraction
         Of the same type as ``p``; 0 for a Garden-of-Eden configuration.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> stationary_weight([1, 0], [1, 0], Fraction(1, 4))  # phi(1, 0) * phi(0, 1)
+    Fraction(0, 1)
     """
+    if not isinstance(p, Fraction):
+        p = check_p(p)
+    elif not 0 <= p <= 1:
+        raise ParameterError(f"p must be a number in [0, 1], got {p}")
+    gaps, velocities = check_int_array("gaps", gaps), check_int_array("velocities", velocities)
+    if gaps.shape != velocities.shape:
+        raise ParameterError(
+            f"gaps and velocities must have the same length, got {gaps.size} and {velocities.size}"
+        )
+    if gaps.size and (gaps.min() < 0 or velocities.min() < 0 or velocities.max() > 1):
+        raise ParameterError(
+            f"gaps must be >= 0 and velocities in [0, 1] (vmax=1), got {gaps.tolist()} and "
+            f"{velocities.tolist()}"
+        )
     q = 1 - p
     weight = p**0
     for d, v_ahead in zip(np.asarray(gaps).tolist(), np.roll(velocities, -1).tolist(), strict=True):
@@ -194,6 +222,7 @@ def ring_vmax1(
 
     start = time.perf_counter()
     pf = _as_fraction(p)
+    fraction = check_bool("fraction", fraction)
     params = Params(vmax=1, p=float(pf), length=length, cars=cars)
     ordering = check_ordering(ordering)
     if params.cars == 0:
@@ -287,7 +316,21 @@ def _unnormalised(log_ratio: np.ndarray) -> np.ndarray:
 
 
 def flow_infinite(p: float, density: float) -> float:
-    """Flow of the infinite ring, ``(1 - sqrt(1 - 4 q c (1 - c))) / 2``: Eq. (v1flow)."""
+    """Flow of the infinite ring, ``(1 - sqrt(1 - 4 q c (1 - c))) / 2``: Eq. (v1flow).
+
+    Parameters
+    ----------
+    p : float
+        Braking probability in [0, 1].
+    density : float
+        In [0, 1].
+
+    Examples
+    --------
+    >>> flow_infinite(0.0, 0.5)
+    0.5
+    """
+    p, density = check_p(p), check_density(density)
     q = 1.0 - p
     return 0.5 * (1.0 - math.sqrt(1.0 - 4.0 * q * density * (1.0 - density)))
 
@@ -305,8 +348,12 @@ def finite_size_deviation(p: float, density: float, lengths) -> np.ndarray:
     -------
     ndarray of float64, shape (len(lengths),)
     """
+    p, density = check_p(p), check_density(density)
+    if isinstance(lengths, str) or not hasattr(lengths, "__iter__"):
+        raise ParameterError(f"lengths must be a sequence of integers >= 1, got {lengths!r}")
     out = []
     for length in lengths:
+        length = check_int("lengths", length, low=1)
         cars = max(1, round(density * length))
         exact = ring_vmax1(p, length=length, cars=cars).flow
         out.append(exact - flow_infinite(p, cars / length))

@@ -1,7 +1,6 @@
 """The vmax=1 finite-ring closed form against the enumeration and the infinite system."""
 
 import math
-import time
 from fractions import Fraction
 
 import numpy as np
@@ -80,10 +79,9 @@ def test_converges_to_the_infinite_ring():
     assert abs(big.flow - flow_infinite(p, cc)) < 1e-4
 
 
-def test_large_ring_is_fast():
-    start = time.perf_counter()
+def test_large_ring():
+    # Its speed is measured in benchmarks/, not asserted here.
     r = ring_vmax1(0.25, length=10_000, cars=3_000)
-    assert time.perf_counter() - start < 1.0
     assert abs(r.flow - flow_infinite(0.25, 0.3)) < 1e-4
     assert len(r.headway_distribution) == 7001
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..params import ParameterError
 
-__all__ = ["nonnegative_int", "parse_densities", "positive_int", "print_json"]
+__all__ = ["nonnegative_int", "number", "parse_densities", "positive_int", "print_json"]
 
 
 def parse_densities(text: str) -> list[float]:
@@ -20,15 +20,17 @@ def parse_densities(text: str) -> list[float]:
     try:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
-            if not step > 0:
-                raise ParameterError(f"density range step must be > 0, got {step}")
-            count = math.floor((stop - start) / step + 1e-9) + 1
-            return [round(start + k * step, 12) for k in range(max(count, 0))]
-        return [float(x) for x in text.split(",") if x.strip()]
+        else:
+            return [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ParameterError(
             f"density must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
         ) from None
+    # Outside the try: a ParameterError is a ValueError and would be reworded above.
+    if not step > 0:
+        raise ParameterError(f"density range step must be > 0, got {step}")
+    count = math.floor((stop - start) / step + 1e-9) + 1
+    return [round(start + k * step, 12) for k in range(max(count, 0))]
 
 
 def _default(obj: Any) -> Any:
@@ -43,6 +45,14 @@ def print_json(data: Any) -> None:
     """Print ``data`` as indented JSON (NumPy values converted)."""
     json.dump(data, sys.stdout, indent=2, default=_default, allow_nan=False)
     sys.stdout.write("\n")
+
+
+def number(text: str) -> float:
+    """argparse type for a real number (its range is checked by the library)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def _integer(text: str, low: int, what: str) -> int:

@@ -7,23 +7,16 @@ import sys
 
 from ..lattice import INITS
 from ..params import ParameterError
-from ._common import nonnegative_int, positive_int, print_json
-
-
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+from ._common import nonnegative_int, number, positive_int, print_json
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
     """The options that fix one ring: vmax, p, length, density or cars, init, seed."""
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
-    parser.add_argument("--p", type=_number, required=True, help="braking probability")
+    parser.add_argument("--p", type=number, required=True, help="braking probability")
     parser.add_argument("--length", type=positive_int, help="ring length in cells")
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--density", type=_number, help="density, rounded to whole cars")
+    group.add_argument("--density", type=number, help="density, rounded to whole cars")
     group.add_argument("--cars", type=nonnegative_int, help="number of cars")
     parser.add_argument(
         "--init",

@@ -6,17 +6,10 @@ import argparse
 import inspect
 
 from ..params import ParameterError
-from ._common import parse_densities, positive_int, print_json
+from ._common import number, parse_densities, positive_int, print_json
 
 #: Command-line method names, in the order of the paper.
 CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
-
-
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
 
 
 def register(subparsers) -> None:
@@ -31,7 +24,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("method", choices=CHOICES, help="the method")
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
-    parser.add_argument("--p", type=_number, required=True, help="braking probability")
+    parser.add_argument("--p", type=number, required=True, help="braking probability")
     parser.add_argument("--density", required=True, help="density, list a,b,c or range a:b:step")
     parser.add_argument("--n", type=positive_int, help="cluster size (method cluster only)")
     parser.add_argument("--ordering", help="R1234 or R2341 (default: the method's own)")

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..params import ParameterError
 
-__all__ = ["parse_densities", "print_json"]
+__all__ = ["nonnegative_int", "number", "parse_densities", "positive_int", "print_json"]
 
 
 def parse_densities(text: str) -> list[float]:
@@ -20,15 +20,17 @@ def parse_densities(text: str) -> list[float]:
     try:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
-            if not step > 0:
-                raise ParameterError(f"density range step must be > 0, got {step}")
-            count = math.floor((stop - start) / step + 1e-9) + 1
-            return [round(start + k * step, 12) for k in range(max(count, 0))]
-        return [float(x) for x in text.split(",") if x.strip()]
+        else:
+            return [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ParameterError(
             f"density must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
         ) from None
+    # Outside the try: a ParameterError is a ValueError and would be reworded above.
+    if not step > 0:
+        raise ParameterError(f"density range step must be > 0, got {step}")
+    count = math.floor((stop - start) / step + 1e-9) + 1
+    return [round(start + k * step, 12) for k in range(max(count, 0))]
 
 
 def _default(obj: Any) -> Any:
@@ -45,9 +47,29 @@ def print_json(data: Any) -> None:
     sys.stdout.write("\n")
 
 
-def positive_int(text: str) -> int:
-    """argparse type for an integer (range checks happen in the library)."""
+def number(text: str) -> float:
+    """argparse type for a real number (its range is checked by the library)."""
     try:
-        return int(text)
+        return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def _integer(text: str, low: int, what: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if value < low:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type for an integer ``>= 1`` (``"0"`` and negatives are rejected)."""
+    return _integer(text, 1, "an integer >= 1")
+
+
+def nonnegative_int(text: str) -> int:
+    """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
+    return _integer(text, 0, "an integer >= 0")

@@ -19,9 +19,8 @@ import time
 import numba
 import numpy as np
 
-from nasch._driver import run_replicas
-from nasch._kernels import MODE_RANDOM
-from nasch._rng import brake_threshold, seed_lanes
+from nasch.engine import Config, make_rule, no_observables, run_replicas, seed_lanes
+from nasch.params import Params
 from nasch.simulate import simulate
 
 LENGTH, VMAX, P = 10**6, 5, 0.25
@@ -57,16 +56,12 @@ def bare(cars: int, steps: int, threads: int) -> np.ndarray:
     """Car-updates/s of warm-up steps (the update alone), one replica per thread."""
     numba.set_num_threads(threads)
     pos, vel, states = _start(cars, threads)
-    z = np.zeros((threads, 1, 1), dtype=np.int64)
-    z4 = np.zeros((threads, 1, 1, 1), dtype=np.int64)
-    zr = np.zeros((threads, 1), dtype=np.int64)
-    last = np.full(threads, -1, dtype=np.int64)
+    config = Config(pos, vel, states, np.full(threads, -1, dtype=np.int64))
+    rule = make_rule(Params(vmax=VMAX, p=P, length=LENGTH, cars=cars))
+    idle = no_observables(threads)
 
     def go(n):
-        run_replicas(
-            pos, vel, states, last, LENGTH, VMAX, MODE_RANDOM, brake_threshold(P), n, 0, 0,
-            1, 1, zr, z4, zr, zr, z, z, z, zr, z, z, False, 0, 1, False, False,
-        )  # fmt: skip
+        run_replicas(config, rule, idle.plan, idle.counters, n, 0, 0)
 
     go(1)
     return cars * steps * threads / _best(lambda: go(steps), threads)

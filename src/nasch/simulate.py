@@ -26,12 +26,10 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from ._driver import run_replicas, run_spacetime
-from ._kernels import MODE_RANDOM, brake_mode
-from ._rng import brake_threshold, seed_lanes
+from .engine import Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
-from .observables.result import DRIFT_LIMIT, Counts, SimulationResult
+from .observables.result import DRIFT_LIMIT, SimulationResult
 from .params import ParameterError, Params, check_int, check_ordering
 
 __all__ = ["DRIFT_LIMIT", "SimulationResult", "make_params", "simulate", "spacetime"]
@@ -229,6 +227,8 @@ def simulate(
         params,
         replicas=replicas,
         blocks=blocks,
+        steps=steps,
+        every=sample_every,
         hist_max=HIST_MAX,
         headway="headway" in chosen,
         jams="jams" in chosen,
@@ -236,7 +236,8 @@ def simulate(
         cluster_size=cluster_size if "clusters" in chosen else 0,
         ordering=ordering,
     )
-    _run(params, pos, vel, states, counts, warmup, steps, sample_every, threads, progress)
+    config = Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
+    _run(params, config, counts, warmup, steps, threads, progress)
     return SimulationResult.from_counts(
         params,
         counts,
@@ -253,23 +254,16 @@ def simulate(
     )  # fmt: skip
 
 
-def _kernel_vmax(params: Params) -> int:
-    """vmax for the int32 kernels: a car never moves more than ``length - 1`` cells."""
-    return min(params.vmax, params.length)
-
-
 def _segments(total: int, parts: int) -> list[tuple[int, int]]:
     edges = np.linspace(0, total, parts + 1).round().astype(int)
     return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
 
 
-def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progress) -> None:
-    """Run the kernel, in segments when a progress bar is wanted."""
+def _run(params, config, counts, warmup, steps, threads, progress) -> None:
+    """Run the driver, in segments when a progress bar is wanted."""
     import numba
 
-    mode = brake_mode(params.p)
-    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
-    last = np.full(pos.shape[0], -1, dtype=np.int64)
+    rule = make_rule(params)
     old_threads = numba.get_num_threads()
     parts = 50 if progress else 1
     bar = None
@@ -280,16 +274,10 @@ def _run(params, pos, vel, states, counts, warmup, steps, every, threads, progre
     try:
         if threads is not None:
             numba.set_num_threads(threads)
-        c = counts
-        plan = [(b - a, 0, 0) for a, b in _segments(warmup, parts)]
-        plan += [(0, a, b) for a, b in _segments(steps, parts)]
-        for w, t0, t1 in plan:
-            run_replicas(
-                pos, vel, states, last, params.length, _kernel_vmax(params), mode, threshold,
-                w, t0, t1, steps, every, c.moved, c.hist, c.pairs, c.crossings, c.time_headway,
-                c.jams, c.jam_distances, c.samples, c.corr, c.clusters, c.shift_acc,
-                c.cluster_size, c.cluster_base, c.do_jams, c.do_cells,
-            )  # fmt: skip
+        pieces = [(b - a, 0, 0) for a, b in _segments(warmup, parts)]
+        pieces += [(0, a, b) for a, b in _segments(steps, parts)]
+        for w, t0, t1 in pieces:
+            run_replicas(config, rule, counts.plan, counts.counters, w, t0, t1)
             if bar is not None:
                 bar.update(w + t1 - t0)
     finally:
@@ -331,12 +319,12 @@ def spacetime(
     init_seq, kernel_seq = _seed_sequence(seed).spawn(1)[0].spawn(2)
     if cfg_pos is None:
         cfg_pos, cfg_vel = initial_configuration(params, init, np.random.default_rng(init_seq))
-    pos, vel = cfg_pos.astype(np.int32), cfg_vel.astype(np.int32)
-    mode = brake_mode(params.p)
-    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
-    out = np.empty((steps, params.length), dtype=np.int32)
-    state = seed_lanes(kernel_seq)
-    run_spacetime(
-        pos, vel, state, params.length, _kernel_vmax(params), mode, threshold, warmup, out
+    config = Config(
+        cfg_pos.astype(np.int32)[None],
+        cfg_vel.astype(np.int32)[None],
+        seed_lanes(kernel_seq)[None],
+        np.full(1, -1, dtype=np.int64),
     )
+    out = np.empty((steps, params.length), dtype=np.int32)
+    run_spacetime(config, make_rule(params), warmup, out)
     return out.astype(np.int8 if params.length <= 128 or params.vmax < 128 else np.int32)

@@ -2,20 +2,28 @@
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba.core.registry import CPUDispatcher
 
-from nasch._kernels import (
+import nasch.engine as engine
+from nasch.engine import driver, measure, rng, update
+from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.engine.update import (
     MODE_ALWAYS,
     MODE_NEVER,
     MODE_RANDOM,
     advance,
     brake_mode,
+    make_rule,
     random_buffer_words,
+    step,
 )
-from nasch._rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.params import Params
 from reference import reference_step
 
 MASK = 2**64 - 1
@@ -66,7 +74,7 @@ def _kernel_randoms(state: np.ndarray, cars: int) -> np.ndarray:
     One step of all lanes per block of ``BLOCK = 2 * LANES`` cars, the last block partly
     used; drawn here with the buffered :func:`fill_uint32`, not the kernel's own loop.
     """
-    from nasch._kernels import BLOCK
+    from nasch.engine.update import BLOCK
 
     chunks = []
     for a in range(0, cars, BLOCK):
@@ -181,3 +189,33 @@ def test_p0_is_deterministic(length, fill, vmax):
             advance(x, dst, v, length, vmax, MODE_NEVER, 0, state, rbuf)
             x = dst
             assert np.array_equal(x, first[t][0]) and np.array_equal(v, first[t][1])
+
+
+def test_step_dispatches_the_rule_to_its_kernel():
+    params = Params(vmax=3, p=0.4, length=90, cars=37)
+    rule = make_rule(params)
+    assert rule.thresholds.shape == (4,) and rule.thresholds[0] == brake_threshold(0.4)
+    rng = np.random.default_rng(3)
+    pos = np.sort(rng.choice(90, size=37, replace=False)).astype(np.int32)
+    vel = rng.integers(0, 4, size=37).astype(np.int32)
+    state = seed_lanes(np.random.SeedSequence(3))
+    x, v, s = pos.copy(), vel.copy(), state.copy()
+    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+    for _ in range(20):
+        dx, dpos = np.empty_like(x), np.empty_like(pos)
+        got = step(rule, x, dx, v, s, rbuf)
+        want = advance(pos, dpos, vel, 90, 3, MODE_RANDOM, brake_threshold(0.4), state, rbuf)
+        assert got == want
+        x, pos = dx, dpos
+        assert np.array_equal(x, pos) and np.array_equal(v, vel) and np.array_equal(s, state)
+
+
+def test_compiled_signatures_stay_small():
+    sizes = {
+        f"{m.__name__}.{name}": len(inspect.signature(f.py_func).parameters)
+        for m in (driver, measure, rng, update)
+        for name, f in vars(m).items()
+        if isinstance(f, CPUDispatcher)
+    }
+    assert sizes and max(sizes.values()) <= 12, sizes
+    assert len(inspect.signature(engine.run_replicas.py_func).parameters) <= 10

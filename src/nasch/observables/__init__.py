@@ -1,7 +1,7 @@
 """Observables of the Monte Carlo engine: names, and estimates with standard errors.
 
-The counting happens in the compiled kernels (:mod:`nasch._measure`); this package turns the
-counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
+The counting happens in the compiled engine (:mod:`nasch.engine.measure`); this package turns
+the counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The kernel's count arrays and the :class:`SimulationResult` built from them."""
+"""The :class:`SimulationResult` built from the engine's counts."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..engine.groups import Counts
 from ..estimates import Estimate
 from ..lattice import format_configuration
 from ..params import ParameterError, Params
@@ -19,74 +20,6 @@ DRIFT_LIMIT = 4.0
 
 #: Keys of the occupation 3-clusters P(n_j, n_{j+1}, n_{j+2}).
 OCCUPATION3_KEYS = ("000", "001", "010", "011", "100", "101", "110", "111")
-
-
-@dataclass
-class Counts:
-    """Integer accumulators of the kernel, each of shape ``(replicas, blocks, ...)``."""
-
-    moved: np.ndarray  # cells travelled by all cars, every step
-    hist: np.ndarray  # (vmax + 1, H): velocity x gap, every sample_every-th step
-    pairs: np.ndarray  # consecutive zero gaps
-    crossings: np.ndarray
-    time_headway: np.ndarray
-    jams: np.ndarray
-    jam_distances: np.ndarray
-    samples: np.ndarray  # steps at which jams / cells were measured
-    corr: np.ndarray
-    clusters: np.ndarray
-    headway: bool
-    do_jams: bool
-    do_cells: bool
-    shift_acc: bool
-    cluster_size: int
-    cluster_base: int
-
-    @classmethod
-    def allocate(
-        cls,
-        params: Params,
-        *,
-        replicas: int,
-        blocks: int,
-        hist_max: int,
-        headway: bool,
-        jams: bool,
-        correlation_range: int,
-        cluster_size: int,
-        ordering: str,
-    ) -> Counts:
-        """Zeroed accumulators; ``correlation_range < 0`` / ``cluster_size = 0``: off."""
-        n, L = params.cars, params.length
-        shift = ordering == "R2341"
-        base = params.vmax + (1 if shift else 2)
-        if cluster_size and base**cluster_size > 2**22:
-            raise ParameterError(
-                f"cluster_size={cluster_size} with vmax={params.vmax} needs "
-                f"{base**cluster_size} states; allowed are at most {2**22}"
-            )
-
-        def z(*shape):
-            return np.zeros((replicas, blocks, *shape), dtype=np.int64)
-
-        return cls(
-            moved=z(),
-            hist=z(params.vmax + 1, (min(L - n, hist_max) + 1) if headway else 1),
-            pairs=z(),
-            crossings=z(),
-            time_headway=z(hist_max + 1),
-            jams=z(min(n, hist_max) + 1 if jams else 1),
-            jam_distances=z(min(L, hist_max) + 1 if jams else 1),
-            samples=z(),
-            corr=z(correlation_range + 1),
-            clusters=z(base**cluster_size if cluster_size else 1),
-            headway=headway,
-            do_jams=jams,
-            do_cells=correlation_range >= 0 or cluster_size > 0,
-            shift_acc=shift,
-            cluster_size=cluster_size,
-            cluster_base=base,
-        )
 
 
 def _to_acceleration(counts: np.ndarray, axis: int) -> np.ndarray:

@@ -10,15 +10,16 @@ belongs to block ``t * blocks // steps``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from ._kernels import advance, random_buffer_words
-from ._measure import compute_gaps, measure_cars, measure_cells, measure_jams
+from ._jit import jit
+from .measure import compute_gaps, measure_cars, measure_cells, measure_jams
+from .update import random_buffer_words, step
 
 __all__ = ["run_replicas", "run_spacetime"]
 
 
-@njit(cache=True)
+@jit()
 def _private_buffer(words):
     """A buffer of ``words`` uint64 with a cache line of padding on each side.
 
@@ -30,25 +31,39 @@ def _private_buffer(words):
     return np.empty(words + 16, dtype=np.uint64)[8 : 8 + words]
 
 
-@njit(cache=True, parallel=True)
-def run_replicas(
-    pos, vel, states, last, length, vmax, mode, threshold, warmup, t0, t1, steps, every,
-    moved, hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters,
-    shift_acc, cluster_size, cluster_base, do_jams, do_cells,
-):  # fmt: skip
+@jit(parallel=True)
+def run_replicas(config, rule, plan, counters, warmup, t0, t1):
     """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
-    ``steps`` is the length of the whole measurement (it fixes the blocks), so a run can be
-    made in segments. ``pos``/``vel`` (replicas, cars) hold the configurations and receive
-    the new ones; ``states`` advance in place; ``last`` (replicas,) carries the step of the
-    last detector passage (-1: none yet) from one segment to the next.
+    Parameters
+    ----------
+    config : Config
+        ``pos``/``vel`` (replicas, cars) hold the configurations and receive the new ones;
+        ``states`` advance in place; ``last`` (replicas,) carries the step of the last
+        detector passage (-1: none yet) from one segment to the next.
+    rule : Rule
+        The update, applied through :func:`.update.step`.
+    plan : Plan
+        What to measure; ``plan.steps`` is the length of the whole measurement (it fixes
+        the blocks), so a run can be made in segments.
+    counters : Counters
+        Accumulators, added to.
+    warmup, t0, t1 : int
 
+    Notes
+    -----
     Every step: ``moved`` (cells travelled by all cars), ``crossings`` and ``time_headway``
     (steps between successive cars passing the bond between cell ``length - 1`` and cell 0;
     the last bin counts longer ones). Every ``every``-th step (counted in ``samples``):
     ``hist``/``pairs`` (:func:`measure_cars`; ``hist`` of width 1 when gaps are not
     wanted), :func:`measure_jams` if ``do_jams``, :func:`measure_cells` if ``do_cells``.
     """
+    pos, vel, states, last = config
+    moved, hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters = counters
+    length, vmax = rule.length, rule.vmax
+    steps, every = plan.steps, plan.every
+    do_jams, do_cells, shift_acc = plan.do_jams, plan.do_cells, plan.shift_acc
+    cluster_size, cluster_base = plan.cluster_size, plan.cluster_base
     replicas = pos.shape[0]
     blocks = hist.shape[1]
     tmax = time_headway.shape[2] - 1
@@ -65,12 +80,12 @@ def run_replicas(
         idx = np.empty_like(src)
         sub = np.zeros((4, max(jams.shape[2], jam_dist.shape[2])), dtype=np.int64)
         for _ in range(warmup):
-            advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            step(rule, src, dst, v, state, rbuf)
             src, dst = dst, src
         prev = last[r]
         for t in range(t0, t1):
             b = t * blocks // steps
-            c, m = advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            c, m = step(rule, src, dst, v, state, rbuf)
             src, dst = dst, src
             moved[r, b] += m
             if c > 0:
@@ -95,25 +110,27 @@ def run_replicas(
         vel[r, :] = v
 
 
-@njit(cache=True)
-def run_spacetime(pos, vel, state, length, vmax, mode, threshold, warmup, out):
-    """Warm up, then record ``out.shape[0]`` steps: ``out[t, x]`` = velocity or -1 (empty).
+@jit()
+def run_spacetime(config, rule, warmup, out):
+    """Warm up replica 0 of ``config``, then record ``out.shape[0]`` steps of it.
 
-    Row 0 is the configuration after the warm-up; each later row one step (R1-R4) on.
+    ``out[t, x]`` = velocity or -1 (empty). Row 0 is the configuration after the warm-up;
+    each later row one step of ``rule`` on. ``config`` receives the final state.
     """
-    src = pos.copy()
+    src = config.pos[0].copy()
     dst = np.empty_like(src)
-    v = vel.copy()
+    v = config.vel[0].copy()
+    state = config.states[0]
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     for _ in range(warmup):
-        advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+        step(rule, src, dst, v, state, rbuf)
         src, dst = dst, src
     for t in range(out.shape[0]):
         if t > 0:
-            advance(src, dst, v, length, vmax, mode, threshold, state, rbuf)
+            step(rule, src, dst, v, state, rbuf)
             src, dst = dst, src
         out[t, :] = -1
         for i in range(src.shape[0]):
             out[t, src[i]] = v[i]
-    pos[:] = src
-    vel[:] = v
+    config.pos[0, :] = src
+    config.vel[0, :] = v

@@ -1,4 +1,6 @@
-"""Compiled NaSch kernels: plain arrays and scalars in, arrays out; no objects, globals or I/O.
+"""The update kernels and the one place where a rule chooses its kernel (:func:`step`).
+
+Kernels take plain arrays and scalars, return counts; no objects, globals or I/O.
 
 A ring configuration is held car by car: ``pos`` (int32 cells in ``[0, length)``) and ``vel``
 (int32 velocities), car ``i + 1`` (cyclically) being the car ahead of car ``i``. Cars never
@@ -9,25 +11,31 @@ One time step applies R1-R4 to all cars in parallel (the paper's Sec. 2):
 ``v <- min(v + 1, vmax, gap)``, then ``v <- max(v - 1, 0)`` with probability ``p``, then
 ``x <- x + v``. New positions go to a second buffer so that every car sees the old
 configuration. Random numbers are drawn block by block (:data:`BLOCK` cars) from the
-replica's lane-parallel generator (:mod:`nasch._rng`), one 32-bit number per car and step;
+replica's lane-parallel generator (:mod:`.rng`), one 32-bit number per car and step;
 for ``p = 0`` and ``p = 1`` none are drawn (``mode`` 0 and 1).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from ._rng import LANES, step_lanes
+from ..params import Params
+from ._jit import jit
+from .groups import Rule
+from .rng import LANES, brake_threshold, step_lanes
 
 __all__ = [
     "BLOCK",
     "MODE_ALWAYS",
     "MODE_NEVER",
     "MODE_RANDOM",
+    "PARALLEL",
+    "SCHEMES",
     "advance",
     "brake_mode",
+    "make_rule",
     "random_buffer_words",
+    "step",
 ]
 
 #: Cars per block: one step of the generator's lanes gives 2 * LANES 32-bit numbers, used
@@ -47,13 +55,13 @@ def brake_mode(p: float) -> int:
     return MODE_RANDOM
 
 
-@njit(cache=True)
+@jit()
 def random_buffer_words() -> int:
     """Length of the uint64 scratch buffer that holds one block's random numbers."""
     return LANES
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _gap(x, nxt, length):
     g = nxt - x - 1
     return g + length * (g < 0)
@@ -61,7 +69,7 @@ def _gap(x, nxt, length):
 
 # The update loops index with uint64: numba then knows no index is negative, drops the
 # wrap-around branch of signed indexing and LLVM vectorises the loop (2.6x faster here).
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
     # Every intermediate is cast back to int32: numba widens int32 arithmetic to int64, and
     # the casts let LLVM narrow it again, doubling the SIMD width.
@@ -88,7 +96,7 @@ def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
     return crossed, moved
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
     crossed = 0
     moved = 0
@@ -111,7 +119,7 @@ def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
     return crossed, moved
 
 
-@njit(cache=True)
+@jit()
 def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     """One parallel update R1-R4 of all cars: ``src`` positions -> ``dst``; ``vel`` in place.
 
@@ -179,3 +187,53 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     dst[i] = y - length * over
     vel[i] = v
     return crossed, moved
+
+
+# The rule table. An update scheme (or a braking law) is one kernel with the signature of
+# ``advance`` but taking the rule, one id here and one branch in ``step``; the driver, the
+# spacetime recorder, ``simulate`` and the observables see only the rule.
+#: Update schemes by name: the kernel id that :func:`step` dispatches on.
+SCHEMES = {"parallel": 0}
+PARALLEL = SCHEMES["parallel"]
+
+
+@jit()
+def step(rule, src, dst, vel, state, rbuf):
+    """One time step of all cars under ``rule``: the one place where a kernel is chosen.
+
+    Parameters
+    ----------
+    rule : Rule
+        ``rule.scheme`` picks the kernel; the other fields are its parameters.
+    src, dst, vel, state, rbuf
+        As for :func:`advance`.
+
+    Returns
+    -------
+    crossed, moved : int
+        As for :func:`advance`.
+    """
+    if rule.scheme == PARALLEL:
+        # Entry 0: NaSch brakes with one probability, so all entries are equal.
+        return advance(
+            src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
+        )
+    raise ValueError("unknown update scheme")
+
+
+def make_rule(params: Params, scheme: str = "parallel") -> Rule:
+    """The rule of ``params`` for the compiled kernels.
+
+    The thresholds are ``brake_threshold(p)`` for every velocity (unused, 0, for the exact
+    limits p = 0 and p = 1, which draw no random numbers).
+    """
+    mode = brake_mode(params.p)
+    vmax = min(params.vmax, params.length)
+    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
+    return Rule(
+        scheme=SCHEMES[scheme],
+        length=int(params.length),
+        vmax=int(vmax),
+        mode=int(mode),
+        thresholds=np.full(vmax + 1, threshold, dtype=np.int64),
+    )

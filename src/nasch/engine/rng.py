@@ -19,7 +19,8 @@ ACM Trans. Math. Softw. 47, 36 (2021).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ._jit import jit
 
 __all__ = ["LANES", "brake_threshold", "fill_uint32", "seed_lanes", "step_lanes"]
 
@@ -45,12 +46,12 @@ def brake_threshold(p: float) -> int:
     return int(min(max(round(p * 2.0**32), 0), 2**32 - 1))
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def step_lanes(state, out64, at):
     """Advance every lane once; lane ``l`` writes its output to ``out64[at + l]``."""
     s0 = state[0]
@@ -76,7 +77,7 @@ def step_lanes(state, out64, at):
         s3[lane] = a3
 
 
-@njit(cache=True)
+@jit()
 def fill_uint32(state: np.ndarray, out64: np.ndarray, words: int) -> None:
     """Write ``words`` (a multiple of ``LANES``) 64-bit outputs into ``out64``.
 

@@ -1,20 +1,21 @@
-"""Compiled measurement passes over one configuration (car arrays as in :mod:`nasch._kernels`).
+"""Compiled measurement passes over one configuration (car arrays as in :mod:`.update`).
 
 Each pass adds counts to integer histograms; normalisation and error bars happen in
 :mod:`nasch.observables`. All indices are clipped to the histogram's last bin, which therefore
 counts "this value or more" when a histogram is shorter than the largest possible value.
-Loops index with uint64 where they should vectorise (see :mod:`nasch._kernels`).
+Loops index with uint64 where they should vectorise (see :mod:`.update`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ._jit import jit
 
 __all__ = ["compute_gaps", "measure_cars", "measure_cells", "measure_jams"]
 
 
-@njit(cache=True)
+@jit()
 def compute_gaps(pos, length, gaps):
     """``gaps[i]``: empty cells in front of car ``i`` (``length - 1`` for a single car)."""
     n = pos.shape[0]
@@ -30,7 +31,7 @@ def compute_gaps(pos, length, gaps):
     gaps[n - 1] = g + length if g < 0 else g
 
 
-@njit(cache=True)
+@jit()
 def measure_cars(gaps, vel, hist):
     """Joint counts of (velocity, gap) and the number of consecutive zero-gap pairs.
 
@@ -61,7 +62,7 @@ def measure_cars(gaps, vel, hist):
     return pairs
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _spread(sub, values, k, length, cap):
     """Histogram of cyclic differences of ``values[:k]`` into 4 interleaved rows of ``sub``.
 
@@ -80,7 +81,7 @@ def _spread(sub, values, k, length, cap):
         sub[m & 3, min(d, cap)] += 1
 
 
-@njit(cache=True)
+@jit()
 def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist, idx, sub):
     """Compact jams (runs of consecutive occupied cells) and distances between stopped cars.
 
@@ -115,7 +116,7 @@ def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist, idx, sub):
         _fold(sub, dist_hist)
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _fold(sub, hist):
     for b in range(hist.shape[0]):
         hist[b] += sub[0, b] + sub[1, b] + sub[2, b] + sub[3, b]
@@ -125,7 +126,7 @@ def _fold(sub, hist):
         sub[3, b] = 0
 
 
-@njit(cache=True)
+@jit()
 def measure_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size, base):
     """Cell-based observables: density correlations and n-cluster state counts.
 

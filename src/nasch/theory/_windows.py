@@ -104,39 +104,47 @@ def _cars(win, n, vmax, r1234, pos, move, relevant):
 
 
 @numba.njit(cache=True)
-def _count(n, vmax, r1234, s):
+def _scratch(n, vmax):
+    """Work arrays of one window: its cells and, per car, position, move, relevance."""
     length = n + 2 * vmax
-    total = s**length
-    win = np.empty(length, np.int64)
-    pos = np.empty(length, np.int64)
-    move = np.empty(length, np.int64)
-    rel = np.empty(length, np.bool_)
+    return (
+        np.empty(length, np.int64),
+        np.empty(length, np.int64),
+        np.empty(length, np.int64),
+        np.empty(length, np.bool_),
+    )
+
+
+@numba.njit(cache=True)
+def _window(w, n, vmax, r1234, s, win, pos, move, rel):
+    """Decode window ``w`` into ``win`` and list its cars: (number of cars, number whose
+    braking matters)."""
+    _decode(w, s, win.size, win)
+    m = _cars(win, n, vmax, r1234, pos, move, rel)
+    k = 0
+    for c in range(m):
+        k += rel[c]
+    return m, k
+
+
+@numba.njit(cache=True)
+def _count(n, vmax, r1234, s):
+    total = s ** (n + 2 * vmax)
+    win, pos, move, rel = _scratch(n, vmax)
     sizes = np.empty(total, np.int64)
     for w in range(total):
-        _decode(w, s, length, win)
-        m = _cars(win, n, vmax, r1234, pos, move, rel)
-        k = 0
-        for c in range(m):
-            k += rel[c]
+        k = _window(w, n, vmax, r1234, s, win, pos, move, rel)[1]
         sizes[w] = 1 << k
     return sizes
 
 
 @numba.njit(cache=True)
 def _fill(n, vmax, r1234, s, offsets, target, window, braked, random):
-    length = n + 2 * vmax
-    total = s**length
-    win = np.empty(length, np.int64)
-    pos = np.empty(length, np.int64)
-    move = np.empty(length, np.int64)
-    rel = np.empty(length, np.bool_)
+    total = s ** (n + 2 * vmax)
+    win, pos, move, rel = _scratch(n, vmax)
     cluster = np.empty(n, np.int64)
     for w in range(total):
-        _decode(w, s, length, win)
-        m = _cars(win, n, vmax, r1234, pos, move, rel)
-        k_rel = 0
-        for c in range(m):
-            k_rel += rel[c]
+        m, k_rel = _window(w, n, vmax, r1234, s, win, pos, move, rel)
         out = offsets[w]
         for combo in range(1 << k_rel):
             cluster[:] = 0

@@ -88,6 +88,32 @@ def test_geometric_hops_and_cold_range_and_anchor():
         continuation(0.9, Toy(cold_ok=lambda c: False).solve, Toy(cold_ok=lambda c: False).cold)
 
 
+def test_below_the_cold_range_walks_down_then_restarts_from_the_nearest_solution():
+    toy = Toy()
+    walk = Walk(cold_range=(0.3, 1.0), max_ratio=1.5, geometric=True)
+    out = continuation([0.5, 0.1, 0.2, 0.3], toy.solve, toy.cold, walk=walk)
+    assert [r.density for r in out] == [0.5, 0.1, 0.2, 0.3]
+    cs = [c for c, _ in toy.log]
+    # 0.2 and 0.1 downwards from the cold start at 0.3 (0.2 -> 0.1 in two hops), then 0.3
+    # and 0.5 from the solution at 0.3, not back up from 0.1.
+    assert cs[:2] == [0.3, 0.2] and cs[3] == 0.1 and len(cs) == 7
+    assert toy.log[4] == (0.3, 0.3) and toy.log[5][1] == 0.3 and cs[-1] == 0.5
+    assert toy.log[0] == (0.3, None) and [x for _, x in toy.log[1:]].count(None) == 0
+
+
+def test_no_extrapolation_over_a_long_step():
+    toy = Toy()
+    walk = Walk(extrapolate=linear_extrapolation, max_extrapolation=0.15)
+    continuation([0.1, 0.2, 0.3, 0.5], toy.solve, toy.cold, walk=walk)
+    # 0.3 from the secant through 0.1 and 0.2; 0.5 (a step of 0.2) from 0.3 itself.
+    assert toy.log[2] == pytest.approx((0.3, 0.3)) and toy.log[3] == (0.5, 0.3)
+    toy = Toy()
+    continuation(
+        [0.1, 0.2, 0.3, 0.5], toy.solve, toy.cold, walk=Walk(extrapolate=linear_extrapolation)
+    )
+    assert toy.log[3] == pytest.approx((0.5, 0.5))  # without the limit: the secant
+
+
 def test_warm_failure_without_bisection_falls_back_to_cold():
     toy = Toy(reach=0.05)
     out = continuation([0.1, 0.5], toy.solve, toy.cold, walk=Walk(max_depth=0))

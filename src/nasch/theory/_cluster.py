@@ -30,8 +30,9 @@ __all__ = ["cluster"]
 #: extrapolation of the small ones goes negative), else from the previous solution, else
 #: cold. Neither guess has density c exactly; the bordered Newton step restores the linear
 #: constraints. (Not a mixture with the full jam: that is an exact but unphysical solution,
-#: see _degenerate.)
-WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation)
+#: see _degenerate.) Over density steps longer than 0.1 the extrapolation failed more often
+#: than not (report curves at spacing 0.25), and each failure costs max_iter Newton steps.
+WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation, max_extrapolation=0.1)
 
 
 def cluster(

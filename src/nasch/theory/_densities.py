@@ -2,8 +2,9 @@
 
 Closed forms evaluate each density on its own (:func:`map_densities`). Iterative methods
 share one continuation walk (:func:`continuation`): the densities are solved in increasing
-order, each Newton solve starting from the solution at the density before (or from the
-extrapolation of the two before), with intermediate densities inserted where a solve fails.
+order (those below the range where the method's cold start is trusted first, decreasing),
+each Newton solve starting from the nearest solution so far (or from the extrapolation of
+the two before), with intermediate densities inserted where a solve fails.
 A method supplies three small functions and a few numbers (its :class:`Walk`):
 
 * ``solve(c, x0) -> (result, x)``: the solve at density ``c`` from the guess ``x0``, raising
@@ -102,6 +103,10 @@ class Walk:
     extrapolate : callable, optional
         ``(c, c0, x0, c1, x1) -> guess`` from the last two solutions, tried before the last
         solution itself; ``None``: warm starts only.
+    max_extrapolation : float, optional
+        Longest density step over which ``extrapolate`` is tried. A secant over a long step
+        guesses worse than the last solution itself, and a Newton solve that fails from it
+        costs its full iteration limit; ``None``: no limit.
     """
 
     cold_range: tuple[float, float] = (0.0, 1.0)
@@ -110,6 +115,7 @@ class Walk:
     geometric: bool = False
     max_depth: int = 12
     extrapolate: Callable | None = None
+    max_extrapolation: float | None = None
 
 
 def continuation(
@@ -147,7 +153,7 @@ def continuation(
     walk = Walk() if walk is None else walk
     path: list[tuple[float, np.ndarray]] = []  # every solution so far, in walk order
     results: list[TheoryResult | None] = [None] * len(values)
-    for i in sorted(range(len(values)), key=values.__getitem__):
+    for i in _walk_order(values, walk):
         start = time.perf_counter()
         c = values[i]
         result = limit(c) if limit is not None else None
@@ -157,8 +163,21 @@ def continuation(
     return results[0] if scalar else results
 
 
+def _walk_order(values: list[float], walk: Walk) -> list[int]:
+    """The indices of ``values`` in walk order: away from where the cold starts are trusted.
+
+    Densities below ``walk.cold_range`` come first, in decreasing order (each is reached from
+    the denser solution before it, the direction in which these methods continue well: a
+    long step up from a sparse solution fails and is bisected), then the others increasing.
+    """
+    order = sorted(range(len(values)), key=values.__getitem__)
+    lo = walk.cold_range[0]
+    return [i for i in reversed(order) if values[i] < lo] + [i for i in order if values[i] >= lo]
+
+
 def _reach(c, path, solve, cold, walk: Walk) -> TheoryResult:
-    """The result at ``c``, walking from the end of ``path`` (appended to) or cold."""
+    """The result at ``c``, walking from the nearest density of ``path`` (appended to) or
+    cold."""
     if not path:
         lo, hi = walk.cold_range
         first = min(max(c, lo), hi)
@@ -172,6 +191,13 @@ def _reach(c, path, solve, cold, walk: Walk) -> TheoryResult:
         path.append((first, x))
         if first == c:
             return result
+    near = min(range(len(path)), key=lambda k: (abs(path[k][0] - c), -k))
+    if near != len(path) - 1:
+        # Walking back from the end of the path can cost more than a cold start (the walk to
+        # the densities below the cold range ends far from the ones above it): restart from
+        # the nearest solution, after the one it was reached from (the predictor's base; the
+        # first solution repeated has none).
+        path += [path[near - 1] if near else path[near], path[near]]
     c_from = path[-1][0]
     hops = 1
     if walk.max_ratio is not None:
@@ -185,7 +211,8 @@ def _step(c, path, solve, cold, walk: Walk, depth: int) -> TheoryResult:
     """Solve at ``c`` from the end of ``path``, bisecting the step where that fails."""
     c1, x1 = path[-1]
     guesses = [x1]
-    if walk.extrapolate is not None and len(path) >= 2 and path[-2][0] != c1:
+    near = walk.max_extrapolation is None or abs(c - c1) <= walk.max_extrapolation
+    if walk.extrapolate is not None and near and len(path) >= 2 and path[-2][0] != c1:
         c0, x0 = path[-2]
         guesses.insert(0, walk.extrapolate(c, c0, x0, c1, x1))
     error = None

@@ -4,7 +4,7 @@ Several public functions document the same parameters in the same words (``vmax`
 ``density`` of every theory, the ring options of ``simulate`` and ``spacetime``). Writing them
 once keeps them from drifting apart. A line holding only ``{{name}}`` in a docstring is
 replaced by the entry ``name`` of :data:`PARAMETERS` (or of the decorator's keywords),
-indented like the placeholder.
+indented like the placeholder; ``{{vmax, p, density}}`` puts several entries in turn.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ F = TypeVar("F", bound=Callable)
 PARAMETERS: dict[str, str] = {
     "vmax": "vmax : int\n    Maximum velocity, ``>= 1``.",
     "p": "p : float\n    Braking probability in [0, 1].",
+    "p_open": "p : float\n    Braking probability, ``0 < p < 1``.",
     "density": (
         "density : float or sequence of float\n"
         "    Car density ``c`` in [0, 1]; a sequence gives one result per value, in the given\n"
@@ -28,7 +29,7 @@ PARAMETERS: dict[str, str] = {
     ),
 }
 
-_PLACEHOLDER = re.compile(r"^([ \t]*)\{\{(\w+)\}\}[ \t]*$", re.MULTILINE)
+_PLACEHOLDER = re.compile(r"^([ \t]*)\{\{(\w+(?:[ \t]*,[ \t]*\w+)*)\}\}[ \t]*$", re.MULTILINE)
 
 
 def fill_doc(**extra: str) -> Callable[[F], F]:
@@ -48,8 +49,9 @@ def fill_doc(**extra: str) -> Callable[[F], F]:
 
     def fill(func: F) -> F:
         def put(match: re.Match) -> str:
-            indent, name = match.groups()
-            return "\n".join(indent + line if line else line for line in entries[name].split("\n"))
+            indent, names = match.groups()
+            text = "\n".join(entries[name.strip()] for name in names.split(","))
+            return "\n".join(indent + line if line else line for line in text.split("\n"))
 
         if func.__doc__:
             func.__doc__ = _PLACEHOLDER.sub(put, func.__doc__)

@@ -29,6 +29,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse import csgraph
 
+from .._docstrings import fill_doc
 from ..lattice import check_configuration, gaps, parse_configuration
 from ..params import ParameterError, Params, check_bool, check_int, check_ordering
 from ._chain import closed_classes, transition_matrix
@@ -71,6 +72,7 @@ def estimate_states(
     return -(-seq // n_cars), -(-trans // n_cars)
 
 
+@fill_doc()
 def exact_stationary(
     vmax: int,
     p: float,
@@ -88,8 +90,7 @@ def exact_stationary(
 
     Parameters
     ----------
-    vmax : int
-        Maximum velocity, ``>= 1``.
+    {{vmax}}
     p : float
         Braking probability in [0, 1]; at 0 and 1 see ``initial``.
     length, cars : int

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .._docstrings import fill_doc
 from ..params import check_int, check_ordering, check_p, check_vmax
 from ._cluster_measure import ClusterMeasure
 from ._cluster_system import ClusterSystem, cluster_system
@@ -35,6 +36,7 @@ __all__ = ["cluster"]
 WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation, max_extrapolation=0.1)
 
 
+@fill_doc()
 def cluster(
     vmax: int,
     p: float,
@@ -49,14 +51,9 @@ def cluster(
 
     Parameters
     ----------
-    vmax : int
-        Maximum velocity, ``>= 1``.
-    p : float
-        Braking probability in [0, 1].
-    density : float or sequence of float
-        Car density(ies) in [0, 1]. A sequence gives one result per density, in the given
-        order; the points are solved in increasing density, each starting from the
-        extrapolation of its neighbours (continuation).
+    {{vmax, p, density}}
+        The points are solved by continuation, each starting from the extrapolation of
+        its neighbours.
     n : int
         Cluster size, ``>= 1``; ``n = 1`` is mean-field theory.
     ordering : {"R2341", "R1234"}

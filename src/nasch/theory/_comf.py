@@ -44,6 +44,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .._docstrings import fill_doc
 from .._results import CLUSTER3_KEYS
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
 from ._densities import Walk, continuation
@@ -282,6 +283,7 @@ def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
     return {k: occ[k] for k in CLUSTER3_KEYS}
 
 
+@fill_doc()
 def comf(
     vmax: int, p: float, density, *, ordering: str = "R2341", tol: float = 1e-10
 ) -> TheoryResult | list[TheoryResult]:
@@ -289,12 +291,8 @@ def comf(
 
     Parameters
     ----------
-    vmax : int
-        Maximum velocity, ``>= 1``.
-    p : float
-        Braking probability, ``0 < p < 1``.
-    density : float or sequence of float
-        Car density in [0, 1] (at 0 and 1 the limits: free flow, full jam).
+    {{vmax, p_open, density}}
+        At 0 and 1 the limits: free flow, full jam.
     ordering : {"R2341", "R1234"}
         ``velocity_distribution`` after acceleration (the theory's own) or after the move
         (then it equals ``g``).
@@ -356,6 +354,7 @@ def _limit(vmax: int, p: float, c: float, ordering: str) -> TheoryResult | None:
     return None
 
 
+@fill_doc()
 def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> TheoryResult:
     """COMF on a finite ring of ``length`` cells for vmax = 1, Eq. (COMFfinite).
 
@@ -364,8 +363,7 @@ def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> Theo
 
     Parameters
     ----------
-    p : float
-        Braking probability, ``0 < p < 1``.
+    {{p_open}}
     density : float
         ``N / L``; ``density * length`` must be a whole number of cars.
     length : int

@@ -40,6 +40,7 @@ import time
 
 import numpy as np
 
+from .._docstrings import fill_doc
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
 from ._densities import map_densities
 from ._markov import geometric_tail
@@ -163,6 +164,7 @@ def _xi(lam: float) -> float:
     return -1.0 / float(np.log(lam))
 
 
+@fill_doc()
 def exact_vmax1(
     vmax: int, p: float, density, *, ordering: str = "R2341"
 ) -> TheoryResult | list[TheoryResult]:
@@ -172,10 +174,7 @@ def exact_vmax1(
     ----------
     vmax : int
         Must be 1 (the method interface keeps the argument).
-    p : float
-        Braking probability in [0, 1].
-    density : float or sequence of float
-        Car density in [0, 1].
+    {{p, density}}
     ordering : {"R2341", "R1234"}
         ``velocity_distribution`` after acceleration (``[0, 1]``) or after the move (``g``).
 

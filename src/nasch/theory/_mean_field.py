@@ -36,6 +36,7 @@ import time
 
 import numpy as np
 
+from .._docstrings import fill_doc
 from ..params import check_ordering, check_p, check_vmax
 from ._densities import map_densities
 from ._markov import geometric_tail, stationary_vector
@@ -127,6 +128,7 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
     )
 
 
+@fill_doc()
 def mean_field(
     vmax: int, p: float, density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
@@ -134,12 +136,7 @@ def mean_field(
 
     Parameters
     ----------
-    vmax : int
-        Maximum velocity, ``>= 1``.
-    p : float
-        Braking probability in [0, 1].
-    density : float or sequence of float
-        Car density ``c`` in [0, 1]; a sequence gives one result per value.
+    {{vmax, p, density}}
     ordering : {"R1234", "R2341"}
         Observation ordering. ``"R1234"`` is the paper's MF (Sec. 3.1); ``"R2341"`` (state
         after acceleration) is the 1-cluster approximation of Sec. 3.2.

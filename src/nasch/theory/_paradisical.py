@@ -42,6 +42,7 @@ import itertools
 
 import numpy as np
 
+from .._docstrings import fill_doc
 from .._ordering import after_acceleration
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
@@ -253,6 +254,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
     return result, y
 
 
+@fill_doc()
 def paradisical_mean_field(
     vmax: int, p: float, density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
@@ -260,12 +262,7 @@ def paradisical_mean_field(
 
     Parameters
     ----------
-    vmax : int
-        Maximum velocity, ``>= 1``.
-    p : float
-        Braking probability, ``0 < p < 1``.
-    density : float or sequence of float
-        Car density in [0, 1].
+    {{vmax, p_open, density}}
     ordering : {"R1234", "R2341"}
         Ordering of ``velocity_distribution`` (the theory itself lives in R1234).
 

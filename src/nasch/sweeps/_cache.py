@@ -1,9 +1,13 @@
 """The on-disk cache of finished sweep points.
 
-One JSON file per finished point, named by a hash of the point, the base seed and the
-package version, written by :func:`nasch._io.atomic_write`: an interrupted run leaves the old
-file, the new file or nothing, never a half-written result. ``atomic_write`` is re-exported
-here because :mod:`nasch.sweeps` has it in its public API.
+One JSON file per finished point, named by a hash of the point, the base seed, the package
+version and the cache format, written by :func:`nasch._io.atomic_write`: an interrupted run
+leaves the old file, the new file or nothing, never a half-written result. Every file records
+what it is the result of (its cache key, point, base seed, version and format), and a load
+checks all of it: a file that cannot be read, is not a row of this format or belongs to
+another point (one copied over another's) is moved aside with one warning line on stderr,
+and the point is computed again. ``atomic_write`` is re-exported here because
+:mod:`nasch.sweeps` has it in its public API.
 """
 
 from __future__ import annotations
@@ -11,13 +15,47 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
 from .._io import atomic_write
+from ..params import ParameterError
 from ._points import Point
 
-__all__ = ["PointCache", "atomic_write"]
+__all__ = ["FORMAT", "PointCache", "atomic_write", "stored_form"]
+
+#: The layout of a cache file. Part of every file name: files of an earlier layout (which
+#: did not record their key) are never read, their points are computed again.
+FORMAT = 2
+
+_SCALARS = (str, bool, int, float, type(None))
+
+
+def stored_form(value: Any) -> Any:
+    """``value`` as it reads back from a cache file: tuples become lists, at any depth.
+
+    :func:`~nasch.sweeps.run_sweep` gives every computed row this form too, so a table of
+    cached rows is identical to the table of the run that computed them (a point's sequence
+    options, such as ``observables``, are tuples in the point and lists in JSON).
+    """
+    if isinstance(value, tuple | list):
+        return [stored_form(v) for v in value]
+    if isinstance(value, dict):
+        return {k: stored_form(v) for k, v in value.items()}
+    return value
+
+
+def _is_row(row: Any) -> bool:
+    """A row of a sweep table: an object of plain values or lists of them."""
+    if not isinstance(row, dict):
+        return False
+    for value in row.values():
+        items = value if isinstance(value, list) else [value]
+        if not all(isinstance(v, _SCALARS) for v in items):
+            return False
+    return True
 
 
 class PointCache:
@@ -26,7 +64,8 @@ class PointCache:
     Parameters
     ----------
     directory : path
-        Created on the first write, not before (a failed run writes nothing).
+        Created on the first write, not before (a failed run writes nothing). A path that
+        exists and is not a directory raises :class:`~nasch.params.ParameterError`.
     version : str
         Package version; part of every key, so a new version recomputes everything.
     """
@@ -34,11 +73,19 @@ class PointCache:
     def __init__(self, directory: str | os.PathLike, version: str) -> None:
         self.directory = Path(directory)
         self.version = version
+        if self.directory.exists() and not self.directory.is_dir():
+            raise ParameterError(f"cache directory {str(self.directory)!r} is not a directory")
 
     def key(self, point: Point, base_seed: int) -> str:
-        """Hash of the point's parameters, the base seed and the package version."""
+        """Hash of the point's parameters, the base seed, the package version and the
+        cache format (not the point's own :attr:`~Point.key`, which seeds it)."""
         text = json.dumps(
-            {"point": point.to_dict(), "seed": int(base_seed), "version": self.version},
+            {
+                "format": FORMAT,
+                "point": point.to_dict(),
+                "seed": int(base_seed),
+                "version": self.version,
+            },
             sort_keys=True,
             separators=(",", ":"),
         )
@@ -47,20 +94,83 @@ class PointCache:
     def path(self, point: Point, base_seed: int) -> Path:
         return self.directory / f"{self.key(point, base_seed)}.json"
 
+    def _header(self, point: Point, base_seed: int) -> dict[str, Any]:
+        """What a file of ``point`` records about itself, in its stored form."""
+        return {
+            "format": FORMAT,
+            "key": self.key(point, base_seed),
+            "version": self.version,
+            "seed": int(base_seed),
+            "point": stored_form(point.to_dict()),
+        }
+
     def load(self, point: Point, base_seed: int) -> dict[str, Any] | None:
-        """The stored row of ``point``, or ``None`` when it has not been computed."""
+        """The stored row of ``point``, or ``None`` when it has not been computed.
+
+        A damaged file (unreadable, not JSON, not a row of this format, or the file of
+        another point) is moved aside (see :meth:`set_aside`) and ``None`` returned, so the
+        point is computed again.
+        """
         path = self.path(point, base_seed)
         try:
-            text = path.read_text(encoding="utf-8")
+            raw = path.read_bytes()
         except FileNotFoundError:
             return None
+        except OSError as exc:
+            return self.set_aside(path, f"unreadable: {type(exc).__name__}")
         try:
-            return json.loads(text)["row"]
-        except (ValueError, KeyError):
-            # Cannot happen with atomic writes; a file edited by hand is recomputed.
-            return None
+            payload = json.loads(raw.decode("utf-8"))
+        except UnicodeDecodeError:
+            return self.set_aside(path, "not UTF-8 text")
+        except ValueError as exc:
+            return self.set_aside(path, f"not valid JSON, {exc}")
+        reason = self._fault(payload, point, base_seed)
+        if reason is not None:
+            return self.set_aside(path, reason)
+        return payload["row"]
+
+    def _fault(self, payload: Any, point: Point, base_seed: int) -> str | None:
+        """Why ``payload`` is not the stored row of ``point`` (``None``: it is)."""
+        if not isinstance(payload, dict):
+            return f"a JSON {type(payload).__name__}, not a cache entry"
+        header = self._header(point, base_seed)
+        if payload.get("format") != FORMAT:
+            return f"cache format {payload.get('format')!r}, not {FORMAT}"
+        if payload.get("key") != header["key"]:
+            return f"the entry of another point (key {str(payload.get('key'))[:24]!r})"
+        for name in ("version", "seed", "point"):
+            if payload.get(name) != header[name]:
+                return f"its {name} does not match its key"
+        if not _is_row(payload.get("row")):
+            return "no row of plain values"
+        return None
+
+    def set_aside(self, path: Path, reason: str) -> None:
+        """Rename the damaged ``path`` to ``NAME.bad-<time>`` and say so on one stderr line.
+
+        The file is kept, not deleted, so that whatever damaged it can be looked into;
+        nothing reads it again. Returns ``None``, the :meth:`load` of a missing point.
+        """
+        stamp = time.strftime("%Y%m%dT%H%M%S")
+        target = path.with_name(f"{path.name}.bad-{stamp}")
+        n = 1
+        while target.exists():
+            target = path.with_name(f"{path.name}.bad-{stamp}-{n}")
+            n += 1
+        try:
+            path.rename(target)
+            moved = f"moved to {target.name}"
+        except OSError as exc:
+            # Not fatal: the point is recomputed and its new file replaces this one.
+            moved = f"could not be moved aside ({type(exc).__name__})"
+        reason = " ".join(reason.split())  # one line, whatever the exception said
+        print(
+            f"nasch: damaged cache file {path} ({reason}): {moved}; computing the point again",
+            file=sys.stderr,
+        )
+        return None
 
     def store(self, point: Point, base_seed: int, row: dict[str, Any]) -> Path:
-        """Store the finished ``row`` of ``point`` atomically."""
-        payload = {"point": point.to_dict(), "seed": int(base_seed), "row": row}
+        """Store the finished ``row`` of ``point`` atomically, with the key it belongs to."""
+        payload = {**self._header(point, base_seed), "row": row}
         return atomic_write(self.path(point, base_seed), json.dumps(payload))

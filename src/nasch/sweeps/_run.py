@@ -16,7 +16,7 @@ import pandas as pd
 
 from .. import __version__
 from ..params import ParameterError, check_int
-from ._cache import PointCache
+from ._cache import PointCache, stored_form
 from ._curves import group_curves, theory_curve
 from ._evaluate import evaluate_point
 from ._points import Point, point_seed
@@ -209,6 +209,8 @@ def run_sweep(
         Finished points are stored there (one atomic file each) as they complete; points
         found there are not recomputed. The key includes the package version. Rows whose
         ``"error"`` entry is set (see :func:`safe_evaluate`) are returned but not stored.
+        A damaged cache file (unreadable, not a row, or another point's) is moved aside
+        with one warning line on stderr and its point computed again.
     progress : bool
         A tqdm bar on stderr with points done / total and the estimated time left.
     retries : int
@@ -220,7 +222,8 @@ def run_sweep(
     pandas.DataFrame
         Columns: the point fields and options, ``seed``, ``base_seed``, ``version``, ``key``,
         ``seconds`` (compute time of the point; the points of one theory curve share their
-        task's time equally), then the result columns. ``df.attrs["sweep"]``
+        task's time equally), then the result columns. Sequence options (``observables``)
+        are lists, computed or cached alike. ``df.attrs["sweep"]``
         holds ``name``, ``points``, ``cached``, ``computed``, ``seconds`` (wall) and
         ``executor``.
     """
@@ -229,9 +232,10 @@ def run_sweep(
         if not isinstance(pt, Point):
             raise ParameterError(f"points must be nasch.sweeps.Point, got {type(pt).__name__}")
         unique.setdefault(pt.key, pt)
+    # The cache first: a cache_dir that cannot be one fails before a cluster is started.
+    cache = PointCache(cache_dir, __version__) if cache_dir is not None else None
     handle = open_client(client, scheduler=scheduler, workers=workers, timeout=timeout)
     own_handle = handle is not client
-    cache = PointCache(cache_dir, __version__) if cache_dir is not None else None
     start = time.perf_counter()
     rows: dict[str, dict[str, Any]] = {}
     if cache is not None:
@@ -248,6 +252,9 @@ def run_sweep(
             try:
                 with closing(_execute(handle, todo, func, seed, retries)) as results:
                     for pt, row in results:
+                        # The row as the cache gives it back (a point's tuple options as
+                        # lists), so a resumed table is identical to a fresh one.
+                        row = stored_form(row)
                         # A row that reports a failure (key "error") is not cached: the
                         # next run tries that point again.
                         if cache is not None and row.get("error") is None:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
+import shutil
 import socket
 import stat
 import time
@@ -210,6 +212,35 @@ def test_sweep_command_writes_csv_and_parquet(tmp_path, capsys):
     assert table.loc[table["kind"] == "mf", "n"].isna().all() and "length" not in table
     assert main([*args, "--out", str(tmp_path / "x.txt"), "--serial"]) == 2
     assert not Path(tmp_path / "x.txt").exists()
+
+
+def test_damaged_cache_files_are_recomputed_with_the_same_claims(report, tmp_path, capsys):
+    """Garbage in one cache file, another cut short, a third the copy of another point's:
+    each is named on one warning line and set aside, its point is computed again, and the
+    claims are those of the undamaged report."""
+    out = tmp_path / "report"
+    shutil.copytree(report, out)
+    sims = [p for p in sorted((out / "cache").glob("*.json"))
+            if json.loads(p.read_text())["point"]["kind"] == "simulate"]  # fmt: skip
+    garbage, truncated, copied, other = sims[:4]
+    garbage.write_bytes(b"\xff\xfe\x00 not text")
+    truncated.write_bytes(truncated.read_bytes()[:100])
+    shutil.copyfile(other, copied)
+    capsys.readouterr()
+    assert main(["reproduce", "--out", str(out), "--tiny", "--serial", "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if "damaged cache file" in line]
+    assert "Traceback" not in err and len(warnings) == 3, err
+    for path in (garbage, truncated, copied):
+        assert sum(str(path) in line for line in warnings) == 1, path
+        assert len(list(path.parent.glob(f"{path.name}.bad-*"))) == 1 and path.is_file()
+    got, want = (pd.read_csv(d / "claims.csv").fillna("") for d in (out, report))
+    assert list(got["verdict"]) == list(want["verdict"])
+    assert list(got["numbers"]) == list(want["numbers"])
+    for path in sorted((report / "tables").glob("*.csv")):
+        a = pd.read_csv(path).drop(columns=["seconds"])
+        b = pd.read_csv(out / "tables" / path.name).drop(columns=["seconds"])
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
 @pytest.mark.slow

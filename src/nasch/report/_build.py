@@ -50,9 +50,11 @@ def reproduce(
     Parameters
     ----------
     out : path
-        Report directory; created if needed, reused if it exists (nothing in it is deleted,
-        the report's own files are replaced atomically). Finished sweep points are cached in
-        ``out/cache`` so a second run recomputes nothing.
+        Report directory; created if needed, reused if it exists (nothing the user put in it
+        is deleted; the report's own files are replaced atomically, and those of a figure or
+        sweep table this run could not produce are removed). Finished sweep points are cached
+        in ``out/cache`` so a second run recomputes nothing; a damaged cache file is moved
+        aside and its point computed again.
     size : {"tiny", "quick", "full"}
         Monte Carlo effort (:data:`nasch.report.SIZES`).
     seed : int

@@ -93,6 +93,15 @@ def _csv(table: pd.DataFrame) -> str:
     return table.to_csv(index=False)
 
 
+def _remove_stale(out: Path, paths: list[str]) -> None:
+    """Delete the report's own files ``paths`` (relative to ``out``) that this run did not
+    write, so that the page never sits next to an earlier run's figure or table it calls
+    unavailable. Only the names the report itself writes are given here: files the user put
+    in the directory are never touched."""
+    for path in paths:
+        (out / path).unlink(missing_ok=True)
+
+
 def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     """The plan of a report at ``size`` with base ``seed``, written to ``out``.
 
@@ -203,6 +212,7 @@ def stage_tables(
             atomic_write(plan.out / path, _csv(run.table))
         else:
             data.missing[run.spec.name] = run.missing
+            _remove_stale(plan.out, [f"tables/{run.spec.name}.csv"])
         rows.append(sweep_row(run, path))
     atomic_write(plan.out / "sweeps.csv", _csv(pd.DataFrame(rows)))
     _extras(data, progress)
@@ -210,16 +220,18 @@ def stage_tables(
 
 
 def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
-    """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data)."""
+    """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data); a
+    figure that cannot be drawn leaves none of its files, not even an earlier run's."""
     note = job.note(data)
     caption = f"{job.caption} [{note}]" if note else job.caption
+    files = {k: f"figures/{job.stem}.{k}" for k in ("png", "svg", "csv")}
     try:
         fig, table = job.build(data)
         save_figure(fig, out / "figures" / job.stem)
-        atomic_write(out / "figures" / f"{job.stem}.csv", _csv(table))
+        atomic_write(out / files["csv"], _csv(table))
     except Exception as exc:
+        _remove_stale(out, list(files.values()))
         return FigureOutcome(job.stem, job.title, caption, missing=_reason(exc))
-    files = {k: f"figures/{job.stem}.{k}" for k in ("png", "svg", "csv")}
     return FigureOutcome(job.stem, job.title, caption, files=files)
 
 

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from nasch.estimates import Estimate
-from nasch.observables import drift, normalised, ratio, valid_mean
+from nasch.observables import correlation_length, drift, normalised, ratio, valid_mean
 
 finite = st.floats(-1e6, 1e6, allow_nan=False)
 #: (samples, bins) integer counts, as the kernel accumulates them.
@@ -105,3 +105,23 @@ def test_deviation_and_indexing(value, stderr):
     part = est[1:3]
     assert np.array_equal(part.value, value[1:3]) and np.array_equal(part.stderr, stderr[1:3])
     assert [e["value"] for e in est.to_json()] == value.tolist()
+
+
+@given(st.integers(2, 6), st.floats(0.5, 8.0), st.floats(1e-3, 0.2), st.sampled_from([-1, 1]))
+def test_correlation_length_of_identical_samples_is_the_exact_decay(k, xi, amplitude, sign):
+    # Identical samples (deterministic replicas) have zero error bars: the fit is unweighted
+    # and recovers the decay length, with no statistical error from the jackknife.
+    r = np.arange(8)
+    corr = sign * amplitude * np.exp(-r / xi)
+    est = correlation_length(np.tile(corr, (k, 1)))
+    assert est.value == pytest.approx(xi, rel=1e-9)
+    # Up to rounding in the means of equal numbers.
+    assert est.stderr < 1e-9 * xi if k >= 3 else np.isnan(est.stderr)
+
+
+def test_correlation_length_of_noisy_samples_is_near_the_decay():
+    rng = np.random.default_rng(3)
+    r = np.arange(10)
+    corr = 0.2 * np.exp(-r / 2.0) + rng.normal(0.0, 1e-4, size=(6, 10))
+    est = correlation_length(corr)
+    assert abs(est.value - 2.0) < 5 * est.stderr and est.stderr > 0.0

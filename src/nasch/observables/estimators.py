@@ -85,11 +85,18 @@ def drift(first: Estimate, second: Estimate) -> float:
     if not np.isfinite(se) or se == 0.0:
         diff = float(second.value) - float(first.value)
         return 0.0 if diff == 0.0 else float("nan")
-    return float((second.value - first.value) / se)
+    with np.errstate(over="ignore"):  # a subnormal error bar: the drift is +-inf errors
+        return float((second.value - first.value) / se)
 
 
 def _fit_xi(corr: np.ndarray, stderr: np.ndarray) -> float:
-    """Fit ``|C(r)| = A exp(-r / xi)`` over the leading run of ``r >= 1`` with ``|C| > 3 se``."""
+    """Fit ``|C(r)| = A exp(-r / xi)`` over the leading run of ``r >= 1`` with ``|C| > 3 se``.
+
+    The fit of ``ln|C|`` is weighted by ``1 / var(ln|C|) ~ (C / se)^2``. Where a point of the
+    run has a zero standard error (identical samples: deterministic dynamics, p = 0 or 1 from
+    equal starts) that weight is infinite and the weighted fit undefined; the points then
+    carry no statistical error to weigh, and the run is fitted unweighted.
+    """
     r = np.arange(corr.shape[0])
     ok = (np.abs(corr) > 3.0 * stderr) & (r >= 1) & np.isfinite(corr)
     if not ok[1:].any() or not ok[1]:
@@ -101,8 +108,10 @@ def _fit_xi(corr: np.ndarray, stderr: np.ndarray) -> float:
     if rr.size < 2:
         return float("nan")
     y = np.log(np.abs(corr[1:stop]))
-    w = (np.abs(corr[1:stop]) / stderr[1:stop]) ** 2  # var(ln|C|) ~ (se / C)^2
-    slope = np.polyfit(rr, y, 1, w=np.sqrt(w))[0]
+    se = stderr[1:stop]
+    # polyfit's w multiplies the residuals: 1 / sd(ln|C|) = |C| / se.
+    w = np.abs(corr[1:stop]) / se if np.all(se > 0) else None
+    slope = np.polyfit(rr, y, 1, w=w)[0]
     return float(-1.0 / slope) if slope < 0 else float("nan")
 
 
@@ -110,8 +119,9 @@ def correlation_length(corr_samples: np.ndarray) -> Estimate:
     """Correlation length from ``(samples, R + 1)`` samples of ``<n_j n_{j+r}> - c^2``.
 
     The value is the fit to the sample mean (``|C(r)| ~ exp(-r / xi)`` over the leading
-    range where ``C`` is nonzero by more than three standard errors); the standard error is
-    the jackknife over samples (NaN with fewer than three samples).
+    range where ``C`` is nonzero by more than three standard errors; unweighted where a
+    standard error there is zero, as for identical deterministic replicas); the standard error
+    is the jackknife over samples (NaN with fewer than three samples).
 
     References
     ----------

@@ -22,7 +22,7 @@ SCRIPT = (
     "print(json.dumps(spacetime(2, 0.0, init='..1...1...', steps=3).tolist()))"
 )
 #: R1 in the parallel kernels; the edit stops every car but the last (handled apart).
-ORIGINAL, EDITED = "vm = i32(vmax)", "vm = i32(0)"
+ORIGINAL, EDITED = "vm = np.int32(vmax)", "vm = np.int32(0)"
 
 
 def _run(root: Path) -> list:

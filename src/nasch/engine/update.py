@@ -62,37 +62,41 @@ def random_buffer_words() -> int:
 
 
 @jit(inline="always")
-def _gap(x, nxt, length):
-    g = nxt - x - 1
-    return g + length * (g < 0)
+def _car(x, nxt, v, length, vmax, brake):
+    """R1-R4 for one car at ``x`` with velocity ``v``, the car ahead being at ``nxt``.
+
+    ``brake`` (a bool) is R3's outcome; ``length`` and ``vmax`` are int32. Returns the new
+    position, the new velocity and whether the car crossed the detector bond. Scalars only:
+    array arguments to an inlined function would put reference counting into the loop and
+    stop its vectorisation. Every intermediate is cast back to int32: numba widens int32
+    arithmetic to int64, and the casts let LLVM narrow it again, doubling the SIMD width.
+    """
+    i32 = np.int32
+    g = i32(nxt - x - i32(1))
+    g = i32(g + length * i32(g < 0))
+    v = i32(min(i32(v + i32(1)), vmax, g))
+    v = i32(v - i32(brake & (v > 0)))
+    y = i32(x + v)
+    over = i32(y >= length)
+    return i32(y - length * over), v, over
 
 
 # The update loops index with uint64: numba then knows no index is negative, drops the
 # wrap-around branch of signed indexing and LLVM vectorises the loop (2.6x faster here).
 @jit(inline="always")
 def _random_range(src, dst, vel, r32, a, hi, length, vmax, threshold):
-    # Every intermediate is cast back to int32: numba widens int32 arithmetic to int64, and
-    # the casts let LLVM narrow it again, doubling the SIMD width.
     crossed = 0
     moved = 0
     one = np.uint64(1)
     ua = np.uint64(a)
-    i32 = np.int32
-    L = i32(length)
-    vm = i32(vmax)
+    L = np.int32(length)
+    vm = np.int32(vmax)
     th = np.uint32(threshold)
     for i in range(ua, np.uint64(hi)):
-        x = src[i]
-        g = i32(src[i + one] - x - i32(1))
-        g = i32(g + L * i32(g < 0))
-        v = i32(min(i32(vel[i] + i32(1)), vm, g))
-        v = i32(v - i32((r32[i - ua] < th) & (v > 0)))
-        y = i32(x + v)
-        over = i32(y >= L)
+        y, v, over = _car(src[i], src[i + one], vel[i], L, vm, r32[i - ua] < th)
+        dst[i], vel[i] = y, v
         crossed += over
         moved += v
-        dst[i] = i32(y - L * over)
-        vel[i] = v
     return crossed, moved
 
 
@@ -101,21 +105,13 @@ def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
     crossed = 0
     moved = 0
     one = np.uint64(1)
-    i32 = np.int32
-    L = i32(length)
-    vm = i32(vmax)
-    brake = i32(1) if always else i32(0)
+    L = np.int32(length)
+    vm = np.int32(vmax)
     for i in range(np.uint64(a), np.uint64(hi)):
-        x = src[i]
-        g = i32(src[i + one] - x - i32(1))
-        g = i32(g + L * i32(g < 0))
-        v = i32(max(i32(min(i32(vel[i] + i32(1)), vm, g) - brake), i32(0)))
-        y = i32(x + v)
-        over = i32(y >= L)
+        y, v, over = _car(src[i], src[i + one], vel[i], L, vm, always)
+        dst[i], vel[i] = y, v
         crossed += over
         moved += v
-        dst[i] = i32(y - L * over)
-        vel[i] = v
     return crossed, moved
 
 
@@ -173,20 +169,10 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
         crossed = 0
         moved = 0
         brake = mode == MODE_ALWAYS
-    crossed += c
-    moved += m
     i = n - 1
-    x = src[i]
-    v = min(vel[i] + 1, vmax, _gap(x, first, length))
-    if brake:
-        v = max(v - 1, 0)
-    y = x + v
-    over = y >= length
-    crossed += over
-    moved += v
-    dst[i] = y - length * over
-    vel[i] = v
-    return crossed, moved
+    y, v, over = _car(src[i], first, vel[i], np.int32(length), np.int32(vmax), brake)
+    dst[i], vel[i] = y, v
+    return crossed + c + over, moved + m + v
 
 
 # The rule table. An update scheme (or a braking law) is one kernel with the signature of

@@ -83,24 +83,24 @@ def check_vmax(vmax: object) -> int:
     return check_int("vmax", vmax, low=1)
 
 
+def _check_unit(name: str, value: object) -> float:
+    """``value`` as a float in [0, 1], or a ParameterError naming ``name`` (NaN is rejected)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} must be a number in [0, 1], got {value!r}")
+    value = float(value)
+    if math.isnan(value) or not 0.0 <= value <= 1.0:
+        raise ParameterError(f"{name} must be a number in [0, 1], got {value}")
+    return value
+
+
 def check_p(p: object) -> float:
     """``p`` must be a real number in [0, 1] (NaN is rejected)."""
-    if isinstance(p, bool) or not isinstance(p, numbers.Real):
-        raise ParameterError(f"p must be a number in [0, 1], got {p!r}")
-    p = float(p)
-    if math.isnan(p) or not 0.0 <= p <= 1.0:
-        raise ParameterError(f"p must be a number in [0, 1], got {p}")
-    return p
+    return _check_unit("p", p)
 
 
 def check_density(density: object, *, name: str = "density") -> float:
     """A density must be a real number in [0, 1]."""
-    if isinstance(density, bool) or not isinstance(density, numbers.Real):
-        raise ParameterError(f"{name} must be a number in [0, 1], got {density!r}")
-    density = float(density)
-    if math.isnan(density) or not 0.0 <= density <= 1.0:
-        raise ParameterError(f"{name} must be a number in [0, 1], got {density}")
-    return density
+    return _check_unit(name, density)
 
 
 def check_ordering(ordering: object) -> str:

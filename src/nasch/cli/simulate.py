@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from ..lattice import INITS
 from ..params import ParameterError
 from ._common import nonnegative_int, number, positive_int, print_json
+
+T = TypeVar("T")
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
@@ -57,27 +61,35 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def check_ring_arguments(args: argparse.Namespace) -> None:
-    """A named initial condition needs ``--length``; a configuration string brings its own."""
+def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: Any) -> T:
+    """Call ``func(vmax, p, length=..., ..., **options)`` on the ring of ``args``' options.
+
+    The ring options are those of :func:`add_ring_arguments`. A named initial condition needs
+    ``--length``; a configuration string brings its own.
+    """
     if args.length is None and args.init in INITS:
         raise ParameterError("length must be given (--length, an integer >= 1)")
-
-
-def run(args: argparse.Namespace) -> int:
-    from ..simulate import simulate
-
-    check_ring_arguments(args)
-    result = simulate(
+    return func(
         args.vmax,
         args.p,
         length=args.length,
         density=args.density,
         cars=args.cars,
+        init=args.init,
+        seed=args.seed,
+        **options,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..simulate import simulate
+
+    result = call_with_ring(
+        simulate,
+        args,
         steps=args.steps,
         warmup=args.warmup,
         replicas=args.replicas,
-        seed=args.seed,
-        init=args.init,
         ordering=args.ordering,
         observables=args.observables,
         correlation_range=args.correlation_range,

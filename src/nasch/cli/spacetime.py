@@ -10,7 +10,7 @@ import numpy as np
 
 from ..params import ParameterError
 from ._common import nonnegative_int, positive_int
-from .simulate import add_ring_arguments, check_ring_arguments
+from .simulate import add_ring_arguments, call_with_ring
 
 
 def register(subparsers) -> None:
@@ -32,18 +32,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..simulate import spacetime
 
-    check_ring_arguments(args)
-    diagram = spacetime(
-        args.vmax,
-        args.p,
-        length=args.length,
-        density=args.density,
-        cars=args.cars,
-        steps=args.steps,
-        warmup=args.warmup,
-        seed=args.seed,
-        init=args.init,
-    )
+    diagram = call_with_ring(spacetime, args, steps=args.steps, warmup=args.warmup)
     if args.out:
         _save_image(diagram, args.vmax, args.out)
         return 0

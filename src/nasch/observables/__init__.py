@@ -6,19 +6,12 @@ the counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
 
 from __future__ import annotations
 
-from .estimators import correlation_length, drift, normalised, ratio, samples, valid_mean
+from . import estimators
 
-__all__ = [
-    "DEFAULT_OBSERVABLES",
-    "OBSERVABLES",
-    "check_observables",
-    "correlation_length",
-    "drift",
-    "normalised",
-    "ratio",
-    "samples",
-    "valid_mean",
-]
+# The estimators are re-exported under their own list (one list, kept in estimators.py).
+from .estimators import *  # noqa: F403
+
+__all__ = ["DEFAULT_OBSERVABLES", "OBSERVABLES", "check_observables", *estimators.__all__]
 
 #: Observable groups :func:`nasch.simulate.simulate` can measure. ``flow`` (flow and mean
 #: velocity every step; g_alpha and the velocity distribution every ``sample_every``-th

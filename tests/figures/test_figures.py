@@ -104,7 +104,7 @@ def test_special_figures():
     assert len(F.fig_p1(series, _table("simulate", "deterministic")).axes) == 2
     p = np.geomspace(0.01, 0.5, 6)
     fig = F.fig_correlation_length(
-        pd.DataFrame({"p": p, "xi": p**-0.5}),
+        pd.DataFrame({"p": p, "correlation_length": p**-0.5}),
         pd.DataFrame({"p": p, "correlation_length": p**-0.5, "correlation_length_stderr": 0.1}),
     )
     assert fig.axes[0].get_xscale() == "log" and fig.axes[0].get_yscale() == "log"

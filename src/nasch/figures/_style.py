@@ -13,6 +13,8 @@ import pandas as pd
 # global state (current figure, interactive backend) are never touched.
 from matplotlib.figure import Figure
 
+from .._io import atomic_write
+
 __all__ = ["label", "new_figure", "save_figure", "select", "sim_errorbar", "theory_line"]
 
 #: The paper's symbols for the simulation (bullets) and each method's line style.
@@ -82,8 +84,6 @@ def theory_line(ax, rows: pd.DataFrame, y: str, *, index: int = 0, **kw) -> None
 
 def save_figure(fig: Figure, stem: str | os.PathLike) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` atomically; returns both paths."""
-    from ..sweeps import atomic_write
-
     stem = Path(stem)
     paths = []
     engine = fig.get_layout_engine()

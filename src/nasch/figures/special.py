@@ -7,13 +7,18 @@ from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd
-from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from .._results import column
 from ._style import new_figure, select, sim_errorbar
+from .spacetime import draw_spacetime
 
 __all__ = ["fig11_goe", "fig_correlation_length", "fig_p1", "fig_spacetime"]
+
+
+#: The column of the correlation length, in sweep tables and in the exact ``theory`` table.
+XI = column("correlation_length")
 
 
 def fig_spacetime(diagrams: Mapping[float, np.ndarray], *, vmax: int, density: float) -> Figure:
@@ -26,17 +31,11 @@ def fig_spacetime(diagrams: Mapping[float, np.ndarray], *, vmax: int, density: f
         :func:`nasch.simulate.spacetime`). Time runs downwards, cars move to the right.
     """
     fig, axes = new_figure(len(diagrams), width=2.6, height=4.2)
-    # White for empty cells, then dark (stopped) to light (vmax) for cars.
-    colors = ["white", *[(0.1 + 0.6 * v / max(vmax, 1),) * 3 for v in range(vmax + 1)]]
-    cmap = ListedColormap(colors)
-    for ax, (p, grid) in zip(axes.ravel(), sorted(diagrams.items()), strict=True):
-        grid = np.asarray(grid)
-        ax.imshow(
-            grid + 1, cmap=cmap, vmin=0, vmax=vmax + 1, interpolation="nearest", aspect="auto"
-        )
+    for k, (ax, (p, grid)) in enumerate(zip(axes.ravel(), sorted(diagrams.items()), strict=True)):
+        draw_spacetime(ax, grid, vmax=vmax)
         ax.set_title(f"$p={p:g}$")
-        ax.set_xlabel("cell")
-    axes[0, 0].set_ylabel("time step")
+        if k > 0:
+            ax.set_ylabel("")  # the panels share the time axis' meaning: label it once
     fig.suptitle(f"Space-time diagrams, $v_{{max}}={vmax}$, $c={density:g}$ (dark: stopped)")
     return fig
 
@@ -90,20 +89,20 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
 
     Parameters
     ----------
-    theory : DataFrame with columns ``p``, ``xi``
+    theory : DataFrame with columns ``p``, ``correlation_length``
     sim : DataFrame with columns ``p``, ``correlation_length``, ``correlation_length_stderr``
     """
     fig, axes = new_figure()
     ax = axes[0, 0]
     th = theory.sort_values("p")
-    ax.plot(th["p"], th["xi"], "k-", label="2-cluster (exact), Eq. (corrlength)")
+    ax.plot(th["p"], th[XI], "k-", label="2-cluster (exact), Eq. (corrlength)")
     if not th.empty:
-        p0, xi0 = float(th["p"].iloc[0]), float(th["xi"].iloc[0])
+        p0, xi0 = float(th["p"].iloc[0]), float(th[XI].iloc[0])
         ps = np.geomspace(th["p"].min(), th["p"].max(), 50)
         ax.plot(ps, xi0 * np.sqrt(p0 / ps), "r:", lw=2, label=r"$\propto p^{-1/2}$")
     if sim is not None and not sim.empty:
         s = sim.sort_values("p")
-        sim_errorbar(ax, s["p"], s["correlation_length"], s.get("correlation_length_stderr"))
+        sim_errorbar(ax, s["p"], s[XI], s.get(f"{XI}_stderr"))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("braking probability $p$")

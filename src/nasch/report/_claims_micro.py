@@ -6,24 +6,30 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .._results import column
 from ..figures import array_columns, select
 from ._compare import FAILS, HOLDS, PARTLY, Claim, K, fmt, nanmax, zscore
 from ._data import ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM
 
+#: Column stems of the sweep tables (and of the exact correlation length, ``xi_theory``).
+XI, HEADWAY, JAM_SIZE = (
+    column(q) for q in ("correlation_length", "headway_distribution", "jam_sizes")
+)
+
 
 def c_xi_law(data: ReportData) -> Claim:
     th = data.extra("xi_theory")
     small = th[th["p"] <= 1e-3]
-    slope = float(np.polyfit(np.log(small["p"]), np.log(small["xi"]), 1)[0])
+    slope = float(np.polyfit(np.log(small["p"]), np.log(small[XI]), 1)[0])
     sim = select(data.table("xi_vmax1"), kind="simulate").sort_values("p")
-    sim = sim[np.isfinite(sim["correlation_length"])]
+    sim = sim[np.isfinite(sim[XI])]
     text = f"theory slope d ln ξ / d ln p = {slope:.4f} (p ≤ 1e-3)"
     agree = ""
     if len(sim) >= 2:
-        s_slope = float(np.polyfit(np.log(sim["p"]), np.log(sim["correlation_length"]), 1)[0])
-        exact = np.interp(np.log(sim["p"]), np.log(th["p"]), th["xi"])
-        z = zscore(np.abs(sim["correlation_length"] - exact), sim["correlation_length_stderr"])
+        s_slope = float(np.polyfit(np.log(sim["p"]), np.log(sim[XI]), 1)[0])
+        exact = np.interp(np.log(sim["p"]), np.log(th["p"]), th[XI])
+        z = zscore(np.abs(sim[XI] - exact), sim[f"{XI}_stderr"])
         agree = (
             f"; simulation slope {s_slope:.3f} over p={sim['p'].min():g}..{sim['p'].max():g}"
             f" (not yet asymptotic); simulated ξ vs exact: max {fmt(z.max())} s.e."
@@ -77,7 +83,7 @@ def _headway_rows(table: pd.DataFrame, kind: str, densities) -> dict[float, list
     for _, row in select(table, kind=kind).iterrows():
         if not np.isclose(densities, row["density"]).any():
             continue
-        cols = array_columns(table, "headway")
+        cols = array_columns(table, HEADWAY)
         n = np.array([i for i, _ in cols])
         v = np.array([row[c] for _, c in cols], float)
         e = np.array([row.get(f"{c}_stderr", np.nan) for _, c in cols], float)
@@ -138,7 +144,7 @@ def c_jam_sizes(data: ReportData) -> Claim:
         rows = select(table, kind=kind, **w)
         if rows.empty:
             return None
-        cols = array_columns(rows, "jam_size")
+        cols = array_columns(rows, JAM_SIZE)
         v = rows.iloc[0][[c for _, c in cols]].to_numpy(float)
         return v[np.isfinite(v)]
 
@@ -273,7 +279,7 @@ def c_headway_exact_vmax1(data: ReportData) -> Claim:
     for _, row in sim.iterrows():
         length = int(row["length"])
         exact = ring_vmax1(0.5, length=length, cars=round(row["density"] * length))
-        cols = [(n, c) for n, c in array_columns(table, "headway") if n <= 20]
+        cols = [(n, c) for n, c in array_columns(table, HEADWAY) if n <= 20]
         v = np.array([row[c] for _, c in cols], float)
         e = np.array([row[f"{c}_stderr"] for _, c in cols], float)
         ex = np.asarray(exact.headway_distribution, float)[[n for n, _ in cols]]

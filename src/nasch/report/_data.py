@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .._results import column
 from ..sweeps import Point, safe_evaluate
 from ._plan import SPACETIME_DENSITY, SPACETIME_P, SPACETIME_VMAX, Size
 
@@ -175,8 +176,12 @@ def goe_table() -> pd.DataFrame:
 
 
 def xi_theory(ps: np.ndarray | None = None) -> pd.DataFrame:
-    """Exact vmax = 1 correlation length at c = 1/2 (Sec. 4.3) over a range of p."""
+    """Exact vmax = 1 correlation length at c = 1/2 (Sec. 4.3) over a range of p.
+
+    Columns ``p`` and ``correlation_length``: the name the simulation's sweep rows use.
+    """
     from ..theory import correlation_length
 
     ps = np.geomspace(1e-4, 0.9, 40) if ps is None else np.asarray(ps, float)
-    return pd.DataFrame({"p": ps, "xi": [correlation_length(float(p), 0.5) for p in ps]})
+    xi = [correlation_length(float(p), 0.5) for p in ps]
+    return pd.DataFrame({"p": ps, column("correlation_length"): xi})

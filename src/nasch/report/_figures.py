@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from .. import figures as F
+from .._results import column
 from ._data import GOE_CONFIG, ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX
 
@@ -20,6 +21,11 @@ if TYPE_CHECKING:
 __all__ = ["FIGURES", "FigureJob"]
 
 _BASE = ["kind", "vmax", "p", "density", "n", "init", "density_used", "seed"]
+
+#: Column stems of the sweep tables (and of the exact correlation length, ``xi_theory``).
+XI, HEADWAY, JAM_SIZE = (
+    column(q) for q in ("correlation_length", "headway_distribution", "jam_sizes")
+)
 
 
 def _csv(table: pd.DataFrame, *stems: str) -> pd.DataFrame:
@@ -88,7 +94,7 @@ def _fig5(d: ReportData):
 def _fig6(d: ReportData):
     left = _at(_kinds(d.table("vmax1_p0.5"), "simulate", "exact"), HEADWAY_V1)
     right = _at(_kinds(d.table("vmax5_p0.5"), "simulate", "comf"), HEADWAY_V5)
-    data = pd.concat([_csv(left, "headway"), _csv(right, "headway")], ignore_index=True)
+    data = pd.concat([_csv(left, HEADWAY), _csv(right, HEADWAY)], ignore_index=True)
     return F.fig6_headways(left, right), data
 
 
@@ -143,14 +149,14 @@ def _spacetime(d: ReportData):
 def _xi(d: ReportData):
     th = d.extra("xi_theory")
     sim = _kinds(d.table("xi_vmax1"), "simulate")
-    data = pd.concat([th.assign(kind="exact"), _csv(sim, "correlation_length")], ignore_index=True)
+    data = pd.concat([th.assign(kind="exact"), _csv(sim, XI)], ignore_index=True)
     return F.fig_correlation_length(th, sim), data
 
 
 def _jams(d: ReportData):
     t = F.select(d.table("vmax2_p0.75"), density=JAM["density"])
     t = t[t["kind"].isin(["simulate", "comf", "cluster"])]
-    return F.fig_jam_sizes(t), _csv(t, "jam_size")
+    return F.fig_jam_sizes(t), _csv(t, JAM_SIZE)
 
 
 FIGURES = [

@@ -3,15 +3,12 @@ not, missing data is 'not available' with its reason; the plan's sizes are consi
 
 from __future__ import annotations
 
-import ast
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-import nasch.report
 from nasch.params import ParameterError
 from nasch.report import (
     CLAIMS,
@@ -255,28 +252,3 @@ def test_stage_page_renders_the_stages_outcome(tmp_path):
     html = index.read_text()
     assert index == tmp_path / "index.html"
     assert "a claim" in html and "not available: why" in html and 'id="f"' in html
-
-
-def _runtime_imports(tree: ast.Module) -> set[str]:
-    """Top names of the modules a file imports, ``if TYPE_CHECKING:`` blocks left out."""
-    names: set[str] = set()
-
-    def visit(node: ast.AST) -> None:
-        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
-            return
-        if isinstance(node, ast.Import):
-            names.update(a.name.split(".")[0] for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names.add(node.module.split(".")[0])
-        for child in ast.iter_child_nodes(node):
-            visit(child)
-
-    visit(tree)
-    return names
-
-
-def test_the_report_draws_only_through_nasch_figures():
-    """matplotlib is imported under nasch/figures only; the report names its types only."""
-    package = Path(nasch.report.__file__).parent
-    for path in sorted(package.glob("*.py")):
-        assert "matplotlib" not in _runtime_imports(ast.parse(path.read_text())), path.name

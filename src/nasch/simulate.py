@@ -26,6 +26,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from ._limits import check_memory
 from .engine import Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
@@ -209,6 +210,7 @@ def simulate(
         threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
     if params.length >= 2**31 - 64:
         raise ParameterError(f"length must be < {2**31 - 64}, got {params.length}")
+    _check_memory(params, replicas, blocks, threads, chosen, correlation_range, cluster_size)
     root = _seed_sequence(seed)
 
     # Per replica: one child for the initial condition, one for the kernel's lanes.
@@ -252,6 +254,30 @@ def simulate(
         final_positions=pos.astype(np.int64),
         final_velocities=vel.astype(np.int64),
     )  # fmt: skip
+
+
+def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, cluster_size):
+    """Estimate the run's memory before anything is allocated (floats: no overflow).
+
+    Per replica: positions and velocities (int32, then int64 copies in the result), its
+    seed sequences (~1 KB measured) and its counters (int64, every block; doubled for the
+    estimates made from them); per thread the kernel's scratch arrays; once the initial
+    configuration's draw over the ring.
+    """
+    import numba
+
+    n, length, vmax = float(params.cars), float(params.length), params.vmax
+    hist = (vmax + 1.0) * (min(length - n, HIST_MAX) + 1) if "headway" in chosen else 1.0
+    jams = min(n, HIST_MAX) + min(length, HIST_MAX) + 2 if "jams" in chosen else 2.0
+    corr = correlation_range + 1.0 if "correlation" in chosen else 1.0
+    cells = (vmax + 2.0) ** cluster_size if "clusters" in chosen else 1.0
+    counters = blocks * (4 + hist + HIST_MAX + 1 + jams + corr + cells)
+    per_replica = 24 * n + 1024 + 2 * 8 * counters
+    scratch = (threads or numba.get_num_threads()) * (16 * n + 8 * length)
+    check_memory(
+        f"replicas={replicas} of length={params.length} with {params.cars} cars",
+        replicas * per_replica + scratch + 16 * length,
+    )
 
 
 def _segments(total: int, parts: int) -> list[tuple[int, int]]:
@@ -316,6 +342,10 @@ def spacetime(
     )
     steps = check_int("steps", steps, low=1)
     warmup = check_int("warmup", warmup, low=0)
+    # The diagram (int32, then its int8 copy) is steps x length cells.
+    check_memory(
+        f"spacetime of steps={steps} x length={params.length}", 5.0 * steps * params.length
+    )
     init_seq, kernel_seq = _seed_sequence(seed).spawn(1)[0].spawn(2)
     if cfg_pos is None:
         cfg_pos, cfg_vel = initial_configuration(params, init, np.random.default_rng(init_seq))

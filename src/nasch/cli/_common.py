@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .._limits import MAX_DENSITIES, check_count
 from ..params import ParameterError
 
 __all__ = ["nonnegative_int", "number", "parse_densities", "positive_int", "print_json"]
@@ -21,15 +22,20 @@ def parse_densities(text: str) -> list[float]:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
         else:
-            return [float(x) for x in text.split(",") if x.strip()]
+            values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ParameterError(
             f"density must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
         ) from None
+    if ":" not in text:
+        check_count("density list", len(values), MAX_DENSITIES)
+        return values
     # Outside the try: a ParameterError is a ValueError and would be reworded above.
     if not step > 0:
         raise ParameterError(f"density range step must be > 0, got {step}")
     count = math.floor((stop - start) / step + 1e-9) + 1
+    # Before the list is built: 0:1:1e-9 would be 10^9 floats and as many results.
+    check_count(f"density range {text!r}", count, MAX_DENSITIES, "use a larger step")
     return [round(start + k * step, 12) for k in range(max(count, 0))]
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -12,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .._limits import MAX_POINTS, check_count
 from ..params import ParameterError, check_density, check_p, check_vmax
 
 __all__ = ["Point", "grid", "point_seed"]
@@ -144,9 +146,7 @@ def grid(kind: str | Iterable[str], vmax: Any, p: Any, density: Any, **options: 
     >>> [pt.density for pt in grid("mf", 1, 0.5, [0.1, 0.2])]
     [0.1, 0.2]
     """
-    return [
-        Point(k, v, q, c, options)
-        for k, v, q, c in itertools.product(
-            _as_list(kind), _as_list(vmax), _as_list(p), _as_list(density)
-        )
-    ]
+    axes = [_as_list(kind), _as_list(vmax), _as_list(p), _as_list(density)]
+    count = math.prod(len(axis) for axis in axes)
+    check_count("the grid (kinds x vmax x p x density)", count, MAX_POINTS, unit="points")
+    return [Point(k, v, q, c, options) for k, v, q, c in itertools.product(*axes)]

@@ -15,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from .. import __version__
+from .._limits import max_workers
 from ..params import ParameterError, check_int
 from ._cache import PointCache
 from ._curves import group_curves, theory_curve
@@ -59,7 +60,10 @@ class ClientHandle:
             raise ParameterError(
                 f"client must be 'serial', a distributed.Client or None, got {client!r}"
             )
-        self.workers = None if workers is None else check_int("workers", workers, low=1)
+        # Stated limit: processes beyond a few per core only oversubscribe and cost memory.
+        self.workers = (
+            None if workers is None else check_int("workers", workers, low=1, high=max_workers())
+        )
         self._client = None if self.serial else client
         self._cluster = None
         self._own = False

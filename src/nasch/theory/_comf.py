@@ -44,9 +44,10 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .._limits import check_memory
 from .._results import CLUSTER3_KEYS
 from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
-from ._densities import Walk, continuation
+from ._densities import Walk, check_densities, continuation
 from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
 from ._result import TheoryResult
@@ -232,6 +233,21 @@ def _solve_point(chains: dict, vmax: int, p: float, c: float, x0: np.ndarray, to
         n_max, x0 = 2 * n_max, x
 
 
+def _check_memory(vmax: int, densities: list[float]) -> None:
+    """Reject a vmax whose first chain (at the smallest density) cannot fit in memory.
+
+    A chain has ``(n_max + 1) vmax`` states with about ``2 (vmax + 1)`` entries each, and
+    the system's coefficients store ``vmax + 2`` numbers per entry: ~vmax^4 bytes, measured
+    at 3x the coefficients for vmax = 20 and 30 (the factor 4 below covers the LU too).
+    """
+    inner = [c for c in densities if 0.0 < c < 1.0]
+    if not inner:
+        return
+    n_max = _n_max_guess(min(inner), vmax)
+    entries = 2.0 * (vmax + 1) * (n_max + 1) * vmax
+    check_memory(f"COMF at vmax={vmax} (n_max={n_max})", 4 * 8.0 * entries * (vmax + 2))
+
+
 def _n_max_guess(c: float, vmax: int) -> int:
     # A power of two, so that a fundamental diagram shares few chains.
     guess = min(max(40.0 / c + 20 * vmax, 64), 200_000)
@@ -321,6 +337,7 @@ def comf(
     if not 0.0 < p < 1.0:
         raise ParameterError(f"p must be in (0, 1) for COMF (no unique stationary state), got {p}")
     tol = check_tolerance("tol", tol, high=1e-10)
+    _check_memory(vmax, check_densities(density)[0])
     chains: dict[int, _Chain] = {}  # density-independent, shared by all densities
 
     def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .._limits import MAX_DENSITIES, check_count
 from ..params import ParameterError, check_density
 from ._result import TheoryResult
 from ._solve import ConvergenceError
@@ -53,6 +54,7 @@ def check_densities(density: Densities) -> tuple[list[float], bool]:
         raise ParameterError(
             f"density must be a number or a 1-d list, got shape {np.shape(density)}"
         )
+    check_count("density", len(density), MAX_DENSITIES)  # one result object per value
     return [check_density(c) for c in density], False
 
 

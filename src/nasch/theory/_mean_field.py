@@ -36,7 +36,8 @@ import time
 
 import numpy as np
 
-from ..params import check_ordering, check_p, check_vmax
+from .._limits import MAX_VMAX_MEAN_FIELD
+from ..params import ParameterError, check_ordering, check_p, check_vmax
 from ._densities import map_densities
 from ._markov import geometric_tail, stationary_vector
 from ._result import TheoryResult
@@ -135,7 +136,7 @@ def mean_field(
     Parameters
     ----------
     vmax : int
-        Maximum velocity, ``>= 1``.
+        Maximum velocity, ``1 <= vmax <= MAX_VMAX_MEAN_FIELD`` (2000).
     p : float
         Braking probability in [0, 1].
     density : float or sequence of float
@@ -162,6 +163,11 @@ def mean_field(
     0.125
     """
     vmax = check_vmax(vmax)
+    if vmax > MAX_VMAX_MEAN_FIELD:
+        raise ParameterError(
+            f"vmax must be <= {MAX_VMAX_MEAN_FIELD} for mean field (dense (vmax + 1)^2 "
+            f"matrices built in Python loops), got {vmax}"
+        )
     p = check_p(p)
     ordering = check_ordering(ordering)
     return map_densities(density, lambda c, _: (_point(vmax, p, c, ordering), None))

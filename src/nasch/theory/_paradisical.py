@@ -42,6 +42,7 @@ import itertools
 
 import numpy as np
 
+from .._limits import MAX_VMAX_PMF
 from .._ordering import after_acceleration
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
@@ -261,7 +262,7 @@ def paradisical_mean_field(
     Parameters
     ----------
     vmax : int
-        Maximum velocity, ``>= 1``.
+        Maximum velocity, ``1 <= vmax <= MAX_VMAX_PMF`` (100).
     p : float
         Braking probability, ``0 < p < 1``.
     density : float or sequence of float
@@ -286,6 +287,11 @@ def paradisical_mean_field(
     0.146446609407
     """
     vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    if vmax > MAX_VMAX_PMF:
+        raise ParameterError(
+            f"vmax must be <= {MAX_VMAX_PMF} for paradisical mean field (a Newton step costs "
+            f"~vmax^3 operations), got {vmax}"
+        )
     if not 0.0 < p < 1.0:
         raise ParameterError(
             f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"

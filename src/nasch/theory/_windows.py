@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import io
+import math
 import os
 from pathlib import Path
 
@@ -57,6 +58,12 @@ def n_states(vmax: int, ordering: str) -> int:
 def check_size(n: int, vmax: int, ordering: str) -> None:
     """Reject an (n, vmax) whose window or cluster space is too large to enumerate."""
     s = n_states(vmax, ordering)
+    # Logarithms first: S**(n + 2 vmax) for a huge n or vmax is a huge exact integer.
+    if (n + 2 * vmax) * math.log(s) > math.log(MAX_WINDOWS) + 1.0:
+        raise ParameterError(
+            f"n={n} with vmax={vmax} ({ordering}) needs {s}^{n + 2 * vmax} windows, more than "
+            f"the limit of {MAX_WINDOWS}; use a smaller n"
+        )
     windows = s ** (n + 2 * vmax)
     if windows > MAX_WINDOWS:
         raise ParameterError(

@@ -18,7 +18,8 @@ def register(subparsers) -> None:
             "the stationary state of one parallel update exactly and print flow, g, velocity, "
             "headway, 3-cluster and jam-size distributions (the simulator's JSON keys). "
             "--closed-form (vmax=1 only) uses the finite-ring product measure instead and "
-            "works for rings of any size; --fraction then prints exact rationals."
+            "works for rings of any size (the headway list is null beyond 10^6 headways); "
+            "--fraction then prints exact rationals (up to 10^5 headways)."
         ),
     )
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")

@@ -43,7 +43,9 @@ from numbers import Rational, Real
 from typing import Any
 
 import numpy as np
+import scipy.signal
 
+from .._limits import check_count, check_memory
 from .._results import StationaryResult
 from ..params import (
     ParameterError,
@@ -55,7 +57,16 @@ from ..params import (
     check_p,
 )
 
+#: Longest headway distribution returned (``L - N + 1`` entries); larger rings give ``None``
+#: and the flow from two sums in logarithms (:func:`_p_zero_log`).
+MAX_HEADWAYS = 10**6
+#: Longest exact-rational distribution (the recurrence's integers grow with every entry).
+MAX_FRACTION_HEADWAYS = 10**5
+#: Largest ``K * M`` convolved directly; above it, by FFT.
+DIRECT_WORK = 10**8
+
 __all__ = [
+    "MAX_HEADWAYS",
     "RingVmax1Result",
     "finite_size_deviation",
     "flow_infinite",
@@ -78,8 +89,9 @@ class RingVmax1Result(StationaryResult):
         Probability that a car moves 0 or 1 cells in a step.
     velocity_distribution : list, length 2
         In the ``ordering`` asked for (R2341: every car has velocity 1 after R1).
-    headway_distribution : list, length L - N + 1
-        ``P_n``, the probability that a car has ``n`` empty cells in front.
+    headway_distribution : list, length L - N + 1, or None
+        ``P_n``, the probability that a car has ``n`` empty cells in front; ``None`` for a
+        ring with more than ``MAX_HEADWAYS`` (10^6) possible headways.
     ordering : str
     seconds : float
     """
@@ -89,7 +101,7 @@ class RingVmax1Result(StationaryResult):
     mean_velocity: float | Fraction
     g: list
     velocity_distribution: list
-    headway_distribution: list
+    headway_distribution: list | None
     ordering: str
     seconds: float
 
@@ -107,7 +119,9 @@ class RingVmax1Result(StationaryResult):
             "mean_velocity": num(self.mean_velocity),
             "g": [num(x) for x in self.g],
             "velocity_distribution": [num(x) for x in self.velocity_distribution],
-            "headway_distribution": [num(x) for x in self.headway_distribution],
+            "headway_distribution": None
+            if self.headway_distribution is None
+            else [num(x) for x in self.headway_distribution],
             "seconds": float(self.seconds),
         }
 
@@ -230,6 +244,8 @@ def ring_vmax1(
         raise ParameterError("cars must be an integer >= 1, got 0")
     n, m = params.cars, params.length - params.cars
     if fraction:
+        # The exact recurrence runs over every headway with integers of ~N log L digits.
+        check_count("headways (L - N + 1) of the exact rationals", m + 1, MAX_FRACTION_HEADWAYS)
         headway = _headway_exact(n, m, pf)
         g1 = (1 - pf) * (1 - headway[0])
         flow = g1 * Fraction(n, params.length)
@@ -237,8 +253,14 @@ def ring_vmax1(
         vel = g if ordering == "R1234" else [Fraction(0), Fraction(1)]
     else:
         pflt = params.p if isinstance(p, float) else float(pf)
-        headway = _headway_float(n, m, pflt).tolist()
-        g1 = (1.0 - pflt) * (1.0 - headway[0])
+        if m + 1 <= MAX_HEADWAYS:
+            # Arrays of K + M floats and their convolution (a few copies each).
+            check_memory(f"the closed form for length={params.length}", 64.0 * (n + m))
+            headway = _headway_float(n, m, pflt).tolist()
+            p_zero = headway[0]
+        else:
+            headway, p_zero = None, _p_zero_log(n, m, pflt)
+        g1 = (1.0 - pflt) * (1.0 - p_zero)
         flow = g1 * n / params.length
         g = [1.0 - g1, g1]
         vel = g if ordering == "R1234" else [0.0, 1.0]
@@ -295,12 +317,52 @@ def _headway_float(n: int, m: int, p: float) -> np.ndarray:
     binom = _unnormalised(np.log(k_cars - j) - np.log(j + 1) + math.log(s / (1.0 - s)))
     r = np.arange(m, dtype=np.float64)
     negbin = _unnormalised(np.log(r + k_cars) - np.log(r + 1) + math.log(t))
-    conv = np.convolve(binom, negbin)[: m + 1]
+    if binom.size * negbin.size <= DIRECT_WORK:
+        conv = np.convolve(binom, negbin)[: m + 1]
+    else:
+        # Direct convolution is O(K M); the FFT's absolute error (~1e-16 of the largest
+        # term) is far below the headway probabilities that carry the mass.
+        conv = np.clip(scipy.signal.fftconvolve(binom, negbin)[: m + 1], 0.0, None)
     k = np.arange(m + 1)
     with np.errstate(divide="ignore"):
         logw = np.where(k == 0, math.log(p), 0.0) + k * math.log(t) + np.log(conv[m - k])
     w = np.exp(logw - logw.max())
     return w / w.sum()
+
+
+def _p_zero_log(n: int, m: int, p: float) -> float:
+    """``P_0 = p Z_{N-1}(M) / Z_N(M)`` for rings too large for the whole distribution.
+
+    With ``K = N - 1``: ``Z_K(M) = p^K C(M + K - 1, K - 1) S(K, K, M)`` and
+    ``C(M + K - 1, K - 1) / C(M + K, K) = K / (M + K)``, so
+    ``P_0 = K / (M + K) * S(K, K, M) / S(N, N, M)``, where ``S(K, R, m)`` is the sum over
+    ``j`` of the terms ``C(K, j) (q/p)^j C(m - j + R - 1, R - 1) / C(m + R - 1, R - 1)``
+    (the expansion of ``(p + q x)^K (1 - x)^-R``) divided by its first. Every term is a
+    product of ratios near 1, summed in logarithms: no huge binomial is ever formed, and
+    the work is ``min(N, M)`` terms in chunks of bounded memory.
+    """
+    if n == 1:
+        return 1.0 if m == 0 else 0.0
+    k = n - 1
+    return k / (m + k) * math.exp(_log_sum(k, k, m, p) - _log_sum(n, n, m, p))
+
+
+def _log_sum(k: int, r: int, m: int, p: float, chunk: int = 2**20) -> float:
+    """``log S(K, R, m)`` (see :func:`_p_zero_log`), streamed over ``j`` in chunks."""
+    log_odds = math.log((1.0 - p) / p)
+    top = min(k, m)
+    offset, best, total = 0.0, 0.0, 1.0  # log of term j, the largest log, the scaled sum
+    for lo in range(0, top, chunk):
+        i = np.arange(lo, min(lo + chunk, top), dtype=np.float64)
+        ratios = np.log((k - i) / (i + 1.0)) + log_odds - np.log1p((r - 1.0) / (m - i))
+        logs = offset + np.cumsum(ratios)
+        offset = float(logs[-1])
+        peak = float(logs.max())
+        if peak > best:
+            total *= math.exp(best - peak)
+            best = peak
+        total += float(np.exp(logs - best).sum())
+    return best + math.log(total)
 
 
 def _unnormalised(log_ratio: np.ndarray) -> np.ndarray:

@@ -1,0 +1,125 @@
+"""Every size limit fails fast through the CLI: exit 2, one line naming the size and the
+limit, no traceback; and the vmax = 1 closed form works for a ring of 10^10 cells."""
+
+from __future__ import annotations
+
+import json
+import math
+from fractions import Fraction
+
+import pytest
+
+from nasch._limits import MAX_DENSITIES, machine_memory, max_workers
+from nasch.cli import main
+from nasch.exact.ring_vmax1 import _headway_float, _p_zero_log, flow_infinite
+
+LIMITS = [
+    # (arguments, words the one line must contain)
+    (
+        ["theory", "comf", "--vmax", "1000", "--p", "0.5", "--density", "0.3"],
+        ["vmax=1000", "memory"],
+    ),
+    (
+        ["theory", "cluster", "--vmax", "2", "--p", "0.5", "--density", "0.3", "--n", str(10**11)],
+        ["n=100000000000", "limit of 10000000"],
+    ),
+    (["theory", "mf", "--vmax", "100000", "--p", "0.5", "--density", "0.3"], ["vmax", "2000"]),
+    (["theory", "pmf", "--vmax", "100000", "--p", "0.5", "--density", "0.3"], ["vmax", "100"]),
+    (["theory", "comf", "--vmax", "100000", "--p", "0.5", "--density", "0.3"], ["vmax=100000"]),
+    (
+        ["simulate", "--vmax", "1", "--p", "0.5", "--length", "100", "--density", "0.5",
+         "--replicas", "1000000000"],
+        ["replicas=1000000000", "memory"],
+    ),
+    (
+        ["spacetime", "--vmax", "1", "--p", "0.5", "--length", "1000000000", "--density", "0.5",
+         "--steps", "1000000"],
+        ["steps=1000000", "length=1000000000", "memory"],
+    ),
+    (
+        ["theory", "mf", "--vmax", "1", "--p", "0.5", "--density", "0:1:1e-9"],
+        ["density", "1000000000", str(MAX_DENSITIES)],
+    ),
+    (
+        ["exact", "--vmax", "1", "--p", "1/2", "--length", str(10**7), "--cars", "3",
+         "--closed-form", "--fraction"],
+        ["headways", "100000"],
+    ),
+]  # fmt: skip
+
+
+def _one_line_error(capsys, argv, words):
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert "Traceback" not in captured.err
+    assert captured.out == ""
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+    return lines[0]
+
+
+@pytest.mark.parametrize("argv, words", LIMITS, ids=[" ".join(a[:2]) for a, _ in LIMITS])
+def test_size_limit(capsys, argv, words):
+    line = _one_line_error(capsys, argv, words)
+    if "memory" in words:
+        assert "this machine" in line
+
+
+@pytest.mark.parametrize("command", ["sweep", "reproduce"])
+def test_workers_limit(capsys, tmp_path, command):
+    out = tmp_path / ("t.csv" if command == "sweep" else "report")
+    argv = [command, "--out", str(out), "--workers", "100000"]
+    if command == "sweep":
+        argv += ["--kind", "mf", "--density", "0.1"]
+    _one_line_error(capsys, argv, ["workers", str(max_workers())])
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_sweep_grid_limit(capsys, tmp_path):
+    argv = ["sweep", "--kind", "mf", "--p", "0.01:0.99:0.0001", "--density", "0:1:0.0001"]
+    argv += ["--out", str(tmp_path / "t.csv"), "--serial"]
+    _one_line_error(capsys, argv, ["grid", "points", "1000000"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_memory_limit_is_the_machine():
+    assert 2**20 < machine_memory() < 2**60
+
+
+def test_closed_form_huge_ring(capsys):
+    argv = ["exact", "--vmax", "1", "--p", "0.5", "--length", str(10**10), "--cars", "3"]
+    assert main([*argv, "--closed-form", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["length"] == 10**10 and data["headway_distribution"] is None
+    # Independent: the exact rational P_0 = p Z_2(M) / Z_3(M), Z_K(m) from its sum over j.
+    p, big_m = Fraction(1, 2), 10**10 - 3
+
+    def z(k, m):
+        return sum(
+            math.comb(k, j) * p ** (k - j) * (1 - p) ** j * math.comb(m - j + k - 1, k - 1)
+            for j in range(k + 1)
+        )
+
+    flow = (1 - p) * (1 - p * z(2, big_m) / z(3, big_m)) * Fraction(3, 10**10)
+    assert data["flow"] == pytest.approx(float(flow), rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "length, cars, p",
+    [(10, 3, 0.5), (2000, 3, 0.5), (2000, 50, 0.3), (2000, 1000, 0.9), (3000, 2, 0.25)],
+)
+def test_log_sums_equal_the_distribution(length, cars, p):
+    """The large-ring P_0 agrees with the full distribution where both can be computed."""
+    p0 = _headway_float(cars, length - cars, p)[0]
+    assert _p_zero_log(cars, length - cars, p) == pytest.approx(p0, rel=1e-12)
+
+
+def test_large_ring_tends_to_the_infinite_flow(capsys):
+    length = 10**8
+    argv = ["exact", "--vmax", "1", "--p", "0.25", "--length", str(length), "--cars"]
+    assert main([*argv, str(length // 2), "--closed-form", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # Finite-size correction O(1/L).
+    assert data["flow"] == pytest.approx(flow_infinite(0.25, 0.5), abs=1e-7)

@@ -123,3 +123,15 @@ def test_large_ring_tends_to_the_infinite_flow(capsys):
     data = json.loads(capsys.readouterr().out)
     # Finite-size correction O(1/L).
     assert data["flow"] == pytest.approx(flow_infinite(0.25, 0.5), abs=1e-7)
+
+
+def test_fft_convolution_equals_the_direct_one(monkeypatch):
+    """Large rings below 10^6 headways convolve by FFT; it agrees with the direct sum."""
+    import sys
+
+    module = sys.modules["nasch.exact.ring_vmax1"]
+    direct = module._headway_float(3000, 2000, 0.3)
+    monkeypatch.setattr(module, "DIRECT_WORK", 0)
+    fft = module._headway_float(3000, 2000, 0.3)
+    assert abs(fft - direct).max() < 1e-14
+    assert fft[0] == pytest.approx(direct[0], rel=1e-12)

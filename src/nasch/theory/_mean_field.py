@@ -37,7 +37,8 @@ import time
 import numpy as np
 
 from .._docstrings import fill_doc
-from ..params import check_ordering, check_p, check_vmax
+from .._limits import MAX_VMAX_MEAN_FIELD
+from ..params import ParameterError, check_ordering, check_p, check_vmax
 from ._densities import map_densities
 from ._markov import geometric_tail, stationary_vector
 from ._result import TheoryResult
@@ -128,7 +129,7 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
     )
 
 
-@fill_doc()
+@fill_doc(vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_MEAN_FIELD`` (2000).")
 def mean_field(
     vmax: int, p: float, density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
@@ -159,6 +160,11 @@ def mean_field(
     0.125
     """
     vmax = check_vmax(vmax)
+    if vmax > MAX_VMAX_MEAN_FIELD:
+        raise ParameterError(
+            f"vmax must be <= {MAX_VMAX_MEAN_FIELD} for mean field (dense (vmax + 1)^2 "
+            f"matrices built in Python loops), got {vmax}"
+        )
     p = check_p(p)
     ordering = check_ordering(ordering)
     return map_densities(density, lambda c, _: (_point(vmax, p, c, ordering), None))

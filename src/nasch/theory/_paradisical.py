@@ -43,6 +43,7 @@ import itertools
 import numpy as np
 
 from .._docstrings import fill_doc
+from .._limits import MAX_VMAX_PMF
 from .._ordering import after_acceleration
 from ..goe import has_predecessor
 from ..params import ParameterError, check_ordering, check_p, check_vmax
@@ -254,7 +255,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
     return result, y
 
 
-@fill_doc()
+@fill_doc(vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_PMF`` (100).")
 def paradisical_mean_field(
     vmax: int, p: float, density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
@@ -283,6 +284,11 @@ def paradisical_mean_field(
     0.146446609407
     """
     vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    if vmax > MAX_VMAX_PMF:
+        raise ParameterError(
+            f"vmax must be <= {MAX_VMAX_PMF} for paradisical mean field (a Newton step costs "
+            f"~vmax^3 operations), got {vmax}"
+        )
     if not 0.0 < p < 1.0:
         raise ParameterError(
             f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"

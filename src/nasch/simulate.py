@@ -20,8 +20,9 @@ errors) and a warning when it exceeds :data:`DRIFT_LIMIT`; a warning means: warm
 
 from __future__ import annotations
 
-import itertools
+import logging
 import numbers
+import time
 from collections.abc import Iterable
 
 import numpy as np
@@ -254,36 +255,121 @@ def simulate(
     )  # fmt: skip
 
 
-def _segments(total: int, parts: int) -> list[tuple[int, int]]:
-    edges = np.linspace(0, total, parts + 1).round().astype(int)
-    return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]
-
-
 def _run(params, config, counts, warmup, steps, threads, progress) -> None:
-    """Run the driver, in segments when a progress bar is wanted."""
+    """Run the driver: the warm-up, then the measurement, each in chunks (:func:`_paced`)."""
     import numba
 
     rule = make_rule(params)
+    plan, counters = counts.plan, counts.counters
+    replicas = config.pos.shape[0]
     old_threads = numba.get_num_threads()
-    parts = 50 if progress else 1
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=warmup + steps, unit="step", leave=False)
     try:
         if threads is not None:
             numba.set_num_threads(threads)
-        pieces = [(b - a, 0, 0) for a, b in _segments(warmup, parts)]
-        pieces += [(0, a, b) for a, b in _segments(steps, parts)]
-        for w, t0, t1 in pieces:
-            run_replicas(config, rule, counts.plan, counts.counters, w, t0, t1)
-            if bar is not None:
-                bar.update(w + t1 - t0)
+
+        def warm(t: int, n: int) -> None:
+            run_replicas(config, rule, plan, counters, n, 0, 0)
+
+        def measure(t: int, n: int) -> None:
+            run_replicas(config, rule, plan, counters, 0, t, t + n)
+
+        _paced(
+            [("warm-up", warmup, warm), ("measurement", steps, measure)],
+            updates=replicas * params.cars,
+            work=replicas * (params.cars + params.length),
+            progress=progress,
+        )
     finally:
         numba.set_num_threads(old_threads)
+
+
+#: Wall time aimed at per call of the compiled driver. Compiled code does not look at
+#: signals, so Python sees Ctrl-C only between calls: this bounds the delay of an interrupt
+#: and the time between updates of the progress bar. A call costs about 10^-4 s besides its
+#: steps, so chunks of this length cost about 0.02 %.
+_CHUNK_SECONDS = 0.5
+
+#: Work (car and cell updates) of the first chunk, which measures the rate: about 10^-3 s.
+_FIRST_CHUNK_WORK = 10**6
+
+#: A run estimated to take longer than this is announced first (:func:`_announce`).
+_LONG_RUN_SECONDS = 10.0
+
+_log = logging.getLogger(__name__)
+
+
+def _paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
+    """Run ``phases``, ``(name, steps, call)``, as calls ``call(t, n)`` of ``n`` whole steps.
+
+    ``call(t, n)`` advances steps ``t .. t + n - 1`` of its phase. The first call covers
+    about :data:`_FIRST_CHUNK_WORK` (``work`` per step; it also compiles the kernel if
+    needed); each later one about :data:`_CHUNK_SECONDS` at the rate the previous call
+    measured (at most 64 times the previous size, in case a call was too short to time), and
+    a remainder of up to half a chunk joins the last call. A new phase may cost more per
+    step (the measurement samples observables), so its first call is a quarter of the size.
+    The calls cut one sequence of steps, so the result does not depend on where they cut.
+    After the first call from the second on (the first one's time may include compiling)
+    that lasts a quarter of a chunk, long enough for the per-call cost not to matter, a run
+    expected to last longer than :data:`_LONG_RUN_SECONDS` is announced, with ``updates``
+    car-updates per step, and the progress bar starts (after the notice, so that the notice
+    does not cut through the bar's line).
+    """
+    total = sum(steps for _, steps, _ in phases)
+    size = max(1, _FIRST_CHUNK_WORK // max(1, work))
+    done = calls = 0
+    bar = None
+    timed = False
+    try:
+        for index, (_, steps, call) in enumerate(phases):
+            if index:
+                size = max(1, size // 4)
+            t = 0
+            while t < steps:
+                n = steps - t if steps - t <= size + size // 2 else size
+                tic = time.perf_counter()
+                call(t, n)
+                seconds = time.perf_counter() - tic
+                t += n
+                done += n
+                calls += 1
+                rate = n / max(seconds, 1e-9)  # steps per second
+                size = max(1, int(min(64 * size, rate * _CHUNK_SECONDS)))
+                if bar is not None:
+                    bar.update(n)
+                elif not timed and calls >= 2 and seconds >= _CHUNK_SECONDS / 4:
+                    timed = True
+                    if (total - done) / rate > _LONG_RUN_SECONDS:
+                        _announce(phases, updates, rate)
+                    if progress:
+                        from tqdm import tqdm
+
+                        bar = tqdm(total=total, initial=done, unit="step", leave=False)
+    finally:
         if bar is not None:
             bar.close()
+
+
+def _announce(phases, updates: int, rate: float) -> None:
+    """One line: the car-updates of each phase, the time they take, the options that set them."""
+    parts = [
+        f"{name} {steps * updates:.3g} car-updates ({steps} steps x {updates})"
+        for name, steps, _ in phases
+    ]
+    seconds = sum(steps for _, steps, _ in phases) / rate
+    _log.warning(
+        "long run: %s, about %s at %.3g car-updates/s; --warmup, --steps and --length change "
+        "them (warmup, steps, length in Python)",
+        ", ".join(parts),
+        _duration(seconds),
+        rate * updates,
+    )
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.0f} s"
 
 
 def spacetime(
@@ -326,5 +412,19 @@ def spacetime(
         np.full(1, -1, dtype=np.int64),
     )
     out = np.empty((steps, params.length), dtype=np.int32)
-    run_spacetime(config, make_rule(params), warmup, out)
+    rule = make_rule(params)
+
+    def warm(t: int, n: int) -> None:
+        run_spacetime(config, rule, n, out[:0])
+
+    def record(t: int, n: int) -> None:
+        # Row 0 is the state after the warm-up; each later row, the first of a chunk
+        # included, is one step on.
+        run_spacetime(config, rule, 1 if t else 0, out[t : t + n])
+
+    _paced(
+        [("warm-up", warmup, warm), ("diagram", steps, record)],
+        updates=params.cars,
+        work=params.cars + params.length,
+    )
     return out.astype(np.int8 if params.length <= 128 or params.vmax < 128 else np.int32)

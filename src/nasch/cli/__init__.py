@@ -3,13 +3,16 @@
 No physics lives here. Each sub-command is a module of this package with a
 ``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
 returns the exit code. A :class:`~nasch.params.ParameterError` anywhere, like an argument
-that argparse rejects, becomes a one-line message on stderr and exit code 2.
+that argparse rejects, becomes a one-line message on stderr and exit code 2; Ctrl-C
+(``KeyboardInterrupt``) one line and exit code 130. The library's log messages (the notice
+before a long simulation) are printed on stderr, one line each, prefixed with the command.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -17,6 +20,9 @@ from collections.abc import Sequence
 from ..params import ParameterError
 
 __all__ = ["main"]
+
+#: Sub-commands whose finished work survives an interrupt (their cache).
+_CACHING = frozenset({"reproduce", "sweep"})
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,14 +54,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (2 for bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # The library's notices (logging, e.g. "long run: ...") as one line each on stderr.
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter(f"nasch {args.command}: %(message)s"))
+    logger = logging.getLogger("nasch")
+    logger.addHandler(handler)
     try:
         return int(args.func(args) or 0)
     except ParameterError as exc:
         print(f"nasch {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"nasch {args.command}: interrupted; finished work is kept", file=sys.stderr)
+        # Sweeps and the report cache every finished point; the other commands keep nothing.
+        kept = "; finished work is kept" if args.command in _CACHING else ""
+        print(f"nasch {args.command}: interrupted{kept}", file=sys.stderr)
         return 130
+    finally:
+        logger.removeHandler(handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,194 @@
+"""Runs in chunks of bounded wall time: Ctrl-C within a second or two, a moving progress bar,
+a notice before a long run, and results that do not depend on where the chunks cut."""
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import nasch
+import nasch.simulate as sim
+from nasch.cli import main
+
+SRC = str(Path(nasch.__file__).resolve().parents[1])
+
+
+@pytest.fixture
+def tiny_chunks(monkeypatch):
+    """Every call of the compiled driver advances one step; returns the list of calls."""
+    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    return _count_calls(monkeypatch)
+
+
+def _count_calls(monkeypatch) -> list[tuple[int, int, int]]:
+    calls = []
+    real = sim.run_replicas
+
+    def counted(config, rule, plan, counters, warmup, t0, t1):
+        calls.append((warmup, t0, t1))
+        real(config, rule, plan, counters, warmup, t0, t1)
+
+    monkeypatch.setattr(sim, "run_replicas", counted)
+    return calls
+
+
+KW = dict(
+    length=60, density=0.3, steps=37, warmup=25, seed=5, sample_every=3, correlation_range=4,
+    observables=("flow", "detector", "headway", "jams", "correlation", "clusters"),
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("replicas", [1, 3])
+def test_one_step_chunks_equal_one_call_per_phase(monkeypatch, replicas):
+    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 10**18)
+    monkeypatch.setattr(sim, "_CHUNK_SECONDS", float("inf"))
+    whole_calls = _count_calls(monkeypatch)
+    whole = sim.simulate(3, 0.3, replicas=replicas, **KW)
+    assert whole_calls == [(25, 0, 0), (0, 0, 37)]
+
+    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    calls = _count_calls(monkeypatch)
+    cut = sim.simulate(3, 0.3, replicas=replicas, **KW)
+    assert calls == [(1, 0, 0)] * 25 + [(0, t, t + 1) for t in range(37)]
+    assert json.dumps(cut.to_json()) == json.dumps(whole.to_json())
+    np.testing.assert_array_equal(cut.final_positions, whole.final_positions)
+    np.testing.assert_array_equal(cut.final_velocities, whole.final_velocities)
+
+
+def test_spacetime_in_chunks_equals_one_call(monkeypatch):
+    kw = dict(length=50, density=0.3, steps=23, warmup=11, seed=2)
+    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 10**18)
+    monkeypatch.setattr(sim, "_CHUNK_SECONDS", float("inf"))
+    whole = sim.spacetime(4, 0.4, **kw)
+    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    calls = []
+    real = sim.run_spacetime
+    monkeypatch.setattr(
+        sim, "run_spacetime", lambda c, r, w, out: calls.append(out.shape[0]) or real(c, r, w, out)
+    )
+    cut = sim.spacetime(4, 0.4, **kw)
+    assert calls == [0] * 11 + [1] * 23
+    np.testing.assert_array_equal(cut, whole)
+
+
+def test_progress_bar_advances_with_every_chunk(monkeypatch, tiny_chunks):
+    bars = []
+
+    class Bar:
+        def __init__(self, *, total, initial, **_):
+            self.total, self.position, self.updates = total, initial, 0
+            bars.append(self)
+
+        def update(self, n):
+            self.position += n
+            self.updates += 1
+
+        def close(self):
+            pass
+
+    import tqdm
+
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    sim.simulate(2, 0.5, length=40, density=0.25, steps=9, warmup=6, seed=1, progress=True)
+    (bar,) = bars
+    assert (bar.total, bar.position) == (15, 15)
+    assert bar.updates == len(tiny_chunks) - 2  # every call after the first two
+
+
+def test_long_run_notice(monkeypatch, capsys, tiny_chunks):
+    monkeypatch.setattr(sim, "_LONG_RUN_SECONDS", -1.0)  # every run counts as long
+    args = ["--vmax", "2", "--p", "0.5", "--length", "40", "--cars", "10", "--seed", "1"]
+    assert main(["simulate", *args, "--steps", "9", "--warmup", "6", "--replicas", "2"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("nasch simulate: long run: warm-up 120 car-updates (6 steps x 20)")
+    assert "measurement 180 car-updates (9 steps x 20)" in err[0]
+    assert all(option in err[0] for option in ("--warmup", "--steps", "--length"))
+
+    assert main(["spacetime", *args, "--steps", "5", "--warmup", "3"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("nasch spacetime: long run: warm-up 30 car-updates (3 steps x 10)")
+
+
+def test_no_notice_for_a_short_run(capsys, caplog):
+    args = ["--vmax", "2", "--p", "0.5", "--length", "1000", "--density", "0.2", "--seed", "1"]
+    assert main(["simulate", *args, "--steps", "3000", "--warmup", "3000"]) == 0
+    assert main(["spacetime", *args, "--steps", "100"]) == 0
+    assert capsys.readouterr().err == ""
+    assert not [r for r in caplog.records if r.name.startswith("nasch")]
+
+
+def test_keyboard_interrupt_is_one_line_and_exit_130(monkeypatch, capsys):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sim, "simulate", interrupted)
+    code = main(["simulate", "--vmax", "1", "--p", "0.5", "--length", "10", "--cars", "2"])
+    assert code == 130
+    assert capsys.readouterr().err == "nasch simulate: interrupted\n"
+
+
+def _lines(stream, out: queue.Queue) -> None:
+    for line in stream:
+        out.put(line)
+    out.put(None)
+
+
+def test_sigint_stops_a_long_simulate_within_two_seconds():
+    """The default warm-up of a 10^6 ring (2·10^6 steps) takes hours; Ctrl-C must end it.
+
+    The 2 s are the requirement itself (chunks of about 0.5 s, then Python's handler), not a
+    speed target; the clock starts at the signal, after the run has announced itself.
+    """
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
+    command = [sys.executable, "-m", "nasch.cli", "simulate", "--length", "1000000"]
+    command += ["--density", "0.2", "--vmax", "5", "--p", "0.25", "--steps", "10"]
+    proc = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        # A shell starts background jobs with SIGINT ignored, and Python keeps it ignored:
+        # give the child the default disposition, as an interactive terminal would.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    lines: queue.Queue = queue.Queue()
+    reader = threading.Thread(target=_lines, args=(proc.stderr, lines), daemon=True)
+    reader.start()
+    try:
+        notice = lines.get(timeout=300)  # start-up and, with a cold cache, compiling
+        assert notice is not None and "long run: warm-up 1.6e+12 car-updates" in notice
+        time.sleep(0.5)  # well inside the run
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=30)
+        elapsed = time.monotonic() - sent
+    finally:
+        proc.kill()
+        proc.wait()
+        reader.join(timeout=10)
+        stdout = proc.stdout.read()
+        proc.stdout.close()
+        proc.stderr.close()
+    rest = []
+    while (line := lines.get(timeout=10)) is not None:
+        rest.append(line)
+    assert code == 130
+    assert rest == ["nasch simulate: interrupted\n"]
+    assert stdout == ""
+    assert elapsed < 2.0, f"exit took {elapsed:.2f} s after SIGINT"

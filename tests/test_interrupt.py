@@ -61,7 +61,11 @@ def test_one_step_chunks_equal_one_call_per_phase(monkeypatch, replicas):
     monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
     calls = _count_calls(monkeypatch)
     cut = sim.simulate(3, 0.3, replicas=replicas, **KW)
-    assert calls == [(1, 0, 0)] * 25 + [(0, t, t + 1) for t in range(37)]
+    # One step per call; the last two steps of a phase are one call (a remainder of up to
+    # two chunks is not split).
+    assert calls == [(1, 0, 0)] * 23 + [(2, 0, 0)] + [(0, t, t + 1) for t in range(35)] + [
+        (0, 35, 37)
+    ]
     assert json.dumps(cut.to_json()) == json.dumps(whole.to_json())
     np.testing.assert_array_equal(cut.final_positions, whole.final_positions)
     np.testing.assert_array_equal(cut.final_velocities, whole.final_velocities)
@@ -77,10 +81,11 @@ def test_spacetime_in_chunks_equals_one_call(monkeypatch):
     calls = []
     real = sim.run_spacetime
     monkeypatch.setattr(
-        sim, "run_spacetime", lambda c, r, w, out: calls.append(out.shape[0]) or real(c, r, w, out)
+        sim, "run_spacetime", lambda c, r, w, o: calls.append((w, o.shape[0])) or real(c, r, w, o)
     )
     cut = sim.spacetime(4, 0.4, **kw)
-    assert calls == [0] * 11 + [1] * 23
+    # (warm-up steps, rows): row 0 without a step first, every later row one step on.
+    assert calls == [(1, 0)] * 9 + [(2, 0), (0, 1)] + [(1, 1)] * 20 + [(1, 2)]
     np.testing.assert_array_equal(cut, whole)
 
 
@@ -140,6 +145,17 @@ def test_keyboard_interrupt_is_one_line_and_exit_130(monkeypatch, capsys):
     code = main(["simulate", "--vmax", "1", "--p", "0.5", "--length", "10", "--cars", "2"])
     assert code == 130
     assert capsys.readouterr().err == "nasch simulate: interrupted\n"
+
+
+def test_only_caching_commands_say_work_is_kept(monkeypatch, capsys, tmp_path):
+    import nasch.cli.sweep
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(nasch.cli.sweep, "run", interrupted)
+    assert main(["sweep", "--kind", "mf", "--out", str(tmp_path / "t.csv"), "--serial"]) == 130
+    assert capsys.readouterr().err == "nasch sweep: interrupted; finished work is kept\n"
 
 
 def _lines(stream, out: queue.Queue) -> None:

@@ -16,6 +16,10 @@ jams have to travel around it; near the flow maximum and for p near 0 or 1 a fix
 biases the flow by a few 10^-4 at length 2·10^4), so the warm-up grows with the length. Every
 result carries a drift check (first half of the measurement against the second, in standard
 errors) and a warning when it exceeds :data:`DRIFT_LIMIT`; a warning means: warm up longer.
+
+Both functions run the compiled kernel in chunks of whole steps of about 0.5 s each
+(:func:`_paced`): compiled code does not look at signals, so this bounds how long Ctrl-C
+waits. The chunks cut one sequence of steps and do not change any result.
 """
 
 from __future__ import annotations
@@ -172,7 +176,9 @@ def simulate(
     threads : int, optional
         Threads for the replicas; ``None``: numba's current setting.
     progress : bool
-        Show a progress bar (tqdm) on stderr.
+        Show a progress bar (tqdm) on stderr. Either way the run goes in chunks of about
+        0.5 s, so Ctrl-C stops it within a second or so; a run expected to last longer than
+        10 s is announced first (a warning of the ``nasch.simulate`` logger).
 
     Returns
     -------
@@ -285,11 +291,13 @@ def _run(params, config, counts, warmup, steps, threads, progress) -> None:
 
 #: Wall time aimed at per call of the compiled driver. Compiled code does not look at
 #: signals, so Python sees Ctrl-C only between calls: this bounds the delay of an interrupt
-#: and the time between updates of the progress bar. A call costs about 10^-4 s besides its
-#: steps, so chunks of this length cost about 0.02 %.
+#: and the time between updates of the progress bar. A call costs about half a step besides
+#: its steps (it copies the configurations in and out; 0.5 ms for four rings of 2·10^5 cars
+#: on two threads), i.e. about 0.1 % of a chunk of this length.
 _CHUNK_SECONDS = 0.5
 
-#: Work (car and cell updates) of the first chunk, which measures the rate: about 10^-3 s.
+#: Work (car and cell updates per step, times steps) of the first chunk, which measures
+#: the rate: about 10^-3 s.
 _FIRST_CHUNK_WORK = 10**6
 
 #: A run estimated to take longer than this is announced first (:func:`_announce`).
@@ -304,9 +312,10 @@ def _paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
     ``call(t, n)`` advances steps ``t .. t + n - 1`` of its phase. The first call covers
     about :data:`_FIRST_CHUNK_WORK` (``work`` per step; it also compiles the kernel if
     needed); each later one about :data:`_CHUNK_SECONDS` at the rate the previous call
-    measured (at most 64 times the previous size, in case a call was too short to time), and
-    a remainder of up to half a chunk joins the last call. A new phase may cost more per
-    step (the measurement samples observables), so its first call is a quarter of the size.
+    measured (at most 1024 times the previous size, in case a call was too short to time);
+    a remainder of up to two chunks is one call (at most about 1 s), which keeps short runs
+    at two or three calls. A new phase may cost more per step (the measurement samples
+    observables), so its first call is a quarter of the size.
     The calls cut one sequence of steps, so the result does not depend on where they cut.
     After the first call from the second on (the first one's time may include compiling)
     that lasts a quarter of a chunk, long enough for the per-call cost not to matter, a run
@@ -320,12 +329,12 @@ def _paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
     bar = None
     timed = False
     try:
-        for index, (_, steps, call) in enumerate(phases):
-            if index:
+        for _, steps, call in phases:
+            if calls:
                 size = max(1, size // 4)
             t = 0
             while t < steps:
-                n = steps - t if steps - t <= size + size // 2 else size
+                n = steps - t if steps - t <= 2 * size else size
                 tic = time.perf_counter()
                 call(t, n)
                 seconds = time.perf_counter() - tic
@@ -333,7 +342,7 @@ def _paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
                 done += n
                 calls += 1
                 rate = n / max(seconds, 1e-9)  # steps per second
-                size = max(1, int(min(64 * size, rate * _CHUNK_SECONDS)))
+                size = max(1, int(min(1024 * size, rate * _CHUNK_SECONDS)))
                 if bar is not None:
                     bar.update(n)
                 elif not timed and calls >= 2 and seconds >= _CHUNK_SECONDS / 4:

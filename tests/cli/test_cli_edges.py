@@ -100,7 +100,7 @@ def test_interrupt_is_exit_130_and_one_line(capsys, monkeypatch):
 
     monkeypatch.setattr(nasch.simulate, "spacetime", interrupted)
     assert main(["spacetime", "--vmax", "1", "--p", "0.5", "--length", "5", "--cars", "1"]) == 130
-    assert capsys.readouterr().err == "nasch spacetime: interrupted; finished work is kept\n"
+    assert capsys.readouterr().err == "nasch spacetime: interrupted\n"  # it keeps no work
 
 
 def test_python_dash_m():

@@ -74,3 +74,18 @@ def test_bad_input_is_one_line_and_exit_code_2(capsys, argv, message):
     assert main(["theory", *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_a_solver_that_does_not_converge_is_one_line_and_exit_1(monkeypatch, capsys):
+    from nasch.theory import _mean_field
+    from nasch.theory._solve import ConvergenceError, SolveReport
+
+    def fail(*args, **kwargs):
+        report = SolveReport(residual=1.0, iterations=50, seconds=0.0, converged=False)
+        raise ConvergenceError("residual 1 after 50 iterations", report)
+
+    monkeypatch.setattr(_mean_field, "mean_field", fail)
+    code = main(["theory", "mf", "--vmax", "2", "--p", "0.5", "--density", "0.3"])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and "Traceback" not in err
+    assert "did not converge" in err

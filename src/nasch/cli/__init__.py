@@ -3,9 +3,11 @@
 No physics lives here. Each sub-command is a module of this package with a
 ``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
 returns the exit code. A :class:`~nasch.params.ParameterError` anywhere, like an argument
-that argparse rejects, becomes a one-line message on stderr and exit code 2; Ctrl-C
-(``KeyboardInterrupt``) one line and exit code 130. The library's log messages (the notice
-before a long simulation) are printed on stderr, one line each, prefixed with the command.
+that argparse rejects, becomes a one-line message on stderr and exit code 2; a theory whose
+solver does not converge (:class:`~nasch.theory._solve.ConvergenceError`) one line and exit
+code 1; Ctrl-C (``KeyboardInterrupt``) one line and exit code 130. The library's log
+messages (the notice before a long simulation) are printed on stderr, one line each, prefixed
+with the command.
 """
 
 from __future__ import annotations
@@ -64,6 +66,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"nasch {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:
+        # Imported here: the solver (and SciPy) is not loaded for commands that need none.
+        from ..theory._solve import ConvergenceError
+
+        if not isinstance(exc, ConvergenceError):
+            raise
+        print(f"nasch {args.command}: error: the solver did not converge: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         # Sweeps and the report cache every finished point; the other commands keep nothing.
         kept = "; finished work is kept" if args.command in _CACHING else ""

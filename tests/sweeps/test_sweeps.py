@@ -241,6 +241,8 @@ def test_the_connect_timeout_reaches_distributed(monkeypatch, tmp_path):
         raise OSError("connection refused")
 
     monkeypatch.setattr(distributed, "Client", refuse)
+    # The check that a scheduler answers comes first (tests/sweeps/test_scheduler_faults.py).
+    monkeypatch.setattr("nasch.sweeps._run._check_scheduler", lambda address, timeout: None)
     with pytest.raises(SchedulerUnreachable, match=r"within 1\.5 s"):
         run_sweep(grid("noisy", 1, 0.5, [0.1]), func=noisy_point, scheduler="tcp://h:1",
                   cache_dir=tmp_path / "c", timeout=1.5, progress=False)  # fmt: skip

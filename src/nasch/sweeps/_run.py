@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import logging
 import os
@@ -33,15 +34,24 @@ __all__ = [
 PointFunction = Callable[[Point, int], dict[str, Any]]
 
 
+#: Seconds a scheduler without workers is given for its first worker to join (the default of
+#: ``worker_timeout``): a worker started together with its scheduler joins within a second
+#: or two, and a sweep on a scheduler that has none would wait forever.
+WORKER_TIMEOUT = 10.0
+
+
 class SchedulerUnreachable(ParameterError):
-    """No Dask scheduler answered at the given address within the timeout."""
+    """No Dask scheduler answered at the given address within the timeout, or it has no
+    workers."""
 
 
 class ClientHandle:
     """Where a sweep runs: ``"serial"``, a given ``distributed.Client``, a scheduler address,
     or (by default) a ``LocalCluster`` started on first use and closed by :meth:`close`.
 
-    Connecting to an address happens in the constructor, so an unreachable scheduler fails
+    Connecting to an address happens in the constructor, so an unreachable scheduler, a
+    server that does not answer as a Dask scheduler within ``timeout`` seconds and a scheduler
+    without workers for ``worker_timeout`` seconds (default :data:`WORKER_TIMEOUT`) fail
     before anything is computed or written. Several sweeps can share one handle (one local
     cluster for a whole report); use it as a context manager.
     """
@@ -53,6 +63,7 @@ class ClientHandle:
         scheduler: str | None = None,
         workers: int | None = None,
         timeout: float = 3.0,
+        worker_timeout: float | None = None,
     ) -> None:
         self.serial = isinstance(client, str) and client == "serial"
         if isinstance(client, str) and not self.serial:
@@ -65,7 +76,8 @@ class ClientHandle:
         self._own = False
         self.description = "serial" if self.serial else f"dask client {_address(client)}"
         if scheduler is not None and client is None:
-            self._client = _connect(scheduler, timeout)
+            wait = WORKER_TIMEOUT if worker_timeout is None else worker_timeout
+            self._client = _connect(scheduler, timeout, wait)
             self._own = True
             self.description = f"dask scheduler {scheduler}"
         elif client is None:
@@ -117,19 +129,94 @@ def _address(client: Any) -> str:
 _ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:]+\]|[^:/\s]+):\d{1,5}$")
 
 
-def _connect(address: str, timeout: float):
+def _connect(address: str, timeout: float, worker_timeout: float = WORKER_TIMEOUT):
     from distributed import Client
 
     # A malformed address would make distributed fail slowly and noisily: reject it here.
     if not isinstance(address, str) or not _ADDRESS.match(address):
         raise ParameterError(f"scheduler must be an address tcp://HOST:PORT, got {address!r}")
-
+    # distributed bounds the TCP connect by ``timeout`` but not the handshake that follows:
+    # a server that accepts and says nothing would hang the Client forever. Ask first.
+    _check_scheduler(address, timeout)
     try:
-        return Client(address, timeout=timeout, set_as_default=False)
+        client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         raise SchedulerUnreachable(
             f"scheduler {address!r} is not reachable within {timeout:g} s ({type(exc).__name__})"
         ) from None
+    try:
+        client.wait_for_workers(1, timeout=worker_timeout)
+    except TimeoutError:
+        client.close()
+        raise SchedulerUnreachable(
+            f"scheduler {address!r} has no workers: none joined within {worker_timeout:g} s "
+            f"(start one with: dask worker {address})"
+        ) from None
+    return client
+
+
+def _check_scheduler(address: str, timeout: float) -> None:
+    """Raise :class:`SchedulerUnreachable` unless a Dask scheduler answers at ``address``
+    (connect, handshake and one ``identity`` call) within ``timeout`` seconds."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    # A thread of its own with its own event loop: the caller may be running one (Jupyter).
+    with ThreadPoolExecutor(1, thread_name_prefix="nasch-scheduler-check") as pool:
+        outcome = pool.submit(asyncio.run, _identity(address, timeout)).result()
+    if isinstance(outcome, str):
+        raise SchedulerUnreachable(f"scheduler {address!r} {outcome}")
+    if not isinstance(outcome, dict) or outcome.get("type") != "Scheduler":
+        what = outcome.get("type") if isinstance(outcome, dict) else None
+        kind = f"a Dask {what}" if isinstance(what, str) else "some other server"
+        raise SchedulerUnreachable(f"scheduler {address!r} is {kind}, not a Dask scheduler")
+
+
+async def _identity(address: str, timeout: float) -> dict | str:
+    """The server's ``identity`` reply, or why there is none (a phrase for the message).
+
+    Two stages of ``timeout`` seconds each: a TCP connection (refusals retried, as
+    distributed does, so a scheduler that is still starting is found), then the Dask
+    handshake and the reply, so a silent server is told apart from an absent one.
+    """
+    from distributed.comm import connect
+    from distributed.security import Security
+
+    match = _ADDRESS.match(address)
+    if match.group(2) != "ucx":  # every other scheme runs over TCP
+        host, port = match.group(3).strip("[]"), int(address.rsplit(":", 1)[1])
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + timeout
+        while True:
+            try:
+                _, writer = await asyncio.wait_for(
+                    asyncio.open_connection(host, port), max(deadline - loop.time(), 0.01)
+                )
+                writer.close()
+                break
+            except OSError as exc:  # TimeoutError included
+                if loop.time() >= deadline - 0.05:
+                    return f"is not reachable within {timeout:g} s ({type(exc).__name__})"
+                await asyncio.sleep(0.1)
+
+    async def ask():
+        comm = await connect(address, timeout=timeout, **Security().get_connection_args("client"))
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    try:
+        return await asyncio.wait_for(ask(), timeout)
+    except TimeoutError:
+        return (
+            f"accepts connections but did not answer as a Dask scheduler within {timeout:g} s "
+            "(another server's port, e.g. the dashboard's?)"
+        )
+    except Exception as exc:
+        # An HTTP server (the dashboard's port) answers bytes that decode as garbage: a frame
+        # of exabytes (MemoryError), a closed stream or an unpickling error, none of them ours.
+        return f"answered, but not as a Dask scheduler ({type(exc).__name__})"
 
 
 def open_client(
@@ -138,11 +225,15 @@ def open_client(
     scheduler: str | None = None,
     workers: int | None = None,
     timeout: float = 3.0,
+    worker_timeout: float | None = None,
 ) -> ClientHandle:
     """A :class:`ClientHandle` for ``client`` / ``scheduler`` / ``workers`` (see there)."""
     if isinstance(client, ClientHandle):
         return client
-    return ClientHandle(client, scheduler=scheduler, workers=workers, timeout=timeout)
+    return ClientHandle(
+        client, scheduler=scheduler, workers=workers, timeout=timeout,
+        worker_timeout=worker_timeout,
+    )  # fmt: skip
 
 
 def compute_point(point: Point, func: PointFunction, base_seed: int) -> dict[str, Any]:

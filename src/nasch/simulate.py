@@ -156,7 +156,8 @@ def simulate(
         Among :data:`nasch.observables.OBSERVABLES`; ``None``: the defaults
         (``flow, detector, headway, jams``).
     correlation_range : int
-        Largest distance ``r`` of the density correlation (observable ``correlation``).
+        Largest distance ``r`` of the density correlation (observable ``correlation``),
+        at most ``length // 2`` (on a ring, distance ``r`` is distance ``length - r``).
     cluster_size : int
         Cells per cluster, 1..5, for the cell-state cluster probabilities (``clusters``).
     sample_every : int
@@ -198,6 +199,12 @@ def simulate(
     ordering = check_ordering(ordering)
     chosen = check_observables(observables)
     correlation_range = check_int("correlation_range", correlation_range, low=0)
+    if "correlation" in chosen and correlation_range > params.length // 2:
+        # On a ring distance r is distance length - r: beyond half the ring values repeat.
+        raise ParameterError(
+            f"correlation_range must be <= length // 2 = {params.length // 2} on a ring of "
+            f"{params.length} cells (longer distances wrap around), got {correlation_range}"
+        )
     cluster_size = check_int("cluster_size", cluster_size, low=1, high=5)
     sample_every = check_int("sample_every", sample_every, low=1)
     if blocks is None:

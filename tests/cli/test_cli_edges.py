@@ -18,7 +18,6 @@ from nasch.cli.sweep import options_from_args
 
 def test_parse_densities():
     assert parse_densities("0.1:0.3:0.1") == [0.1, 0.2, 0.3]
-    assert parse_densities("0.3:0.1:0.1") == []
     assert parse_densities("0.2, 0.4,") == [0.2, 0.4]
     with pytest.raises(ParameterError, match=r"^density range step must be > 0, got 0.0"):
         parse_densities("0.1:0.5:0")

@@ -18,7 +18,7 @@ def _one(vmax, p, length, cars, ordering="R1234", seed=5, init="random-velocitie
     return simulate(
         vmax, p, length=length, cars=cars, steps=1, warmup=7, replicas=1, blocks=1,
         seed=seed, init=init, ordering=ordering, observables=ALL, sample_every=1,
-        correlation_range=6, cluster_size=3,
+        correlation_range=min(6, length // 2), cluster_size=3,  # farther ones wrap around
     )  # fmt: skip
 
 
@@ -88,7 +88,7 @@ def test_single_configuration(vmax, p, length, cars, ordering):
         d = (np.roll(stopped, -1) - stopped - 1) % length + 1
         want = np.bincount(d, minlength=length + 1)[1:] / d.size
         assert np.allclose(r.jam_distances.value, want)
-    corr = [np.mean(occ * np.roll(occ, -k)) - c * c for k in range(7)]
+    corr = [np.mean(occ * np.roll(occ, -k)) - c * c for k in range(min(6, length // 2) + 1)]
     assert np.allclose(r.correlation.value, corr)
     assert r.correlation.value[0] == pytest.approx(c - c * c)  # n_j^2 = n_j
     state = np.where(

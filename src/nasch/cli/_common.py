@@ -5,32 +5,69 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import tempfile
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..params import ParameterError
 
-__all__ = ["nonnegative_int", "number", "parse_densities", "positive_int", "print_json"]
+__all__ = [
+    "check_output_dir",
+    "check_output_file",
+    "nonnegative_int",
+    "number",
+    "parse_densities",
+    "positive_int",
+    "print_json",
+]
 
 
-def parse_densities(text: str) -> list[float]:
-    """``"0.2"``, a list ``"0.1,0.2,0.3"`` or a range ``"start:stop:step"`` (stop included)."""
-    try:
-        if ":" in text:
-            start, stop, step = (float(x) for x in text.split(":"))
-        else:
-            return [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise ParameterError(
-            f"density must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
-        ) from None
-    # Outside the try: a ParameterError is a ValueError and would be reworded above.
+def parse_densities(text: str, name: str = "density") -> list[float]:
+    """``"0.2"``, a list ``"0.1,0.2,0.3"`` or a range ``"start:stop:step"`` (stop included).
+
+    ``name`` is the option the text was given for (``--p`` takes the same forms), so the
+    messages name it. An empty item (``"0.1,,0.2"``; one trailing comma is allowed), an empty
+    or infinite range and a step that is not > 0 are errors.
+    """
+    if ":" not in text:
+        if not text.replace(",", "").strip():
+            raise ParameterError(f"{name} must name at least one value, got {text!r}")
+        # One trailing comma is allowed: "0.3," is a list of one (theory prints a list).
+        items = text.split(",")
+        if len(items) > 1 and not items[-1].strip():
+            items.pop()
+        return [_real(name, item, text) for item in items]
+    parts = text.split(":")
+    if len(parts) != 3 or not all(x.strip() for x in parts):
+        raise ParameterError(_forms(name, text))
+    start, stop, step = (_real(name, x, text) for x in parts)
+    if not all(math.isfinite(x) for x in (start, stop, step)):
+        raise ParameterError(f"{name} range start:stop:step needs finite numbers, got {text!r}")
     if not step > 0:
-        raise ParameterError(f"density range step must be > 0, got {step}")
+        raise ParameterError(f"{name} range step must be > 0, got {step}")
+    if stop < start:
+        raise ParameterError(f"{name} range {text!r} is empty: stop {stop:g} < start {start:g}")
     count = math.floor((stop - start) / step + 1e-9) + 1
     return [round(start + k * step, 12) for k in range(max(count, 0))]
+
+
+def _forms(name: str, text: str) -> str:
+    return f"{name} must be a number, a list a,b,c or a range start:stop:step, got {text!r}"
+
+
+def _real(name: str, item: str, text: str) -> float:
+    """One number of a list or range ``text`` given for ``name``."""
+    if not item.strip():
+        # "0.1,,0.2": most likely a value lost in editing.
+        raise ParameterError(f"{name} list has an empty item, got {text!r}")
+    try:
+        return float(item)
+    except ValueError:
+        raise ParameterError(_forms(name, text)) from None
 
 
 def _default(obj: Any) -> Any:
@@ -73,3 +110,59 @@ def positive_int(text: str) -> int:
 def nonnegative_int(text: str) -> int:
     """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
     return _integer(text, 0, "an integer >= 0")
+
+
+# Output paths are checked before anything is computed, so a bad one costs nothing and
+# leaves nothing behind: one line, exit code 2, instead of a traceback after the work.
+
+
+def check_output_file(option: str, text: str, suffixes: tuple[str, ...] | None = None) -> Path:
+    """The file ``text`` given for ``option``, if it can be written; else a ParameterError.
+
+    ``suffixes`` (lower case, with the dot): the file name must end in one of them. The
+    file's directory may be missing (the writer creates it).
+    """
+    path = _given(option, text)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        shown = ", ".join(suffixes)
+        raise ParameterError(f"{option} must end in one of {shown}, got {text!r}")
+    if path.is_dir():
+        raise ParameterError(f"{option} must be a file, got the directory {text!r}")
+    _check_creatable(option, text, path.parent)
+    return path
+
+
+def check_output_dir(option: str, text: str) -> Path:
+    """The directory ``text`` given for ``option``, if it is one or can be created."""
+    path = _given(option, text)
+    if path.exists() and not path.is_dir():
+        raise ParameterError(f"{option} must be a directory, got the file {text!r}")
+    _check_creatable(option, text, path)
+    return path
+
+
+def _given(option: str, text: str) -> Path:
+    # Path("") is ".": an empty argument (an unset shell variable) would write here.
+    if not text.strip():
+        raise ParameterError(f"{option} must be a path, got {text!r}")
+    return Path(text)
+
+
+def _check_creatable(option: str, text: str, directory: Path) -> None:
+    """``directory`` exists and is writable, or can be made in its nearest existing parent."""
+    base = directory.absolute()
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ParameterError(f"{option} {text!r} cannot be written: {str(base)!r} is a file")
+    # os.access trusts permission bits, which root ignores while /proc or a read-only mount
+    # still refuse: creating (and removing at once) a file is the one honest test.
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".nasch-write-check.", dir=base)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ParameterError(
+            f"{option} {text!r} cannot be written: no new file in {str(base)!r} ({reason})"
+        ) from None
+    os.close(fd)
+    os.unlink(probe)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import nonnegative_int, positive_int
+from ._common import check_output_dir, nonnegative_int, positive_int
 
 
 def register(subparsers) -> None:
@@ -46,8 +46,10 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..report import reproduce
 
+    # Before the run: an empty --out would be the current directory, a file cannot hold it.
+    out = check_output_dir("--out", args.out)
     result = reproduce(
-        args.out,
+        out,
         size=args.size,
         seed=args.seed,
         client="serial" if args.serial else None,

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..params import ParameterError
-from ._common import nonnegative_int, positive_int
+from ._common import check_output_file, nonnegative_int, positive_int
 from .simulate import add_ring_arguments, check_ring_arguments
 
 
@@ -33,6 +33,8 @@ def run(args: argparse.Namespace) -> int:
     from ..simulate import spacetime
 
     check_ring_arguments(args)
+    # The image's path and format are checked before the run, which may be long.
+    fmt = None if args.out is None else _image_format(args.out)
     diagram = spacetime(
         args.vmax,
         args.p,
@@ -44,25 +46,33 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         init=args.init,
     )
-    if args.out:
-        _save_image(diagram, args.vmax, args.out)
+    if fmt is not None:
+        _save_image(diagram, args.vmax, args.out, fmt)
         return 0
     for row in diagram:
         print("".join("." if v < 0 else (str(v) if v <= 9 else "*") for v in row.tolist()))
     return 0
 
 
-def _save_image(diagram: np.ndarray, vmax: int, out: str) -> None:
-    """Draw through :mod:`nasch.figures` and write the file atomically, format by suffix."""
+def _image_format(out: str) -> str:
+    """The format for ``--out`` by its suffix (none: png), once the path is known writable."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    fmt = Path(out).suffix.lstrip(".").lower() or "png"
+    if fmt not in formats:
+        shown = ", .".join(sorted(formats))
+        raise ParameterError(f"--out must end in one of .{shown}, got {out!r}")
+    check_output_file("--out", out)
+    return fmt
+
+
+def _save_image(diagram: np.ndarray, vmax: int, out: str, fmt: str) -> None:
+    """Draw through :mod:`nasch.figures` and write the file atomically in format ``fmt``."""
     from .._io import atomic_write
     from ..figures import spacetime_figure
 
     figure = spacetime_figure(diagram, vmax=vmax)
-    fmt = Path(out).suffix.lstrip(".").lower() or "png"
-    formats = figure.canvas.get_supported_filetypes()
-    if fmt not in formats:
-        shown = ", .".join(sorted(formats))
-        raise ParameterError(f"--out must end in one of .{shown}, got {out!r}")
     buffer = io.BytesIO()
     figure.savefig(buffer, format=fmt, dpi=150)
     atomic_write(out, buffer.getvalue())

@@ -9,7 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from ..params import ParameterError
-from ._common import nonnegative_int, parse_densities, positive_int
+from ._common import (
+    check_output_dir,
+    check_output_file,
+    nonnegative_int,
+    parse_densities,
+    positive_int,
+)
 
 
 def register(subparsers) -> None:
@@ -58,11 +64,31 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+def _items(text: str) -> list[str] | None:
+    """The comma-separated items of ``text``, or ``None`` if one is empty ("", "1,,2"): a
+    value lost in editing would give a smaller grid or none. One trailing comma is allowed,
+    as for densities."""
+    items = [x.strip() for x in text.split(",")]
+    if len(items) > 1 and not items[-1]:
+        items.pop()
+    return items if all(items) else None
+
+
 def _int_list(name: str, text: str) -> list[int]:
+    items = _items(text)
     try:
-        return [int(x) for x in text.split(",") if x.strip()]
+        if items is not None:
+            return [int(x) for x in items]
     except ValueError:
-        raise ParameterError(f"{name} must be an integer or a comma list, got {text!r}") from None
+        pass
+    raise ParameterError(f"{name} must be an integer or a comma list, got {text!r}")
+
+
+def _names(name: str, text: str) -> list[str]:
+    items = _items(text)
+    if items is None:
+        raise ParameterError(f"{name} must be a name or a comma list of names, got {text!r}")
+    return items
 
 
 def _value(text: str) -> Any:
@@ -120,20 +146,22 @@ def write_table(table, out: Path) -> Path:
 def run(args: argparse.Namespace) -> int:
     from ..sweeps import grid, run_sweep
 
-    out = Path(args.out)
-    if out.suffix.lower() not in (".csv", ".parquet", ".pq"):
-        raise ParameterError(f"out must end in .csv or .parquet, got {args.out!r}")
-    kinds = [k.strip() for k in args.kind.split(",") if k.strip()]
+    # Every path is checked before anything is computed or written.
+    out = check_output_file("--out", args.out, (".csv", ".parquet", ".pq"))
+    if args.cache_dir is not None:
+        cache_dir = check_output_dir("--cache-dir", args.cache_dir)
+    else:
+        cache_dir = check_output_dir("--cache-dir", str(out.with_name(out.name + ".cache")))
+    kinds = _names("kind", args.kind)
     options = options_from_args(args)
     vmax, p, density = (
         _int_list("vmax", args.vmax),
-        parse_densities(args.p),
+        parse_densities(args.p, "p"),
         parse_densities(args.density),
     )
     points = [
         pt for kind in kinds for pt in grid(kind, vmax, p, density, **options_for(kind, options))
     ]
-    cache_dir = Path(args.cache_dir) if args.cache_dir else out.with_name(out.name + ".cache")
     table = run_sweep(
         points,
         seed=args.seed,

@@ -294,8 +294,9 @@ def run_sweep(
         ``None``: a ``LocalCluster`` with ``workers`` processes (default: all cores), started
         only if some point is not cached, and closed at the end.
     scheduler : str, optional
-        ``tcp://HOST:PORT`` of a running scheduler; unreachable within ``timeout`` seconds
-        raises :class:`SchedulerUnreachable` before anything is written.
+        ``tcp://HOST:PORT`` of a running scheduler; unreachable or not answering as a Dask
+        scheduler within ``timeout`` seconds, or without a worker for :data:`WORKER_TIMEOUT`
+        seconds, raises :class:`SchedulerUnreachable` before anything is written.
     cache_dir : path, optional
         Finished points are stored there (one atomic file each) as they complete; points
         found there are not recomputed. The key includes the package version. Rows whose

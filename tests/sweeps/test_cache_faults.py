@@ -256,5 +256,6 @@ def test_nasch_sweep_cache_dir_that_is_a_file_is_one_line(tmp_path, capsys):
     (tmp_path / "c").write_text("x")
     code = main([*ARGS, "--out", str(tmp_path / "t.csv"), "--cache-dir", str(tmp_path / "c")])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and "not a directory" in err[0]
-    assert not (tmp_path / "t.csv").exists()
+    # The command line checks its paths before anything runs; the cache checks it too (below).
+    assert code == 2 and len(err) == 1 and "must be a directory" in err[0]
+    assert str(tmp_path / "c") in err[0] and not (tmp_path / "t.csv").exists()

@@ -37,7 +37,7 @@ CASES = [
     # Identical deterministic replicas: zero error bars (the correlation-length fit is then
     # unweighted).
     ("p1-homogeneous", "simulate", (2, 1.0), dict(length=18, cars=7, replicas=3,
-        init="homogeneous", observables=ALL, cluster_size=1, **TINY)),
+        init="homogeneous", observables=ALL, correlation_range=9, cluster_size=1, **TINY)),
     ("string-start", "simulate", (2, 0.3), dict(init="..1..2...0.1....2.", replicas=2,
         **TINY)),
     # More cars than one block of random numbers, and a full ring (one jam of all cars).

@@ -45,12 +45,12 @@ def run(args: argparse.Namespace) -> int:
 
 def _image_format(out: str) -> str:
     """The format for ``--out`` by its suffix (none: png), once the path is known writable."""
-    from matplotlib.backend_bases import FigureCanvasBase
+    from ..figures import image_formats
 
-    formats = FigureCanvasBase.get_supported_filetypes()
+    formats = image_formats()
     fmt = Path(out).suffix.lstrip(".").lower() or "png"
     if fmt not in formats:
-        shown = ", .".join(sorted(formats))
+        shown = ", .".join(formats)
         raise ParameterError(f"--out must end in one of .{shown}, got {out!r}")
     check_output_file("--out", out)
     return fmt

@@ -13,7 +13,7 @@ from matplotlib.ticker import MaxNLocator
 
 from ..params import ParameterError, check_vmax
 
-__all__ = ["draw_spacetime", "spacetime_colormap", "spacetime_figure"]
+__all__ = ["draw_spacetime", "image_formats", "spacetime_colormap", "spacetime_figure"]
 
 
 def spacetime_colormap(vmax: int) -> ListedColormap:
@@ -91,3 +91,10 @@ def spacetime_figure(diagram: np.ndarray, *, vmax: int) -> Figure:
     draw_spacetime(ax, diagram, vmax=vmax)
     ax.set_title(f"$v_{{max}}={vmax}$, {length} cells, {steps} steps (dark: stopped)", fontsize=10)
     return fig
+
+
+def image_formats() -> list[str]:
+    """File suffixes (without the dot) that a figure can be saved as, e.g. ``png``, ``svg``."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return sorted(FigureCanvasBase.get_supported_filetypes())

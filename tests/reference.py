@@ -46,3 +46,73 @@ def reference_step(
     for k, x in enumerate(occupied):  # R4 driving, all cars at once
         new[(x + moved[k]) % length] = moved[k]
     return new, moved
+
+
+def reference_random_sequential_step(
+    cells: np.ndarray, labels: np.ndarray, vmax: int, draw, threshold: int | None, log=None
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """One random-sequential time step of a ring given as cells: ``N`` single-car updates.
+
+    Parameters
+    ----------
+    cells : ndarray of int, shape (length,)
+        -1 for an empty cell, else the velocity of the car in it.
+    labels : ndarray of int, shape (length,)
+        -1 for an empty cell, else the car's label ``0..N-1`` (the label the random choice
+        picks; the kernel's array index).
+    vmax : int
+    draw : callable
+        ``draw()`` returns the next uniform 32-bit number (a Python int).
+    log : list, optional
+        Receives ``(car, v, headway)`` of every elementary update (``headway``: empty
+        cells in front before the move).
+    threshold : int or None
+        A car brakes when its brake number is below ``threshold``; ``None``: p = 0 or 1,
+        p = 0: no brake number is drawn, no car brakes (p = 1:
+        :func:`reference_random_sequential_step_fixed`).
+
+    Returns
+    -------
+    cells, labels : ndarray
+        After the step.
+    crossed : int
+        Moves across the bond between cell ``length - 1`` and cell 0.
+    moved : int
+        Cells moved by all elementary updates.
+    """
+    return _sequential(cells, labels, vmax, draw, threshold, False, log)
+
+
+def reference_random_sequential_step_fixed(cells, labels, vmax, draw, always: bool, log=None):
+    """As :func:`reference_random_sequential_step` for p = 0 (never) or p = 1 (``always``)."""
+    return _sequential(cells, labels, vmax, draw, None, always, log)
+
+
+def _sequential(cells, labels, vmax, draw, threshold, always, log):
+    cells, labels = cells.copy(), labels.copy()
+    length = cells.shape[0]
+    n = int(np.sum(cells >= 0))
+    crossed = moved = 0
+    for _ in range(n):
+        while True:  # Lemire's multiply-shift with rejection: a car uniformly in 0..n-1
+            m = draw() * n
+            if m % 2**32 >= (2**32 - n) % n:
+                break
+        car = m >> 32
+        x = int(np.flatnonzero(labels == car)[0])
+        v = min(int(cells[x]) + 1, vmax)  # R1 acceleration
+        d = 0  # headway: empty cells in front, counted literally
+        while d < length - 1 and cells[(x + d + 1) % length] < 0:
+            d += 1
+        v = min(d, v)  # R2 braking
+        brake = draw() < threshold if threshold is not None else always
+        if brake:
+            v = max(v - 1, 0)  # R3 randomisation
+        y = (x + v) % length  # R4 driving, this car alone and at once
+        cells[x], labels[x] = -1, -1
+        cells[y], labels[y] = v, car
+        crossed += x + v >= length
+        moved += v
+        if log is not None:
+            log.append((car, v, d))
+    return cells, labels, crossed, moved

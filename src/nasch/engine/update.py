@@ -13,6 +13,10 @@ One time step applies R1-R4 to all cars in parallel (the paper's Sec. 2):
 configuration. Random numbers are drawn block by block (:data:`BLOCK` cars) from the
 replica's lane-parallel generator (:mod:`.rng`), one 32-bit number per car and step;
 for ``p = 0`` and ``p = 1`` none are drawn (``mode`` 0 and 1).
+
+:func:`advance_random_sequential` is the random-sequential update (the paper's Secs. 3.1 and
+3.4): one time step is ``N`` elementary updates, each applying R1-R4 to one car chosen
+uniformly at random (with replacement) against the current positions.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ __all__ = [
     "MODE_NEVER",
     "MODE_RANDOM",
     "PARALLEL",
+    "RANDOM_SEQUENTIAL",
     "SCHEMES",
     "advance",
+    "advance_random_sequential",
     "brake_mode",
     "make_rule",
     "random_buffer_words",
@@ -175,12 +181,81 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     return crossed + c + over, moved + m + v
 
 
+@jit()
+def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, state, rbuf):
+    """One random-sequential time step: ``N`` single-car updates, each of a car drawn at random.
+
+    ``dst`` receives a copy of ``src``; then ``N`` times a car ``i`` is drawn uniformly (with
+    replacement) and R1-R4 are applied to it alone against the current positions in ``dst``:
+    ``v <- min(vel[i] + 1, vmax, gap)``, then ``v <- max(v - 1, 0)`` if its brake number is
+    below ``thresholds[vel[i]]``, and it moves ``v`` cells at once; ``vel[i] = v``. Cars
+    never overtake, so the car order (and the arrays' meaning) is kept.
+
+    Random numbers: each step starts a fresh block of the generator (:data:`BLOCK` 32-bit
+    numbers, read in order; a block's unused numbers are dropped at the end of the step).
+    An elementary update reads one number for the car, by Lemire's multiply-shift with
+    rejection (exactly uniform over the ``N`` cars; the rejection, probability below
+    ``N / 2**32``, reads another number), then one for the brake when ``mode`` is
+    :data:`MODE_RANDOM` (none for p = 0 and p = 1).
+
+    Parameters and returns are those of :func:`advance`, except ``thresholds`` (int64, one
+    per velocity before R1) and ``crossed``, which can exceed 1: the cars that crossed the
+    bond ``length - 1 -> 0`` during the step. ``moved`` is the total number of cells moved
+    in the step, so the flow is ``moved / (length * steps)`` as for the parallel update.
+    """
+    n = src.shape[0]
+    for j in range(n):  # a loop: a slice assignment allocates a temporary copy
+        dst[j] = src[j]
+    if n == 0:
+        return 0, 0
+    r32 = rbuf.view(np.uint32)
+    un = np.uint64(n)
+    low_mask = np.uint64(0xFFFFFFFF)
+    reject = (np.uint64(2**32) - un) % un  # Lemire: low words below this are rejected
+    L = np.int32(length)
+    vm = np.int32(vmax)
+    random = mode == MODE_RANDOM
+    always = mode == MODE_ALWAYS
+    k = BLOCK  # read index into the block of numbers; BLOCK: a fresh block is due
+    crossed = 0
+    moved = 0
+    # The draws are written out here, not in a helper: array arguments of an inlined
+    # function put reference counting into the loop (measured 10x slower).
+    for _ in range(n):
+        while True:  # the car: Lemire's method, rejecting low words below ``reject``
+            if k == BLOCK:
+                step_lanes(state, rbuf, 0)
+                k = 0
+            m = np.uint64(r32[k]) * un
+            k += 1
+            if (m & low_mask) >= reject:
+                break
+        i = np.int64(m >> np.uint64(32))
+        v0 = vel[i]
+        brake = always
+        if random:
+            if k == BLOCK:
+                step_lanes(state, rbuf, 0)
+                k = 0
+            brake = np.int64(r32[k]) < thresholds[v0]
+            k += 1
+        x = dst[i]
+        nxt = dst[i + 1] if i + 1 < n else dst[0]
+        y, v, over = _car(x, nxt, v0, L, vm, brake)
+        dst[i] = y
+        vel[i] = v
+        crossed += over
+        moved += v
+    return crossed, moved
+
+
 # The rule table. An update scheme (or a braking law) is one kernel with the signature of
 # ``advance`` but taking the rule, one id here and one branch in ``step``; the driver, the
 # spacetime recorder, ``simulate`` and the observables see only the rule.
 #: Update schemes by name: the kernel id that :func:`step` dispatches on.
-SCHEMES = {"parallel": 0}
+SCHEMES = {"parallel": 0, "random-sequential": 2}  # ids need not be contiguous
 PARALLEL = SCHEMES["parallel"]
+RANDOM_SEQUENTIAL = SCHEMES["random-sequential"]
 
 
 @jit()
@@ -204,6 +279,10 @@ def step(rule, src, dst, vel, state, rbuf):
         return advance(
             src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
         )
+    if rule.scheme == RANDOM_SEQUENTIAL:
+        return advance_random_sequential(
+            src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds, state, rbuf
+        )
     raise ValueError("unknown update scheme")
 
 
@@ -211,8 +290,11 @@ def make_rule(params: Params, scheme: str = "parallel") -> Rule:
     """The rule of ``params`` for the compiled kernels.
 
     The thresholds are ``brake_threshold(p)`` for every velocity (unused, 0, for the exact
-    limits p = 0 and p = 1, which draw no random numbers).
+    limits p = 0 and p = 1, which draw no random numbers). ``scheme`` is a key of
+    :data:`SCHEMES`.
     """
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
     mode = brake_mode(params.p)
     vmax = min(params.vmax, params.length)
     threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0

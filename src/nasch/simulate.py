@@ -32,13 +32,17 @@ from collections.abc import Iterable
 import numpy as np
 
 from ._limits import check_memory
-from .engine import Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
+from .engine import SCHEMES, Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
 from .observables.result import DRIFT_LIMIT, SimulationResult
 from .params import ParameterError, Params, check_int, check_ordering
 
-__all__ = ["DRIFT_LIMIT", "SimulationResult", "make_params", "simulate", "spacetime"]
+__all__ = ["DRIFT_LIMIT", "UPDATES", "SimulationResult", "make_params", "simulate", "spacetime"]
+
+#: Update schemes: ``"parallel"`` (R1-R4 for all cars at once, the NaSch model) and
+#: ``"random-sequential"`` (one step = N single-car updates of cars drawn at random).
+UPDATES = tuple(SCHEMES)
 
 #: Histograms (gaps, jam sizes, distances, time headways) keep values up to this; their last
 #: bin counts larger values too when the ring allows larger ones.
@@ -95,6 +99,20 @@ def make_params(
     return Params.from_density(vmax=vmax, p=p, length=length, density=density), None, None
 
 
+def check_update(update, ordering: str = "R1234") -> str:
+    """Validate the update scheme; random-sequential has no ordering R2341 (see docs)."""
+    if not isinstance(update, str) or update not in UPDATES:
+        raise ParameterError(f"update must be one of {', '.join(UPDATES)}, got {update!r}")
+    if update != "parallel" and ordering != "R1234":
+        # R2341 observes all cars after a common acceleration, which only exists when all
+        # cars are updated at once.
+        raise ParameterError(
+            f"ordering={ordering!r} needs update='parallel' (under {update} update no moment "
+            "follows a common acceleration); use ordering='R1234'"
+        )
+    return update
+
+
 def _seed_sequence(seed) -> np.random.SeedSequence:
     if seed is None:
         return np.random.SeedSequence()
@@ -125,6 +143,7 @@ def simulate(
     blocks: int | None = None,
     threads: int | None = None,
     progress: bool = False,
+    update: str = "parallel",
 ) -> SimulationResult:
     """Simulate the NaSch model on a ring and estimate its stationary observables.
 
@@ -180,6 +199,12 @@ def simulate(
         Show a progress bar (tqdm) on stderr. Either way the run goes in chunks of about
         0.5 s, so Ctrl-C stops it within a second or so; a run expected to last longer than
         10 s is announced first (a warning of the ``nasch.simulate`` logger).
+    update : {"parallel", "random-sequential"}
+        ``"parallel"``: R1-R4 for all cars at once (the NaSch model). ``"random-sequential"``:
+        one time step is ``N`` elementary updates, each applying R1-R4 to one car drawn
+        uniformly at random, against the current positions; ``ordering`` must be R1234, the
+        velocity of a car is the distance of its last elementary update, and the detector's
+        time headway is not defined (``None``); see ``docs/simulation.md``.
 
     Returns
     -------
@@ -204,6 +229,7 @@ def simulate(
     warmup = max(10000, 2 * params.length) if warmup is None else check_int("warmup", warmup, low=0)
     replicas = check_int("replicas", replicas, low=1)
     ordering = check_ordering(ordering)
+    update = check_update(update, ordering)
     chosen = check_observables(observables)
     correlation_range = check_int("correlation_range", correlation_range, low=0)
     cluster_size = check_int("cluster_size", cluster_size, low=1, high=5)
@@ -246,7 +272,7 @@ def simulate(
         ordering=ordering,
     )
     config = Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
-    _run(params, config, counts, warmup, steps, threads, progress)
+    _run(params, config, counts, warmup, steps, threads, progress, update)
     return SimulationResult.from_counts(
         params,
         counts,
@@ -260,6 +286,7 @@ def simulate(
         sample_every=sample_every,
         final_positions=pos.astype(np.int64),
         final_velocities=vel.astype(np.int64),
+        update=update,
     )  # fmt: skip
 
 
@@ -287,11 +314,11 @@ def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, 
     )
 
 
-def _run(params, config, counts, warmup, steps, threads, progress) -> None:
+def _run(params, config, counts, warmup, steps, threads, progress, update) -> None:
     """Run the driver: the warm-up, then the measurement, each in chunks (:func:`_paced`)."""
     import numba
 
-    rule = make_rule(params)
+    rule = make_rule(params, update)
     plan, counters = counts.plan, counts.counters
     replicas = config.pos.shape[0]
     old_threads = numba.get_num_threads()
@@ -418,8 +445,12 @@ def spacetime(
     warmup: int = 0,
     seed: int | None = None,
     init: str = "random",
+    update: str = "parallel",
 ) -> np.ndarray:
     """The space-time diagram of one ring.
+
+    ``update`` is the update scheme, as for :func:`simulate` (under random-sequential update
+    a row is the state after each whole step of ``N`` elementary updates).
 
     Returns
     -------
@@ -437,6 +468,7 @@ def spacetime(
     )
     steps = check_int("steps", steps, low=1)
     warmup = check_int("warmup", warmup, low=0)
+    update = check_update(update)
     # The diagram (int32, then its int8 copy) is steps x length cells.
     check_memory(
         f"spacetime of steps={steps} x length={params.length}", 5.0 * steps * params.length
@@ -451,7 +483,7 @@ def spacetime(
         np.full(1, -1, dtype=np.int64),
     )
     out = np.empty((steps, params.length), dtype=np.int32)
-    rule = make_rule(params)
+    rule = make_rule(params, update)
 
     def warm(t: int, n: int) -> None:
         run_spacetime(config, rule, n, out[:0])

@@ -44,6 +44,12 @@ CASES = [
     ("many-cars", "simulate", (1, 0.5), dict(length=90, cars=70, replicas=1, **TINY)),
     ("full-ring", "simulate", (2, 0.5), dict(length=9, cars=9, replicas=2, **TINY)),
     ("empty-ring", "simulate", (1, 0.5), dict(length=8, cars=0, replicas=2, **TINY)),
+    # Random-sequential update: every observable it defines, p = 1 (car choices only).
+    ("random-sequential", "simulate", (2, 0.5), dict(length=23, density=0.35, replicas=2,
+        observables=ALL, correlation_range=4, cluster_size=2, sample_every=2,
+        update="random-sequential", **TINY)),
+    ("random-sequential-p1", "spacetime", (2, 1.0), dict(length=15, cars=5, steps=6,
+        seed=3, update="random-sequential")),
     ("spacetime", "spacetime", (3, 0.4), dict(length=25, density=0.3, steps=12, warmup=5,
         seed=6)),
     ("spacetime-p1-string", "spacetime", (2, 1.0), dict(init="..1..1..1..0", steps=8)),

@@ -15,7 +15,7 @@ T = TypeVar("T")
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options that fix one ring: vmax, p, length, density or cars, init, seed."""
+    """The options that fix one ring: vmax, p, length, density or cars, init, seed, update."""
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
     parser.add_argument("--p", type=number, required=True, help="braking probability")
     parser.add_argument("--length", type=positive_int, help="ring length in cells")
@@ -29,6 +29,11 @@ def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
         "such as '..1..1..1..' (fixes length and cars)",
     )
     parser.add_argument("--seed", type=nonnegative_int, help="root seed (default: fresh entropy)")
+    parser.add_argument(
+        "--update",
+        default="parallel",
+        help="parallel (default) or random-sequential (N single-car updates per step)",
+    )
 
 
 def register(subparsers) -> None:
@@ -77,6 +82,7 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
         cars=args.cars,
         init=args.init,
         seed=args.seed,
+        update=args.update,
         **options,
     )
 

@@ -74,9 +74,11 @@ class SimulationResult(StationaryResult):
     jam_distances : Estimate
         At index ``d - 1``: fraction of distances ``d`` (cells) from a stopped car to the
         next stopped car ahead (Sec. 4.5). Sampled every ``sample_every``-th step.
-    time_headway : Estimate
+    time_headway : Estimate or None
         At index ``t - 1``: fraction of time headways of ``t`` steps between successive
         cars passing the detector bond (cell ``length - 1`` to cell 0); last bin ``>=``.
+        ``None`` under random-sequential update, where several cars can pass within one
+        step (their headway is a fraction of a step that steps cannot resolve).
     local_flow : Estimate
         Cars passing the detector bond per step.
     correlation : Estimate or None, shape (R + 1,)
@@ -90,6 +92,8 @@ class SimulationResult(StationaryResult):
         Second half minus first half of the measurement, in standard errors.
     warnings : tuple of str
     final_positions, final_velocities : ndarray of int64, shape (replicas, cars)
+    update : str
+        ``"parallel"`` or ``"random-sequential"``; in the JSON only when not parallel.
 
     References
     ----------
@@ -115,7 +119,7 @@ class SimulationResult(StationaryResult):
     g: Estimate
     velocity_distribution: Estimate
     local_flow: Estimate
-    time_headway: Estimate
+    time_headway: Estimate | None
     headway_distribution: Estimate | None
     headway_by_velocity: Estimate | None
     cluster3_occupation: dict[str, Estimate] | None
@@ -129,6 +133,7 @@ class SimulationResult(StationaryResult):
     warnings: tuple[str, ...]
     final_positions: np.ndarray = field(repr=False)
     final_velocities: np.ndarray = field(repr=False)
+    update: str = "parallel"
 
     @property
     def density(self) -> float:
@@ -184,6 +189,8 @@ class SimulationResult(StationaryResult):
             "seed": self.seed,
             "init": self.init,
             "ordering": self.ordering,
+            # Only for other updates: the JSON of parallel runs stays as it always was.
+            **({"update": self.update} if self.update != "parallel" else {}),
             "observables": list(self.observables),
             "sample_every": self.sample_every,
             "blocks": self.blocks,
@@ -193,7 +200,7 @@ class SimulationResult(StationaryResult):
             "g": self.g.to_json(),
             "velocity_distribution": self.velocity_distribution.to_json(),
             "local_flow": self.local_flow.to_json(),
-            "time_headway": _trim(self.time_headway),
+            "time_headway": None if self.time_headway is None else _trim(self.time_headway),
         }
         if self.headway_distribution is not None:
             out["headway_distribution"] = _trim(self.headway_distribution)
@@ -220,9 +227,10 @@ class SimulationResult(StationaryResult):
     @classmethod
     def from_counts(cls, params: Params, counts: Counts, **meta) -> SimulationResult:
         """Normalise the kernel's counts into estimates (see the class docstring)."""
-        return cls(
-            params=params, **meta, **_estimates(params, counts, meta["steps"], meta["replicas"])
-        )
+        out = _estimates(params, counts, meta["steps"], meta["replicas"])
+        if meta.get("update", "parallel") != "parallel":
+            out["time_headway"] = None  # not resolved by whole steps (class docstring)
+        return cls(params=params, **meta, **out)
 
 
 def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:

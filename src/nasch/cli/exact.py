@@ -31,6 +31,11 @@ def register(subparsers) -> None:
         "--initial",
         help="start configuration such as '..1..1..1' (selects the class at p=0 or p=1)",
     )
+    parser.add_argument(
+        "--update",
+        default="parallel",
+        help="parallel (default) or random-sequential (the chain of single-car updates)",
+    )
     parser.add_argument("--closed-form", action="store_true", help="vmax=1 finite-ring closed form")
     parser.add_argument(
         "--fraction", action="store_true", help="exact rationals (with --closed-form)"
@@ -56,6 +61,10 @@ def run(args: argparse.Namespace) -> int:
 
         if args.vmax != 1:
             raise ParameterError(f"--closed-form needs vmax=1, got vmax={args.vmax}")
+        if args.update != "parallel":
+            raise ParameterError(
+                f"--closed-form is the parallel update's measure, got --update {args.update}"
+            )
         result = ring_vmax1(
             p, length=args.length, cars=args.cars, fraction=args.fraction, ordering=args.ordering
         )
@@ -74,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
             ordering=args.ordering,
             initial=args.initial,
             max_states=args.max_states or DEFAULT_MAX_STATES,
+            update=args.update,
         )
     data = result.to_json()
     if args.json:

@@ -6,6 +6,10 @@ probability ``p`` (R3), independently of the others; it then moves ``w_i`` cells
 gap ``i`` becomes ``d_i + w_{i+1} - w_i``. A car with ``u_i = 0`` cannot brake further, so
 its decision is irrelevant and is not enumerated: a state with ``m`` non-zero gaps has
 ``2**m`` decision patterns (one if ``p`` is 0 or 1).
+
+The random-sequential update (:func:`successors_random_sequential`) is the chain of one
+elementary update: car ``i`` is chosen with probability ``1/N`` and R1-R4 are applied to it
+alone, ``w = u_i - brake``; gap ``i`` loses ``w``, gap ``i - 1`` gains it, ``v_i = w``.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from scipy.sparse import csgraph
 
 from ._space import SYMBOL, canonical, decode, row_keys
 
-__all__ = ["closed_classes", "successors", "transition_matrix"]
+__all__ = ["closed_classes", "successors", "successors_random_sequential", "transition_matrix"]
 
 
 def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -76,23 +80,71 @@ def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.nd
     )
 
 
+def successors_random_sequential(
+    rows: np.ndarray, vmax: int, p: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """All successors of one elementary random-sequential update (car ``i`` w.p. ``1/N``).
+
+    Returns ``source``, ``target`` and ``prob`` as :func:`successors` does, and ``moved``
+    (int64, shape (k,)): the cells the chosen car moves. Per state and car two outcomes
+    (no brake, brake; one for p in {0, 1}), a car with ``u_i = 0`` giving the same twice.
+    """
+    d, v = decode(rows, vmax)
+    n_states, n_cars = d.shape
+    u = np.minimum(np.minimum(v + 1, vmax), d)
+    outcomes = [(False, 1.0 - p), (True, p)]
+    if p in (0.0, 1.0):
+        outcomes = [(p == 1.0, 1.0)]
+    sources, targets, probs, moved = [], [], [], []
+    cars = np.arange(n_cars)
+    for i in range(n_cars):
+        for brake, weight in outcomes:
+            w = np.maximum(u[:, i] - int(brake), 0)
+            new_d = d.copy()
+            new_v = v.copy()
+            new_d[:, i] -= w
+            new_d[:, cars[i - 1]] += w  # the gap behind car i (itself for one car)
+            new_v[:, i] = w
+            sources.append(np.arange(n_states))
+            targets.append(canonical((new_d * (vmax + 1) + new_v).astype(SYMBOL)))
+            probs.append(np.full(n_states, weight / n_cars))
+            moved.append(w)
+    return (
+        np.concatenate(sources),
+        np.concatenate(targets),
+        np.concatenate(probs),
+        np.concatenate(moved).astype(np.int64),
+    )
+
+
 def transition_matrix(
-    states: np.ndarray, vmax: int, p: float, *, budget: int = 500_000
+    states: np.ndarray,
+    vmax: int,
+    p: float,
+    *,
+    budget: int = 500_000,
+    update: str = "parallel",
 ) -> sp.csr_matrix:
     """Row-stochastic sparse matrix ``T[i, j]`` = probability of state ``j`` after ``i``.
 
     ``states`` are sorted canonical rows closed under the update (every successor is among
     them); a missing successor is a programming error and raises ``RuntimeError``. States
     are processed in chunks of at most about ``budget`` successors (``2**N`` per state at
-    most), which bounds the temporary arrays.
+    most), which bounds the temporary arrays. ``update="random-sequential"``: the matrix of
+    one elementary update (:func:`successors_random_sequential`).
     """
     keys = row_keys(states)
     n = len(states)
     patterns = 1 if p in (0.0, 1.0) else 2 ** states.shape[1]
+    if update == "random-sequential":
+        patterns = 2 * states.shape[1]
     chunk = max(1, budget // patterns)
     src_all, dst_all, prob_all = [], [], []
     for start in range(0, n, chunk):
-        src, tgt, prob = successors(states[start : start + chunk], vmax, p)
+        if update == "random-sequential":
+            src, tgt, prob, _ = successors_random_sequential(states[start : start + chunk], vmax, p)
+        else:
+            src, tgt, prob = successors(states[start : start + chunk], vmax, p)
         tkeys = row_keys(tgt)
         dst = np.searchsorted(keys, tkeys)
         dst = np.minimum(dst, n - 1)

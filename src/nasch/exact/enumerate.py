@@ -16,6 +16,17 @@ the start. Then ``initial`` (a configuration string or ``(positions, velocities)
 given; the class reached from it is taken, and the stationary state is the time average
 over that orbit. Without ``initial``, or if only one class exists, the rule is the same as
 for ``0 < p < 1``: a unique class is taken, several give a ``ParameterError``.
+
+Random-sequential update
+------------------------
+``update="random-sequential"`` solves the chain of one elementary update (a car chosen with
+probability ``1/N``, R1-R4 applied to it alone; :func:`._chain.successors_random_sequential`).
+A car ahead can move after the car behind it, so the predecessor condition of the parallel
+update does not hold and all states are enumerated. The velocity of a car is the distance
+of its last elementary update. The flow is per time step of ``N`` elementary updates:
+``N`` times the mean distance of one elementary update, over ``L``. (Since
+``sum_i v_i`` is stationary, this equals ``E[sum_i v_i] / L``, the flow the stored
+velocities give; the tests check it.)
 """
 
 from __future__ import annotations
@@ -32,11 +43,20 @@ from scipy.sparse import csgraph
 from .._docstrings import fill_doc
 from ..lattice import check_configuration, gaps, parse_configuration
 from ..params import ParameterError, Params, check_bool, check_int, check_ordering
-from ._chain import closed_classes, transition_matrix
+from ._chain import closed_classes, successors_random_sequential, transition_matrix
 from ._result import ExactResult, observables
 from ._space import SYMBOL, canonical, count_sequences, enumerate_necklaces, row_keys
 
-__all__ = ["DEFAULT_MAX_STATES", "DEFAULT_MAX_TRANSITIONS", "estimate_states", "exact_stationary"]
+__all__ = [
+    "DEFAULT_MAX_STATES",
+    "DEFAULT_MAX_TRANSITIONS",
+    "UPDATES",
+    "estimate_states",
+    "exact_stationary",
+]
+
+#: Update schemes of the enumeration (the simulator's names).
+UPDATES = ("parallel", "random-sequential")
 
 #: Largest number of states (up to translation) enumerated unless the caller allows more.
 DEFAULT_MAX_STATES = 1_000_000
@@ -85,6 +105,7 @@ def exact_stationary(
     max_states: int = DEFAULT_MAX_STATES,
     max_transitions: int = DEFAULT_MAX_TRANSITIONS,
     return_distribution: bool = False,
+    update: str = "parallel",
 ) -> ExactResult:
     """Exact stationary state of a ring of ``length`` cells with ``cars`` cars.
 
@@ -106,6 +127,10 @@ def exact_stationary(
     return_distribution : bool, default False
         Put the states (symbol rows) and their stationary probabilities into ``extra``
         (keys ``"rows"``, ``"pi"``; the probability of a necklace is that of its orbit).
+    update : {"parallel", "random-sequential"}
+        The chain of one parallel update, or of one elementary random-sequential update
+        (module docstring; ordering R1234 only, all states enumerated, the flow per time
+        step of ``N`` elementary updates, ``"update"`` in ``extra`` and the JSON).
 
     Returns
     -------
@@ -133,6 +158,14 @@ def exact_stationary(
     if params.cars == 0:
         raise ParameterError("cars must be an integer >= 1 for the exact enumeration, got 0")
     include_garden_of_eden = check_bool("include_garden_of_eden", include_garden_of_eden)
+    if not isinstance(update, str) or update not in UPDATES:
+        raise ParameterError(f"update must be one of {', '.join(UPDATES)}, got {update!r}")
+    sequential = update == "random-sequential"
+    if sequential and ordering != "R1234":
+        raise ParameterError(
+            f"ordering={ordering!r} needs update='parallel' (under random-sequential update "
+            "no moment follows a common acceleration); use ordering='R1234'"
+        )
     return_distribution = check_bool("return_distribution", return_distribution)
     max_states = check_int("max_states", max_states, low=1)
     max_transitions = check_int("max_transitions", max_transitions, low=1)
@@ -140,7 +173,8 @@ def exact_stationary(
         _initial_arrays(params, initial)  # a bad start is reported before any work
     # The state count first: it is cheap, and the pattern count is slow on huge rings.
     # Cheaper still, a lower bound: every composition of the gaps gives at least one state.
-    image = not include_garden_of_eden
+    # The predecessor condition holds for the parallel update only (module docstring).
+    image = not include_garden_of_eden and not sequential
     per_car = max(params.cars, 1)
     m = params.length - params.cars
     lower = comb(m + params.cars - 1, params.cars - 1) // per_car
@@ -158,23 +192,24 @@ def exact_stationary(
             f"vmax={params.vmax}, length={params.length}, cars={params.cars}; "
             f"the limit is max_states={max_states}"
         )
-    _, n_trans = estimate_states(
-        params.vmax,
-        params.p,
-        length=params.length,
-        cars=params.cars,
-        include_garden_of_eden=include_garden_of_eden,
-    )
+    if sequential:
+        n_trans = n_states * 2 * params.cars  # two outcomes per state and chosen car
+    else:
+        _, n_trans = estimate_states(
+            params.vmax,
+            params.p,
+            length=params.length,
+            cars=params.cars,
+            include_garden_of_eden=include_garden_of_eden,
+        )
     if n_trans > max_transitions:
         raise ParameterError(
             f"state space too large: about {n_trans} transitions for vmax={params.vmax}, "
             f"length={params.length}, cars={params.cars}; "
             f"the limit is max_transitions={max_transitions}"
         )
-    rows = enumerate_necklaces(
-        params.length, params.cars, params.vmax, image=not include_garden_of_eden
-    )
-    matrix = transition_matrix(rows, params.vmax, params.p)
+    rows = enumerate_necklaces(params.length, params.cars, params.vmax, image=image)
+    matrix = transition_matrix(rows, params.vmax, params.p, update=update)
     labels, closed = closed_classes(matrix)
     taken = _choose_class(rows, matrix, labels, closed, params, initial)
     members = np.flatnonzero(labels == taken)
@@ -184,6 +219,13 @@ def exact_stationary(
     residual = max(residual, float(np.max(np.abs(matrix.T @ pi - pi))))
     obs = observables(rows[members], pi_class, params, ordering)
     extra: dict = {"closed_classes": len(closed)}
+    if sequential:
+        # Flow per time step of N elementary updates, from the moves themselves.
+        src, _, prob, moved = successors_random_sequential(rows[members], params.vmax, params.p)
+        per_update = float(np.sum(pi_class[src] * prob * moved))
+        obs["flow"] = params.cars * per_update / params.length
+        obs["mean_velocity"] = per_update
+        extra["update"] = update
     if return_distribution:
         extra.update(rows=rows, pi=pi, matrix=matrix)
     return ExactResult(

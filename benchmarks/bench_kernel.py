@@ -1,7 +1,9 @@
 """Car-updates per second of the NaSch kernel (length 10^6, vmax 5, p 0.25, c 0.2 and 0.5).
 
 Prints, per density: the bare update (R1-R4 with one fresh 32-bit random number per car and
-step, no observables) on one thread and on all threads (one replica per thread), the same
+step, no observables) on one thread and on all threads (one replica per thread), the bare
+random-sequential update on one thread (N elementary updates per step, each with one number
+for the car and one for the brake; the issue asks for 10^8 car-updates/s), the same
 with the default observables of ``nasch simulate`` (via :func:`nasch.simulate.simulate`
 with ``warmup=0``, so only measured steps are timed), and a straightforward vectorised NumPy
 implementation of the same rules with the ratio. Compilation is excluded (one untimed call
@@ -52,12 +54,12 @@ def _start(cars: int, replicas: int, seed: int = 1):
     return pos, vel, states
 
 
-def bare(cars: int, steps: int, threads: int) -> np.ndarray:
+def bare(cars: int, steps: int, threads: int, update: str = "parallel") -> np.ndarray:
     """Car-updates/s of warm-up steps (the update alone), one replica per thread."""
     numba.set_num_threads(threads)
     pos, vel, states = _start(cars, threads)
     config = Config(pos, vel, states, np.full(threads, -1, dtype=np.int64))
-    rule = make_rule(Params(vmax=VMAX, p=P, length=LENGTH, cars=cars))
+    rule = make_rule(Params(vmax=VMAX, p=P, length=LENGTH, cars=cars), update)
     idle = no_observables(threads)
 
     def go(n):
@@ -107,6 +109,7 @@ def main() -> None:
         rows = {}
         for threads in sorted({1, every}):
             rows["bare", threads] = bare(cars, args.steps, threads)
+        rows["bare random-sequential", 1] = bare(cars, args.steps, 1, "random-sequential")
         for threads in sorted({1, every}):
             rows["default observables", threads] = with_observables(cars, args.steps, threads)
         rows["NumPy baseline", 1] = numpy_baseline(cars, max(args.steps // 20, 5))

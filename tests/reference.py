@@ -66,8 +66,9 @@ def reference_random_sequential_step(
     log : list, optional
         Receives ``(car, v, headway)`` of every elementary update (``headway``: empty
         cells in front before the move).
-    threshold : int or None
-        A car brakes when its brake number is below ``threshold``; ``None``: p = 0 or 1,
+    threshold : int, sequence of int or None
+        A car brakes when its brake number is below ``threshold`` (a sequence: below
+        ``threshold[v]``, ``v`` its velocity before R1, for a braking law p_v); ``None``:
         p = 0: no brake number is drawn, no car brakes (p = 1:
         :func:`reference_random_sequential_step_fixed`).
 
@@ -100,12 +101,16 @@ def _sequential(cells, labels, vmax, draw, threshold, always, log):
                 break
         car = m >> 32
         x = int(np.flatnonzero(labels == car)[0])
-        v = min(int(cells[x]) + 1, vmax)  # R1 acceleration
+        v0 = int(cells[x])
+        v = min(v0 + 1, vmax)  # R1 acceleration
         d = 0  # headway: empty cells in front, counted literally
         while d < length - 1 and cells[(x + d + 1) % length] < 0:
             d += 1
         v = min(d, v)  # R2 braking
-        brake = draw() < threshold if threshold is not None else always
+        if threshold is None:
+            brake = always
+        else:
+            brake = draw() < (threshold if np.ndim(threshold) == 0 else threshold[v0])
         if brake:
             v = max(v - 1, 0)  # R3 randomisation
         y = (x + v) % length  # R4 driving, this car alone and at once

@@ -47,12 +47,14 @@ def _start(length, cars, vmax, seed):
     return pos, vel
 
 
-def _run_both(length, cars, vmax, p, steps, seed):
+def _run_both(length, cars, vmax, p, steps, seed, by_velocity=None):
     pos, vel = _start(length, cars, vmax, seed)
     state = seed_lanes(np.random.SeedSequence(seed))
     shadow = state.copy()
     mode = brake_mode(p)
     thresholds = np.full(vmax + 1, brake_threshold(p) if mode == MODE_RANDOM else 0, np.int64)
+    if by_velocity is not None:  # a braking law p_v: the kernel reads thresholds[v]
+        thresholds = np.array([brake_threshold(q) for q in by_velocity], dtype=np.int64)
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     cells = np.full(length, -1, dtype=np.int64)
     labels = np.full(length, -1, dtype=np.int64)
@@ -62,8 +64,9 @@ def _run_both(length, cars, vmax, p, steps, seed):
         log: list = []
         if mode == MODE_RANDOM:
             cells, labels, c_ref, m_ref = reference_random_sequential_step(
-                cells, labels, vmax, draw, int(thresholds[0]), log
-            )
+                cells, labels, vmax, draw, thresholds.tolist() if by_velocity else
+                int(thresholds[0]), log,
+            )  # fmt: skip
         else:
             cells, labels, c_ref, m_ref = reference_random_sequential_step_fixed(
                 cells, labels, vmax, draw, mode == MODE_ALWAYS, log
@@ -100,6 +103,14 @@ def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):
     for *_, log in _run_both(length, cars, vmax, p, steps=25, seed=length + cars):
         updates += len(log)
     assert updates == 25 * cars
+
+
+def test_kernel_reads_the_threshold_of_the_velocity_before_r1():
+    # A braking law p_v (here p_0 = 0.9, a slow-to-start rule, else 0.1): same kernel.
+    updates = 0
+    for *_, log in _run_both(60, 25, 3, 0.5, steps=25, seed=9, by_velocity=[0.9, 0.1, 0.1, 0.1]):
+        updates += len(log)
+    assert updates == 25 * 25
 
 
 def test_p0_and_p1_draw_no_brake_numbers():

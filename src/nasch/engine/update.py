@@ -216,6 +216,12 @@ def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, sta
     vm = np.int32(vmax)
     random = mode == MODE_RANDOM
     always = mode == MODE_ALWAYS
+    # One threshold for all velocities (NaSch): read once, so that the brake decision does
+    # not wait for the car's velocity to arrive from memory (about 10 % at 5*10^5 cars).
+    th0 = thresholds[0]
+    uniform = True
+    for v in range(thresholds.shape[0]):
+        uniform = uniform and thresholds[v] == th0
     k = BLOCK  # read index into the block of numbers; BLOCK: a fresh block is due
     crossed = 0
     moved = 0
@@ -237,7 +243,8 @@ def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, sta
             if k == BLOCK:
                 step_lanes(state, rbuf, 0)
                 k = 0
-            brake = np.int64(r32[k]) < thresholds[v0]
+            th = th0 if uniform else thresholds[v0]
+            brake = np.int64(r32[k]) < th
             k += 1
         x = dst[i]
         nxt = dst[i + 1] if i + 1 < n else dst[0]

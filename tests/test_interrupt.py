@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import nasch
+import nasch._pacing as pacing
 import nasch.simulate as sim
 from nasch.cli import main
 
@@ -26,8 +27,8 @@ SRC = str(Path(nasch.__file__).resolve().parents[1])
 @pytest.fixture
 def tiny_chunks(monkeypatch):
     """Every call of the compiled driver advances one step; returns the list of calls."""
-    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
-    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(pacing, "CHUNK_SECONDS", 0.0)
     return _count_calls(monkeypatch)
 
 
@@ -51,14 +52,14 @@ KW = dict(
 
 @pytest.mark.parametrize("replicas", [1, 3])
 def test_one_step_chunks_equal_one_call_per_phase(monkeypatch, replicas):
-    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 10**18)
-    monkeypatch.setattr(sim, "_CHUNK_SECONDS", float("inf"))
+    monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 10**18)
+    monkeypatch.setattr(pacing, "CHUNK_SECONDS", float("inf"))
     whole_calls = _count_calls(monkeypatch)
     whole = sim.simulate(3, 0.3, replicas=replicas, **KW)
     assert whole_calls == [(25, 0, 0), (0, 0, 37)]
 
-    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
-    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(pacing, "CHUNK_SECONDS", 0.0)
     calls = _count_calls(monkeypatch)
     cut = sim.simulate(3, 0.3, replicas=replicas, **KW)
     # One step per call; the last two steps of a phase are one call (a remainder of up to
@@ -73,11 +74,11 @@ def test_one_step_chunks_equal_one_call_per_phase(monkeypatch, replicas):
 
 def test_spacetime_in_chunks_equals_one_call(monkeypatch):
     kw = dict(length=50, density=0.3, steps=23, warmup=11, seed=2)
-    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 10**18)
-    monkeypatch.setattr(sim, "_CHUNK_SECONDS", float("inf"))
+    monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 10**18)
+    monkeypatch.setattr(pacing, "CHUNK_SECONDS", float("inf"))
     whole = sim.spacetime(4, 0.4, **kw)
-    monkeypatch.setattr(sim, "_FIRST_CHUNK_WORK", 1)
-    monkeypatch.setattr(sim, "_CHUNK_SECONDS", 0.0)
+    monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 1)
+    monkeypatch.setattr(pacing, "CHUNK_SECONDS", 0.0)
     calls = []
     real = sim.run_spacetime
     monkeypatch.setattr(
@@ -114,7 +115,7 @@ def test_progress_bar_advances_with_every_chunk(monkeypatch, tiny_chunks):
 
 
 def test_long_run_notice(monkeypatch, capsys, tiny_chunks):
-    monkeypatch.setattr(sim, "_LONG_RUN_SECONDS", -1.0)  # every run counts as long
+    monkeypatch.setattr(pacing, "LONG_RUN_SECONDS", -1.0)  # every run counts as long
     args = ["--vmax", "2", "--p", "0.5", "--length", "40", "--cars", "10", "--seed", "1"]
     assert main(["simulate", *args, "--steps", "9", "--warmup", "6", "--replicas", "2"]) == 0
     err = capsys.readouterr().err.splitlines()

@@ -18,20 +18,19 @@ result carries a drift check (first half of the measurement against the second, 
 errors) and a warning when it exceeds :data:`DRIFT_LIMIT`; a warning means: warm up longer.
 
 Both functions run the compiled kernel in chunks of whole steps of about 0.5 s each
-(:func:`_paced`): compiled code does not look at signals, so this bounds how long Ctrl-C
-waits. The chunks cut one sequence of steps and do not change any result.
+(:func:`nasch._pacing.paced`): compiled code does not look at signals, so this bounds how
+long Ctrl-C waits. The chunks cut one sequence of steps and do not change any result.
 """
 
 from __future__ import annotations
 
-import logging
 import numbers
-import time
 from collections.abc import Iterable
 
 import numpy as np
 
 from ._limits import check_memory
+from ._pacing import paced
 from .engine import SCHEMES, Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
@@ -322,7 +321,7 @@ def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, 
 
 
 def _run(params, config, counts, warmup, steps, threads, progress, update) -> None:
-    """Run the driver: the warm-up, then the measurement, each in chunks (:func:`_paced`)."""
+    """Run the driver: the warm-up, then the measurement, each in chunks (``paced``)."""
     import numba
 
     rule = make_rule(params, update)
@@ -339,7 +338,7 @@ def _run(params, config, counts, warmup, steps, threads, progress, update) -> No
         def measure(t: int, n: int) -> None:
             run_replicas(config, rule, plan, counters, 0, t, t + n)
 
-        _paced(
+        paced(
             [("warm-up", warmup, warm), ("measurement", steps, measure)],
             updates=replicas * params.cars,
             work=replicas * (params.cars + params.length),
@@ -347,98 +346,6 @@ def _run(params, config, counts, warmup, steps, threads, progress, update) -> No
         )
     finally:
         numba.set_num_threads(old_threads)
-
-
-#: Wall time aimed at per call of the compiled driver. Compiled code does not look at
-#: signals, so Python sees Ctrl-C only between calls: this bounds the delay of an interrupt
-#: and the time between updates of the progress bar. A call costs about half a step besides
-#: its steps (it copies the configurations in and out; 0.5 ms for four rings of 2·10^5 cars
-#: on two threads), i.e. about 0.1 % of a chunk of this length.
-_CHUNK_SECONDS = 0.5
-
-#: Work (car and cell updates per step, times steps) of the first chunk, which measures
-#: the rate: about 10^-3 s.
-_FIRST_CHUNK_WORK = 10**6
-
-#: A run estimated to take longer than this is announced first (:func:`_announce`).
-_LONG_RUN_SECONDS = 10.0
-
-_log = logging.getLogger(__name__)
-
-
-def _paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
-    """Run ``phases``, ``(name, steps, call)``, as calls ``call(t, n)`` of ``n`` whole steps.
-
-    ``call(t, n)`` advances steps ``t .. t + n - 1`` of its phase. The first call covers
-    about :data:`_FIRST_CHUNK_WORK` (``work`` per step; it also compiles the kernel if
-    needed); each later one about :data:`_CHUNK_SECONDS` at the rate the previous call
-    measured (at most 1024 times the previous size, in case a call was too short to time);
-    a remainder of up to two chunks is one call (at most about 1 s), which keeps short runs
-    at two or three calls. A new phase may cost more per step (the measurement samples
-    observables), so its first call is a quarter of the size.
-    The calls cut one sequence of steps, so the result does not depend on where they cut.
-    After the first call from the second on (the first one's time may include compiling)
-    that lasts a quarter of a chunk, long enough for the per-call cost not to matter, a run
-    expected to last longer than :data:`_LONG_RUN_SECONDS` is announced, with ``updates``
-    car-updates per step, and the progress bar starts (after the notice, so that the notice
-    does not cut through the bar's line).
-    """
-    total = sum(steps for _, steps, _ in phases)
-    size = max(1, _FIRST_CHUNK_WORK // max(1, work))
-    done = calls = 0
-    bar = None
-    timed = False
-    try:
-        for _, steps, call in phases:
-            if calls:
-                size = max(1, size // 4)
-            t = 0
-            while t < steps:
-                n = steps - t if steps - t <= 2 * size else size
-                tic = time.perf_counter()
-                call(t, n)
-                seconds = time.perf_counter() - tic
-                t += n
-                done += n
-                calls += 1
-                rate = n / max(seconds, 1e-9)  # steps per second
-                size = max(1, int(min(1024 * size, rate * _CHUNK_SECONDS)))
-                if bar is not None:
-                    bar.update(n)
-                elif not timed and calls >= 2 and seconds >= _CHUNK_SECONDS / 4:
-                    timed = True
-                    if (total - done) / rate > _LONG_RUN_SECONDS:
-                        _announce(phases, updates, rate)
-                    if progress:
-                        from tqdm import tqdm
-
-                        bar = tqdm(total=total, initial=done, unit="step", leave=False)
-    finally:
-        if bar is not None:
-            bar.close()
-
-
-def _announce(phases, updates: int, rate: float) -> None:
-    """One line: the car-updates of each phase, the time they take, the options that set them."""
-    parts = [
-        f"{name} {steps * updates:.3g} car-updates ({steps} steps x {updates})"
-        for name, steps, _ in phases
-    ]
-    seconds = sum(steps for _, steps, _ in phases) / rate
-    _log.warning(
-        "long run: %s, about %s at %.3g car-updates/s; --warmup, --steps and --length change "
-        "them (warmup, steps, length in Python)",
-        ", ".join(parts),
-        _duration(seconds),
-        rate * updates,
-    )
-
-
-def _duration(seconds: float) -> str:
-    for unit, size in (("days", 86400), ("h", 3600), ("min", 60)):
-        if seconds >= 2 * size:
-            return f"{seconds / size:.3g} {unit}"
-    return f"{seconds:.0f} s"
 
 
 def spacetime(
@@ -500,7 +407,7 @@ def spacetime(
         # included, is one step on.
         run_spacetime(config, rule, 1 if t else 0, out[t : t + n])
 
-    _paced(
+    paced(
         [("warm-up", warmup, warm), ("diagram", steps, record)],
         updates=params.cars,
         work=params.cars + params.length,

@@ -126,12 +126,15 @@ def test_nothing_is_not_available_at_tiny_but_the_documented_claims(report):
     assert (failed == "0").all(), failed[failed != "0"].to_dict()
 
 
-def test_claims_table_equals_the_recorded_one(report):
-    got = pd.read_csv(report / "claims.csv").fillna("")
+def test_claims_table_keeps_every_recorded_row(report):
+    """Every claim recorded before the restructuring is still there, in its order, with the
+    same verdict and numbers; claims added since may stand between and after them."""
+    got = pd.read_csv(report / "claims.csv").fillna("").set_index("claim")
     want = pd.read_csv(GOLDEN_TINY).fillna("")
-    assert list(got["claim"]) == list(want["claim"])
-    assert list(got["verdict"]) == list(want["verdict"])
-    assert [_round_off_masked(n) for n in got["numbers"]] == [
+    assert [c for c in got.index if c in set(want["claim"])] == list(want["claim"])
+    kept = got.loc[list(want["claim"])]
+    assert list(kept["verdict"]) == list(want["verdict"])
+    assert [_round_off_masked(n) for n in kept["numbers"]] == [
         _round_off_masked(n) for n in want["numbers"]
     ]
 

@@ -14,6 +14,7 @@ from ._claims import Claim
 from ._stages import (
     stage_claims,
     stage_figures,
+    stage_misprints,
     stage_page,
     stage_plan,
     stage_sweeps,
@@ -77,8 +78,10 @@ def reproduce(
     data, sweeps = stage_tables(plan, runs, progress=progress)
     figures = stage_figures(plan, data)
     claims = stage_claims(plan, data)
+    misprints = stage_misprints(plan)
     seconds = time.perf_counter() - start
     index = stage_page(plan, version=__version__, executor=executor, seconds=seconds,
-                       figures=figures, claims=claims, sweeps=sweeps)  # fmt: skip
+                       figures=figures, claims=claims, sweeps=sweeps,
+                       misprints=misprints)  # fmt: skip
     status = {fig.stem: fig.status for fig in figures}
     return ReportResult(index=index, claims=claims, figures=status, sweeps=sweeps, seconds=seconds)

@@ -50,6 +50,14 @@ def _figure_row(fig: Any) -> dict[str, Any]:
     return {**{k: str(_field(fig, k) or "") for k in fields}, "files": _field(fig, "files")}
 
 
+def _misprint_row(row: Mapping[str, Any]) -> dict[str, str]:
+    text = ("section", "quantity", "printed", "corrected", "check", "point", "numbers")
+    verdict = str(row.get("verdict", ""))
+    css = {"misprint": "fails", "not exact": "partly", "correct as printed": "holds"}
+    return {**{k: str(row.get(k, "")) for k in text}, "verdict": verdict,
+            "css": css.get(verdict, "na")}  # fmt: skip
+
+
 def _sweep_row(sweep: Mapping[str, Any]) -> dict[str, str]:
     text = ("name", "purpose", "parameters", "points", "cached", "computed", "failed",
             "executor", "table", "missing")  # fmt: skip
@@ -70,6 +78,7 @@ def render_index(
     claims: list[Any],
     sweeps: list[dict[str, Any]],
     files: dict[str, str],
+    misprints: list[Mapping[str, Any]] | None = None,
 ) -> str:
     """The report's HTML text.
 
@@ -87,6 +96,9 @@ def render_index(
         The rows of ``sweeps.csv``.
     files : dict
         Link text -> path of the report's other files.
+    misprints : list of dict, optional
+        The rows of ``misprints.csv`` (section "Where the printed formulas are wrong");
+        left out when ``None``.
 
     Returns
     -------
@@ -109,4 +121,5 @@ def render_index(
         figures=[_figure_row(f) for f in figures],
         sweeps=[_sweep_row(s) for s in sweeps],
         files=files,
+        misprints=None if misprints is None else [_misprint_row(m) for m in misprints],
     )

@@ -29,6 +29,7 @@ from ._data import (
 )
 from ._figures import FIGURES, FigureJob
 from ._html import render_index
+from ._misprints import Misprint, evaluate_misprints
 from ._plan import Size, SweepSpec, check_size, describe, sweep_plan
 
 __all__ = [
@@ -37,6 +38,7 @@ __all__ = [
     "SweepRun",
     "stage_claims",
     "stage_figures",
+    "stage_misprints",
     "stage_page",
     "stage_plan",
     "stage_sweeps",
@@ -44,7 +46,11 @@ __all__ = [
 ]
 
 #: Files of the report that are not figures or sweep tables (link text -> path).
-FILES = {"claims table (CSV)": "claims.csv", "sweep run times (CSV)": "sweeps.csv"}
+FILES = {
+    "claims table (CSV)": "claims.csv",
+    "misprints of the paper (CSV)": "misprints.csv",
+    "sweep run times (CSV)": "sweeps.csv",
+}
 
 
 @dataclass(frozen=True)
@@ -247,6 +253,19 @@ def stage_claims(plan: Plan, data: ReportData) -> list[Claim]:
     return claims
 
 
+def misprint_row(row: Misprint) -> dict[str, Any]:
+    """The row of ``misprints.csv`` and of the page's misprint table."""
+    return {**asdict(row), "numbers": row.numbers}
+
+
+def stage_misprints(plan: Plan) -> list[dict[str, Any]]:
+    """Evaluate the printed and corrected formulas (:mod:`._misprints`) and write
+    ``misprints.csv``; needs no sweep data."""
+    rows = [misprint_row(m) for m in evaluate_misprints()]
+    atomic_write(plan.out / "misprints.csv", _csv(pd.DataFrame(rows)))
+    return rows
+
+
 def stage_page(
     plan: Plan,
     *,
@@ -256,9 +275,11 @@ def stage_page(
     figures: list[FigureOutcome],
     claims: list[Claim],
     sweeps: list[dict[str, Any]],
+    misprints: list[dict[str, Any]] | None = None,
 ) -> Path:
-    """Write ``index.html``; returns its path."""
+    """Write ``index.html``; returns its path. ``misprints`` are the rows of
+    :func:`stage_misprints` (the section is left out when ``None``)."""
     html = render_index(version=version, size=plan.size.to_dict(), seed=plan.seed,
                         executor=executor, seconds=seconds, figures=figures, claims=claims,
-                        sweeps=sweeps, files=FILES)  # fmt: skip
+                        sweeps=sweeps, files=FILES, misprints=misprints)  # fmt: skip
     return atomic_write(plan.out / "index.html", html)

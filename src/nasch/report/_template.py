@@ -50,6 +50,24 @@ td.num{text-align:right;font-variant-numeric:tabular-nums}
 {% endfor %}
 </table>
 
+{% if misprints is not none %}
+<h2 id="misprints">Where the printed formulas are wrong</h2>
+<p>Each printed formula and its correction, evaluated now at the stated point and compared
+with a reference computed by another route; "misprint": the printed value is off the
+reference by more than the tolerance and the corrected one lies within it. Two rows are
+checks, not misprints: the two printed vmax=2 mean-field flows, and the finite-ring COMF,
+which is not the exact finite-ring result.</p>
+<table>
+<tr><th>Section</th><th>Quantity</th><th>As printed</th><th>Corrected</th><th>Check</th>
+<th>Point</th><th>Numbers</th><th>Verdict</th></tr>
+{% for m in misprints %}
+<tr class="{{ m.css }}"><td>{{ m.section }}</td><td>{{ m.quantity }}</td><td>{{ m.printed }}</td>
+<td>{{ m.corrected }}</td><td>{{ m.check }}</td><td>{{ m.point }}</td><td>{{ m.numbers }}</td>
+<td>{{ m.verdict }}</td></tr>
+{% endfor %}
+</table>
+{% endif %}
+
 <h2>Figures</h2>
 {% for fig in figures %}
 <figure id="{{ fig.stem }}">

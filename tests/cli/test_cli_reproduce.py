@@ -259,3 +259,20 @@ def test_tiny_report_on_a_local_cluster_equals_the_serial_one(report, tmp_path):
         pd.testing.assert_frame_equal(a, b, check_exact=True)
     claims = [pd.read_csv(d / "claims.csv")["verdict"] for d in (serial, out)]
     pd.testing.assert_series_equal(*claims)
+
+
+def test_misprint_section_on_the_page_and_in_its_csv(report):
+    from nasch.report._misprints import MISPRINTS
+
+    table = pd.read_csv(report / "misprints.csv")
+    assert len(table) == len(MISPRINTS)
+    assert table["verdict"].tolist().count("misprint") == 5
+    assert set(table["verdict"]) == {"misprint", "correct as printed", "not exact"}
+    html = (report / "index.html").read_text()
+    assert '<h2 id="misprints">Where the printed formulas are wrong</h2>' in html
+    assert 'href="misprints.csv"' in html
+    # Escaped: the apostrophe and the inequality of the printed jam formula's row text.
+    assert "the paper&#39;s conditional probability" in html
+    text = "".join(_page(report).text)
+    for _, row in table.iterrows():
+        assert row["printed"] in text and row["numbers"] in text

@@ -89,3 +89,54 @@ def test_a_solver_that_does_not_converge_is_one_line_and_exit_1(monkeypatch, cap
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1 and "Traceback" not in err
     assert "did not converge" in err
+
+
+def test_exact_correlations_only_when_asked(capsys):
+    argv = ("exact", "--vmax", "1", "--p", "0.5", "--density", "0.2")
+    data = _run(capsys, *argv)
+    assert "correlation" not in data and "correlation_length" not in data
+    plain = set(data)
+    data = _run(capsys, *argv, "--correlation-range", "6")
+    assert set(data) - plain == {"correlation", "correlation_length"}
+
+
+@pytest.mark.parametrize(("p", "c"), [(0.5, 0.2), (0.25, 0.5), (0.75, 0.7), (0.1, 0.4)])
+def test_exact_correlations_against_the_closed_form(capsys, p, c):
+    # Closed form of the Markov measure: C(r) = c d mu^r with mu = 1 - y/(c d), y = P(1,0)
+    # from q y^2 - y + c d = 0, and xi = -1/ln|mu|; computed here from the quadratic.
+    q, d = 1 - p, 1 - c
+    y = (1 - np.sqrt(1 - 4 * q * c * d)) / (2 * q)
+    mu = 1 - y / (c * d)
+    data = _run(
+        capsys, "exact", "--vmax", "1", "--p", str(p), "--density", str(c),
+        "--correlation-range", "12",
+    )  # fmt: skip
+    assert len(data["correlation"]) == 13
+    assert np.max(np.abs(np.array(data["correlation"]) - c * d * mu ** np.arange(13))) < 1e-13
+    assert data["correlation_length"] == pytest.approx(-1 / np.log(abs(mu)), rel=1e-12)
+
+
+def test_exact_correlations_lists_range_zero_and_the_infinite_length(capsys):
+    data = _run(
+        capsys, "exact", "--vmax", "1", "--p", "0.5", "--density", "0.2,0.5",
+        "--correlation-range", "0",
+    )  # fmt: skip
+    assert [len(r["correlation"]) for r in data] == [1, 1]
+    assert [r["correlation"][0] for r in data] == pytest.approx([0.16, 0.25], abs=1e-15)
+    # p = 0, c = 1/2: cars and gaps alternate, C(r) = (-1)^r / 4 and xi is infinite (null).
+    data = _run(
+        capsys, "exact", "--vmax", "1", "--p", "0", "--density", "0.5",
+        "--correlation-range", "3",
+    )  # fmt: skip
+    assert data["correlation_length"] is None
+    assert data["correlation"] == pytest.approx([0.25, -0.25, 0.25, -0.25], abs=1e-15)
+    assert main(["theory", "exact", "--vmax", "1", "--p", "0.5", "--density", "0.2,0.5",
+                 "--correlation-range", "2"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "xi=0.426953" in out and "xi=0.567296" in out
+
+
+def test_correlation_range_is_for_exact_only(capsys):
+    argv = ["theory", "mf", "--vmax", "1", "--p", "0.5", "--density", "0.2"]
+    assert main([*argv, "--correlation-range", "3"]) == 2
+    assert "only to method exact" in capsys.readouterr().err

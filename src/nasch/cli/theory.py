@@ -5,8 +5,10 @@ from __future__ import annotations
 import argparse
 import inspect
 
+import numpy as np
+
 from ..params import ParameterError
-from ._common import number, parse_densities, positive_int, print_json
+from ._common import nonnegative_int, number, parse_densities, positive_int, print_json
 
 #: Command-line method names, in the order of the paper.
 CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
@@ -28,6 +30,15 @@ def register(subparsers) -> None:
     parser.add_argument("--density", required=True, help="density, list a,b,c or range a:b:step")
     parser.add_argument("--n", type=positive_int, help="cluster size (method cluster only)")
     parser.add_argument("--ordering", help="R1234 or R2341 (default: the method's own)")
+    parser.add_argument(
+        "--correlation-range",
+        type=nonnegative_int,
+        metavar="R",
+        help=(
+            "method exact only: also print correlation_length and the connected density "
+            "correlation C(r) = <n_j n_(j+r)> - c^2, r = 0..R, as correlation"
+        ),
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(func=run)
 
@@ -46,11 +57,17 @@ def run(args: argparse.Namespace) -> int:
         options["n"] = args.n
     if args.ordering is not None:
         options["ordering"] = args.ordering
+    if args.correlation_range is not None and args.method != "exact":
+        raise ParameterError(f"correlation-range applies only to method exact, not {args.method}")
     single = len(densities) == 1 and "," not in args.density and ":" not in args.density
     results = func(args.vmax, args.p, densities[0] if single else densities, **options)
     records = [results] if single else results
+    rows = [r.to_json() for r in records]
+    if args.correlation_range is not None:
+        for row, r in zip(rows, records, strict=True):
+            row.update(_correlations(r.p, r.density, args.correlation_range))
     if args.json:
-        print_json(records[0].to_json() if single else [r.to_json() for r in records])
+        print_json(rows[0] if single else rows)
         return 0
     vmax = records[0].vmax
     head = ["density", "flow"] + [f"g{a}" for a in range(vmax + 1)]
@@ -62,4 +79,27 @@ def run(args: argparse.Namespace) -> int:
         row += [f"{x:10.6f}" for x in r.g]
         row += [f"{r.residual:10.1e}", f"{r.iterations:10d}", f"{r.seconds:10.4f}"]
         print("  ".join(row))
+    if args.correlation_range is not None:
+        print("correlation C(r), r = 0..R, and correlation_length xi")
+        for row in rows:
+            values = " ".join(f"{x:.6g}" for x in row["correlation"])
+            xi = row["correlation_length"]
+            print(f"{row['density']:10.4f}  xi={'inf' if xi is None else f'{xi:.6g}'}  {values}")
     return 0
+
+
+def _correlations(p: float, density: float, reach: int) -> dict:
+    """``correlation_length`` and ``correlation`` (C(r), r = 0..reach) of the exact vmax=1
+    measure, under the names the simulation's JSON uses.
+
+    ``correlation_length`` is ``None`` (JSON null) where it is infinite: at p = 0, c = 1/2
+    the measure alternates car and gap, so ``C(r) = (-1)^r / 4`` never decays.
+    """
+    from ..theory import correlation_function, correlation_length
+
+    connected = correlation_function(p, density, np.arange(reach + 1)) - density * density
+    xi = float(correlation_length(p, density))
+    return {
+        "correlation_length": xi if np.isfinite(xi) else None,
+        "correlation": [float(x) for x in np.atleast_1d(connected)],
+    }

@@ -151,3 +151,19 @@ def test_edges_orderings_and_errors():
         correlation_function(0.5, 0.3, -1)
     with pytest.raises(ParameterError, match="distance"):
         correlation_function(0.5, 0.3, 5, length=5)
+
+
+def test_transfer_matrix_needs_the_fugacity_away_from_half_filling():
+    # xi from lambda_-/lambda_+ of P~(z): right at z = (1 - c)/c, wrong at z = 1 unless c = 1/2
+    # (the numbers quoted in docs/simulation.md).
+    def xi_at(p, c, z):
+        pair = pair_probabilities(p, c)
+        rz = np.sqrt(z)
+        t = np.array([[pair["00"], rz * pair["01"]], [rz * pair["10"], z * pair["11"]]])
+        small, large = sorted(np.linalg.eigvalsh(t), key=abs)
+        return 1 / np.log(abs(large / small))
+
+    assert abs(xi_at(0.5, 0.2, 4.0) - correlation_length(0.5, 0.2)) < 1e-12
+    assert round(correlation_length(0.5, 0.2), 3) == 0.427
+    assert round(xi_at(0.5, 0.2, 1.0), 3) == 0.296
+    assert abs(xi_at(0.5, 0.5, 1.0) - correlation_length(0.5, 0.5)) < 1e-12

@@ -18,6 +18,7 @@ from .._io import atomic_write
 from ..figures import save_figure
 from ..sweeps import run_sweep
 from ._claims import Claim, evaluate_claims
+from ._claims_p1 import p1_vmax1_exhaustive
 from ._data import (
     ReportData,
     goe_table,
@@ -180,6 +181,7 @@ def _extras(data: ReportData, progress: bool) -> None:
         "goe": goe_table,
         "p1_exhaustive": lambda: p1_exhaustive(data.size),
         "xi_theory": xi_theory,
+        "p1_vmax1_exhaustive": lambda: p1_vmax1_exhaustive(data.size),
     }
     for name, job in jobs.items():
         try:

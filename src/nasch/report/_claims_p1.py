@@ -1,0 +1,102 @@
+"""Sec. 5.2: at p = 1 the metastable states of vmax > 1 do not exist for vmax = 1.
+
+Checked by exhaustion, as the report does for vmax = 2 (:func:`._data.p1_exhaustive`): every
+configuration (cells and velocities) of every small ring, with every number of cars, is run
+at p = 1, and the stationary flows reached are collected per ring. A metastable branch would
+show as two flows on one ring (one start keeps moving, another has stopped). The same rings at
+vmax = 2 with c <= 1/3 are the contrast, where the state ``..1..1..`` keeps its flow.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pandas as pd
+
+from ._compare import FAILS, HOLDS, Claim, fmt
+from ._data import ReportData
+from ._plan import Size
+
+__all__ = ["P1_VMAX1_MAX_LENGTH", "c_p1_vmax1_no_metastable", "p1_vmax1_exhaustive"]
+
+#: Largest ring per report size: sum_L 3^L configurations at vmax = 1, about 90 us each
+#: (0.1 s at tiny, 1 s at quick, 9 s at full).
+P1_VMAX1_MAX_LENGTH = {"tiny": 6, "quick": 8, "full": 10}
+
+#: Contrast rings at vmax = 2 (length, cars) with c <= 1/3, where a moving state exists.
+P1_CONTRAST = ((6, 2), (7, 2))
+
+
+def _stationary_flows(vmax: int, length: int, cars: int) -> np.ndarray:
+    """The flow reached from every configuration of the ring at p = 1: after ``length``
+    steps (enough: the dynamics is deterministic and the flow only falls), over ``length``
+    steps."""
+    from ..lattice import format_configuration
+    from ..simulate import spacetime
+
+    flows = []
+    for cells in itertools.combinations(range(length), cars):
+        for vel in itertools.product(range(vmax + 1), repeat=cars):
+            cfg = format_configuration(np.array(cells), np.array(vel), length)
+            grid = np.asarray(spacetime(vmax, 1.0, init=cfg, steps=length, warmup=length, seed=0))
+            flows.append(np.where(grid > 0, grid, 0).sum() / grid.size)
+    return np.asarray(flows)
+
+
+def p1_vmax1_exhaustive(size: Size) -> pd.DataFrame:
+    """Stationary flows at p = 1 from every configuration of the rings ``L <= L_max``
+    (:data:`P1_VMAX1_MAX_LENGTH`, all ``N = 1..L``) at vmax = 1, and of the contrast rings
+    :data:`P1_CONTRAST` at vmax = 2.
+
+    Returns
+    -------
+    DataFrame
+        One row per ring: ``vmax``, ``length``, ``cars``, ``density``, ``configurations``,
+        ``flows`` (the distinct stationary flows, rounded to 1e-12, ``;``-separated),
+        ``max_flow``.
+    """
+    max_length = P1_VMAX1_MAX_LENGTH.get(size.name, P1_VMAX1_MAX_LENGTH["quick"])
+    rings = [(1, length, cars) for length in range(2, max_length + 1)
+             for cars in range(1, length + 1)]  # fmt: skip
+    rings += [(2, length, cars) for length, cars in P1_CONTRAST]
+    rows = []
+    for vmax, length, cars in rings:
+        flows = _stationary_flows(vmax, length, cars)
+        distinct = np.unique(np.round(flows, 12))
+        rows.append({"vmax": vmax, "length": length, "cars": cars, "density": cars / length,
+                     "configurations": flows.size, "flows": ";".join(f"{f:g}" for f in distinct),
+                     "max_flow": float(flows.max())})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def c_p1_vmax1_no_metastable(data: ReportData) -> Claim:
+    table = data.extra("p1_vmax1_exhaustive")
+    v1, v2 = table[table["vmax"] == 1], table[table["vmax"] == 2]
+    several = v1[v1["flows"].str.contains(";")]
+    # Rings of equal density (L=4 N=2, L=6 N=3, ...) must agree too: f is a function of c.
+    per_density = v1.groupby(v1["density"].round(12))["flows"].nunique()
+    one_flow = several.empty and bool((per_density == 1).all())
+    contrast = v2[v2["flows"].str.contains(";")]
+    numbers = (
+        f"vmax=1: {len(v1)} rings, {int(v1['configurations'].sum())} configurations; "
+        f"rings with more than one stationary flow: {len(several)}; densities with more "
+        f"than one: {int((per_density > 1).sum())} of {len(per_density)}"
+        + (" (" + ", ".join(f"L={r.length} N={r.cars}: {r.flows}"
+                            for r in several.itertuples()) + ")" if len(several) else "")
+        + f"; stationary flow at every density: {'; '.join(sorted(set(v1['flows'])))} "
+        f"(max {fmt(v1['max_flow'].max())}); vmax=2 for contrast: "
+        + ", ".join(f"L={r.length} N={r.cars}: flows {r.flows.replace(';', ', ')} "
+                    f"from {r.configurations} configurations" for r in v2.itertuples())
+    )  # fmt: skip
+    return Claim(
+        "5.2",
+        "p=1: the metastable states do not exist for vmax=1 (the stationary flow does not "
+        "depend on the start)",
+        "flow after L steps, averaged over L steps, from every configuration (cells and "
+        f"velocities 0..vmax) of every ring L = 2..{int(v1['length'].max())}, N = 1..L at "
+        "vmax=1, p=1; criterion: one stationary flow per ring and per density (a metastable "
+        "branch is a second one); vmax=2 rings with c <= 1/3 as contrast, where it must show",
+        numbers,
+        HOLDS if one_flow and len(contrast) == len(v2) else FAILS,
+    )

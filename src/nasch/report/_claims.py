@@ -34,6 +34,7 @@ from ._claims_micro import (
     c_xi_law,
     c_xi_max_half,
 )
+from ._claims_p0 import c_p0_structures
 from ._claims_p1 import c_p1_vmax1_no_metastable
 from ._claims_small_p import (
     c_comf_g,
@@ -77,6 +78,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("5.2", "p=1, c>1/3: vanishing flow", c_p1_vanishing),
     ("3.4 (Fig. 11)", "Garden-of-Eden states", c_goe),
     ("5.2", "p=1: no metastable states for vmax=1", c_p1_vmax1_no_metastable),
+    ("5.4", "p=0: three stable structures", c_p0_structures),
 ]
 
 

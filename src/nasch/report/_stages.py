@@ -18,6 +18,7 @@ from .._io import atomic_write
 from ..figures import save_figure
 from ..sweeps import run_sweep
 from ._claims import Claim, evaluate_claims
+from ._claims_p0 import p0_structures
 from ._claims_p1 import p1_vmax1_exhaustive
 from ._data import (
     ReportData,
@@ -182,6 +183,7 @@ def _extras(data: ReportData, progress: bool) -> None:
         "p1_exhaustive": lambda: p1_exhaustive(data.size),
         "xi_theory": xi_theory,
         "p1_vmax1_exhaustive": lambda: p1_vmax1_exhaustive(data.size),
+        "p0_structures": lambda: p0_structures(data.size, data.seed),
     }
     for name, job in jobs.items():
         try:

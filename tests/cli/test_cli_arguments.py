@@ -19,6 +19,7 @@ ZERO_ALLOWED = {
     ("simulate", "--warmup"),
     ("simulate", "--cars"),
     ("simulate", "--correlation-range"),
+    ("theory", "--correlation-range"),
     ("spacetime", "--seed"),
     ("spacetime", "--warmup"),
     ("spacetime", "--cars"),

@@ -115,6 +115,40 @@ SPACETIME_P = (0.0, 0.1, 0.5, 0.75, 1.0)
 SPACETIME_VMAX, SPACETIME_DENSITY = 2, 0.3
 P0_VMAX = 5
 JAM = dict(vmax=2, p=0.75, density=0.2)
+#: Parallel vs random-sequential update (Secs. 3.1, 3.4, 4.1): vmax = 1 and 2 at p = 1/2.
+UPDATE_VMAX, UPDATE_P = (1, 2), 0.5
+#: Their theory curves: c = 0, 1 and every multiple of 0.005 that is not one of 0.025 (160
+#: more), so that no theory point repeats one of another sweep (whose densities are multiples
+#: of 0.025 at every size).
+UPDATE_THEORY = tuple(round(k / 200, 10) for k in range(201) if k % 5 or k in (0, 200))
+#: Their simulation densities, taken from the theory grid (each claim compares at equal
+#: densities), with c L an integer at every size's ring length (a multiple of 200).
+UPDATE_DENSITIES = {
+    "tiny": (0.11, 0.31, 0.49, 0.69, 0.89),
+    "quick": tuple(round(0.06 + 0.1 * k, 10) for k in range(10)),
+    "full": tuple(round(0.03 + 0.05 * k, 10) for k in range(20)),
+}
+
+
+#: Replicas of these simulations: their claims test exactness point by point in standard
+#: errors, and an error estimated from 4 replicas (3 degrees of freedom) exceeds 4 s.e. with
+#: 3 % chance per point; from 16, with 0.1 %. The measured steps shrink to keep the cost.
+UPDATE_REPLICAS = 16
+
+
+def _update_sweep(s: Size) -> list[Point]:
+    """Both updates at ``UPDATE_VMAX``, flow only; MF at both, exact and pMF at vmax = 1."""
+    dens = list(UPDATE_DENSITIES.get(s.name, UPDATE_DENSITIES["quick"]))
+    grid_ = list(UPDATE_THEORY)
+    steps = max(s.steps * s.replicas // UPDATE_REPLICAS, 1000)
+    mc = dict(observables=("flow",), replicas=UPDATE_REPLICAS, steps=steps)
+    # Parallel points leave ``update`` out (the default), as every other sweep does.
+    return (
+        _sim(s, list(UPDATE_VMAX), UPDATE_P, dens, **mc)
+        + _sim(s, list(UPDATE_VMAX), UPDATE_P, dens, **mc, update="random-sequential")
+        + grid("mf", list(UPDATE_VMAX), UPDATE_P, grid_)
+        + grid(["exact", "pmf"], 1, UPDATE_P, grid_)
+    )
 
 
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
@@ -181,6 +215,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "xi_vmax1",
             "Sec. 4.3: correlation length at c=1/2",
             _sim(s, 1, list(s.xi_p), 0.5, observables=(*OBSERVABLES, "correlation")),
+        ),
+        SweepSpec(
+            "update",
+            "Secs. 3.1, 3.4, 4.1: parallel vs random-sequential update (vmax=1, 2)",
+            _update_sweep(s),
         ),
     ]
 

@@ -24,7 +24,19 @@ __all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result", "safe_evaluate"]
 #: Entries kept of a headway or jam-size distribution (the paper's figures show n <= 20).
 MAX_ARRAY = 64
 
-_SIM_OPTIONS = ("length", "cars", "steps", "warmup", "replicas", "init", "ordering", "observables")
+# ``update`` is given only where it is not parallel (simulate's default), so that the keys of
+# parallel points, and with them the caches written before the option existed, stay valid.
+_SIM_OPTIONS = (
+    "length",
+    "cars",
+    "steps",
+    "warmup",
+    "replicas",
+    "init",
+    "ordering",
+    "observables",
+    "update",
+)
 
 
 def _plain(x: Any) -> Any:
@@ -97,8 +109,8 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     """Compute one point and return its flattened result.
 
     ``kind == "simulate"``: :func:`nasch.simulate.simulate` with the point's options
-    (``length``, ``steps``, ``warmup``, ``replicas``, ``init``, ``ordering``, ...) and the
-    point's ``seed``. Any other kind: the theory method of that name
+    (``length``, ``steps``, ``warmup``, ``replicas``, ``init``, ``ordering``, ``update``, ...)
+    and the point's ``seed``. Any other kind: the theory method of that name
     (:func:`nasch.theory.get_method`) with the point's options as keywords (``n``,
     ``ordering``, ...); ``seed`` is not used. Inside a sweep task that holds several points
     of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called

@@ -12,6 +12,7 @@ from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fi
 from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
+from .update import fig_update
 
 __all__ = [
     "OCCUPATIONS",
@@ -29,6 +30,7 @@ __all__ = [
     "fig_p0",
     "fig_p1",
     "fig_spacetime",
+    "fig_update",
     "image_formats",
     "label",
     "new_figure",

@@ -159,6 +159,11 @@ def _jams(d: ReportData):
     return F.fig_jam_sizes(t), _csv(t, JAM_SIZE)
 
 
+def _update(d: ReportData):
+    t = _kinds(d.table("update"), "simulate", "exact", "mf")
+    return F.fig_update(t), _csv(t, "flow", "update", "length")
+
+
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
               "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
@@ -193,4 +198,9 @@ FIGURES = [
     FigureJob("sec44_jams", "Sec. 4.4", f"Jam-size distribution C_n at vmax={JAM['vmax']}, "
               f"p={JAM['p']}, c={JAM['density']}: simulation, COMF, cluster approximations.",
               _jams),
+    FigureJob("sec31_update", "Secs. 3.1, 3.4", "Parallel vs random-sequential update, p=0.5: "
+              "simulation under both (bullets: parallel, squares: random-sequential), MF "
+              "(broken) and, for vmax=1, the exact parallel flow Eq. (v1flow) = pMF (full); "
+              "for vmax=1 MF is the exact random-sequential flow.", _update,
+              ("update", ("exact", "mf"))),
 ]  # fmt: skip

@@ -41,6 +41,7 @@ from ._claims_small_p import (
     c_p75_clustering,
     c_small_p_exact,
 )
+from ._claims_update import c_update_mf_vmax2, c_update_vmax1
 from ._compare import Claim
 from ._data import ReportData
 
@@ -75,6 +76,12 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("5.2", "p=1 metastable state ..1..1..1..", c_p1_metastable),
     ("5.2", "p=1, c>1/3: vanishing flow", c_p1_vanishing),
     ("3.4 (Fig. 11)", "Garden-of-Eden states", c_goe),
+    (
+        "3.1, 3.4, 4.1",
+        "vmax=1: MF exact under random-sequential, pMF under parallel update",
+        c_update_vmax1,
+    ),
+    ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
 ]
 
 

@@ -43,6 +43,7 @@ from ._claims_small_p import (
     c_p75_clustering,
     c_small_p_exact,
 )
+from ._claims_update import c_update_mf_vmax2, c_update_vmax1
 from ._compare import Claim
 from ._data import ReportData
 
@@ -79,6 +80,12 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("3.4 (Fig. 11)", "Garden-of-Eden states", c_goe),
     ("5.2", "p=1: no metastable states for vmax=1", c_p1_vmax1_no_metastable),
     ("5.4", "p=0: three stable structures", c_p0_structures),
+    (
+        "3.1, 3.4, 4.1",
+        "vmax=1: MF exact under random-sequential, pMF under parallel update",
+        c_update_vmax1,
+    ),
+    ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
 ]
 
 

@@ -13,7 +13,9 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write", "default_file_mode"]
+from .params import ParameterError
+
+__all__ = ["atomic_write", "check_output_dir", "check_output_file", "default_file_mode"]
 
 
 def default_file_mode() -> int:
@@ -54,3 +56,59 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+# Output paths are checked before any computation, so a bad one costs nothing and
+# leaves nothing behind: one line (CLI: exit code 2) instead of a traceback after the work.
+
+
+def check_output_file(option: str, text: str, suffixes: tuple[str, ...] | None = None) -> Path:
+    """The file ``text`` given for ``option``, if it can be written; else a ParameterError.
+
+    ``suffixes`` (lower case, with the dot): the file name must end in one of them. The
+    file's directory may be missing (the writer creates it).
+    """
+    path = _given(option, text)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        shown = ", ".join(suffixes)
+        raise ParameterError(f"{option} must end in one of {shown}, got {text!r}")
+    if path.is_dir():
+        raise ParameterError(f"{option} must be a file, got the directory {text!r}")
+    _check_creatable(option, text, path.parent)
+    return path
+
+
+def check_output_dir(option: str, text: str) -> Path:
+    """The directory ``text`` given for ``option``, if it is one or can be created."""
+    path = _given(option, text)
+    if path.exists() and not path.is_dir():
+        raise ParameterError(f"{option} must be a directory, got the file {text!r}")
+    _check_creatable(option, text, path)
+    return path
+
+
+def _given(option: str, text: str) -> Path:
+    # Path("") is ".": an empty argument (an unset shell variable) would write here.
+    if not text.strip():
+        raise ParameterError(f"{option} must be a path, got {text!r}")
+    return Path(text)
+
+
+def _check_creatable(option: str, text: str, directory: Path) -> None:
+    """``directory`` exists and is writable, or can be made in its nearest existing parent."""
+    base = directory.absolute()
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ParameterError(f"{option} {text!r} cannot be written: {str(base)!r} is a file")
+    # os.access trusts permission bits, which root ignores while /proc or a read-only mount
+    # still refuse: creating (and removing at once) a file is the one honest test.
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".nasch-write-check.", dir=base)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ParameterError(
+            f"{option} {text!r} cannot be written: no new file in {str(base)!r} ({reason})"
+        ) from None
+    os.close(fd)
+    os.unlink(probe)

@@ -252,3 +252,24 @@ def test_stage_page_renders_the_stages_outcome(tmp_path):
     html = index.read_text()
     assert index == tmp_path / "index.html"
     assert "a claim" in html and "not available: why" in html and 'id="f"' in html
+
+
+@pytest.mark.parametrize("bad", ["", "  "])
+def test_reproduce_refuses_an_empty_out_before_anything_runs(bad, tmp_path, monkeypatch):
+    from nasch.params import ParameterError
+    from nasch.report import reproduce
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ParameterError, match="out must be a path"):
+        reproduce(bad, size="tiny", client="serial", progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_reproduce_refuses_a_file_as_out(tmp_path):
+    from nasch.params import ParameterError
+    from nasch.report import reproduce
+
+    (tmp_path / "f").write_text("mine")
+    with pytest.raises(ParameterError, match="must be a directory"):
+        reproduce(tmp_path / "f", size="tiny", client="serial", progress=False)
+    assert (tmp_path / "f").read_text() == "mine"

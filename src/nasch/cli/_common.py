@@ -5,14 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._io import check_output_dir, check_output_file
 from .._limits import MAX_DENSITIES, check_count
 from ..params import ParameterError
 
@@ -114,59 +112,3 @@ def positive_int(text: str) -> int:
 def nonnegative_int(text: str) -> int:
     """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
     return _integer(text, 0, "an integer >= 0")
-
-
-# Output paths are checked before anything is computed, so a bad one costs nothing and
-# leaves nothing behind: one line, exit code 2, instead of a traceback after the work.
-
-
-def check_output_file(option: str, text: str, suffixes: tuple[str, ...] | None = None) -> Path:
-    """The file ``text`` given for ``option``, if it can be written; else a ParameterError.
-
-    ``suffixes`` (lower case, with the dot): the file name must end in one of them. The
-    file's directory may be missing (the writer creates it).
-    """
-    path = _given(option, text)
-    if suffixes is not None and path.suffix.lower() not in suffixes:
-        shown = ", ".join(suffixes)
-        raise ParameterError(f"{option} must end in one of {shown}, got {text!r}")
-    if path.is_dir():
-        raise ParameterError(f"{option} must be a file, got the directory {text!r}")
-    _check_creatable(option, text, path.parent)
-    return path
-
-
-def check_output_dir(option: str, text: str) -> Path:
-    """The directory ``text`` given for ``option``, if it is one or can be created."""
-    path = _given(option, text)
-    if path.exists() and not path.is_dir():
-        raise ParameterError(f"{option} must be a directory, got the file {text!r}")
-    _check_creatable(option, text, path)
-    return path
-
-
-def _given(option: str, text: str) -> Path:
-    # Path("") is ".": an empty argument (an unset shell variable) would write here.
-    if not text.strip():
-        raise ParameterError(f"{option} must be a path, got {text!r}")
-    return Path(text)
-
-
-def _check_creatable(option: str, text: str, directory: Path) -> None:
-    """``directory`` exists and is writable, or can be made in its nearest existing parent."""
-    base = directory.absolute()
-    while not base.exists() and base != base.parent:
-        base = base.parent
-    if not base.is_dir():
-        raise ParameterError(f"{option} {text!r} cannot be written: {str(base)!r} is a file")
-    # os.access trusts permission bits, which root ignores while /proc or a read-only mount
-    # still refuse: creating (and removing at once) a file is the one honest test.
-    try:
-        fd, probe = tempfile.mkstemp(prefix=".nasch-write-check.", dir=base)
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        raise ParameterError(
-            f"{option} {text!r} cannot be written: no new file in {str(base)!r} ({reason})"
-        ) from None
-    os.close(fd)
-    os.unlink(probe)

@@ -7,6 +7,7 @@ data of its own; :func:`nasch.report.reproduce` is their composition. Every file
 
 from __future__ import annotations
 
+import os
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -14,7 +15,7 @@ from typing import Any
 
 import pandas as pd
 
-from .._io import atomic_write
+from .._io import atomic_write, check_output_dir
 from ..figures import save_figure
 from ..sweeps import run_sweep
 from ._claims import Claim, evaluate_claims
@@ -116,7 +117,8 @@ def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     Parameters
     ----------
     out : path
-        Report directory (not created here).
+        Report directory (not created here; checked: an empty path, a file or an unwritable
+        place is a :class:`~nasch.params.ParameterError` before anything runs).
     size : str or Size
         ``"tiny"``, ``"quick"``, ``"full"`` or a :class:`Size`.
     seed : int
@@ -127,7 +129,8 @@ def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     Plan
     """
     spec_size = check_size(size)
-    return Plan(out=Path(out), size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
+    out = check_output_dir("out", os.fspath(out))
+    return Plan(out=out, size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
 
 
 def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[SweepRun]:

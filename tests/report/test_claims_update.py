@@ -101,9 +101,11 @@ def test_vmax2_claim_needs_mf_off_under_both_updates():
     assert claim.verdict == "partly" and "random-sequential" in claim.numbers
 
 
-def test_claims_are_the_last_rows_and_not_available_without_their_sweep():
-    assert [f for *_, f in CLAIMS[-2:]] == [c_update_vmax1, c_update_mf_vmax2]
-    rows = evaluate_claims(ReportData(size=SIZES["tiny"], seed=0))[-2:]
+def test_claims_are_listed_and_not_available_without_their_sweep():
+    funcs = [f for *_, f in CLAIMS]
+    at = funcs.index(c_update_vmax1)
+    assert funcs[at : at + 2] == [c_update_vmax1, c_update_mf_vmax2]
+    rows = evaluate_claims(ReportData(size=SIZES["tiny"], seed=0))[at : at + 2]
     assert all(r.verdict == "not available: sweep update did not run" for r in rows)
     no_rs = _table()
     no_rs = no_rs[no_rs["update"].isna() | (no_rs["kind"] != "simulate")].drop(columns="update")

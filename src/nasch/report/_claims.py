@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ._claims_accuracy import c_comf_accuracy_between
 from ._claims_fd import (
     c_cluster_convergence,
     c_comf_between,
@@ -86,6 +87,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
         c_update_vmax1,
     ),
     ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
+    ("4.1", "COMF's accuracy between the 2- and 3-cluster ones", c_comf_accuracy_between),
 ]
 
 

@@ -121,3 +121,18 @@ def _sequential(cells, labels, vmax, draw, threshold, always, log):
         if log is not None:
             log.append((car, v, d))
     return cells, labels, crossed, moved
+
+
+def ring_gaps(pos: np.ndarray, length: int) -> np.ndarray:
+    """Empty cells in front of each car, car ``i + 1`` (cyclically) ahead of car ``i``."""
+    gap = (np.roll(pos, -1) - pos - 1) % length
+    if pos.size == 1:
+        gap[:] = length - 1
+    return gap
+
+
+def assert_valid_configuration(pos: np.ndarray, vel: np.ndarray, cars: int, vmax: int) -> None:
+    """The invariants of every update: cars conserved, one car per cell, 0 <= v <= vmax."""
+    assert pos.size == cars  # car count conserved
+    assert np.unique(pos).size == cars  # exclusion
+    assert np.all((vel >= 0) & (vel <= vmax))

@@ -24,7 +24,7 @@ from nasch.engine.update import (
     step,
 )
 from nasch.params import Params
-from reference import reference_step
+from reference import assert_valid_configuration, reference_step, ring_gaps
 
 MASK = 2**64 - 1
 
@@ -156,14 +156,9 @@ def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):
 def test_one_update_invariants(length, fill, vmax, p, seed):
     cars = round(fill * length)
     for old_pos, _, pos, vel in _run_both(length, cars, vmax, p, steps=3, seed=seed):
-        assert pos.size == cars  # car count conserved
-        assert np.unique(pos).size == cars  # exclusion
-        assert np.all((vel >= 0) & (vel <= vmax))
+        assert_valid_configuration(pos, vel, cars, vmax)
         if cars:
-            gap = (np.roll(old_pos, -1) - old_pos - 1) % length
-            if cars == 1:
-                gap[:] = length - 1
-            assert np.all(vel <= gap)  # never farther than the headway
+            assert np.all(vel <= ring_gaps(old_pos, length))  # never farther than the headway
             # No overtaking: the cyclic order of the cars by cell is unchanged.
             before = np.argsort(old_pos, kind="stable")
             after = np.argsort(pos, kind="stable")

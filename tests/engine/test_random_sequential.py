@@ -21,7 +21,12 @@ from nasch.engine.update import (
 )
 from nasch.params import ParameterError, Params
 from nasch.simulate import simulate, spacetime
-from reference import reference_random_sequential_step, reference_random_sequential_step_fixed
+from reference import (
+    assert_valid_configuration,
+    reference_random_sequential_step,
+    reference_random_sequential_step_fixed,
+    ring_gaps,
+)
 
 
 class _Stream:
@@ -144,13 +149,9 @@ def test_p0_and_p1_draw_no_brake_numbers():
 def test_one_step_invariants(length, fill, vmax, p, seed):
     cars = round(fill * length)
     for _, pos, vel, log in _run_both(length, cars, vmax, p, steps=3, seed=seed):
-        assert pos.size == cars  # car count conserved
-        assert np.unique(pos).size == cars  # exclusion
-        assert np.all((vel >= 0) & (vel <= vmax))
+        assert_valid_configuration(pos, vel, cars, vmax)
         if cars:
-            gap = (np.roll(pos, -1) - pos - 1) % length
-            if cars == 1:
-                gap[:] = length - 1
+            gap = ring_gaps(pos, length)
             # No overtaking: going round from car 0 the cars come in index order, i.e. the
             # forward distances from each car to the next wind around the ring exactly once.
             assert int(np.sum(gap + 1)) == length

@@ -29,18 +29,19 @@ METHODS = {
 }
 
 
-def _draw(data, top: int):
+def _solve(name: str, data):
+    """``(vmax, c, result)`` of method ``name`` at a drawn (vmax, p, c)."""
+    func, top = METHODS[name]
     vmax = data.draw(st.integers(1, top), label="vmax")
-    return vmax, data.draw(P, label="p"), data.draw(DENSITY, label="density")
+    p, c = data.draw(P, label="p"), data.draw(DENSITY, label="density")
+    return vmax, c, func(vmax, p, c)
 
 
 @pytest.mark.parametrize("name", METHODS)
 @settings(max_examples=12)
 @given(data=st.data())
 def test_moves_and_velocities_are_distributions_with_the_flow(name, data):
-    func, top = METHODS[name]
-    vmax, p, c = _draw(data, top)
-    r = func(vmax, p, c)
+    vmax, c, r = _solve(name, data)
     assert r.g.shape == (vmax + 1,) and np.all(r.g >= -1e-15)
     assert abs(r.g.sum() - 1.0) < 1e-12  # sum_alpha g_alpha = 1
     assert abs(np.arange(vmax + 1) @ r.g - r.flow / c) < 1e-10  # sum_alpha alpha g_alpha = f/c
@@ -52,9 +53,8 @@ def test_moves_and_velocities_are_distributions_with_the_flow(name, data):
 @settings(max_examples=12)
 @given(data=st.data())
 def test_headways_sum_to_one_with_mean_one_over_density_minus_one(name, data):
-    func, top = METHODS[name]
-    vmax, p, c = _draw(data, top)
-    gaps = func(vmax, p, c).headway_distribution
+    _, c, r = _solve(name, data)
+    gaps = r.headway_distribution
     assert abs(gaps.sum() - 1.0) < 1e-11
     # Each car owns its cell and the empty cells in front: mean headway 1/c - 1.
     assert abs(np.arange(gaps.size) @ gaps - (1.0 / c - 1.0)) < 1e-9 / c
@@ -64,9 +64,7 @@ def test_headways_sum_to_one_with_mean_one_over_density_minus_one(name, data):
 @settings(max_examples=12)
 @given(data=st.data())
 def test_three_cell_occupations_are_consistent_with_the_pairs(name, data):
-    func, top = METHODS[name]
-    vmax, p, c = _draw(data, top)
-    r = func(vmax, p, c)
+    _, c, r = _solve(name, data)
     occ = np.array([r.cluster3_occupation[f"{a}{b}{e}"] for a in (0, 1) for b in (0, 1)
                     for e in (0, 1)]).reshape(2, 2, 2)  # fmt: skip
     assert np.all(occ >= -1e-15) and abs(occ.sum() - 1.0) < 1e-12

@@ -47,8 +47,9 @@ def draw_spacetime(ax, diagram: np.ndarray, *, vmax: int) -> None:
         interpolation="nearest",
         aspect="auto",
     )
-    # Cells and steps are whole numbers: no tick at 2.5 on a short diagram.
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    # Cells and steps are whole numbers: no tick at 2.5 on a short diagram. Few cell ticks:
+    # the report puts five narrow panels side by side.
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, integer=True))
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("cell")
     ax.set_ylabel("time step")

@@ -11,6 +11,8 @@ import pandas as pd
 
 from .. import figures as F
 from .._results import column
+from ._claims_p_to_1 import SWEEP as P_TO_1_SWEEP
+from ._claims_p_to_1 import deviations as p_to_1_deviations
 from ._data import GOE_CONFIG, ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX
 
@@ -164,6 +166,12 @@ def _update(d: ReportData):
     return F.fig_update(t), _csv(t, "flow", "update", "length")
 
 
+def _p_to_1(d: ReportData):
+    # The claim's own numbers: the figure draws exactly what the row states.
+    dev = p_to_1_deviations(d.table(P_TO_1_SWEEP))
+    return F.fig_p_to_1(dev), dev
+
+
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
               "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
@@ -203,4 +211,9 @@ FIGURES = [
               "(broken) and, for vmax=1, the exact parallel flow Eq. (v1flow) = pMF (full); "
               "for vmax=1 MF is the exact random-sequential flow.", _update,
               ("update", ("exact", "mf"))),
+    FigureJob("sec53_p_to_1", "Sec. 5.3", "p → 1, vmax=2: largest relative deviation from the "
+              "simulation over the sweep's densities, of the n-cluster flows (left: vs n, one "
+              "line per p; open diamonds: COMF) and vs 1-p (right, one line per n); bands: "
+              "below the simulation's resolution (4 s.e.), where a deviation is not resolved.",
+              _p_to_1, ("vmax2_p_to_1", ("cluster", "comf"))),
 ]  # fmt: skip

@@ -151,6 +151,40 @@ def _update_sweep(s: Size) -> list[Point]:
     )
 
 
+#: Sec. 5.3, p -> 1: does the n-cluster approximation become exact? vmax = 2 at these p.
+P_TO_1_P = (0.75, 0.9, 0.95, 0.99)
+#: Its densities: where |f_n - f_sim| is largest for n >= 5 (c ~ 0.2 at p <= 0.9, c ~ 0.5 at
+#: p >= 0.95) and one in between; off the 0.025 grid of the other sweeps, so that no theory
+#: point at p = 0.75 repeats one of the sweep vmax2_p0.75.
+P_TO_1_DENSITIES = {"tiny": (0.22, 0.48), "default": (0.22, 0.34, 0.48)}
+#: Its simulations, per size: long rings and many measured steps, since the effect is a
+#: relative flow difference of ~1e-2 at n = 8 and the flow near p = 1 is small (0.004 at
+#: p = 0.99, c = 0.48). The warm-up is 200/(1 - p) steps at p = 0.99 at least: from a
+#: random start the flow at p = 0.99 is still 0.8 % low after 5000 steps, while the drift
+#: check (first half against second half of the measurement) passes; after 20000 steps it
+#: agrees with 100000 and 300000 within the errors. Cluster sizes: n = 7 and 8 cost seconds
+#: per density near p = 1, so they are computed at the full size only.
+P_TO_1_SIM = {
+    "tiny": dict(length=1000, warmup=2000, steps=2000, replicas=4),
+    "quick": dict(length=10000, warmup=20000, steps=10000, replicas=8),
+    "full": dict(length=20000, warmup=50000, steps=100000, replicas=16),
+}
+P_TO_1_CLUSTERS = {"tiny": (1, 2, 3), "quick": tuple(range(1, 7)), "full": tuple(range(1, 9))}
+
+
+def _p_to_1_sweep(s: Size) -> list[Point]:
+    """Simulations (flow only), COMF and the n-cluster flows at vmax = 2, p -> 1."""
+    dens = list(P_TO_1_DENSITIES.get(s.name, P_TO_1_DENSITIES["default"]))
+    sim = P_TO_1_SIM.get(s.name, P_TO_1_SIM["full"])
+    ns = P_TO_1_CLUSTERS.get(s.name, P_TO_1_CLUSTERS["full"])
+    ps = list(P_TO_1_P)
+    return (
+        grid("simulate", 2, ps, dens, observables=("flow",), **sim)
+        + grid("comf", 2, ps, dens)
+        + [pt for p in ps for pt in _cluster(2, p, dens, ns)]
+    )
+
+
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
     """Every sweep of the report at ``size``, in the order they run."""
     s = check_size(size)
@@ -220,6 +254,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "update",
             "Secs. 3.1, 3.4, 4.1: parallel vs random-sequential update (vmax=1, 2)",
             _update_sweep(s),
+        ),
+        SweepSpec(
+            "vmax2_p_to_1",
+            "Sec. 5.3: p -> 1, n-cluster (n <= 8) and COMF against long simulations",
+            _p_to_1_sweep(s),
         ),
     ]
 

@@ -160,7 +160,9 @@ def test_sizes_and_plan():
         keys = [pt.key for s in plan for pt in s.points]
         assert len(keys) == len(set(keys)), f"duplicate points in {name}"
         assert 0.2 in SIZES[name].densities() and 0.5 in SIZES[name].densities()
-    sims = [pt for s in sweep_plan("quick") for pt in s.points if pt.kind == "simulate"]
+    # The p -> 1 sweep sizes its own rings: its claim needs ~1e-4 relative errors.
+    sims = [pt for s in sweep_plan("quick") if s.name != "vmax2_p_to_1" for pt in s.points
+            if pt.kind == "simulate"]  # fmt: skip
     assert all(pt.option("length") == SIZES["quick"].length for pt in sims)
     slow = [pt for pt in sims if pt.p <= 0.01]
     assert slow and all(pt.option("warmup") == SIZES["quick"].slow_warmup for pt in slow)

@@ -30,13 +30,15 @@ def fig_p_to_1(dev: pd.DataFrame) -> Figure:
     ps = sorted(set(dev["p"]))
     ns = sorted(set(cl["n"].dropna().astype(int)))
     x_comf = (max(ns) if ns else 0) + 1.5
+    # The bands start at one common floor, the bottom of both panels.
+    floor = float(np.nanmin(dev["resolution"])) / 3
     for k, p in enumerate(ps):
         color = _P_COLORS[k % len(_P_COLORS)]
         rows = cl[cl["p"] == p].sort_values("n")
         left.plot(rows["n"], rows["rel_dev"], "o-", color=color, ms=4, label=f"$p={p:g}$")
         res = float(dev[dev["p"] == p]["resolution"].max())
         if np.isfinite(res) and ns:
-            left.fill_between([min(ns) - 0.3, x_comf + 0.3], res / 100, res, color=color,
+            left.fill_between([min(ns) - 0.3, x_comf + 0.3], floor, res, color=color,
                               alpha=0.12, lw=0)  # fmt: skip
         c = comf[comf["p"] == p]
         if not c.empty:
@@ -44,6 +46,7 @@ def fig_p_to_1(dev: pd.DataFrame) -> Figure:
     left.plot([], [], "D", color="gray", mfc="none", label="COMF")
     left.fill_between([], [], [], color="gray", alpha=0.25, label="below resolution (4 s.e.)")
     left.set_yscale("log")
+    left.set_ylim(bottom=floor)
     left.set_xticks([*ns, x_comf], [*map(str, ns), "COMF"])
     left.set_xlabel("cluster size $n$")
     left.set_ylabel(r"$|f - f_{sim}| / f_{sim}$ (max over $c$)")
@@ -60,9 +63,10 @@ def fig_p_to_1(dev: pd.DataFrame) -> Figure:
         c = comf.sort_values("p")
         right.plot(1 - c["p"], c["rel_dev"], "D--", color="tab:purple", mfc="none", label="COMF")
     res = dev.groupby("p")["resolution"].max().reindex(ps).to_numpy(float)
-    right.fill_between(x, res / 100, res, color="gray", alpha=0.25, lw=0)
+    right.fill_between(x, floor, res, color="gray", alpha=0.25, lw=0)
     right.set_xscale("log")
     right.set_yscale("log")
+    right.set_ylim(bottom=floor)
     right.set_xlabel("$1 - p$")
     right.set_ylabel(r"$|f - f_{sim}| / f_{sim}$ (max over $c$)")
     right.set_title("deviation vs $1-p$")

@@ -46,6 +46,7 @@ from ._claims_small_p import (
     c_small_p_exact,
 )
 from ._claims_update import c_update_mf_vmax2, c_update_vmax1
+from ._claims_xi import c_xi_sim_vmax1, c_xi_vmax
 from ._compare import Claim
 from ._data import ReportData
 
@@ -90,6 +91,8 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
     ("4.1", "COMF's accuracy between the 2- and 3-cluster ones", c_comf_accuracy_between),
     ("4.4", "m-cluster jam sizes: maximum at n <= m, exponential beyond", c_mcluster_jams),
+    ("4.3", "ξ(c=1/2) ∝ p^(-1/2) from simulation (vmax=1)", c_xi_sim_vmax1),
+    ("4.3", "ξ ∝ p^(-1/2) at c=1/(vmax+1) for vmax=2, 5", c_xi_vmax),
 ]
 
 

@@ -60,7 +60,17 @@ def _flow_of(result: Any) -> float:
 def report_point(point: Point, seed: int) -> dict[str, Any]:
     """The report's point function: :func:`~nasch.sweeps.safe_evaluate`, plus the kind
     ``"deterministic"`` (the flow of the p = 0 limit, Sec. 5.1, or of the p = 1 metastable
-    branch, Sec. 5.2). A failure becomes an ``error`` row."""
+    branch, Sec. 5.2), and the correlation-length groups of Sec. 4.3 (``_xi.py``). A failure
+    becomes an ``error`` row."""
+    from ._plan import XI_KIND
+
+    if point.kind == XI_KIND:
+        from ._xi import xi_point
+
+        try:
+            return xi_point(point, seed)
+        except Exception as exc:
+            return {"error": f"{type(exc).__name__}: {exc}"}
     if point.kind != "deterministic":
         return safe_evaluate(point, seed)
     try:

@@ -12,7 +12,7 @@ import pandas as pd
 from .. import figures as F
 from .._results import column
 from ._data import GOE_CONFIG, ReportData
-from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX
+from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX, XI_VMAX
 
 if TYPE_CHECKING:
     # matplotlib is imported by nasch.figures only; here it is just a type name.
@@ -153,6 +153,20 @@ def _xi(d: ReportData):
     return F.fig_correlation_length(th, sim), data
 
 
+def _xi_vmax(d: ReportData):
+    from ._data import xi_theory
+    from ._xi import xi_fits, xi_rows
+
+    sim = pd.concat([xi_rows(d, v) for v in XI_VMAX], ignore_index=True)
+    sim = sim[["kind", "vmax", "p", "density", "xi", "xi_stderr", "relaxed", "drift_flow"]]
+    # The exact curve on its own fine grid (200 points), independent of the simulated p.
+    exact = xi_theory(np.geomspace(sim["p"].min() / 2, 0.9, 200)).rename(columns={XI: "xi"})
+    fits = xi_fits(d, XI_VMAX)
+    data = pd.concat([sim, exact.assign(kind="exact", vmax=1, density=0.5),
+                      fits.assign(kind="fit")], ignore_index=True)  # fmt: skip
+    return F.fig_xi_vmax(sim, fits, exact), data
+
+
 def _jams(d: ReportData):
     t = F.select(d.table("vmax2_p0.75"), density=JAM["density"])
     t = t[t["kind"].isin(["simulate", "comf", "cluster"])]
@@ -203,4 +217,10 @@ FIGURES = [
               "(broken) and, for vmax=1, the exact parallel flow Eq. (v1flow) = pMF (full); "
               "for vmax=1 MF is the exact random-sequential flow.", _update,
               ("update", ("exact", "mf"))),
+    FigureJob("sec43_xi_vmax", "Sec. 4.3", "Correlation length at c=1/(vmax+1) for vmax=1, 2, 5: "
+              "simulation (markers, ±1 s.e.; open: failed the drift check), weighted power-law "
+              "fits over p ≤ 0.02 (broken) and the exact vmax=1 result (full). vmax > 1: ξ "
+              "is the decay of the peaks C(k(vmax+1)), the period of the small-p order; at "
+              "large p, where that order is gone, the number no longer measures a decay "
+              "(vmax=5, p ≥ 0.2).", _xi_vmax),
 ]  # fmt: skip

@@ -9,7 +9,18 @@ import numpy as np
 from ..params import ParameterError
 from ..sweeps import Point, grid
 
-__all__ = ["SIZES", "Size", "SweepSpec", "check_size", "describe", "sweep_plan"]
+__all__ = [
+    "SIZES",
+    "XI_KIND",
+    "XI_RUNS",
+    "Size",
+    "SweepSpec",
+    "XiRun",
+    "check_size",
+    "describe",
+    "sweep_plan",
+    "xi_points",
+]
 
 
 @dataclass(frozen=True)
@@ -151,6 +162,65 @@ def _update_sweep(s: Size) -> list[Point]:
     )
 
 
+#: Point kind of the correlation-length runs at c = 1/(vmax+1) (the report's point function
+#: runs ``groups`` independent simulations and fits the envelope of C(r); ``_xi.py``).
+XI_KIND = "xi_envelope"
+#: Maximum velocities of Sec. 4.3's "same behaviour at c = 1/(vmax+1)" (1: the exact case).
+XI_VMAX = (1, 2, 5)
+
+
+@dataclass(frozen=True)
+class XiRun:
+    """Effort of the correlation-length runs at one size (Sec. 4.3).
+
+    ``groups`` independent simulations of ``replicas`` rings each per point: their mean C(r)
+    are the samples of the jackknife error of xi. ``length`` is a multiple of 6, so that
+    c L is an integer at c = 1/2, 1/3 and 1/6. ``warmup`` at p <= 0.02, where the ordered
+    domains relax slowly, else ``fast_warmup``. The rings are long for a reason: at vmax = 1,
+    c = 1/2, p = 0.005 (xi = 7.06) the simulated xi exceeds the exact one by 1.3 % on 1200
+    cells, 0.2 % on 2400 and 0.03 % on 4800 (a finite-ring effect far above O(1/L)); a
+    longer ring with fewer steps costs the same and has the same statistical error.
+    """
+
+    p: tuple[float, ...]
+    length: int
+    groups: int
+    replicas: int
+    steps: int
+    warmup: int
+    fast_warmup: int
+
+    def correlation_range(self, p: float) -> int:
+        """About four correlation lengths of vmax = 5 (measured xi ~ 3 p^(-1/2)), at most
+        half the ring."""
+        return int(min(self.length // 2, np.ceil(12.0 / np.sqrt(p))))
+
+
+XI_RUNS = {
+    "tiny": XiRun((0.01, 0.02, 0.05, 0.2), length=600, groups=4, replicas=4, steps=1000,
+                  warmup=3000, fast_warmup=1000),
+    "quick": XiRun((0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5), length=2400, groups=6, replicas=4,
+                   steps=5000, warmup=10000, fast_warmup=4000),
+    "full": XiRun((0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5), length=4800, groups=8,
+                  replicas=4, steps=10000, warmup=30000, fast_warmup=10000),
+}  # fmt: skip
+
+
+def xi_points(s: Size) -> list[Point]:
+    """The correlation-length points: vmax in ``XI_VMAX`` at c = 1/(vmax+1), p in the size's
+    :class:`XiRun` grid."""
+    run = XI_RUNS.get(s.name, XI_RUNS["quick"])
+    return [
+        Point(XI_KIND, vmax, p, 1.0 / (vmax + 1), dict(
+            length=run.length, groups=run.groups, replicas=run.replicas, steps=run.steps,
+            warmup=run.warmup if p <= 0.02 else run.fast_warmup,
+            correlation_range=run.correlation_range(p),
+        ))
+        for vmax in XI_VMAX
+        for p in run.p
+    ]  # fmt: skip
+
+
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
     """Every sweep of the report at ``size``, in the order they run."""
     s = check_size(size)
@@ -221,6 +291,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "Secs. 3.1, 3.4, 4.1: parallel vs random-sequential update (vmax=1, 2)",
             _update_sweep(s),
         ),
+        SweepSpec(
+            "xi_vmax",
+            "Sec. 4.3: correlation length at c=1/(vmax+1), vmax=1, 2, 5, small p",
+            xi_points(s),
+        ),
     ]
 
 
@@ -237,10 +312,10 @@ def describe(points: list[Point]) -> str:
         "p " + ",".join(f"{q:g}" for q in sorted({pt.p for pt in points})),
         f"{len(dens)} densities {dens[0]:g}..{dens[-1]:g}",
     ]
-    sims = [pt for pt in points if pt.kind == "simulate"]
+    sims = [pt for pt in points if pt.kind in ("simulate", XI_KIND)]
     if sims:
         opts = {k: sorted({str(pt.option(k)) for pt in sims}) for k in
-                ("length", "warmup", "steps", "replicas", "init")}  # fmt: skip
+                ("length", "warmup", "steps", "replicas", "groups", "init")}  # fmt: skip
         parts.append("simulation " + ", ".join(
             f"{k}={'/'.join(v)}" for k, v in opts.items() if v != ["None"]))  # fmt: skip
     return "; ".join(parts)

@@ -1,0 +1,181 @@
+"""Sec. 4.3's correlation length at c = 1/(vmax+1): the report's point of that kind, the
+table the claims and the figure read, and the weighted log-log slope.
+
+A point runs ``groups`` independent simulations (seeds spawned from the point's seed); the
+groups' mean C(r) are the samples of both estimators: the package's fit of ln|C(r)| over
+every r (:func:`nasch.observables.correlation_length`, right for vmax = 1, where |C(r)| is
+one exponential) and the envelope of the peaks C(k (vmax+1)) (right for every vmax;
+:func:`nasch.observables.envelope.envelope_correlation_length`). Both errors are jackknife
+over the groups.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .._results import column
+from ..figures import select
+from ..sweeps import Point
+from ._data import ReportData
+from ._plan import XI_KIND
+
+__all__ = [
+    "XI_ENV",
+    "XI_FIT_PMAX",
+    "Slope",
+    "fit_rows",
+    "loglog_slope",
+    "weighted_slope",
+    "xi_point",
+    "xi_rows",
+]
+
+XI = column("correlation_length")
+#: Column of the envelope estimate (``_stderr`` beside it) and of its fit range.
+XI_ENV = "xi_envelope"
+#: The fit range of the slopes: p <= 0.02, where the exact vmax = 1 local slope
+#: d ln xi / d ln p = -sqrt(p) / (2 (1 - p) artanh sqrt(p)) is within 0.007 of -1/2.
+XI_FIT_PMAX = 0.02
+
+
+def xi_point(point: Point, seed: int) -> dict[str, Any]:
+    """The row of one :data:`~nasch.report._plan.XI_KIND` point (see the module docstring):
+    flow, both correlation lengths with errors, the envelope's fit range ``xi_envelope_r``,
+    and ``drift_flow``, the group drift of largest magnitude (a point relaxed only if every
+    group did)."""
+    from ..observables import correlation_length
+    from ..observables.envelope import envelope_correlation_length
+    from ..simulate import simulate
+
+    opts = dict(point.options)
+    groups = int(opts.pop("groups"))
+    children = np.random.SeedSequence(seed).spawn(groups)
+    corr, flows, drifts, warnings = [], [], [], []
+    for child in children:
+        res = simulate(
+            point.vmax, point.p, density=point.density, seed=child,
+            observables=["flow", "correlation"], **opts,
+        )  # fmt: skip
+        corr.append(np.asarray(res.correlation.value, float))
+        flows.append(float(res.flow.value))
+        drifts.append(float(res.drift["flow"]))
+        warnings += list(res.warnings)
+    corr = np.asarray(corr)
+    env, last = envelope_correlation_length(corr, point.vmax + 1)
+    pkg = correlation_length(corr)
+    worst = drifts[int(np.nanargmax(np.abs(drifts)))] if np.isfinite(drifts).any() else np.nan
+    row = {
+        "flow": float(np.mean(flows)),
+        "flow_stderr": float(np.std(flows, ddof=1) / np.sqrt(groups)),
+        XI: float(pkg.value),
+        f"{XI}_stderr": float(pkg.stderr),
+        XI_ENV: float(env.value),
+        f"{XI_ENV}_stderr": float(env.stderr),
+        f"{XI_ENV}_r": last,
+        "drift_flow": float(worst),
+        "density_used": round(point.density * point.option("length")) / point.option("length"),
+    }
+    if warnings:
+        row["warnings"] = "; ".join(dict.fromkeys(warnings))
+    return row
+
+
+@dataclass(frozen=True)
+class Slope:
+    """A weighted least-squares line ``y = intercept + slope x``: the slope, its standard
+    error from the given point errors, chi^2 and the degrees of freedom."""
+
+    slope: float
+    stderr: float
+    chi2: float
+    dof: int
+    intercept: float
+
+
+def weighted_slope(x, y, sigma) -> Slope:
+    """Weighted least-squares slope of ``y`` against ``x`` with known errors ``sigma``.
+
+    The standard error is ``sqrt((X^T W X)^-1)_11`` with ``W = diag(sigma^-2)``: it comes
+    from the points' errors alone (not scaled by chi^2, which is reported beside it, so that
+    a poor fit shows as a large chi^2/dof rather than a larger error bar).
+
+    Examples
+    --------
+    >>> s = weighted_slope([0.0, 1.0, 2.0], [1.0, 0.5, 0.0], [0.1, 0.1, 0.1])
+    >>> round(s.slope, 12), round(s.stderr, 6), s.dof
+    (-0.5, 0.070711, 1)
+    """
+    x, y, sigma = (np.asarray(a, dtype=float) for a in (x, y, sigma))
+    if x.size < 2 or np.ptp(x) == 0:
+        raise ValueError("a slope needs two distinct x values")
+    if not np.all(np.isfinite(sigma) & (sigma > 0)):
+        raise ValueError("every point needs a positive finite error")
+    w = sigma**-2
+    sw, sx, sy = w.sum(), (w * x).sum(), (w * y).sum()
+    sxx, sxy = (w * x * x).sum(), (w * x * y).sum()
+    det = sw * sxx - sx**2
+    slope = (sw * sxy - sx * sy) / det
+    intercept = (sy - slope * sx) / sw
+    chi2 = float((w * (y - intercept - slope * x) ** 2).sum())
+    return Slope(float(slope), float(np.sqrt(sw / det)), chi2, int(x.size - 2), float(intercept))
+
+
+def xi_rows(data: ReportData, vmax: int) -> pd.DataFrame:
+    """The rows of the ``xi_vmax`` sweep at ``vmax``, sorted by p, with ``relaxed`` (every
+    group's flow drift within the drift limit) and ``xi``/``xi_stderr``: the envelope
+    estimate for vmax > 1; for vmax = 1 the package's fit over every r, whose |C(r)| is one
+    exponential there (the envelope uses only even r and loses p = 0.5, where C(4) is not
+    resolved)."""
+    from ..observables.result import DRIFT_LIMIT
+
+    t = select(data.table("xi_vmax"), kind=XI_KIND, vmax=vmax).sort_values("p")
+    if t.empty:
+        raise LookupError(f"no correlation-length points at vmax={vmax}")
+    stem = XI if vmax == 1 else XI_ENV
+    t = t.assign(
+        xi=t[stem],
+        xi_stderr=t[f"{stem}_stderr"],
+        relaxed=np.abs(t["drift_flow"].to_numpy(float)) <= DRIFT_LIMIT,
+    )
+    return t.reset_index(drop=True)
+
+
+def fit_rows(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows a slope is fitted to: p <= :data:`XI_FIT_PMAX`, relaxed, with a finite
+    positive xi and error."""
+    ok = (
+        (rows["p"] <= XI_FIT_PMAX + 1e-12)
+        & rows["relaxed"]
+        & np.isfinite(rows["xi"])
+        & (rows["xi"] > 0)
+        & np.isfinite(rows["xi_stderr"])
+        & (rows["xi_stderr"] > 0)
+    )
+    return rows[ok]
+
+
+def loglog_slope(rows: pd.DataFrame) -> Slope:
+    """Weighted slope of ln xi against ln p over ``rows`` (error of ln xi: se / xi)."""
+    return weighted_slope(np.log(rows["p"]), np.log(rows["xi"]), rows["xi_stderr"] / rows["xi"])
+
+
+def xi_fits(data: ReportData, vmaxes=(1, 2, 5)) -> pd.DataFrame:
+    """One row per vmax with points in the fit range: the fitted slope, its error, chi^2/dof,
+    intercept and the fit range ``p_min..p_max`` (vmax without two such points left out)."""
+    out = []
+    for vmax in vmaxes:
+        try:
+            rows = fit_rows(xi_rows(data, vmax))
+        except LookupError:
+            continue
+        if rows["p"].nunique() < 2:
+            continue
+        s = loglog_slope(rows)
+        out.append(dict(vmax=vmax, slope=s.slope, stderr=s.stderr, chi2=s.chi2, dof=s.dof,
+                        intercept=s.intercept, p_min=rows["p"].min(), p_max=rows["p"].max(),
+                        points=len(rows)))  # fmt: skip
+    return pd.DataFrame(out)

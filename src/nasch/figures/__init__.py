@@ -14,6 +14,7 @@ from .p_to_1 import fig_p_to_1
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
 from .update import fig_update
+from .xi import fig_xi_vmax
 
 __all__ = [
     "OCCUPATIONS",
@@ -33,6 +34,7 @@ __all__ = [
     "fig_p_to_1",
     "fig_spacetime",
     "fig_update",
+    "fig_xi_vmax",
     "image_formats",
     "label",
     "new_figure",

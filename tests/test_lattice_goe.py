@@ -71,7 +71,7 @@ def test_predecessor_test_equals_exhaustive_image(vmax, p, decisions):
 
 def test_paper_examples():
     assert not has_predecessor("01.", vmax=1)  # the cell behind a v=1 car must be empty
-    assert not has_predecessor("0.2", vmax=2, ring=False)  # Fig. 11
+    assert not has_predecessor("0.2", vmax=2, ring=False)  # Fig. 5
     assert has_predecessor("..1..1..1..", vmax=2, p=1.0)  # the p=1 metastable state
 
 

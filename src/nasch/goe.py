@@ -13,7 +13,7 @@ predecessor exists iff, for every car whose car ahead is known, some previous ve
 
 So for ``0 < p < 1`` the minimal forbidden local patterns are "a car, ``d`` empty cells, a car
 with velocity ``> d``" (for vmax=1: ``(0,1)`` and ``(1,1)``, Sec. 3.4 of the paper; for vmax=2
-additionally ``x2`` and ``x.2``, Fig. 11). The exhaustive check against all configurations of
+additionally ``x2`` and ``x.2``, Fig. 5). The exhaustive check against all configurations of
 small rings is in the tests and in :mod:`nasch.exact`.
 """
 
@@ -68,7 +68,7 @@ def has_predecessor(
     --------
     >>> has_predecessor("..1..1..1..", vmax=2)
     True
-    >>> has_predecessor("0.2", vmax=2, ring=False)   # Fig. 11: the cars would have collided
+    >>> has_predecessor("0.2", vmax=2, ring=False)   # Fig. 5: the cars would have collided
     False
     """
     vmax = check_vmax(vmax)

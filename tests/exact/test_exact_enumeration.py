@@ -187,7 +187,7 @@ def test_deterministic_limits_depend_on_the_start():
         r = exact_stationary(2, 0.0, length=length, cars=cars, initial=start)
         c = cars / length
         assert abs(r.flow - min(2 * c, 1 - c)) < 1e-14
-    # A Garden-of-Eden start ("0.2" of Fig. 11) is first updated once.
+    # A Garden-of-Eden start ("0.2" of Fig. 5) is first updated once.
     r = exact_stationary(2, 0.0, length=8, cars=2, initial="0.2.....")
     assert abs(r.flow - 0.5) < 1e-14
 

@@ -89,6 +89,6 @@ def test_minimal_patterns_are_the_closed_description_and_reproduce_the_counts(vm
 def test_paper_patterns():
     # Sec. 3.4: for vmax=1 the cell behind a car with velocity 1 must be empty.
     assert forbidden_patterns(1, 0.5) == ["01", "11"]
-    # Fig. 11: "0.2" for vmax=2, and the car directly behind a moving car.
+    # Fig. 5: "0.2" for vmax=2, and the car directly behind a moving car.
     found = forbidden_patterns(2, 0.5)
     assert "0.2" in found and "02" in found and "0..2" not in found

@@ -81,8 +81,8 @@ def test_distributions():
     assert len(F.fig6_headways(left, right).axes) == 2
     fig = F.fig8_g(_table("simulate", "comf"))
     assert sum("COMF" in x for x in _lines(fig)) == 3
-    fig = F.fig9_p3(_table("simulate", "cluster3"), title="Fig. 10")
-    assert len(fig.axes) == 6 and "Fig. 10" in fig._suptitle.get_text()
+    fig = F.fig9_p3(_table("simulate", "cluster3"), title="Fig. 11")
+    assert len(fig.axes) == 6 and "Fig. 11" in fig._suptitle.get_text()
     fig = F.fig_jam_sizes(_table("simulate", "comf", "cluster2").query("density == 0.5"))
     assert {"COMF", "2-cluster"} <= set(_lines(fig))
     assert fig.axes[0].get_yscale() == "log"

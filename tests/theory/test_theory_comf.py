@@ -167,7 +167,7 @@ def test_comf_and_pmf_against_monte_carlo_vmax2():
     for c in (0.15, 0.25):
         mc = simulate(2, 0.1, length=2000, density=c, steps=10000, replicas=4, seed=2).flow
         assert abs(comf(2, 0.1, c).flow - mc.value) < 0.01 * mc.value + 4 * mc.stderr
-    # ... but overestimates g_1 at intermediate density (Fig. 13, Sec. 5.4: ".1.1.1." too
+    # ... but overestimates g_1 at intermediate density (Fig. 9, Sec. 5.4: ".1.1.1." too
     # heavy); measured c = 0.4: COMF 0.461, simulation 0.3556(5).
     mc = simulate(2, 0.1, length=2000, density=0.4, steps=10000, replicas=4, seed=3).g
     assert comf(2, 0.1, 0.4).g[1] > mc.value[1] + 0.05

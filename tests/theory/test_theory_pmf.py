@@ -61,7 +61,7 @@ def test_goe_patterns_are_exactly_the_unreachable_rings(vmax, max_length):
 
 def test_goe_patterns_as_windows_agree_with_has_predecessor():
     assert goe_patterns(1) == ["01", "11"]
-    assert {"02", "0.2", "12", "1.2"} <= set(goe_patterns(2))  # Fig. 11: "x2" and "x.2"
+    assert {"02", "0.2", "12", "1.2"} <= set(goe_patterns(2))  # Fig. 5: "x2" and "x.2"
     for pat in goe_patterns(3):
         assert not has_predecessor(pat, vmax=3, ring=False)
         assert has_predecessor(pat[1:], vmax=3, ring=False)  # minimal

@@ -12,7 +12,7 @@ Cells are written as in the paper: ``.`` empty, a digit the velocity of the car 
 References
 ----------
 Sec. 3.4 of the paper (GoE states; the patterns ``(0,1)``, ``(1,1)`` for vmax = 1) and
-Fig. 11 (``0.2`` for vmax = 2).
+Fig. 5 (``0.2`` for vmax = 2).
 """
 
 from __future__ import annotations

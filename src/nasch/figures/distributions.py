@@ -1,4 +1,4 @@
-"""Distributions: headways (Fig. 6), g_alpha (Fig. 8), 3-cluster occupations (Figs. 9, 10)
+"""Distributions: headways (Fig. 7), g_alpha (Fig. 9), 3-cluster occupations (Figs. 10, 11)
 and jam sizes (Sec. 4.4). Inputs are sweep tables (see :mod:`nasch.figures.fundamental`)."""
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
 
 
 def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) -> Figure:
-    """Fig. 6 (fig_COMF): headway distributions ``P_n`` for several densities.
+    """Fig. 7 (fig_COMF): headway distributions ``P_n`` for several densities.
 
     Left: vmax=1, p=0.5, simulation and the exact (COMF) result. Right: vmax=5, p=0.5,
     simulation, COMF dashed where available.
@@ -89,13 +89,13 @@ def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) ->
     """
     fig, axes = new_figure(2)
     theory_left = "comf" if not select(left, kind="comf").empty else "exact"
-    _headway_panel(axes[0, 0], left, theory_left, nmax, "Fig. 6 left: $v_{max}=1$, $p=0.5$")
-    _headway_panel(axes[0, 1], right, "comf", nmax, "Fig. 6 right: $v_{max}=5$, $p=0.5$")
+    _headway_panel(axes[0, 0], left, theory_left, nmax, "Fig. 7 left: $v_{max}=1$, $p=0.5$")
+    _headway_panel(axes[0, 1], right, "comf", nmax, "Fig. 7 right: $v_{max}=5$, $p=0.5$")
     return fig
 
 
 def fig8_g(table: pd.DataFrame) -> Figure:
-    """Fig. 8 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
+    """Fig. 9 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
     simulation (full) vs COMF (dotted), with ``g_0 = 1 - g_1 - g_2``."""
     fig, axes = new_figure()
     ax = axes[0, 0]
@@ -120,13 +120,13 @@ def fig8_g(table: pd.DataFrame) -> Figure:
     ax.set_ylabel(r"$g_\alpha$")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
-    ax.set_title("Fig. 8: $v_{max}=2$, $p=0.1$ (band: ±2 s.e.)")
+    ax.set_title("Fig. 9: $v_{max}=2$, $p=0.1$ (band: ±2 s.e.)")
     ax.legend(fontsize="x-small", ncol=2)
     return fig
 
 
-def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
-    """Figs. 9/10 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
+def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 10") -> Figure:
+    """Figs. 10/11 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
     n_{j+2})`` vs density; simulation (full) vs 3-cluster approximation (dotted)."""
     fig, axes = new_figure(3, 2, width=3.6, height=2.8)
     sim = select(table, kind="simulate")

@@ -1,4 +1,4 @@
-"""Fundamental diagrams, theory and simulation on the same axes (Figs. 3, 4, 5, 7; Sec. 5.1).
+"""Fundamental diagrams, theory and simulation on the same axes (Figs. 3, 4, 6, 8; Sec. 5.1).
 
 Every function takes a sweep table (:func:`nasch.sweeps.run_sweep`): simulation rows have
 ``kind == "simulate"`` with ``flow`` and ``flow_stderr``; theory rows have the method name as
@@ -56,21 +56,21 @@ def fig4_fund2(table: pd.DataFrame, clusters: tuple[int, ...] = (1, 2, 3, 4, 5))
 
 
 def fig5_goe(table: pd.DataFrame) -> Figure:
-    """Fig. 5 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
+    """Fig. 6 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
     fig, axes = new_figure()
-    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 5: {_params(table)}")
+    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 6: {_params(table)}")
     return fig
 
 
 def fig7_smallp(table: pd.DataFrame) -> Figure:
-    """Fig. 7 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
+    """Fig. 8 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
     fig, axes = new_figure(2)
     left = [("cluster", {"n": 2}), ("cluster", {"n": 3})]
-    _panel(axes[0, 0], table, left, f"Fig. 7 left: {_params(table)}")
+    _panel(axes[0, 0], table, left, f"Fig. 8 left: {_params(table)}")
     lines = axes[0, 0].get_lines()
     if lines:
         lines[0].set_linestyle(":")  # the paper: 2-cluster dotted, 3-cluster full
-    _panel(axes[0, 1], table, [("comf", {})], "Fig. 7 right: COMF")
+    _panel(axes[0, 1], table, [("comf", {})], "Fig. 8 right: COMF")
     return fig
 
 

@@ -1,5 +1,5 @@
 """Space-time diagrams, the p=1 metastable states, the correlation length and the
-Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 11)."""
+Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 5)."""
 
 from __future__ import annotations
 
@@ -113,7 +113,7 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
 
 
 def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
-    """Fig. 11 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
+    """Fig. 5 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
     labelled with the result of the Garden-of-Eden test.
 
     Parameters
@@ -133,5 +133,5 @@ def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
     ax.set_aspect("equal")
     ax.axis("off")
     verdict = "has a predecessor" if has_predecessor else "no predecessor: Garden of Eden"
-    ax.set_title(f"Fig. 11: {config!s} on a ring, $v_{{max}}={vmax}$ ({verdict})", fontsize=9)
+    ax.set_title(f"Fig. 5: {config!s} on a ring, $v_{{max}}={vmax}$ ({verdict})", fontsize=9)
     return fig

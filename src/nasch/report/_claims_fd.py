@@ -185,7 +185,7 @@ def c_pmf_improves(data: ReportData) -> Claim:
     better, inexact = dp < 0.5 * dm, zp > K
     verdict = HOLDS if better and inexact else (PARTLY if better or inexact else FAILS)
     return Claim(
-        "3.4 (Fig. 5)",
+        "3.4 (Fig. 6)",
         "For vmax=2 pMF is not exact but considerably improves MF",
         "max |f_sim - f| for MF and pMF at p=0.5; 'considerably': pMF error < half "
         f"the MF error; 'not exact': pMF off by > {K:g} s.e.",

@@ -107,7 +107,7 @@ def c_headway_vmax1(data: ReportData) -> Claim:
     if not parts:
         raise LookupError("no headway distributions for vmax=1")
     return Claim(
-        "4.2 (Fig. 6 left)",
+        "4.2 (Fig. 7 left)",
         "vmax=1: the headway distribution has one maximum, at n=1 "
         "for small and at n=0 for large densities",
         "positions of the local maxima of P_n (simulation: exceeding neighbours by 2 s.e.), p=0.5",
@@ -126,7 +126,7 @@ def c_headway_vmax5(data: ReportData) -> Claim:
     two = [c for c in cs if len(maxima[c]) >= 2 and maxima[c][0] == 0]
     verdict = HOLDS if low and high and two else (PARTLY if low and high else FAILS)
     return Claim(
-        "4.2 (Fig. 6 right)",
+        "4.2 (Fig. 7 right)",
         "vmax=5: maximum at n=0 for high densities, at some "
         "n>0 for low densities, two local maxima (n=0 and n>0) in between",
         "local maxima of the simulated P_n (exceeding neighbours by 2 s.e.), p=0.5",
@@ -252,7 +252,7 @@ def c_goe(data: ReportData) -> Claim:
     ok11 = not fig11["has_predecessor"].any()
     ok1 = (not v1["..01.."]) and (not v1["..11.."]) and v1["..10.."] and v1["...1.."]
     return Claim(
-        "3.4 (Fig. 11)",
+        "3.4 (Fig. 5)",
         "..0.2.. is a Garden-of-Eden state for vmax ≥ 2; for vmax=1 "
         "every state containing (0,1) or (1,1) is one",
         "nasch.goe.has_predecessor "
@@ -267,7 +267,7 @@ def c_goe(data: ReportData) -> Claim:
 
 
 def c_headway_exact_vmax1(data: ReportData) -> Claim:
-    """Fig. 6 left: simulated P_n against the exact vmax=1 result (COMF is exact there)."""
+    """Fig. 7 left: simulated P_n against the exact vmax=1 result (COMF is exact there)."""
     from ..exact.ring_vmax1 import ring_vmax1
 
     table = data.table("vmax1_p0.5")
@@ -289,7 +289,7 @@ def c_headway_exact_vmax1(data: ReportData) -> Claim:
         if d.max() > worst:
             worst, where = float(d.max()), f"c={row['density']:g}, n={cols[int(d.argmax())][0]}"
     return Claim(
-        "4.2 (Fig. 6 left)",
+        "4.2 (Fig. 7 left)",
         "vmax=1: the headway distribution is given exactly by Eq. (gapdist) (COMF is exact)",
         "simulated P_n (n <= 20, 5 densities, p=0.5) against the exact P_n of a ring of the "
         f"simulated size (nasch.exact.ring_vmax1); criterion <= {K:g} s.e.",

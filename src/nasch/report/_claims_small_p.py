@@ -28,7 +28,7 @@ def c_small_p_exact(data: ReportData) -> Claim:
     )
     verdict = HOLDS if a and b and c else (PARTLY if a or b or c else FAILS)
     return Claim(
-        "5.3 (Fig. 7)",
+        "5.3 (Fig. 8)",
         "For p→0 the COMF and 3-cluster fundamental diagrams become "
         "exact, unlike the 2-cluster one; excellent agreement already at p≈0.1",
         "max |f_sim - f| (vmax=2); criteria: (a) COMF, 3-cluster within 1 % of the peak "
@@ -45,7 +45,7 @@ def c_comf_g(data: ReportData) -> Claim:
     big = min(dg[1][0], dg[2][0])
     verdict = HOLDS if big > 5 * df and big > 0.02 else (PARTLY if big > 2 * df else FAILS)
     return Claim(
-        "5.3 (Fig. 8)",
+        "5.3 (Fig. 9)",
         "Although COMF's flow agrees at p=0.1, its g_1 and g_2 deviate "
         "considerably at intermediate densities",
         "max |sim - COMF| for f, g_1, g_2 "
@@ -84,7 +84,7 @@ def c_p3_small_p(data: ReportData) -> Claim:
     else:
         verdict = PARTLY if HOLDS in verdicts.values() or PARTLY in verdicts.values() else FAILS
     return Claim(
-        "5.3 (Fig. 9)",
+        "5.3 (Fig. 10)",
         "At p=0.01 the simulated 3-cluster probabilities agree very "
         "well with the 3-cluster approximation (suggesting it is exact for p→0)",
         f"max over the six P(n_j,n_j+1,n_j+2) and densities of |sim - 3-cluster|, for the "
@@ -117,7 +117,7 @@ def c_p75_clustering(data: ReportData) -> Claim:
             f"{fmt(hi.loc[c[0], col])} vs {fmt(lo.loc[c[0], col])}, min z {fmt(z.min())}"
         )
     return Claim(
-        "5.3 (Fig. 10)",
+        "5.3 (Fig. 11)",
         "At p=0.75 and small densities P(0,1,1) and P(1,1,1) are "
         "enhanced compared with p→0 (clustering)",
         f"simulated P at p=0.75 minus p=0.01, c ≤ 0.3 ({len(c)} densities); criterion "

@@ -145,13 +145,13 @@ def p1_exhaustive(size: Size) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-#: Fig. 11: a car at rest with a car two cells ahead that moved two cells: both cars would
+#: Fig. 5: a car at rest with a car two cells ahead that moved two cells: both cars would
 #: have come from the same cell.
 GOE_CONFIG = "..0.2.."
 
 
 def goe_table() -> pd.DataFrame:
-    """Garden-of-Eden test of Fig. 11's window for vmax = 2..5, and of the vmax = 1
+    """Garden-of-Eden test of Fig. 5's window for vmax = 2..5, and of the vmax = 1
     patterns of Sec. 3.4, by :func:`nasch.goe.has_predecessor` (window of an open road)."""
     from ..goe import has_predecessor
 

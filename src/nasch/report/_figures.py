@@ -86,25 +86,25 @@ def _fig4(d: ReportData):
     return F.fig4_fund2(t, clusters=d.size.clusters), _csv(t, "flow")
 
 
-def _fig5(d: ReportData):
+def _fig6(d: ReportData):
     t = _kinds(d.table("vmax2_p0.5"), "simulate", "mf", "pmf")
     return F.fig5_goe(t), _csv(t, "flow")
 
 
-def _fig6(d: ReportData):
+def _fig7(d: ReportData):
     left = _at(_kinds(d.table("vmax1_p0.5"), "simulate", "exact"), HEADWAY_V1)
     right = _at(_kinds(d.table("vmax5_p0.5"), "simulate", "comf"), HEADWAY_V5)
     data = pd.concat([_csv(left, HEADWAY), _csv(right, HEADWAY)], ignore_index=True)
     return F.fig6_headways(left, right), data
 
 
-def _fig7(d: ReportData):
+def _fig8(d: ReportData):
     t = d.table("vmax2_p0.1")
     t = t[(t["kind"].isin(["simulate", "comf"])) | ((t["kind"] == "cluster") & t["n"].isin([2, 3]))]
     return F.fig7_smallp(t), _csv(t, "flow")
 
 
-def _fig8(d: ReportData):
+def _fig9(d: ReportData):
     t = _kinds(d.table("vmax2_p0.1"), "simulate", "comf")
     return F.fig8_g(t), _csv(t, "g")
 
@@ -118,7 +118,7 @@ def _p3(sweep: str, title: str):
     return build
 
 
-def _fig11(d: ReportData):
+def _fig5(d: ReportData):
     table = d.extra("goe")
     row = table[(table["configuration"] == GOE_CONFIG) & (table["vmax"] == 2)].iloc[0]
     return F.fig11_goe(GOE_CONFIG, vmax=2, has_predecessor=bool(row["has_predecessor"])), table
@@ -170,22 +170,22 @@ FIGURES = [
               ("vmax1_p0.5", ("exact", "mf"))),
     FigureJob("fig04_fund2", "Fig. 4", "vmax=2, p=1/2: simulation and the n-cluster "
               "approximations.", _fig4, ("vmax2_p0.5", ("cluster",))),
-    FigureJob("fig05_GoE", "Fig. 5", "vmax=2, p=1/2: simulation, mean-field (MF) and "
-              "paradisical mean-field (pMF).", _fig5, ("vmax2_p0.5", ("mf", "pmf"))),
-    FigureJob("fig06_COMF", "Fig. 6", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
-              "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig6),
-    FigureJob("fig07_smallp", "Fig. 7", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "
-              "3-cluster (full) (left), vs COMF (right).", _fig7,
-              ("vmax2_p0.1", ("cluster", "comf"))),
-    FigureJob("fig08_g1g2", "Fig. 8", "g_alpha for vmax=2, p=0.1: simulation (full, band ±2 "
-              "s.e.) vs COMF (dotted).", _fig8, ("vmax2_p0.1", ("comf",))),
-    FigureJob("fig09_P3", "Fig. 9", "The six 3-cluster probabilities, vmax=2, p=0.01: "
-              "simulation vs 3-cluster approximation.", _p3("vmax2_p0.01", "Fig. 9")),
-    FigureJob("fig10_P3_75", "Fig. 10", "As Fig. 9 at p=0.75 (the paper shows simulation only; "
-              "the 3-cluster curves are added).", _p3("vmax2_p0.75", "Fig. 10")),
-    FigureJob("fig11_GoEconf", "Fig. 11", f"The Garden-of-Eden window {GOE_CONFIG} for vmax ≥ 2, "
+    FigureJob("fig05_GoEconf", "Fig. 5", f"The Garden-of-Eden window {GOE_CONFIG} for vmax ≥ 2, "
               "verified by nasch.goe.has_predecessor (CSV: the test for vmax=2..5 and the vmax=1 "
-              "patterns).", _fig11),
+              "patterns).", _fig5),
+    FigureJob("fig06_GoE", "Fig. 6", "vmax=2, p=1/2: simulation, mean-field (MF) and "
+              "paradisical mean-field (pMF).", _fig6, ("vmax2_p0.5", ("mf", "pmf"))),
+    FigureJob("fig07_COMF", "Fig. 7", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
+              "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig7),
+    FigureJob("fig08_smallp", "Fig. 8", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "
+              "3-cluster (full) (left), vs COMF (right).", _fig8,
+              ("vmax2_p0.1", ("cluster", "comf"))),
+    FigureJob("fig09_g1g2", "Fig. 9", "g_alpha for vmax=2, p=0.1: simulation (full, band ±2 "
+              "s.e.) vs COMF (dotted).", _fig9, ("vmax2_p0.1", ("comf",))),
+    FigureJob("fig10_P3", "Fig. 10", "The six 3-cluster probabilities, vmax=2, p=0.01: "
+              "simulation vs 3-cluster approximation.", _p3("vmax2_p0.01", "Fig. 10")),
+    FigureJob("fig11_P3_75", "Fig. 11", "As Fig. 10 at p=0.75 (the paper shows simulation only; "
+              "the 3-cluster curves are added).", _p3("vmax2_p0.75", "Fig. 11")),
     FigureJob("sec51_p0", "Sec. 5.1", "p=0, vmax=5: flow from random and homogeneous starts and "
               "f = min(vmax c, 1-c).", _p0, ("p0", ("deterministic",))),
     FigureJob("sec52_p1", "Sec. 5.2", "p=1, vmax=2: the metastable state ..1..1..1.. and the same "

@@ -107,7 +107,7 @@ def _cluster(vmax: int, p: float, densities, ns, ordering: str = "R2341") -> lis
 #: The observables the figures and claims read (the density correlation only where needed:
 #: its exponential fit is meaningless at p = 0 and p = 1).
 OBSERVABLES = ("flow", "detector", "headway", "jams", "clusters")
-#: Densities of the headway distributions of Fig. 6 (vmax=1 left, vmax=5 right).
+#: Densities of the headway distributions of Fig. 7 (vmax=1 left, vmax=5 right).
 HEADWAY_V1 = (0.1, 0.3, 0.5, 0.7, 0.9)
 HEADWAY_V5 = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5)
 #: Space-time diagrams and the p = 0, 1 limits.
@@ -159,28 +159,28 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
     return [
         SweepSpec(
             "vmax1_p0.5",
-            "Fig. 3, Fig. 6 left, vmax=1 claims",
+            "Fig. 3, Fig. 7 left, vmax=1 claims",
             _sim(s, 1, 0.5, v1)
             + grid(["exact", "mf", "pmf", "comf"], 1, 0.5, v1)
             + _cluster(1, 0.5, v1, (2, 3)),
         ),
         SweepSpec(
             "vmax2_p0.5",
-            "Figs. 4 and 5 (vmax=2, p=1/2)",
+            "Figs. 4 and 6 (vmax=2, p=1/2)",
             _sim(s, 2, 0.5, dens)
             + grid(["mf", "pmf", "comf"], 2, 0.5, dens)
             + _cluster(2, 0.5, dens, s.clusters),
         ),
         SweepSpec(
             "vmax2_p0.1",
-            "Figs. 7 and 8 (vmax=2, p=0.1)",
+            "Figs. 8 and 9 (vmax=2, p=0.1)",
             _sim(s, 2, 0.1, dens)
             + grid(["mf", "pmf", "comf"], 2, 0.1, dens)
             + _cluster(2, 0.1, dens, (2, 3)),
         ),
         SweepSpec(
             "vmax2_p0.01",
-            "Fig. 9 (3-cluster probabilities, p=0.01)",
+            "Fig. 10 (3-cluster probabilities, p=0.01)",
             _sim(s, 2, 0.01, dens)
             + grid("comf", 2, 0.01, dens)
             + _cluster(2, 0.01, dens, (2, 3))
@@ -189,12 +189,12 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
         ),
         SweepSpec(
             "vmax2_p0.75",
-            "Fig. 10 (p=0.75) and the jam-size distribution",
+            "Fig. 11 (p=0.75) and the jam-size distribution",
             _sim(s, 2, 0.75, dens) + grid("comf", 2, 0.75, dens) + _cluster(2, 0.75, dens, (2, 3)),
         ),
         SweepSpec(
             "vmax5_p0.5",
-            "Fig. 6 right (headways, vmax=5)",
+            "Fig. 7 right (headways, vmax=5)",
             _sim(s, 5, 0.5, HEADWAY_V5) + grid("comf", 5, 0.5, HEADWAY_V5),
         ),
         SweepSpec(

@@ -69,7 +69,7 @@ def cluster(
     -------
     TheoryResult or list of TheoryResult
         ``flow``, ``g`` (moves in the next step), ``velocity_distribution`` (in
-        ``ordering``), ``cluster3_occupation`` (Fig. 9), ``headway_distribution``,
+        ``ordering``), ``cluster3_occupation`` (Fig. 10), ``headway_distribution``,
         ``jam_sizes`` (Sec. 4.4), ``residual``, ``iterations``, ``seconds``;
         ``extra["cluster_probabilities"]`` has shape ``(S,) * n`` indexed by cell states
         left to right (cars move right), ``extra["n"]``.

@@ -84,7 +84,7 @@ class ClusterMeasure:
         return self._run(start, car, ~car)
 
     def occupation3(self) -> dict[str, float]:
-        """``P(n_j, n_{j+1}, n_{j+2})`` with velocities summed out (Fig. 9), keys "000".."111"."""
+        """``P(n_j, n_{j+1}, n_{j+2})`` with velocities summed out (Fig. 10), keys "000".."111"."""
         w = self.window(3)
         occ = np.zeros((2, 2, 2))
         for idx in np.ndindex(w.shape):

@@ -7,7 +7,7 @@ Observed after the move (R1-R2-R3-R4), a car's velocity is the distance it just 
 headway of the car behind it (see :mod:`nasch.goe`). The minimal Garden-of-Eden patterns are
 therefore "a car, ``d`` empty cells, a car with velocity ``v > d``" for ``d = 0..vmax-1``
 (:func:`goe_patterns`; for vmax=1 the paper's ``(0,1)`` and ``(1,1)``, for vmax=2 also
-``x2`` and ``x.2`` of Fig. 11). The tests check this set against the image of the update on
+``x2`` and ``x.2`` of Fig. 5). The tests check this set against the image of the update on
 every configuration of small rings, found by brute force.
 
 The restricted measure
@@ -275,7 +275,7 @@ def paradisical_mean_field(
 
     References
     ----------
-    Eqs. (pmf10), (pmf11), (GoEc1); Fig. 11.
+    Eqs. (pmf10), (pmf11), (GoEc1); Fig. 5.
 
     Examples
     --------

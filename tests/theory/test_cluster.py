@@ -295,23 +295,38 @@ def simulate_flow(vmax, p, density, length, steps, warmup, rng):
     return total / (steps * length)
 
 
+#: The package's default warm-up, ``max(10000, 2 length)`` (:func:`nasch.simulate`), for
+#: the ring of 20000 cells: shorter warm-ups leave it visibly unrelaxed at c = 0.1.
+WARMUP = max(10000, 2 * 20000)
+
+
 def monte_carlo(density, seed, replicas=8):
+    """The recorded flow's independent check: the NumPy ring above, same sizes and warm-up."""
     streams = np.random.SeedSequence([seed, round(density * 1000)]).spawn(replicas)
     values = [
-        simulate_flow(2, 0.5, density, 20000, 5000, 2000, np.random.default_rng(s)) for s in streams
+        simulate_flow(2, 0.5, density, 20000, 5000, WARMUP, np.random.default_rng(s))
+        for s in streams
     ]
     return np.mean(values), np.std(values, ddof=1) / np.sqrt(replicas)
 
 
-#: vmax=2, p=0.5 flows computed once with ``monte_carlo(density, seed=20261212)`` above: a ring
-#: of 20000 cells, 2000 warm-up and 5000 measured steps from a random start, mean and standard
-#: error over 8 independent replicas. density -> (flow, stderr).
+#: vmax=2, p=0.5 flows recorded once with ``nasch.simulate(2, 0.5, density=c, length=20000,
+#: steps=5000, replicas=8, seed=20261212)`` and its default warm-up (40000 steps) from a random
+#: start: mean, standard error over the 8 replicas, and the drift check (flow in the second
+#: half of the measurement minus the first, in standard errors). density -> (flow, stderr,
+#: drift).
 MC_VMAX2_P05 = {
-    0.1: (0.14517803375, 3.37e-05),
-    0.2: (0.2384128775, 5.81e-05),
-    0.3: (0.2448079675, 7.41e-05),
-    0.5: (0.19675563, 3.26e-05),
+    0.1: (0.14534147875, 1.735e-05, -0.60),
+    0.2: (0.238544185, 1.1774e-04, -0.04),
+    0.3: (0.2444935075, 7.646e-05, -1.95),
+    0.5: (0.19662656125, 8.465e-05, 0.11),
 }
+
+
+def test_recorded_monte_carlo_had_relaxed():
+    from nasch.observables.result import DRIFT_LIMIT
+
+    assert all(abs(drift) <= DRIFT_LIMIT for *_, drift in MC_VMAX2_P05.values())
 
 
 def cluster_errors(n):
@@ -321,7 +336,7 @@ def cluster_errors(n):
 
 def test_cluster_flow_approaches_monte_carlo():
     worst = [cluster_errors(n).max() for n in range(1, 6)]
-    # The largest deviation shrinks with every n (0.083, 0.045, 0.016, 0.0057, 0.0027) ...
+    # The largest deviation shrinks with every n (0.083, 0.046, 0.016, 0.0058, 0.0029) ...
     assert all(b < a for a, b in itertools.pairwise(worst)), worst
     # ... to a few per cent of the maximal flow (~0.25) at n = 4 and about 1% at n = 5.
     assert worst[3] < 0.01 and worst[4] < 0.003
@@ -333,7 +348,7 @@ def test_cluster_flow_approaches_monte_carlo():
 
 @pytest.mark.slow
 def test_recorded_monte_carlo_reproduces_with_another_seed():
-    for density, (flow, stderr) in MC_VMAX2_P05.items():
+    for density, (flow, stderr, _) in MC_VMAX2_P05.items():
         value, err = monte_carlo(density, seed=7)
         assert abs(value - flow) < 4 * np.hypot(stderr, err), (density, value, flow)
 

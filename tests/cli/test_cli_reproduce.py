@@ -101,7 +101,8 @@ def test_every_figure_file_and_claim_row_exists(report):
     claims = pd.read_csv(out / "claims.csv")
     assert len(claims) == len(CLAIMS)
     assert set(claims["verdict"].map(lambda v: v.split(":")[0])) <= {
-        "holds", "does not hold", "partly", "not available"
+        "holds", "does not hold", "partly", "not available", "not relaxed",
+        "not resolved at this size",
     }  # fmt: skip
     text = "".join(page.text)
     for claim in claims["claim"]:
@@ -137,6 +138,26 @@ def test_claims_table_keeps_every_recorded_row(report):
     assert [_round_off_masked(n) for n in kept["numbers"]] == [
         _round_off_masked(n) for n in want["numbers"]
     ]
+
+
+#: Figures whose theories are drawn against density (or p): each curve has >= 100 points
+#: in the figure's CSV. The others show distributions over whole n, the configuration of
+#: Fig. 5 or space-time cells: their theories are exact at every n they show.
+NOT_AGAINST_DENSITY = {"fig05_GoEconf", "fig07_COMF", "sec44_jams", "sec5_spacetime"}
+
+
+def test_every_theory_curve_of_a_figure_csv_has_100_points(report):
+    for job in FIGURES:
+        if job.stem in NOT_AGAINST_DENSITY:
+            continue
+        table = pd.read_csv(report / "figures" / f"{job.stem}.csv")
+        theory = table[~table["kind"].isin(["simulate", "series"])]
+        assert len(theory), job.stem
+        keys = [k for k in ("kind", "vmax", "p", "n", "ordering") if k in theory]
+        if job.stem == "sec43_xi":  # against p, at c = 1/2
+            keys = ["kind"]
+        sizes = theory.astype(str).groupby(keys).size()
+        assert (sizes >= 100).all(), (job.stem, sizes.to_dict())
 
 
 def test_every_report_file_gets_the_mode_of_the_umask(report):

@@ -14,8 +14,22 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from .._io import atomic_write
+from ..observables.result import DRIFT_LIMIT
 
-__all__ = ["label", "new_figure", "save_figure", "select", "sim_errorbar", "theory_line"]
+__all__ = [
+    "UNRELAXED_LABEL",
+    "label",
+    "mark_unrelaxed",
+    "new_figure",
+    "save_figure",
+    "select",
+    "sim_errorbar",
+    "theory_line",
+    "unrelaxed_mask",
+]
+
+#: Legend text of the ring drawn around a simulation point that failed the drift check.
+UNRELAXED_LABEL = f"not relaxed (|drift| > {DRIFT_LIMIT:g} s.e.)"
 
 #: The paper's symbols for the simulation (bullets) and each method's line style.
 STYLES = {
@@ -57,8 +71,35 @@ def select(table: pd.DataFrame, **where) -> pd.DataFrame:
     return out.sort_values("density") if "density" in out.columns else out
 
 
-def sim_errorbar(ax, x, y, err, **kw) -> None:
-    """Simulation points as bullets with error bars (standard errors; none when NaN)."""
+def unrelaxed_mask(rows: pd.DataFrame) -> np.ndarray:
+    """Which simulation rows failed the drift check: their flow drifts between the halves
+    of the measurement by more than ``DRIFT_LIMIT`` standard errors (column
+    ``drift_flow``; NaN, a check that could not be made, is no failure)."""
+    if "drift_flow" not in rows.columns:
+        return np.zeros(len(rows), dtype=bool)
+    drift = pd.to_numeric(rows["drift_flow"], errors="coerce").abs().to_numpy(float)
+    return drift > DRIFT_LIMIT
+
+
+def mark_unrelaxed(ax, x, y, mask) -> None:
+    """A red ring around each point of ``(x, y)`` where ``mask`` is true, with the legend
+    entry :data:`UNRELAXED_LABEL` once per axes."""
+    mask = np.asarray(mask, dtype=bool)
+    if not mask.any():
+        return
+    labelled = UNRELAXED_LABEL in ax.get_legend_handles_labels()[1]
+    ax.plot(np.asarray(x, float)[mask], np.asarray(y, float)[mask], ls="none", marker="o",
+            ms=10, mfc="none", mec="tab:red", mew=1.5, zorder=5,
+            label="_nolegend_" if labelled else UNRELAXED_LABEL)  # fmt: skip
+
+
+def sim_errorbar(ax, x, y, err, *, unrelaxed=None, **kw) -> None:
+    """Simulation points as bullets with error bars (standard errors; none when NaN).
+
+    ``unrelaxed``: a boolean per point (:func:`unrelaxed_mask`), or a bool for all of them;
+    those points get a red ring (:func:`mark_unrelaxed`)."""
+    if unrelaxed is not None:
+        mark_unrelaxed(ax, x, y, np.broadcast_to(np.asarray(unrelaxed, bool), np.shape(x)))
     err = None if err is None or not np.isfinite(np.asarray(err, float)).any() else err
     kw.setdefault("fmt", "o")
     kw.setdefault("color", "k")

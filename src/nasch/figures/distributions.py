@@ -10,7 +10,16 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from .._results import CLUSTER3_KEYS, column
-from ._style import CLUSTER_COLORS, label, new_figure, select, sim_errorbar, theory_line
+from ._style import (
+    CLUSTER_COLORS,
+    label,
+    mark_unrelaxed,
+    new_figure,
+    select,
+    sim_errorbar,
+    theory_line,
+    unrelaxed_mask,
+)
 
 __all__ = ["OCCUPATIONS", "array_columns", "fig6_headways", "fig8_g", "fig9_p3", "fig_jam_sizes"]
 
@@ -56,7 +65,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
             color=colors[row["density"]],
             label=f"{label(theory)} c={row['density']:g}",
         )
-    for _, row in sim.iterrows():
+    for bad, (_, row) in zip(unrelaxed_mask(sim), sim.iterrows(), strict=True):
         n, v, e = _array(row, HEADWAY)
         sel = n <= nmax
         sim_errorbar(
@@ -68,6 +77,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
             color=colors[row["density"]],
             lw=0.8,
             label=f"simulation c={row['density']:g}",
+            unrelaxed=bool(bad),
         )
     ax.set_xlabel("headway $n$ (empty cells in front)")
     ax.set_ylabel("$P_n$")
@@ -105,6 +115,7 @@ def fig8_g(table: pd.DataFrame) -> Figure:
         col = f"{G}_{alpha}"
         if col in sim:
             ax.plot(sim["density"], sim[col], "-", color=color, label=f"$g_{alpha}$ simulation")
+            mark_unrelaxed(ax, sim["density"], sim[col], unrelaxed_mask(sim))
             err = sim.get(f"{col}_stderr")
             if err is not None and np.isfinite(err).any():
                 ax.fill_between(
@@ -151,6 +162,7 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 10") -> Figure:
                 fmt="-",
                 lw=1.2,
                 label="simulation",
+                unrelaxed=unrelaxed_mask(sim),
             )
         for o, theory in theories.items():
             name = f"3-cluster {o}".strip()
@@ -181,7 +193,8 @@ def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
         idx, val, err = _array(row, JAM_SIZE)
         sel = (idx <= nmax) & (val > 0)
         if kind == "simulate":
-            sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation")
+            sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation",
+                         unrelaxed=bool(unrelaxed_mask(rows.iloc[:1])[0]))  # fmt: skip
             continue
         style = styles.get(
             kind,

@@ -10,17 +10,20 @@ from __future__ import annotations
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ._style import new_figure, select, sim_errorbar, theory_line
+from ._style import new_figure, select, sim_errorbar, theory_line, unrelaxed_mask
 
 __all__ = ["fig3_vmax1", "fig4_fund2", "fig5_goe", "fig7_smallp", "fig_p0"]
 
 
-def _panel(ax, table: pd.DataFrame, methods: list[tuple[str, dict]], title: str) -> None:
+def _panel(ax, table: pd.DataFrame, methods: list[tuple], title: str) -> None:
+    """Simulation and the theories ``(kind, where[, style])``: the style is given to the
+    line itself, so that the legend drawn afterwards shows it."""
     sim = select(table, kind="simulate")
-    for i, (kind, where) in enumerate(methods):
-        theory_line(ax, select(table, kind=kind, **where), "flow", index=i)
+    for i, (kind, where, *style) in enumerate(methods):
+        theory_line(ax, select(table, kind=kind, **where), "flow", index=i, **(style or [{}])[0])
     if not sim.empty:
-        sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"))
+        sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"),
+                     unrelaxed=unrelaxed_mask(sim))  # fmt: skip
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")
     ax.set_xlim(0, 1)
@@ -65,11 +68,9 @@ def fig5_goe(table: pd.DataFrame) -> Figure:
 def fig7_smallp(table: pd.DataFrame) -> Figure:
     """Fig. 8 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
     fig, axes = new_figure(2)
-    left = [("cluster", {"n": 2}), ("cluster", {"n": 3})]
+    # The paper: 2-cluster dotted, 3-cluster full.
+    left = [("cluster", {"n": 2}, {"ls": ":"}), ("cluster", {"n": 3})]
     _panel(axes[0, 0], table, left, f"Fig. 8 left: {_params(table)}")
-    lines = axes[0, 0].get_lines()
-    if lines:
-        lines[0].set_linestyle(":")  # the paper: 2-cluster dotted, 3-cluster full
     _panel(axes[0, 1], table, [("comf", {})], "Fig. 8 right: COMF")
     return fig
 
@@ -99,6 +100,7 @@ def fig_p0(table: pd.DataFrame) -> Figure:
             color=color,
             mfc="none" if init == "homogeneous" else color,
             label=f"simulation, {init} start",
+            unrelaxed=unrelaxed_mask(rows),
         )
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from .._results import column
-from ._style import new_figure, select, sim_errorbar
+from ._style import new_figure, select, sim_errorbar, unrelaxed_mask
 from .spacetime import draw_spacetime
 
 __all__ = ["fig11_goe", "fig_correlation_length", "fig_p1", "fig_spacetime"]
@@ -74,6 +74,7 @@ def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
             sim["flow"],
             sim.get("flow_stderr"),
             label="simulation, random start",
+            unrelaxed=unrelaxed_mask(sim),
         )
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")
@@ -102,7 +103,7 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
         ax.plot(ps, xi0 * np.sqrt(p0 / ps), "r:", lw=2, label=r"$\propto p^{-1/2}$")
     if sim is not None and not sim.empty:
         s = sim.sort_values("p")
-        sim_errorbar(ax, s["p"], s[XI], s.get(f"{XI}_stderr"))
+        sim_errorbar(ax, s["p"], s[XI], s.get(f"{XI}_stderr"), unrelaxed=unrelaxed_mask(s))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("braking probability $p$")

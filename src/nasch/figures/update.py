@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ._style import STYLES, new_figure, select, sim_errorbar
+from ._style import STYLES, new_figure, select, sim_errorbar, unrelaxed_mask
 
 __all__ = ["fig_update"]
 
@@ -60,7 +60,8 @@ def fig_update(table: pd.DataFrame, *, vmax: tuple[int, ...] = (1, 2)) -> Figure
         for update, style in _SIM.items():
             pts = sim[updates == update]
             if not pts.empty:
-                sim_errorbar(ax, pts["density"], pts["flow"], pts.get("flow_stderr"), **style)
+                sim_errorbar(ax, pts["density"], pts["flow"], pts.get("flow_stderr"),
+                             unrelaxed=unrelaxed_mask(pts), **style)  # fmt: skip
         ps = sorted(set(rows["p"])) if "p" in rows else []
         p_text = ", ".join(f"$p={q:g}$" for q in ps)
         ax.set_title(f"$v_{{max}}={v}$" + (f", {p_text}" if p_text else ""))

@@ -10,6 +10,7 @@ errors). Systematic finite-size effects of the rings are O(1/length).
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 
 from ._claims_accuracy import c_comf_accuracy_between
 from ._claims_fd import (
@@ -48,6 +49,7 @@ from ._claims_small_p import (
 from ._claims_update import c_update_mf_vmax2, c_update_vmax1
 from ._compare import Claim
 from ._data import ReportData
+from ._relaxed import claims_view, guard_relaxation
 
 __all__ = ["CLAIMS", "Claim", "evaluate_claims"]
 
@@ -93,14 +95,24 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
 ]
 
 
+def _evaluate(section: str, short: str, func: Callable[[ReportData], Claim], data) -> Claim:
+    try:
+        return func(data)
+    except Exception as exc:
+        reason = str(exc) if isinstance(exc, LookupError) else f"{type(exc).__name__}: {exc}"
+        return Claim(section, short, verdict=f"not available: {reason.strip(chr(39))}")
+
+
 def evaluate_claims(data: ReportData) -> list[Claim]:
     """Every claim of :data:`CLAIMS`; one whose data are missing or whose computation fails
-    becomes a row with verdict ``"not available: <reason>"``."""
-    out = []
-    for section, short, func in CLAIMS:
-        try:
-            out.append(func(data))
-        except Exception as exc:
-            reason = str(exc) if isinstance(exc, LookupError) else f"{type(exc).__name__}: {exc}"
-            out.append(Claim(section, short, verdict=f"not available: {reason.strip(chr(39))}"))
-    return out
+    becomes a row with verdict ``"not available: <reason>"``.
+
+    The claims read the theories at the simulation densities only (:func:`claims_view`),
+    and a row that rests on a simulation point that failed the drift check says
+    ``"not relaxed: ..."`` (:func:`guard_relaxation`).
+    """
+    view = claims_view(data)
+    return [
+        guard_relaxation(partial(_evaluate, section, short, func), view)
+        for section, short, func in CLAIMS
+    ]

@@ -14,10 +14,28 @@ import numpy as np
 from ..figures import select
 from ._data import ReportData
 
-__all__ = ["FAILS", "HOLDS", "PARTLY", "Claim", "K", "dev", "fmt", "nanmax", "pair", "zscore"]
+__all__ = [
+    "FAILS",
+    "HOLDS",
+    "NOT_RELAXED",
+    "NOT_RESOLVED",
+    "PARTLY",
+    "Claim",
+    "K",
+    "dev",
+    "fmt",
+    "nanmax",
+    "pair",
+    "unresolved",
+    "zscore",
+]
 
 K = 4.0
 HOLDS, FAILS, PARTLY = "holds", "does not hold", "partly"
+#: A claim whose verdict would rest on a simulation point that failed the drift check
+#: (:func:`nasch.report._relaxed.guard_relaxation`), and one that says an approximation is
+#: off where the simulation cannot tell it from exact (:func:`unresolved`).
+NOT_RELAXED, NOT_RESOLVED = "not relaxed", "not resolved at this size"
 
 
 @dataclass(frozen=True)
@@ -75,3 +93,26 @@ def dev(data, sweep, kind, col="flow", **where) -> tuple[float, float]:
     _, s, e, t = pair(data, sweep, kind, col, **where)
     d = np.abs(s - t)
     return float(d.max()), nanmax(zscore(d, e))
+
+
+def unresolved(d, e, *, k: float = K, floor: float = 0.0, floor_name: str = "") -> str | None:
+    """The verdict for "the approximation is not exact" where the data cannot show it.
+
+    ``d`` are the differences approximation - simulation, ``e`` their standard errors (one
+    per point). The difference is resolved where ``|d| > max(k e, floor)`` at one point at
+    least (``floor``, named ``floor_name``, bounds systematic effects such as ``1/L``); then
+    ``None``. Otherwise the simulation of this size cannot tell the approximation from
+    exact, and the verdict says so at the point closest to being resolved:
+    ``"not resolved at this size: |Δ| = 0.0012 < 4 s.e. = 0.0016"``. A point with a zero
+    error (a value that never fluctuated) is resolved by any nonzero ``|d|`` above ``floor``.
+    """
+    d, e = np.broadcast_arrays(np.abs(np.asarray(d, float)), np.asarray(e, float))
+    bound = np.maximum(k * e, floor)
+    ok = np.isfinite(d) & np.isfinite(bound)
+    if not ok.any() or np.any(d[ok] > bound[ok]):
+        return None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        closeness = np.where(bound > 0, d / np.where(bound > 0, bound, 1.0), 0.0)
+    i = int(np.flatnonzero(ok)[np.argmax(closeness[ok])])
+    name = floor_name if floor > k * e[i] and floor_name else f"{k:g} s.e."
+    return f"{NOT_RESOLVED}: |Δ| = {fmt(d[i])} < {name} = {fmt(bound[i])}"

@@ -36,6 +36,8 @@ class ReportData:
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)
     extras: dict[str, Any] = field(default_factory=dict)
     missing: dict[str, str] = field(default_factory=dict)
+    #: Per sweep, the densities whose theory rows only draw curves (``SweepSpec.curves``).
+    curves: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
     def table(self, name: str) -> pd.DataFrame:
         """Rows of sweep ``name`` that succeeded (error rows dropped); raises ``LookupError``

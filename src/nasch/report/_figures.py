@@ -20,7 +20,20 @@ if TYPE_CHECKING:
 
 __all__ = ["FIGURES", "FigureJob"]
 
-_BASE = ["kind", "vmax", "p", "density", "n", "init", "density_used", "seed"]
+#: The drift check ``drift_flow`` goes with every simulation row: the figures ring the points
+#: that failed it.
+_BASE = [
+    "kind",
+    "vmax",
+    "p",
+    "density",
+    "n",
+    "ordering",
+    "init",
+    "density_used",
+    "seed",
+    "drift_flow",
+]
 
 #: Column stems of the sweep tables (and of the exact correlation length, ``xi_theory``).
 XI, HEADWAY, JAM_SIZE = (
@@ -147,7 +160,7 @@ def _spacetime(d: ReportData):
 
 
 def _xi(d: ReportData):
-    th = d.extra("xi_theory")
+    th = d.extra("xi_curve")
     sim = _kinds(d.table("xi_vmax1"), "simulate")
     data = pd.concat([th.assign(kind="exact"), _csv(sim, XI)], ignore_index=True)
     return F.fig_correlation_length(th, sim), data

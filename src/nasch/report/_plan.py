@@ -84,6 +84,10 @@ class SweepSpec:
     name: str
     purpose: str
     points: list[Point]
+    #: Densities whose theory rows only draw the figures' curves (:data:`CURVE_DENSITIES`
+    #: off the simulation grid); the claims compare at the simulation densities and never
+    #: read them.
+    curves: tuple[float, ...] = ()
 
 
 def _sim(size: Size, vmax, p, densities, **extra) -> list[Point]:
@@ -101,7 +105,34 @@ def _sim(size: Size, vmax, p, densities, **extra) -> list[Point]:
 
 def _cluster(vmax: int, p: float, densities, ns, ordering: str = "R2341") -> list[Point]:
     # The ordering is explicit so that both variants can live in one sweep table.
+    densities = _curve(densities)
     return [pt for n in ns for pt in grid("cluster", vmax, p, densities, n=n, ordering=ordering)]
+
+
+#: Densities of every theory curve drawn against density: c = k/120, k = 1..119, whatever
+#: the simulation grid, so that a curve shows its shape (a peak between simulation
+#: densities is not cut to a kink). The grid holds 1/(vmax+1) for vmax = 1, 2, 3, 5 (the
+#: kinks of the p = 0 and p = 1 limits), and none of its points is one of the sweep
+#: ``update``'s theory densities (multiples of 0.005 that are not multiples of 0.025): k/120
+#: is a multiple of 0.005 only when it is one of 0.025. Each theory is solved on these and
+#: on the simulation densities (where the claims compare), as one warm-started curve.
+CURVE_DENSITIES = tuple(round(k / 120, 10) for k in range(1, 120))
+
+
+def curve_only(densities) -> tuple[float, ...]:
+    """The densities of :data:`CURVE_DENSITIES` that are not among ``densities``."""
+    dens = np.asarray([float(c) for c in densities])
+    return tuple(c for c in CURVE_DENSITIES if not np.any(np.abs(dens - c) < 1e-9))
+
+
+def _curve(densities) -> list[float]:
+    """The simulation ``densities`` (as given) and :func:`curve_only` of them, sorted."""
+    return sorted([float(c) for c in densities] + list(curve_only(densities)))
+
+
+def _theory(kinds, vmax, p, densities) -> list[Point]:
+    """Theory points of a figure's curves: on :func:`_curve` of the simulation densities."""
+    return grid(kinds, vmax, p, _curve(densities))
 
 
 #: The observables the figures and claims read (the density correlation only where needed:
@@ -161,36 +192,43 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "vmax1_p0.5",
             "Fig. 3, Fig. 7 left, vmax=1 claims",
             _sim(s, 1, 0.5, v1)
-            + grid(["exact", "mf", "pmf", "comf"], 1, 0.5, v1)
+            + _theory(["exact", "mf", "pmf", "comf"], 1, 0.5, v1)
             + _cluster(1, 0.5, v1, (2, 3)),
+            curve_only(v1),
         ),
         SweepSpec(
             "vmax2_p0.5",
             "Figs. 4 and 6 (vmax=2, p=1/2)",
             _sim(s, 2, 0.5, dens)
-            + grid(["mf", "pmf", "comf"], 2, 0.5, dens)
+            + _theory(["mf", "pmf", "comf"], 2, 0.5, dens)
             + _cluster(2, 0.5, dens, s.clusters),
+            curve_only(dens),
         ),
         SweepSpec(
             "vmax2_p0.1",
             "Figs. 8 and 9 (vmax=2, p=0.1)",
             _sim(s, 2, 0.1, dens)
-            + grid(["mf", "pmf", "comf"], 2, 0.1, dens)
+            + _theory(["mf", "pmf", "comf"], 2, 0.1, dens)
             + _cluster(2, 0.1, dens, (2, 3)),
+            curve_only(dens),
         ),
         SweepSpec(
             "vmax2_p0.01",
             "Fig. 10 (3-cluster probabilities, p=0.01)",
             _sim(s, 2, 0.01, dens)
-            + grid("comf", 2, 0.01, dens)
+            + _theory("comf", 2, 0.01, dens)
             + _cluster(2, 0.01, dens, (2, 3))
             # The cluster factorisation differs between the two orderings (Sec. 3.2).
             + _cluster(2, 0.01, dens, (3,), ordering="R1234"),
+            curve_only(dens),
         ),
         SweepSpec(
             "vmax2_p0.75",
             "Fig. 11 (p=0.75) and the jam-size distribution",
-            _sim(s, 2, 0.75, dens) + grid("comf", 2, 0.75, dens) + _cluster(2, 0.75, dens, (2, 3)),
+            _sim(s, 2, 0.75, dens)
+            + _theory("comf", 2, 0.75, dens)
+            + _cluster(2, 0.75, dens, (2, 3)),
+            curve_only(dens),
         ),
         SweepSpec(
             "vmax5_p0.5",
@@ -202,14 +240,16 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "Sec. 5.1: p=0 from random and homogeneous starts",
             _sim(s, P0_VMAX, 0.0, dens, init="random")
             + _sim(s, P0_VMAX, 0.0, dens, init="homogeneous")
-            + grid("deterministic", P0_VMAX, 0.0, sorted(set(dens) | {1 / (P0_VMAX + 1)})),
+            + _theory("deterministic", P0_VMAX, 0.0, sorted(set(dens) | {1 / (P0_VMAX + 1)})),
+            curve_only(dens),
         ),
         SweepSpec(
             "p1",
             "Sec. 5.2: p=1 from random starts",
             # Velocities 0 would be frozen at p=1 from the start: draw them at random.
             _sim(s, 2, 1.0, dens, init="random-velocities")
-            + grid("deterministic", 2, 1.0, sorted(set(dens) | {1 / 3})),
+            + _theory("deterministic", 2, 1.0, sorted(set(dens) | {1 / 3})),
+            curve_only(dens),
         ),
         SweepSpec(
             "xi_vmax1",

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from .._io import atomic_write, check_output_dir
@@ -191,6 +192,8 @@ def _extras(data: ReportData, progress: bool) -> None:
         "goe": goe_table,
         "p1_exhaustive": lambda: p1_exhaustive(data.size),
         "xi_theory": xi_theory,
+        # The figure's curve: 120 values of p (the claim reads the 40 of ``xi_theory``).
+        "xi_curve": lambda: xi_theory(np.geomspace(1e-4, 0.9, 120)),
         "p1_vmax1_exhaustive": lambda: p1_vmax1_exhaustive(data.size),
         "p0_structures": lambda: p0_structures(data.size, data.seed),
     }
@@ -221,6 +224,7 @@ def stage_tables(
         path = None
         if run.table is not None:
             data.tables[run.spec.name] = run.table
+            data.curves[run.spec.name] = run.spec.curves
             path = f"tables/{run.spec.name}.csv"
             atomic_write(plan.out / path, _csv(run.table))
         else:

@@ -76,8 +76,10 @@ def test_vmax1_claim_holds_on_exact_flows_and_sees_each_failure():
     # Random-sequential off by 10 s.e., parallel off by 10 s.e.: not exact.
     assert c_update_vmax1(_data(_table(rs1=10 * ERR))).verdict == "does not hold"
     assert c_update_vmax1(_data(_table(par1=-10 * ERR))).verdict == "does not hold"
-    # An MF the parallel simulation cannot tell apart (here: MF = the exact flow): partly.
-    assert c_update_vmax1(_data(_table(mf1=_exact(C)))).verdict == "partly"
+    # An MF the parallel simulation cannot tell apart (here: MF = the exact flow): the row
+    # says that this size does not resolve it, with the bound.
+    verdict = c_update_vmax1(_data(_table(mf1=_exact(C)))).verdict
+    assert verdict.startswith("not resolved at this size: |Δ| = ") and "< 1/L = " in verdict
 
 
 def test_vmax1_claim_compares_with_the_simulated_ring_not_the_infinite_one():
@@ -94,11 +96,16 @@ def test_vmax1_claim_compares_with_the_simulated_ring_not_the_infinite_one():
 
 def test_vmax2_claim_needs_mf_off_under_both_updates():
     assert c_update_mf_vmax2(_data(_table())).verdict == "holds"
-    assert c_update_mf_vmax2(_data(_table(rs2=0.0))).verdict == "partly"
-    assert c_update_mf_vmax2(_data(_table(rs2=0.0, par2=0.0))).verdict == "does not hold"
+    # "Not exact" where the simulation cannot show it is not resolved, never "does not hold".
+    one = c_update_mf_vmax2(_data(_table(rs2=0.0))).verdict
+    assert one.startswith("not resolved at this size: random-sequential |Δ| = ")
+    both = c_update_mf_vmax2(_data(_table(rs2=0.0, par2=0.0))).verdict
+    assert both.startswith("not resolved at this size: parallel |Δ| = ")
+    assert "; random-sequential |Δ| = " in both
     # 10 s.e. but below 1/L (the finite-size bound): not counted as resolved.
     claim = c_update_mf_vmax2(_data(_table(rs2=10 * ERR, par2=0.05)))
-    assert claim.verdict == "partly" and "random-sequential" in claim.numbers
+    assert claim.verdict.startswith("not resolved at this size: random-sequential")
+    assert "< 1/L = 0.005" in claim.verdict and "random-sequential" in claim.numbers
 
 
 def test_claims_are_listed_and_not_available_without_their_sweep():

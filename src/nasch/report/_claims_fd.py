@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import select
-from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, zscore
+from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, unresolved, zscore
 from ._data import ReportData
 
 
@@ -182,8 +182,12 @@ def c_mf_worse_vmax2(data: ReportData) -> Claim:
 def c_pmf_improves(data: ReportData) -> Claim:
     dm, _ = dev(data, "vmax2_p0.5", "mf")
     dp, zp = dev(data, "vmax2_p0.5", "pmf")
-    better, inexact = dp < 0.5 * dm, zp > K
+    _, sim, err, pmf = pair(data, "vmax2_p0.5", "pmf")
+    better, unres = dp < 0.5 * dm, unresolved(pmf - sim, err)
+    inexact = unres is None and zp > K
     verdict = HOLDS if better and inexact else (PARTLY if better or inexact else FAILS)
+    if better and unres:
+        verdict = unres  # "not exact" cannot be shown at this size
     return Claim(
         "3.4 (Fig. 6)",
         "For vmax=2 pMF is not exact but considerably improves MF",

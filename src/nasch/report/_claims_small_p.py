@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import OCCUPATIONS, select
-from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, zscore
+from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, unresolved, zscore
 from ._data import ReportData
 
 
@@ -27,6 +27,9 @@ def c_small_p_exact(data: ReportData) -> Claim:
         f"p={s.split('_p')[1]} {m}: {fmt(d)} ({fmt(z)} s.e.)" for (s, m), (d, z) in res.items()
     )
     verdict = HOLDS if a and b and c else (PARTLY if a or b or c else FAILS)
+    # "unlike the 2-cluster one": the 2-cluster flow must be resolved as off at p = 0.1.
+    _, sim, err, two = pair(data, "vmax2_p0.1", "cluster", n=2, ordering="R2341")
+    verdict = unresolved(two - sim, err) or verdict
     return Claim(
         "5.3 (Fig. 8)",
         "For p→0 the COMF and 3-cluster fundamental diagrams become "
@@ -44,6 +47,9 @@ def c_comf_g(data: ReportData) -> Claim:
     dg = {a: dev(data, "vmax2_p0.1", "comf", f"g_{a}") for a in (1, 2)}
     big = min(dg[1][0], dg[2][0])
     verdict = HOLDS if big > 5 * df and big > 0.02 else (PARTLY if big > 2 * df else FAILS)
+    for a in (1, 2):  # "deviate": each g_alpha resolved as off by the simulation
+        _, sim, err, comf = pair(data, "vmax2_p0.1", "comf", f"g_{a}")
+        verdict = unresolved(comf - sim, err) or verdict
     return Claim(
         "5.3 (Fig. 9)",
         "Although COMF's flow agrees at p=0.1, its g_1 and g_2 deviate "

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from ..figures import select
-from ._compare import FAILS, HOLDS, PARTLY, Claim, K, fmt, nanmax, zscore
+from ._compare import FAILS, HOLDS, NOT_RESOLVED, Claim, K, fmt, nanmax, unresolved, zscore
 from ._data import ReportData
 
 __all__ = ["c_update_mf_vmax2", "c_update_vmax1", "ring_flow_random_sequential", "sims"]
@@ -64,9 +64,10 @@ def _ring(rows: pd.DataFrame) -> tuple[int, np.ndarray]:
     return length, np.rint(np.asarray(used, float) * length).astype(int)
 
 
-def _off(d: np.ndarray, z: np.ndarray, length: int) -> bool:
-    """Resolved as different: beyond K s.e. and beyond 1/L at one density at least."""
-    return bool(np.any((z > K) & (d > 1.0 / length)))
+def _unresolved(d: np.ndarray, err, length: int) -> str | None:
+    """``None`` where resolved as different (beyond K s.e. and beyond 1/L at one density at
+    least), else the "not resolved at this size" verdict."""
+    return unresolved(d, np.asarray(err, float), floor=1.0 / length, floor_name="1/L")
 
 
 def c_update_vmax1(data: ReportData) -> Claim:
@@ -91,10 +92,10 @@ def c_update_vmax1(data: ReportData) -> Claim:
     z_pmf = nanmax(zscore(d_pmf, par["flow_stderr"]))
     d_mf = np.abs(f_par - _theory(table, "mf", 1, par.index))
     zs_mf = zscore(d_mf, par["flow_stderr"])
-    mf_off = _off(d_mf, zs_mf, length_p)
+    mf_unres = _unresolved(d_mf, par["flow_stderr"], length_p)
 
     exact = z_rs <= K and z_par <= K
-    verdict = HOLDS if exact and mf_off else (PARTLY if exact else FAILS)
+    verdict = (mf_unres or HOLDS) if exact else FAILS
     numbers = (
         f"random-sequential ({len(rs)} densities): vs f_L max|Δf| = {fmt(d_rs.max())} = "
         f"{fmt(z_rs)} s.e. (vs MF, L→∞: {fmt(z_rs_mf)} s.e.); parallel ({len(par)} "
@@ -109,7 +110,7 @@ def c_update_vmax1(data: ReportData) -> Claim:
         f"vmax=1, p={p:g}, rings of L={length}: |f_sim - f_exact| of the simulated ring, "
         f"random-sequential f_L = (1-p)N(L-N)/(L(L-1)) (MF times L/(L-1)), parallel "
         f"nasch.exact.ring_vmax1 (pMF for L→∞); criterion ≤ {K:g} s.e. for both, and MF off "
-        f"under parallel update (> {K:g} s.e. and > 1/L at some density; partly: not resolved)",
+        f"under parallel update (> {K:g} s.e. and > 1/L at some density; else not resolved)",
         numbers,
         verdict,
     )
@@ -118,23 +119,26 @@ def c_update_vmax1(data: ReportData) -> Claim:
 def c_update_mf_vmax2(data: ReportData) -> Claim:
     table = data.table(SWEEP)
     p = float(table["p"].iloc[0])
-    parts, off = [], []
+    parts, unres = [], []
     for update in (PARALLEL, RANDOM_SEQUENTIAL):
         rows = sims(table, 2, update)
         length, _ = _ring(rows)
         d = np.abs(rows["flow"].to_numpy(float) - _theory(table, "mf", 2, rows.index))
         z = zscore(d, rows["flow_stderr"])
-        off.append(_off(d, z, length))
+        u = _unresolved(d, rows["flow_stderr"], length)
+        if u:
+            unres.append(f"{update} {u.split(': ', 1)[1]}")
         worst = rows.index[int(np.nanargmax(z))] if np.isfinite(z).any() else np.nan
         parts.append(f"{update}: max|Δf| = {fmt(d.max())}, max {fmt(nanmax(z))} s.e. "
                      f"(c={worst:g}), {len(rows)} densities")  # fmt: skip
-    verdict = HOLDS if all(off) else (PARTLY if any(off) else FAILS)
+    # "Not exact" fails only where the simulation cannot show it: then it is not resolved.
+    verdict = f"{NOT_RESOLVED}: {'; '.join(unres)}" if unres else HOLDS
     return Claim(
         "3.1, 4.1",
         "For vmax>1 MF is not exact under either update",
         f"vmax=2, p={p:g}, rings of L={length}: |f_sim - f_MF| under each update; "
         f"criterion > {K:g} s.e. and > 1/L at some density, under both updates "
-        "(partly: under one)",
+        "(else not resolved at this size)",
         "; ".join(parts),
         verdict,
     )

@@ -7,7 +7,7 @@ PNG and SVG files atomically.
 
 from __future__ import annotations
 
-from ._style import label, new_figure, save_figure, select
+from ._style import UNRELAXED_LABEL, label, new_figure, save_figure, select, unrelaxed_mask
 from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fig9_p3, fig_jam_sizes
 from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
 from .spacetime import image_formats, spacetime_figure
@@ -16,6 +16,7 @@ from .update import fig_update
 
 __all__ = [
     "OCCUPATIONS",
+    "UNRELAXED_LABEL",
     "array_columns",
     "fig3_vmax1",
     "fig4_fund2",
@@ -37,4 +38,5 @@ __all__ = [
     "save_figure",
     "select",
     "spacetime_figure",
+    "unrelaxed_mask",
 ]

@@ -21,6 +21,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
+from ..figures import unrelaxed_mask
 from ..observables.result import DRIFT_LIMIT
 from ._compare import NOT_RELAXED, Claim
 from ._data import ReportData
@@ -32,13 +33,11 @@ DRIFT_COLUMN = "drift_flow"
 
 
 def unrelaxed(table: pd.DataFrame) -> pd.Series:
-    """Boolean mask of the simulation rows of ``table`` that failed the drift check
-    (``|drift_flow| > DRIFT_LIMIT``; a drift that could not be computed, NaN, is no
-    failure)."""
-    if DRIFT_COLUMN not in table.columns or "kind" not in table.columns:
+    """Boolean mask of the simulation rows of ``table`` that failed the drift check (the
+    rule the figures ring them by, :func:`nasch.figures.unrelaxed_mask`)."""
+    if "kind" not in table.columns:
         return pd.Series(False, index=table.index)
-    drift = pd.to_numeric(table[DRIFT_COLUMN], errors="coerce").abs()
-    return (table["kind"] == "simulate") & (drift > DRIFT_LIMIT)
+    return pd.Series(unrelaxed_mask(table), index=table.index) & (table["kind"] == "simulate")
 
 
 def _copy(data: ReportData, tables: dict[str, pd.DataFrame]) -> ReportData:

@@ -172,3 +172,17 @@ def test_not_exact_within_the_resolution_is_not_resolved_instead_of_partly():
     assert claim.numbers.startswith("MF 0.05; pMF 0.002")
     # Not better than MF: that part is resolved and fails, whatever the resolution.
     assert c_pmf_improves(_data(**{"vmax2_p0.5": _vmax2(0.04)})).verdict == "partly"
+
+
+def test_page_counts_the_new_verdicts_by_their_word_and_greys_them():
+    from nasch.report._html import render_index
+
+    claims = [
+        Claim("1", "a", verdict="not relaxed: vmax1_p0.5 density=0.3: drift 9.0 s.e."),
+        Claim("2", "b", verdict=f"{NOT_RESOLVED}: |Δ| = 0.002 < 4 s.e. = 0.004"),
+        Claim("3", "c", verdict=f"{NOT_RESOLVED}: |Δ| = 0.001 < 4 s.e. = 0.004"),
+    ]
+    html = render_index(version="0", size={"name": "tiny", "note": ""}, seed=0, executor="serial",
+                        seconds=1.0, figures=[], claims=claims, sweeps=[], files={})  # fmt: skip
+    assert "1 not relaxed, 2 not resolved at this size" in html
+    assert html.count('<tr class="na">') == 3

@@ -34,14 +34,18 @@ def _field(obj: Any, name: str, default: Any = None) -> Any:
     return getattr(obj, name, default)
 
 
+#: Verdicts that carry their reason after a colon; the row is not judged (grey on the page).
+_UNJUDGED = ("not available", "not relaxed", "not resolved at this size")
+
+
 def _verdict_key(verdict: str) -> str:
-    return "not available" if verdict.startswith("not available") else verdict
+    return next((key for key in _UNJUDGED if verdict.startswith(key)), verdict)
 
 
 def _claim_row(claim: Any) -> dict[str, str]:
     row = {k: str(_field(claim, k, "")) for k in ("section", "claim", "computed", "numbers")}
     verdict = str(claim.verdict)
-    css = "na" if _verdict_key(verdict) == "not available" else _VERDICT_CSS.get(verdict, "")
+    css = "na" if _verdict_key(verdict) in _UNJUDGED else _VERDICT_CSS.get(verdict, "")
     return {**row, "verdict": verdict, "css": css}
 
 

@@ -1,4 +1,4 @@
-"""Distributions: headways (Fig. 6), g_alpha (Fig. 8), 3-cluster occupations (Figs. 9, 10)
+"""Distributions: headways (Fig. 7), g_alpha (Fig. 9), 3-cluster occupations (Figs. 10, 11)
 and jam sizes (Sec. 4.4). Inputs are sweep tables (see :mod:`nasch.figures.fundamental`)."""
 
 from __future__ import annotations
@@ -10,7 +10,16 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from .._results import CLUSTER3_KEYS, column
-from ._style import CLUSTER_COLORS, label, new_figure, select, sim_errorbar, theory_line
+from ._style import (
+    CLUSTER_COLORS,
+    label,
+    mark_unrelaxed,
+    new_figure,
+    select,
+    sim_errorbar,
+    theory_line,
+    unrelaxed_mask,
+)
 
 __all__ = ["OCCUPATIONS", "array_columns", "fig6_headways", "fig8_g", "fig9_p3", "fig_jam_sizes"]
 
@@ -56,7 +65,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
             color=colors[row["density"]],
             label=f"{label(theory)} c={row['density']:g}",
         )
-    for _, row in sim.iterrows():
+    for bad, (_, row) in zip(unrelaxed_mask(sim), sim.iterrows(), strict=True):
         n, v, e = _array(row, HEADWAY)
         sel = n <= nmax
         sim_errorbar(
@@ -68,6 +77,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
             color=colors[row["density"]],
             lw=0.8,
             label=f"simulation c={row['density']:g}",
+            unrelaxed=bool(bad),
         )
     ax.set_xlabel("headway $n$ (empty cells in front)")
     ax.set_ylabel("$P_n$")
@@ -78,7 +88,7 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
 
 
 def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) -> Figure:
-    """Fig. 6 (fig_COMF): headway distributions ``P_n`` for several densities.
+    """Fig. 7 (fig_COMF): headway distributions ``P_n`` for several densities.
 
     Left: vmax=1, p=0.5, simulation and the exact (COMF) result. Right: vmax=5, p=0.5,
     simulation, COMF dashed where available.
@@ -89,13 +99,13 @@ def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) ->
     """
     fig, axes = new_figure(2)
     theory_left = "comf" if not select(left, kind="comf").empty else "exact"
-    _headway_panel(axes[0, 0], left, theory_left, nmax, "Fig. 6 left: $v_{max}=1$, $p=0.5$")
-    _headway_panel(axes[0, 1], right, "comf", nmax, "Fig. 6 right: $v_{max}=5$, $p=0.5$")
+    _headway_panel(axes[0, 0], left, theory_left, nmax, "Fig. 7 left: $v_{max}=1$, $p=0.5$")
+    _headway_panel(axes[0, 1], right, "comf", nmax, "Fig. 7 right: $v_{max}=5$, $p=0.5$")
     return fig
 
 
 def fig8_g(table: pd.DataFrame) -> Figure:
-    """Fig. 8 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
+    """Fig. 9 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
     simulation (full) vs COMF (dotted), with ``g_0 = 1 - g_1 - g_2``."""
     fig, axes = new_figure()
     ax = axes[0, 0]
@@ -105,6 +115,7 @@ def fig8_g(table: pd.DataFrame) -> Figure:
         col = f"{G}_{alpha}"
         if col in sim:
             ax.plot(sim["density"], sim[col], "-", color=color, label=f"$g_{alpha}$ simulation")
+            mark_unrelaxed(ax, sim["density"], sim[col], unrelaxed_mask(sim))
             err = sim.get(f"{col}_stderr")
             if err is not None and np.isfinite(err).any():
                 ax.fill_between(
@@ -120,13 +131,13 @@ def fig8_g(table: pd.DataFrame) -> Figure:
     ax.set_ylabel(r"$g_\alpha$")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
-    ax.set_title("Fig. 8: $v_{max}=2$, $p=0.1$ (band: ±2 s.e.)")
+    ax.set_title("Fig. 9: $v_{max}=2$, $p=0.1$ (band: ±2 s.e.)")
     ax.legend(fontsize="x-small", ncol=2)
     return fig
 
 
-def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
-    """Figs. 9/10 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
+def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 10") -> Figure:
+    """Figs. 10/11 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
     n_{j+2})`` vs density; simulation (full) vs 3-cluster approximation (dotted)."""
     fig, axes = new_figure(3, 2, width=3.6, height=2.8)
     sim = select(table, kind="simulate")
@@ -151,6 +162,7 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 9") -> Figure:
                 fmt="-",
                 lw=1.2,
                 label="simulation",
+                unrelaxed=unrelaxed_mask(sim),
             )
         for o, theory in theories.items():
             name = f"3-cluster {o}".strip()
@@ -181,7 +193,8 @@ def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
         idx, val, err = _array(row, JAM_SIZE)
         sel = (idx <= nmax) & (val > 0)
         if kind == "simulate":
-            sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation")
+            sim_errorbar(ax, idx[sel], val[sel], err[sel], fmt="o", label="simulation",
+                         unrelaxed=bool(unrelaxed_mask(rows.iloc[:1])[0]))  # fmt: skip
             continue
         style = styles.get(
             kind,

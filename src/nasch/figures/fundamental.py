@@ -1,4 +1,4 @@
-"""Fundamental diagrams, theory and simulation on the same axes (Figs. 3, 4, 5, 7; Sec. 5.1).
+"""Fundamental diagrams, theory and simulation on the same axes (Figs. 3, 4, 6, 8; Sec. 5.1).
 
 Every function takes a sweep table (:func:`nasch.sweeps.run_sweep`): simulation rows have
 ``kind == "simulate"`` with ``flow`` and ``flow_stderr``; theory rows have the method name as
@@ -10,17 +10,20 @@ from __future__ import annotations
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ._style import new_figure, select, sim_errorbar, theory_line
+from ._style import new_figure, select, sim_errorbar, theory_line, unrelaxed_mask
 
 __all__ = ["fig3_vmax1", "fig4_fund2", "fig5_goe", "fig7_smallp", "fig_p0"]
 
 
-def _panel(ax, table: pd.DataFrame, methods: list[tuple[str, dict]], title: str) -> None:
+def _panel(ax, table: pd.DataFrame, methods: list[tuple], title: str) -> None:
+    """Simulation and the theories ``(kind, where[, style])``: the style is given to the
+    line itself, so that the legend drawn afterwards shows it."""
     sim = select(table, kind="simulate")
-    for i, (kind, where) in enumerate(methods):
-        theory_line(ax, select(table, kind=kind, **where), "flow", index=i)
+    for i, (kind, where, *style) in enumerate(methods):
+        theory_line(ax, select(table, kind=kind, **where), "flow", index=i, **(style or [{}])[0])
     if not sim.empty:
-        sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"))
+        sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"),
+                     unrelaxed=unrelaxed_mask(sim))  # fmt: skip
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")
     ax.set_xlim(0, 1)
@@ -56,21 +59,19 @@ def fig4_fund2(table: pd.DataFrame, clusters: tuple[int, ...] = (1, 2, 3, 4, 5))
 
 
 def fig5_goe(table: pd.DataFrame) -> Figure:
-    """Fig. 5 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
+    """Fig. 6 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
     fig, axes = new_figure()
-    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 5: {_params(table)}")
+    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 6: {_params(table)}")
     return fig
 
 
 def fig7_smallp(table: pd.DataFrame) -> Figure:
-    """Fig. 7 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
+    """Fig. 8 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
     fig, axes = new_figure(2)
-    left = [("cluster", {"n": 2}), ("cluster", {"n": 3})]
-    _panel(axes[0, 0], table, left, f"Fig. 7 left: {_params(table)}")
-    lines = axes[0, 0].get_lines()
-    if lines:
-        lines[0].set_linestyle(":")  # the paper: 2-cluster dotted, 3-cluster full
-    _panel(axes[0, 1], table, [("comf", {})], "Fig. 7 right: COMF")
+    # The paper: 2-cluster dotted, 3-cluster full.
+    left = [("cluster", {"n": 2}, {"ls": ":"}), ("cluster", {"n": 3})]
+    _panel(axes[0, 0], table, left, f"Fig. 8 left: {_params(table)}")
+    _panel(axes[0, 1], table, [("comf", {})], "Fig. 8 right: COMF")
     return fig
 
 
@@ -99,6 +100,7 @@ def fig_p0(table: pd.DataFrame) -> Figure:
             color=color,
             mfc="none" if init == "homogeneous" else color,
             label=f"simulation, {init} start",
+            unrelaxed=unrelaxed_mask(rows),
         )
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")

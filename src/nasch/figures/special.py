@@ -1,5 +1,5 @@
 """Space-time diagrams, the p=1 metastable states, the correlation length and the
-Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 11)."""
+Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 5)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from .._results import column
-from ._style import new_figure, select, sim_errorbar
+from ._style import new_figure, select, sim_errorbar, unrelaxed_mask
 from .spacetime import draw_spacetime
 
 __all__ = ["fig11_goe", "fig_correlation_length", "fig_p1", "fig_spacetime"]
@@ -74,6 +74,7 @@ def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
             sim["flow"],
             sim.get("flow_stderr"),
             label="simulation, random start",
+            unrelaxed=unrelaxed_mask(sim),
         )
     ax.set_xlabel("density $c$")
     ax.set_ylabel("flow $f$")
@@ -102,7 +103,7 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
         ax.plot(ps, xi0 * np.sqrt(p0 / ps), "r:", lw=2, label=r"$\propto p^{-1/2}$")
     if sim is not None and not sim.empty:
         s = sim.sort_values("p")
-        sim_errorbar(ax, s["p"], s[XI], s.get(f"{XI}_stderr"))
+        sim_errorbar(ax, s["p"], s[XI], s.get(f"{XI}_stderr"), unrelaxed=unrelaxed_mask(s))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("braking probability $p$")
@@ -113,7 +114,7 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
 
 
 def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
-    """Fig. 11 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
+    """Fig. 5 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
     labelled with the result of the Garden-of-Eden test.
 
     Parameters
@@ -133,5 +134,5 @@ def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
     ax.set_aspect("equal")
     ax.axis("off")
     verdict = "has a predecessor" if has_predecessor else "no predecessor: Garden of Eden"
-    ax.set_title(f"Fig. 11: {config!s} on a ring, $v_{{max}}={vmax}$ ({verdict})", fontsize=9)
+    ax.set_title(f"Fig. 5: {config!s} on a ring, $v_{{max}}={vmax}$ ({verdict})", fontsize=9)
     return fig

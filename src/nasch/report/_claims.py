@@ -10,6 +10,7 @@ errors). Systematic finite-size effects of the rings are O(1/length).
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 
 from ._claims_accuracy import c_comf_accuracy_between
 from ._claims_fd import (
@@ -50,6 +51,7 @@ from ._claims_update import c_update_mf_vmax2, c_update_vmax1
 from ._claims_xi import c_xi_sim_vmax1, c_xi_vmax
 from ._compare import Claim
 from ._data import ReportData
+from ._relaxed import claims_view, guard_relaxation
 
 __all__ = ["CLAIMS", "Claim", "evaluate_claims"]
 
@@ -65,23 +67,23 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
         c_cluster_convergence,
     ),
     ("4.1", "MF error larger for vmax=2 than vmax=1", c_mf_worse_vmax2),
-    ("3.4 (Fig. 5)", "pMF improves MF considerably (vmax=2), not exact", c_pmf_improves),
+    ("3.4 (Fig. 6)", "pMF improves MF considerably (vmax=2), not exact", c_pmf_improves),
     ("4.1", "COMF lies between the 2- and 3-cluster approximation", c_comf_between),
-    ("5.3 (Fig. 7)", "COMF and 3-cluster exact for p→0, 2-cluster not", c_small_p_exact),
-    ("5.3 (Fig. 8)", "COMF g_1, g_2 deviate although the flow agrees", c_comf_g),
+    ("5.3 (Fig. 8)", "COMF and 3-cluster exact for p→0, 2-cluster not", c_small_p_exact),
+    ("5.3 (Fig. 9)", "COMF g_1, g_2 deviate although the flow agrees", c_comf_g),
     ("5.4", "COMF overestimates g_1 (.1.1.1. structure)", c_comf_g1_overestimated),
-    ("5.3 (Fig. 9)", "3-cluster probabilities agree at p=0.01", c_p3_small_p),
-    ("5.3 (Fig. 10)", "P(0,1,1), P(1,1,1) enhanced at p=0.75", c_p75_clustering),
+    ("5.3 (Fig. 10)", "3-cluster probabilities agree at p=0.01", c_p3_small_p),
+    ("5.3 (Fig. 11)", "P(0,1,1), P(1,1,1) enhanced at p=0.75", c_p75_clustering),
     ("4.3", "ξ(c=1/2) ∝ p^(-1/2)", c_xi_law),
     ("4.3", "ξ maximal at c=1/2", c_xi_max_half),
-    ("4.2 (Fig. 6 left)", "vmax=1 headway distribution exact (Eq. gapdist)", c_headway_exact_vmax1),
-    ("4.2 (Fig. 6 left)", "vmax=1 headway distribution: one maximum", c_headway_vmax1),
-    ("4.2 (Fig. 6 right)", "vmax=5 headway distribution: two maxima in between", c_headway_vmax5),
+    ("4.2 (Fig. 7 left)", "vmax=1 headway distribution exact (Eq. gapdist)", c_headway_exact_vmax1),
+    ("4.2 (Fig. 7 left)", "vmax=1 headway distribution: one maximum", c_headway_vmax1),
+    ("4.2 (Fig. 7 right)", "vmax=5 headway distribution: two maxima in between", c_headway_vmax5),
     ("4.4", "COMF jam sizes exponential, 2-cluster decaying", c_jam_sizes),
     ("5.1", "p=0 fundamental diagram min(vmax c, 1-c)", c_p0),
     ("5.2", "p=1 metastable state ..1..1..1..", c_p1_metastable),
     ("5.2", "p=1, c>1/3: vanishing flow", c_p1_vanishing),
-    ("3.4 (Fig. 11)", "Garden-of-Eden states", c_goe),
+    ("3.4 (Fig. 5)", "Garden-of-Eden states", c_goe),
     ("5.2", "p=1: no metastable states for vmax=1", c_p1_vmax1_no_metastable),
     ("5.4", "p=0: three stable structures", c_p0_structures),
     (
@@ -98,14 +100,24 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
 ]
 
 
+def _evaluate(section: str, short: str, func: Callable[[ReportData], Claim], data) -> Claim:
+    try:
+        return func(data)
+    except Exception as exc:
+        reason = str(exc) if isinstance(exc, LookupError) else f"{type(exc).__name__}: {exc}"
+        return Claim(section, short, verdict=f"not available: {reason.strip(chr(39))}")
+
+
 def evaluate_claims(data: ReportData) -> list[Claim]:
     """Every claim of :data:`CLAIMS`; one whose data are missing or whose computation fails
-    becomes a row with verdict ``"not available: <reason>"``."""
-    out = []
-    for section, short, func in CLAIMS:
-        try:
-            out.append(func(data))
-        except Exception as exc:
-            reason = str(exc) if isinstance(exc, LookupError) else f"{type(exc).__name__}: {exc}"
-            out.append(Claim(section, short, verdict=f"not available: {reason.strip(chr(39))}"))
-    return out
+    becomes a row with verdict ``"not available: <reason>"``.
+
+    The claims read the theories at the simulation densities only (:func:`claims_view`),
+    and a row that rests on a simulation point that failed the drift check says
+    ``"not relaxed: ..."`` (:func:`guard_relaxation`).
+    """
+    view = claims_view(data)
+    return [
+        guard_relaxation(partial(_evaluate, section, short, func), view)
+        for section, short, func in CLAIMS
+    ]

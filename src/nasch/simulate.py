@@ -178,7 +178,8 @@ def simulate(
         (velocities 0..vmax) or after acceleration (no car at rest).
     observables : iterable of str, optional
         Among :data:`nasch.observables.OBSERVABLES`; ``None``: the defaults
-        (``flow, detector, headway, jams``).
+        (``flow, detector, headway, jams``); ``time_headway`` and ``jam_spacing`` (which
+        implies ``jams``) add the mean time headway and the distances between jams.
     correlation_range : int
         Largest distance ``r`` of the density correlation (observable ``correlation``),
         at most ``length // 2`` (on a ring, distance ``r`` is distance ``length - r``).

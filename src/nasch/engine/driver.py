@@ -54,12 +54,21 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1):
     -----
     Every step: ``moved`` (cells travelled by all cars), ``crossings`` and ``time_headway``
     (steps between successive cars passing the bond between cell ``length - 1`` and cell 0;
-    the last bin counts longer ones). Every ``every``-th step (counted in ``samples``):
-    ``hist``/``pairs`` (:func:`measure_cars`; ``hist`` of width 1 when gaps are not
-    wanted), :func:`measure_jams` if ``do_jams``, :func:`measure_cells` if ``do_cells``.
+    the last bin counts longer ones) with ``headway_steps``, their sum (unclipped). Every
+    ``every``-th step (counted in ``samples``): ``hist``/``pairs`` (:func:`measure_cars`;
+    ``hist`` of width 1 when gaps are not wanted), :func:`measure_jams` if ``do_jams``,
+    :func:`measure_cells` if ``do_cells``.
     """
     pos, vel, states, last = config
-    moved, hist, pairs, crossings, time_headway, jams, jam_dist, samples, corr, clusters = counters
+    moved, hist, pairs, crossings = (
+        counters.moved,
+        counters.hist,
+        counters.pairs,
+        counters.crossings,
+    )
+    time_headway, headway_steps = counters.time_headway, counters.headway_steps
+    jams, jam_dist, samples = counters.jams, counters.jam_distances, counters.samples
+    corr, clusters = counters.corr, counters.clusters
     length, vmax = rule.length, rule.vmax
     steps, every = plan.steps, plan.every
     do_jams, do_cells, shift_acc = plan.do_jams, plan.do_cells, plan.shift_acc
@@ -92,6 +101,7 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1):
                 crossings[r, b] += c
                 if prev >= 0:
                     time_headway[r, b, min(t - prev, tmax)] += 1
+                    headway_steps[r, b] += t - prev
                 prev = t
             if t % every == 0:
                 samples[r, b] += 1

@@ -62,6 +62,7 @@ class Counters(NamedTuple):
     pairs: np.ndarray  # consecutive zero gaps
     crossings: np.ndarray  # detector passages
     time_headway: np.ndarray  # (T + 1,): steps between passages, last bin "T or more"
+    headway_steps: np.ndarray  # sum of the time headways of time_headway (not clipped)
     jams: np.ndarray
     jam_distances: np.ndarray
     samples: np.ndarray  # steps at which the sampled observables were measured
@@ -123,6 +124,7 @@ class Counts:
             pairs=z(),
             crossings=z(),
             time_headway=z(hist_max + 1),
+            headway_steps=z(),
             jams=z(min(n, hist_max) + 1 if jams else 1),
             jam_distances=z(min(L, hist_max) + 1 if jams else 1),
             samples=z(),

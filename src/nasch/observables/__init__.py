@@ -19,8 +19,20 @@ __all__ = ["DEFAULT_OBSERVABLES", "OBSERVABLES", "check_observables", *estimator
 #: The others are measured every ``sample_every``-th step: ``headway`` (P_n, P_n(v), the
 #: occupation 3-clusters), ``jams`` (jam sizes, distances between jams), ``correlation``
 #: (range ``correlation_range``) and ``clusters`` (cell-state clusters of ``cluster_size``
-#: cells), the last two from the cell array.
-OBSERVABLES = ("flow", "detector", "headway", "jams", "correlation", "clusters")
+#: cells), the last two from the cell array. Two more add estimates from the same counts:
+#: ``time_headway`` the mean time headway (from the unclipped sum of the detector's
+#: headways) and ``jam_spacing`` the distances between jams, a jam being a maximal run of
+#: stopped cars in adjacent cells (from the jams pass, which it switches on).
+OBSERVABLES = (
+    "flow",
+    "detector",
+    "headway",
+    "jams",
+    "correlation",
+    "clusters",
+    "time_headway",
+    "jam_spacing",
+)
 
 #: What ``simulate`` measures by default: everything the CLI's JSON prints.
 DEFAULT_OBSERVABLES = ("flow", "detector", "headway", "jams")
@@ -41,4 +53,6 @@ def check_observables(observables) -> frozenset[str]:
                 f"observables must be among {', '.join(OBSERVABLES)}, got {name!r}"
             )
         chosen.add(name)
+    if "jam_spacing" in chosen:
+        chosen.add("jams")  # counted by the jams pass
     return frozenset(chosen | {"flow", "detector"})

@@ -74,11 +74,21 @@ class SimulationResult(StationaryResult):
     jam_distances : Estimate
         At index ``d - 1``: fraction of distances ``d`` (cells) from a stopped car to the
         next stopped car ahead (Sec. 4.5). Sampled every ``sample_every``-th step.
+    jam_spacing : Estimate or None
+        At index ``d - 2``: fraction of distances ``d >= 2`` (cells) from the front car of a
+        jam to the rear car of the next jam ahead, a jam being a maximal run of stopped cars
+        in adjacent cells: ``jam_distances`` restricted to ``d >= 2`` and normalised again
+        (a stopped car whose next stopped car is ``d >= 2`` cells ahead is a jam's front
+        car). Only with the observable ``jam_spacing``.
     time_headway : Estimate or None
         At index ``t - 1``: fraction of time headways of ``t`` steps between successive
         cars passing the detector bond (cell ``length - 1`` to cell 0); last bin ``>=``.
         ``None`` under random-sequential update, where several cars can pass within one
         step (their headway is a fraction of a step that steps cannot resolve).
+    mean_time_headway : Estimate or None
+        Mean time headway in steps: the sum of all time headways (not clipped at the last
+        bin) over their number, per sample. In a stationary run it is ``1 / local_flow`` up
+        to the ends of the run. Only with the observable ``time_headway``.
     local_flow : Estimate
         Cars passing the detector bond per step.
     correlation : Estimate or None, shape (R + 1,)
@@ -120,11 +130,13 @@ class SimulationResult(StationaryResult):
     velocity_distribution: Estimate
     local_flow: Estimate
     time_headway: Estimate | None
+    mean_time_headway: Estimate | None
     headway_distribution: Estimate | None
     headway_by_velocity: Estimate | None
     cluster3_occupation: dict[str, Estimate] | None
     jam_sizes: Estimate | None
     jam_distances: Estimate | None
+    jam_spacing: Estimate | None
     correlation: Estimate | None
     correlation_length: Estimate | None
     clusters: Estimate | None
@@ -202,6 +214,9 @@ class SimulationResult(StationaryResult):
             "local_flow": self.local_flow.to_json(),
             "time_headway": None if self.time_headway is None else _trim(self.time_headway),
         }
+        # Opt-in observables only: the JSON of the default ones stays as it always was.
+        if self.mean_time_headway is not None:
+            out["mean_time_headway"] = self.mean_time_headway.to_json()
         if self.headway_distribution is not None:
             out["headway_distribution"] = _trim(self.headway_distribution)
             stop = len(out["headway_distribution"])
@@ -214,6 +229,8 @@ class SimulationResult(StationaryResult):
         if self.jam_sizes is not None:
             out["jam_sizes"] = _trim(self.jam_sizes)
             out["jam_distances"] = _trim(self.jam_distances)
+            if self.jam_spacing is not None:
+                out["jam_spacing"] = _trim(self.jam_spacing)
         if self.correlation is not None:
             out["correlation"] = self.correlation.to_json()
             out["correlation_length"] = self.correlation_length.to_json()
@@ -228,8 +245,14 @@ class SimulationResult(StationaryResult):
     def from_counts(cls, params: Params, counts: Counts, **meta) -> SimulationResult:
         """Normalise the kernel's counts into estimates (see the class docstring)."""
         out = _estimates(params, counts, meta["steps"], meta["replicas"])
+        chosen = meta.get("observables", ())
+        if "time_headway" not in chosen:
+            out["mean_time_headway"] = None
+        if "jam_spacing" not in chosen:
+            out["jam_spacing"] = None
         if meta.get("update", "parallel") != "parallel":
-            out["time_headway"] = None  # not resolved by whole steps (class docstring)
+            # Not resolved by whole steps (class docstring).
+            out["time_headway"] = out["mean_time_headway"] = None
         return cls(params=params, **meta, **out)
 
 
@@ -253,6 +276,7 @@ def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
         "g": ratio(vc, cars_seen),
         "local_flow": ratio(S(c.crossings), steps_s),
         "time_headway": normalised(S(c.time_headway)[:, 1:]),
+        "mean_time_headway": ratio(S(c.headway_steps), S(c.time_headway).sum(axis=1)),
         "hist_max": c.time_headway.shape[2] - 1,
         "blocks": blocks,
         "cluster_size": c.cluster_size,
@@ -276,10 +300,11 @@ def _estimates(params: Params, c: Counts, steps: int, replicas: int) -> dict:
         part["111"] = p111
         part["000"] = L * nsamp - sum(part.values())
         out["cluster3_occupation"] = {k: ratio(part[k], L * nsamp) for k in CLUSTER3_KEYS}
-    out["jam_sizes"] = out["jam_distances"] = None
+    out["jam_sizes"] = out["jam_distances"] = out["jam_spacing"] = None
     if c.do_jams:
         out["jam_sizes"] = normalised(S(c.jams)[:, 1:])
         out["jam_distances"] = normalised(S(c.jam_distances)[:, 1:])
+        out["jam_spacing"] = normalised(S(c.jam_distances)[:, 2:])
     out["correlation"] = out["correlation_length"] = out["clusters"] = None
     if c.corr.shape[2] > 0:
         with np.errstate(invalid="ignore", divide="ignore"):

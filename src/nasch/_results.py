@@ -64,6 +64,13 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("flow", "scalar", "flow", 0, "Cars passing a bond per step."),
     Quantity("mean_velocity", "scalar", "mean_velocity", 0, "Cells per step and car."),
     Quantity("correlation_length", "scalar", "correlation_length", 0, "Decay length of C(r)."),
+    Quantity(
+        "mean_time_headway",
+        "scalar",
+        "mean_time_headway",
+        0,
+        "Mean number of steps between consecutive cars passing a fixed bond.",
+    ),
     Quantity("g", "array", "g", 0, "g[alpha]: probability that a car moves alpha cells."),
     Quantity(
         "velocity_distribution",
@@ -85,6 +92,28 @@ QUANTITIES: tuple[Quantity, ...] = (
         "jam_size",
         1,
         "C_n: fraction of jams (runs of occupied cells) of n cars, at index n - 1.",
+    ),
+    Quantity(
+        "jam_distances",
+        "array",
+        "jam_distance",
+        1,
+        "Distance d (cells) from a stopped car to the next stopped car ahead, at index d - 1.",
+    ),
+    Quantity(
+        "jam_spacing",
+        "array",
+        "jam_spacing",
+        2,
+        "Distance d >= 2 (cells) from the front car of a jam (maximal run of adjacent stopped "
+        "cars) to the rear car of the next jam ahead, at index d - 2.",
+    ),
+    Quantity(
+        "time_headway",
+        "array",
+        "time_headway",
+        1,
+        "Steps t between consecutive cars passing a fixed bond, at index t - 1.",
     ),
     Quantity(
         "cluster3_occupation",

@@ -25,6 +25,8 @@ _LAZY = {
     "goe_patterns": "_paradisical",
     "deterministic_flow": "_deterministic",
     "p1_stationary_flow": "_deterministic",
+    "jam_distances": "_headways",
+    "time_headway": "_headways",
 }
 
 #: Command-line method names -> public function names.

@@ -8,9 +8,12 @@ how close it comes at vmax = 1.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
+from nasch.exact.ring_vmax1 import stationary_weight
 from nasch.params import ParameterError
 from nasch.simulate import simulate
 from nasch.theory import comf, exact_vmax1, jam_distances, time_headway
@@ -40,6 +43,43 @@ def test_distance_one_at_vmax1_is_the_probability_of_headway_zero():
     # probability to stop) and the car ahead stops (probability pi, independently): P_0.
     pn = exact_vmax1(1, 0.5, 0.3).headway_distribution
     assert jam_distances(1, 0.5, 0.3)[0] == pytest.approx(pn[0], rel=1e-12)
+
+
+def _enumerated_distances(p: float, length: int, cars: int) -> np.ndarray:
+    """The distance from a stopped car to the next one, summed over every configuration of
+    the ring with the stationary weights of :func:`nasch.exact.ring_vmax1.stationary_weight`
+    (car 0 tagged stopped; by symmetry it stands for every stopped car)."""
+    num, den = np.zeros(length + 1), 0.0
+    for gaps in itertools.product(range(length - cars + 1), repeat=cars):
+        if sum(gaps) != length - cars:
+            continue
+        pos = np.concatenate([[0], np.cumsum(np.array(gaps) + 1)[:-1]])
+        for vel in itertools.product((0, 1), repeat=cars):
+            w = float(stationary_weight(np.array(gaps), np.array(vel), p))
+            if w == 0.0 or vel[0] != 0:
+                continue
+            ahead = [i for i in range(1, cars) if vel[i] == 0]
+            num[pos[ahead[0]] if ahead else length] += w
+            den += w
+    return num[1:] / den
+
+
+@pytest.mark.parametrize(
+    ("p", "length", "cars"), [(0.5, 7, 3), (0.3, 9, 4), (0.7, 8, 2), (0.5, 6, 1)]
+)
+def test_finite_ring_distances_equal_the_enumeration(p, length, cars):
+    got = jam_distances(1, p, cars / length, d_max=length, length=length)
+    assert np.allclose(got, _enumerated_distances(p, length, cars), rtol=1e-12, atol=1e-15)
+
+
+def test_finite_ring_tends_to_the_infinite_ring():
+    inf = jam_distances(1, 0.5, 0.3, d_max=60)
+    big = jam_distances(1, 0.5, 0.3, d_max=60, length=20000)
+    small = jam_distances(1, 0.5, 0.3, d_max=60, length=1000)
+    # The canonical constraint is an O(1/L) correction: 20 times smaller on a 20x ring.
+    assert np.abs(big - inf).max() == pytest.approx(np.abs(small - inf).max() / 20, rel=0.1)
+    with pytest.raises(ParameterError):
+        jam_distances(2, 0.5, 0.3, length=100)
 
 
 @pytest.mark.parametrize(("vmax", "c"), [(1, 0.1), (1, 0.3), (2, 0.5), (5, 0.1), (5, 0.2)])
@@ -82,10 +122,22 @@ def vmax1_run():
 
 def test_vmax1_distance_between_stopped_cars_is_exact(vmax1_run):
     r = vmax1_run
-    d = jam_distances(1, 0.5, 0.3, d_max=len(r.jam_distances.value))
-    assert np.abs(_z(r.jam_distances, d, 30)).max() < K
-    s = jam_distances(1, 0.5, 0.3, d_max=len(r.jam_spacing.value) + 1, spacing=True)
-    assert np.abs(_z(r.jam_spacing, s, 30)).max() < K
+    for ring in (None, 2000):  # the simulated ring and, here within the errors, the infinite
+        d = jam_distances(1, 0.5, 0.3, d_max=40, length=ring)
+        assert np.abs(_z(r.jam_distances, d, 40)).max() < K
+        s = jam_distances(1, 0.5, 0.3, d_max=41, spacing=True, length=ring)
+        assert np.abs(_z(r.jam_spacing, s, 40)).max() < K
+
+
+def test_finite_ring_distances_against_a_small_ring_simulation():
+    # seed 4: 40 cells, 12 cars, where the finite ring differs from the infinite by ~30 s.e.
+    r = simulate(
+        1, 0.5, cars=12, length=40, steps=50000, warmup=1000, replicas=16, seed=4,
+        observables=["flow", "detector", "jams"], sample_every=2,
+    )  # fmt: skip
+    ring = jam_distances(1, 0.5, 0.3, d_max=40, length=40)
+    assert np.abs(_z(r.jam_distances, ring, 20)).max() < K
+    assert np.abs(_z(r.jam_distances, jam_distances(1, 0.5, 0.3, d_max=40), 20)).max() > K
 
 
 def test_vmax1_comf_time_headway_agrees_with_the_simulation(vmax1_run):

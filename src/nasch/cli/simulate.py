@@ -54,8 +54,8 @@ def register(subparsers) -> None:
     parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
     parser.add_argument(
         "--observables",
-        help="comma-separated among flow, detector, headway, jams, correlation, clusters "
-        "(default flow,detector,headway,jams)",
+        help="comma-separated among flow, detector, headway, jams, correlation, clusters, "
+        "time_headway, jam_spacing (default flow,detector,headway,jams)",
     )
     parser.add_argument("--correlation-range", type=nonnegative_int, default=20)
     parser.add_argument("--cluster-size", type=positive_int, default=3)
@@ -127,6 +127,8 @@ def _print_table(result) -> None:
     print(f"{'flow':<22}{_fmt(result.flow)}")
     print(f"{'mean velocity':<22}{_fmt(result.mean_velocity)}")
     print(f"{'local flow':<22}{_fmt(result.local_flow)}")
+    if result.mean_time_headway is not None:
+        print(f"{'mean time headway':<22}{_fmt(result.mean_time_headway)}")
     print(f"{'drift (flow, s.e.)':<22}{result.drift['flow']:.2f}")
     print(f"{'v':>3} {'c_v/c':>22} {'g_v':>22}")
     for v in range(p.vmax + 1):
@@ -138,3 +140,6 @@ def _print_table(result) -> None:
             print(f"  {key}  {_fmt(est)}")
     if result.jam_sizes is not None:
         print("jam sizes C_n:", " ".join(f"{x:.4f}" for x in result.jam_sizes.value[:10]))
+    if result.jam_spacing is not None:
+        # Index d - 2: the distance from a jam's front car to the next jam's rear car.
+        print("jam spacing d=2..:", " ".join(f"{x:.4f}" for x in result.jam_spacing.value[:10]))

@@ -10,6 +10,7 @@ from __future__ import annotations
 from ._style import label, new_figure, save_figure, select
 from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fig9_p3, fig_jam_sizes
 from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
+from .headways import fig_time_headways
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
 from .update import fig_update
@@ -30,6 +31,7 @@ __all__ = [
     "fig_p0",
     "fig_p1",
     "fig_spacetime",
+    "fig_time_headways",
     "fig_update",
     "image_formats",
     "label",

@@ -23,6 +23,7 @@ from ._claims_fd import (
     c_sim_vs_exact_vmax1,
     c_symmetry,
 )
+from ._claims_headway_time import c_jam_distance_exact_vmax1, c_time_headway_comf
 from ._claims_jams_m import c_mcluster_jams
 from ._claims_micro import (
     c_goe,
@@ -90,6 +91,8 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
     ("4.1", "COMF's accuracy between the 2- and 3-cluster ones", c_comf_accuracy_between),
     ("4.4", "m-cluster jam sizes: maximum at n <= m, exponential beyond", c_mcluster_jams),
+    ("4.5", "vmax=1 distance between jams exact", c_jam_distance_exact_vmax1),
+    ("4.5", "time headway: COMF at vmax=1 and vmax=5", c_time_headway_comf),
 ]
 
 

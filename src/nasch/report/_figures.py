@@ -23,9 +23,12 @@ __all__ = ["FIGURES", "FigureJob"]
 _BASE = ["kind", "vmax", "p", "density", "n", "init", "density_used", "seed"]
 
 #: Column stems of the sweep tables (and of the exact correlation length, ``xi_theory``).
-XI, HEADWAY, JAM_SIZE = (
-    column(q) for q in ("correlation_length", "headway_distribution", "jam_sizes")
-)
+XI, HEADWAY, JAM_SIZE, TIME_HEADWAY, JAM_DISTANCE = (
+    column(q)
+    for q in ("correlation_length", "headway_distribution", "jam_sizes", "time_headway",
+              "jam_distances")
+)  # fmt: skip
+SWEEP_HEADWAY_TIME = "headway_time"
 
 
 def _csv(table: pd.DataFrame, *stems: str) -> pd.DataFrame:
@@ -135,6 +138,14 @@ def _p1(d: ReportData):
     return F.fig_p1(series, t), data
 
 
+def _headway_time(d: ReportData):
+    from ._claims_headway_time import theory_rows
+
+    t = _kinds(d.table(SWEEP_HEADWAY_TIME), "simulate")
+    both = pd.concat([t, theory_rows()], ignore_index=True)
+    return F.fig_time_headways(both), _csv(both, TIME_HEADWAY, JAM_DISTANCE)
+
+
 def _spacetime(d: ReportData):
     diagrams = d.extra("spacetime")
     rows = [
@@ -203,4 +214,9 @@ FIGURES = [
               "(broken) and, for vmax=1, the exact parallel flow Eq. (v1flow) = pMF (full); "
               "for vmax=1 MF is the exact random-sequential flow.", _update,
               ("update", ("exact", "mf"))),
+    FigureJob("sec45_headways", "Sec. 4.5", "Time headway P(t) at a fixed bond (top) and "
+              "distance between stopped cars (bottom), p=0.5, vmax=1 (left) and vmax=5 (right): "
+              "simulation (bullets, ±1 s.e.), COMF's first-passage time headway (broken; an "
+              "approximation, no deviation resolved at vmax=1), the exact distance at vmax=1 "
+              "and COMF's at vmax=5 (broken).", _headway_time),
 ]  # fmt: skip

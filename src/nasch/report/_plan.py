@@ -117,6 +117,9 @@ P0_VMAX = 5
 JAM = dict(vmax=2, p=0.75, density=0.2)
 #: Parallel vs random-sequential update (Secs. 3.1, 3.4, 4.1): vmax = 1 and 2 at p = 1/2.
 UPDATE_VMAX, UPDATE_P = (1, 2), 0.5
+#: Sec. 4.5 (time headway, distance between jams): densities by vmax, at p = 0.5.
+HEADWAY_TIME = {1: (0.1, 0.3), 5: (0.1, 0.2)}
+HEADWAY_OBS = ("flow", "detector", "jams", "time_headway", "jam_spacing")
 #: Their theory curves: c = 0, 1 and every multiple of 0.005 that is not one of 0.025 (160
 #: more), so that no theory point repeats one of another sweep (whose densities are multiples
 #: of 0.025 at every size).
@@ -149,6 +152,13 @@ def _update_sweep(s: Size) -> list[Point]:
         + grid("mf", list(UPDATE_VMAX), UPDATE_P, grid_)
         + grid(["exact", "pmf"], 1, UPDATE_P, grid_)
     )
+
+
+def _headway_run(s: Size) -> dict:
+    """Sec. 4.5 runs: one bond sees few passages (four times the steps), the error bars of
+    distributions need more than a few replicas (at least 16), and the exact vmax=1 measure
+    is the infinite ring's (at least 1000 cells, with 100 cars at c = 0.1)."""
+    return dict(steps=4 * s.steps, replicas=max(s.replicas, 16), length=max(s.length, 1000))
 
 
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
@@ -220,6 +230,15 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "update",
             "Secs. 3.1, 3.4, 4.1: parallel vs random-sequential update (vmax=1, 2)",
             _update_sweep(s),
+        ),
+        SweepSpec(
+            "headway_time",
+            "Sec. 4.5: time headways and distances between jams (vmax=1, 5)",
+            [
+                pt
+                for vmax, dens in HEADWAY_TIME.items()
+                for pt in _sim(s, vmax, 0.5, dens, observables=HEADWAY_OBS, **_headway_run(s))
+            ],
         ),
     ]
 

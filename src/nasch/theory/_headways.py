@@ -47,6 +47,7 @@ headways: at c = 0.1, P(1) = 0.18 against 0.10). Its mean is ``1 / J`` of COMF e
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import gammaln, logsumexp
 
 from ..params import ParameterError, check_density, check_int, check_p, check_vmax
 
@@ -84,7 +85,13 @@ def _stop_probability(vmax: int, p: float, n_max: int) -> np.ndarray:
 
 
 def jam_distances(
-    vmax: int, p: float, density: float, *, d_max: int = 200, spacing: bool = False
+    vmax: int,
+    p: float,
+    density: float,
+    *,
+    d_max: int = 200,
+    spacing: bool = False,
+    length: int | None = None,
 ) -> np.ndarray:
     """Distribution of the distance from a stopped car to the next stopped car ahead.
 
@@ -101,6 +108,10 @@ def jam_distances(
         Return instead the distance between jams (maximal runs of stopped cars in adjacent
         cells; a simulation's ``jam_spacing``): the distribution restricted to ``d >= 2``
         and normalised again, shape ``(d_max - 1,)``, entry ``d - 2``.
+    length : int, optional
+        ``vmax = 1`` only: the exact result on a ring of ``length`` cells with
+        ``round(density * length)`` cars (:func:`_ring_distances`) instead of the infinite
+        ring's.
 
     Returns
     -------
@@ -120,7 +131,15 @@ def jam_distances(
     0.2053
     """
     _check(vmax, p, density)
-    check_int("d_max", d_max, low=1)
+    check_int("d_max", d_max, low=2 if spacing else 1)
+    if length is not None:
+        if vmax != 1:
+            raise ParameterError(f"the finite-ring result needs vmax=1, got vmax={vmax}")
+        length = check_int("length", length, low=2)
+        dist = np.zeros(d_max + 1)
+        top = min(d_max, length)
+        dist[1 : top + 1] = _ring_distances(p, length, round(density * length), top)
+        return dist[2:] / (1.0 - dist[1]) if spacing else dist[1:]
     pnv, _ = _state(vmax, p, density)
     s = _stop_probability(vmax, p, pnv.shape[0] - 1)
     stop = (pnv * s).sum(axis=1)  # by headway n
@@ -244,3 +263,54 @@ def _transition(shape: tuple[int, int, int], alpha: np.ndarray, p: float):
     return scipy.sparse.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(size, size)
     )
+
+
+def _log_binomial(n, k):
+    n, k = np.asarray(n, float), np.asarray(k, float)
+    with np.errstate(invalid="ignore"):
+        out = gammaln(n + 1) - gammaln(k + 1) - gammaln(n - k + 1)
+    return np.where((k >= 0) & (k <= n), out, -np.inf)
+
+
+def _ring_distances(p: float, length: int, cars: int, d_max: int) -> np.ndarray:
+    """Exact vmax=1 distance distribution on a ring, entry ``d - 1`` for ``d = 1..d_max``
+    (``d_max <= length``).
+
+    The stationary measure of the ring (:mod:`nasch.exact.ring_vmax1`) is a product over the
+    gaps of ``phi(d, v)``, ``v`` the velocity of the car ahead of the gap: ``phi(d, 0) = p``,
+    ``phi(0, 1) = 0``, ``phi(d >= 1, 1) = q``, restricted to ``sum d = M = L - N``. With
+    the generating functions ``S = p / (1 - x)`` (a gap followed by a stopped car),
+    ``V = q x / (1 - x)`` (by a moving one) and ``H = S + V``, a tagged stopped car whose
+    next stopped car is the ``k``-th ahead at distance ``d`` has the weight
+    ``[x^(d-k)] V^(k-1) S * [x^(M-d+k)] H^(N-1-k) S`` (the remaining gaps free, the one
+    behind the tagged car followed by it, stopped); ``k = N`` (no other stopped car) is
+    ``d = L`` with ``[x^M] V^(N-1) S``. The normalisation is ``[x^M] H^(N-1) S``. The
+    coefficients are binomial sums, added in logarithms.
+    """
+    n, m = cars, length - cars
+    q = 1.0 - p
+    out = np.zeros(d_max)
+    if n == 0:
+        return out
+    i = np.arange(n)[None, :]
+
+    def log_rest(j: np.ndarray, r: np.ndarray) -> np.ndarray:
+        # log [x^r] H^j S = log p + log sum_i C(j, i) q^i p^(j-i) C(r - i + j, j)
+        j, r = j[:, None], r[:, None]
+        terms = (
+            _log_binomial(j, i) + i * np.log(q) + (j - i) * np.log(p) + _log_binomial(r - i + j, j)
+        )
+        terms = np.where((i <= j) & (i <= r), terms, -np.inf)
+        return np.log(p) + logsumexp(terms, axis=1)
+
+    log_norm = log_rest(np.array([n - 1]), np.array([m]))[0]
+    for d in range(1, d_max + 1):
+        k = np.arange(1, min(n - 1, (d + 1) // 2) + 1)  # d - k >= k - 1: k gaps, k - 1 >= 1
+        k = k[m - d + k >= 0]
+        if k.size:
+            head = np.log(p) + (k - 1) * np.log(q) + _log_binomial(d - k, k - 1)
+            out[d - 1] = np.exp(logsumexp(head + log_rest(n - 1 - k, m - d + k)) - log_norm)
+    if d_max == length:  # the only stopped car: once round the ring
+        lone = np.log(p) + (n - 1) * np.log(q) + float(_log_binomial(m, n - 1))
+        out[length - 1] += np.exp(lone - log_norm)
+    return out

@@ -126,3 +126,17 @@ def test_spacetime_draws_no_pyplot_figure():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_time_headway_and_jam_spacing_only_when_asked(capsys):
+    assert main([*GOOD, "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert "mean_time_headway" not in plain and "jam_spacing" not in plain
+    assert main([*GOOD, "--observables", "flow,time_headway,jam_spacing", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["mean_time_headway"]) == {"value", "stderr"}
+    assert data["mean_time_headway"]["value"] >= 1.0
+    assert data["jam_spacing"] and "jams" in data["observables"]
+    assert main([*GOOD, "--observables", "time_headway,jam_spacing"]) == 0
+    out = capsys.readouterr().out
+    assert "mean time headway" in out and "jam spacing d=2..:" in out

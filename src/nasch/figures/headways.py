@@ -17,11 +17,14 @@ TIME_HEADWAY, JAM_DISTANCE = (column(q) for q in ("time_headway", "jam_distances
 
 def _panel(ax, table: pd.DataFrame, vmax: int, stem: str, xmax: int, theory_label) -> None:
     rows = table[table["vmax"] == vmax]
+    lowest = np.inf
     for i, density in enumerate(sorted(set(rows["density"]))):
         color = CLUSTER_COLORS[i % len(CLUSTER_COLORS)]
         for _, row in select(rows, kind="simulate", density=density).iterrows():
             x, y, e = _array(row, stem)
             sel = (x <= xmax) & (y > 0)
+            lowest = min(lowest, float(y[sel].min())) if sel.any() else lowest
+            e = np.minimum(e, 0.9 * y)  # a log axis: error bars end above zero
             sim_errorbar(ax, x[sel], y[sel], e[sel], color=color, label=f"simulation c={density:g}")
         for _, row in rows[
             (rows["kind"] != "simulate") & np.isclose(rows["density"], density)
@@ -30,6 +33,9 @@ def _panel(ax, table: pd.DataFrame, vmax: int, stem: str, xmax: int, theory_labe
             sel = (x <= xmax) & (y > 1e-12)
             ax.plot(x[sel], y[sel], "--", color=color, label=f"{theory_label(vmax)} c={density:g}")
     ax.set_yscale("log")
+    if np.isfinite(lowest):
+        # The axis spans the simulated values; a theory far below them leaves the panel.
+        ax.set_ylim(bottom=lowest / 5)
     ax.set_xlim(0, xmax + 0.5)
     ax.legend(fontsize="x-small")
 

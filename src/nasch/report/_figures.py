@@ -218,5 +218,6 @@ FIGURES = [
               "distance between stopped cars (bottom), p=0.5, vmax=1 (left) and vmax=5 (right): "
               "simulation (bullets, ±1 s.e.), COMF's first-passage time headway (broken; an "
               "approximation, no deviation resolved at vmax=1), the exact distance at vmax=1 "
-              "and COMF's at vmax=5 (broken).", _headway_time),
+              "and COMF's at vmax=5 (broken; at c=0.1 it lies below the panel, near 1e-5: COMF's "
+              "stopped cars are rare and stand alone).", _headway_time),
 ]  # fmt: skip

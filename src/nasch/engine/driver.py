@@ -60,15 +60,11 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1):
     :func:`measure_cells` if ``do_cells``.
     """
     pos, vel, states, last = config
-    moved, hist, pairs, crossings = (
-        counters.moved,
-        counters.hist,
-        counters.pairs,
-        counters.crossings,
-    )
-    time_headway, headway_steps = counters.time_headway, counters.headway_steps
-    jams, jam_dist, samples = counters.jams, counters.jam_distances, counters.samples
-    corr, clusters = counters.corr, counters.clusters
+    # By name: a counter added to Counters does not shift the others.
+    moved, hist, pairs = counters.moved, counters.hist, counters.pairs
+    crossings, time_headway = counters.crossings, counters.time_headway
+    headway_steps, jams, jam_dist = counters.headway_steps, counters.jams, counters.jam_distances
+    samples, corr, clusters = counters.samples, counters.corr, counters.clusters
     length, vmax = rule.length, rule.vmax
     steps, every = plan.steps, plan.every
     do_jams, do_cells, shift_acc = plan.do_jams, plan.do_cells, plan.shift_acc

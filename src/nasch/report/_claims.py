@@ -24,6 +24,7 @@ from ._claims_fd import (
     c_sim_vs_exact_vmax1,
     c_symmetry,
 )
+from ._claims_headway_time import c_jam_distance_exact_vmax1, c_time_headway_comf
 from ._claims_jams_m import c_mcluster_jams
 from ._claims_micro import (
     c_goe,
@@ -97,6 +98,8 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("5.3", "p→1: COMF not exact, n-cluster much better; exact?", c_p_to_1),
     ("4.3", "ξ(c=1/2) ∝ p^(-1/2) from simulation (vmax=1)", c_xi_sim_vmax1),
     ("4.3", "ξ ∝ p^(-1/2) at c=1/(vmax+1) for vmax=2, 5", c_xi_vmax),
+    ("4.5", "vmax=1 distance between jams exact", c_jam_distance_exact_vmax1),
+    ("4.5", "time headway: COMF at vmax=1 and vmax=5", c_time_headway_comf),
 ]
 
 

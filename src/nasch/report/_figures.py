@@ -38,9 +38,12 @@ _BASE = [
 ]
 
 #: Column stems of the sweep tables (and of the exact correlation length, ``xi_theory``).
-XI, HEADWAY, JAM_SIZE = (
-    column(q) for q in ("correlation_length", "headway_distribution", "jam_sizes")
-)
+XI, HEADWAY, JAM_SIZE, TIME_HEADWAY, JAM_DISTANCE = (
+    column(q)
+    for q in ("correlation_length", "headway_distribution", "jam_sizes", "time_headway",
+              "jam_distances")
+)  # fmt: skip
+SWEEP_HEADWAY_TIME = "headway_time"
 
 
 def _csv(table: pd.DataFrame, *stems: str) -> pd.DataFrame:
@@ -150,6 +153,14 @@ def _p1(d: ReportData):
     return F.fig_p1(series, t), data
 
 
+def _headway_time(d: ReportData):
+    from ._claims_headway_time import theory_rows
+
+    t = _kinds(d.table(SWEEP_HEADWAY_TIME), "simulate")
+    both = pd.concat([t, theory_rows()], ignore_index=True)
+    return F.fig_time_headways(both), _csv(both, TIME_HEADWAY, JAM_DISTANCE)
+
+
 def _spacetime(d: ReportData):
     diagrams = d.extra("spacetime")
     rows = [
@@ -249,4 +260,10 @@ FIGURES = [
               "is the decay of the peaks C(k(vmax+1)), the period of the small-p order; at "
               "large p, where that order is gone, the number no longer measures a decay "
               "(vmax=5, p ≥ 0.2).", _xi_vmax),
+    FigureJob("sec45_headways", "Sec. 4.5", "Time headway P(t) at a fixed bond (top) and "
+              "distance between stopped cars (bottom), p=0.5, vmax=1 (left) and vmax=5 (right): "
+              "simulation (bullets, ±1 s.e.), COMF's first-passage time headway (broken; an "
+              "approximation, no deviation resolved at vmax=1), the exact distance at vmax=1 "
+              "and COMF's at vmax=5 (broken; at c=0.1 it lies below the panel, near 1e-5: COMF's "
+              "stopped cars are rare and stand alone).", _headway_time),
 ]  # fmt: skip

@@ -19,12 +19,21 @@ small rings is in the tests and in :mod:`nasch.exact`.
 
 from __future__ import annotations
 
+import functools
+import itertools
+
 import numpy as np
 
 from .lattice import _gaps_unchecked, check_configuration, parse_configuration
 from .params import ParameterError, check_bool, check_int, check_p, check_vmax
 
-__all__ = ["has_predecessor"]
+__all__ = ["forbidden_pairs", "has_predecessor", "recurrent_pairs"]
+
+#: Most updates :func:`has_predecessor` looks back: its tables hold ``(vmax + 1)^(2 steps + 2)``
+#: pairs of histories.
+MAX_STEPS = 6
+#: Largest number of history pairs ``(vmax + 1)^(2 steps + 2)`` in one table.
+MAX_HISTORY_PAIRS = 2 * 10**6
 
 
 def has_predecessor(
@@ -34,8 +43,9 @@ def has_predecessor(
     p: float = 0.5,
     ring: bool = True,
     length: int | None = None,
+    steps: int = 1,
 ) -> bool:
-    """Tell whether a configuration can be produced by one update of rules R1-R4.
+    """Tell whether a configuration can be produced by ``steps`` updates of rules R1-R4.
 
     Parameters
     ----------
@@ -52,6 +62,11 @@ def has_predecessor(
         window occurs in some configuration that has a predecessor.
     length : int, optional
         Ring length; required with arrays, and if given with a string it must be its length.
+    steps : int, default 1
+        Number of updates: ``True`` iff some configuration leads to this one in ``steps``
+        updates (a ``steps``-step predecessor), so ``False`` for a ``steps``-step
+        Garden-of-Eden state. Found by the predecessor search iterated over the cars'
+        histories (see the comment above :func:`_k_step_exists`).
 
     Returns
     -------
@@ -70,8 +85,11 @@ def has_predecessor(
     True
     >>> has_predecessor("0.2", vmax=2, ring=False)   # Fig. 11: the cars would have collided
     False
+    >>> [has_predecessor("0..2", vmax=2, ring=False, steps=k) for k in (1, 2)]  # cannot recur
+    [True, False]
     """
     vmax = check_vmax(vmax)
+    steps = check_int("steps", steps, low=1, high=MAX_STEPS)
     p = check_p(p)
     ring = check_bool("ring", ring)
     if isinstance(configuration, str):
@@ -93,6 +111,8 @@ def has_predecessor(
             "configuration must be a string such as '..1..0' or a tuple (positions, "
             f"velocities), got {type(configuration).__name__}"
         )
+    if steps > 1:
+        return _k_step_exists(pos, vel, length, vmax, p, ring, steps)
     return _predecessor_exists(pos, vel, length, vmax, p, ring)
 
 
@@ -127,3 +147,181 @@ def _predecessor_exists(
         else:
             ok[-1] = True
     return bool(np.all(ok))
+
+
+# --- k-step predecessors: the predecessor search iterated ------------------------------------
+#
+# A configuration has a k-step predecessor iff every car i can be given a history
+# h_i = (w_0, ..., w_k): w_0 its velocity now, w_j the cells it moved j steps earlier, such that
+# each of the k steps is a legal update. Positions back in time follow from the velocities, so
+# the gap of car i j steps ago is g_j = d + sum_{l < j} (w_l(i) - w_l(i+1)), and the step from
+# j to j - 1 is legal for car i iff w_{j-1}(i) is an outcome of R1-R3 from velocity w_j(i) at
+# gap g_j. Every condition involves one car and the car ahead only: the k-step question is a
+# path problem over histories along the cars, solved by propagating sets of histories. For
+# k = 1 this is the one-step rule above (tested); the configuration k steps back is arbitrary.
+
+
+def gap_cap(vmax: int, steps: int) -> int:
+    """Gap from which the k-step condition of a pair of cars no longer depends on it:
+    ``(steps + 1) * vmax`` (every earlier gap is then at least ``vmax``)."""
+    return (steps + 1) * vmax
+
+
+@functools.lru_cache(maxsize=64)
+def _pair_table(vmax: int, steps: int, p_class: float) -> np.ndarray:
+    """``ok[h, d, h2]``: histories ``h`` (car) and ``h2`` (car ahead) are compatible at gap
+    ``d`` (``0..gap_cap``, the last meaning ``>= gap_cap``). Histories are indexed by
+    ``itertools.product(range(vmax + 1), repeat=steps + 1)``."""
+    hist = np.array(list(itertools.product(range(vmax + 1), repeat=steps + 1)), dtype=np.int16)
+    n, cap = len(hist), gap_cap(vmax, steps)
+    # g_j - d = sum_{l < j} (w_l(h) - w_l(h2)): prefix sums of each history.
+    prefix = np.concatenate([np.zeros((n, 1), np.int16), np.cumsum(hist, axis=1)], axis=1)
+    d = np.arange(cap + 1, dtype=np.int16)[None, :, None]
+    ok = np.ones((n, cap + 1, n), dtype=bool)
+    for j in range(1, steps + 1):
+        gap = d + (prefix[:, j][:, None, None] - prefix[:, j][None, None, :])
+        m = np.minimum(np.minimum(hist[:, j] + 1, vmax)[:, None, None], gap)
+        w = hist[:, j - 1][:, None, None]
+        if p_class == 0.0:
+            legal = w == m
+        elif p_class == 1.0:
+            legal = (m >= 0) & (w == np.maximum(m - 1, 0))
+        else:
+            legal = (w == m) | ((w == m - 1) & (m >= 1))
+        ok &= legal
+    return ok
+
+
+@functools.lru_cache(maxsize=64)
+def _extendable(vmax: int, steps: int, p_class: float) -> tuple[np.ndarray, np.ndarray]:
+    """Histories a car can have with an infinite road behind it (left) or ahead (right):
+    the greatest fixed points of "has a compatible neighbour that is itself extendable"."""
+    ok = _pair_table(vmax, steps, p_class).any(axis=1)  # some gap
+    left = np.ones(ok.shape[0], dtype=bool)
+    right = left.copy()
+    while True:
+        new_left = left & ok[left].any(axis=0)
+        new_right = right & ok[:, right].any(axis=1)
+        if (new_left == left).all() and (new_right == right).all():
+            return left, right
+        left, right = new_left, new_right
+
+
+@functools.lru_cache(maxsize=64)
+def _ends(vmax: int, steps: int, p_class: float) -> tuple[np.ndarray, np.ndarray]:
+    """Histories the first and last car of a window may have, by the empty cells between
+    them and the window's end (``[e, h]``): some extendable car lies at least ``e`` cells
+    behind the first (ahead of the last) and is compatible with it."""
+    ok = _pair_table(vmax, steps, p_class)
+    left, right = _extendable(vmax, steps, p_class)
+    behind = ok[left].any(axis=0)  # [d, h]: an extendable car at gap exactly d behind h
+    ahead = ok[:, :, right].any(axis=2).T  # [d, h]: ... ahead of h
+    # At least e cells: OR over d >= e.
+    return (
+        np.logical_or.accumulate(behind[::-1], axis=0)[::-1],
+        np.logical_or.accumulate(ahead[::-1], axis=0)[::-1],
+    )
+
+
+def _history_mask(vmax: int, steps: int, v: int) -> np.ndarray:
+    """Histories whose current velocity ``w_0`` is ``v``."""
+    n = (vmax + 1) ** (steps + 1)
+    return np.arange(n) // (vmax + 1) ** steps == v
+
+
+def _k_step_exists(
+    pos: np.ndarray, vel: np.ndarray, length: int, vmax: int, p: float, ring: bool, steps: int
+) -> bool:
+    """:func:`has_predecessor` with ``steps >= 1``: propagate the feasible histories car by car."""
+    if pos.size == 0:
+        return True
+    p_class = 0.0 if p == 0.0 else 1.0 if p == 1.0 else 0.5
+    ok = _pair_table(vmax, steps, p_class)
+    cap = ok.shape[1] - 1
+    d = np.minimum(_gaps_unchecked(pos, length), cap)
+    masks = [_history_mask(vmax, steps, int(v)) for v in vel]
+    if not ring:
+        first_ok, last_ok = _ends(vmax, steps, p_class)
+        cur = masks[0] & first_ok[min(int(pos[0]), cap)]
+        for i in range(1, pos.size):
+            cur = ok[cur, d[i - 1], :].any(axis=0) & masks[i]
+        return bool((cur & last_ok[min(length - 1 - int(pos[-1]), cap)]).any())
+    # Ring: a cyclic assignment; try each history of the first car in turn.
+    for h0 in np.flatnonzero(masks[0]):
+        cur = np.zeros_like(masks[0])
+        cur[h0] = True
+        for i in range(1, pos.size):
+            cur = ok[cur, d[i - 1], :].any(axis=0) & masks[i]
+            if not cur.any():
+                break
+        else:
+            if ok[cur, d[-1], h0].any():
+                return True
+    return False
+
+
+def forbidden_pairs(vmax: int, *, steps: int = 1, p: float = 0.5) -> np.ndarray:
+    """The pair patterns that ``steps`` updates exclude: ``bad[a, d, v]`` is ``True`` where
+    a car of velocity ``v`` at ``d`` empty cells in front of a car of velocity ``a`` occurs
+    in no configuration with a ``steps``-step predecessor.
+
+    Parameters
+    ----------
+    vmax : int
+    steps : int, default 1
+    p : float, default 0.5
+        Only whether ``p`` is 0, 1 or in between matters.
+
+    Returns
+    -------
+    ndarray of bool, shape (vmax + 1, gap_cap(vmax, steps), vmax + 1)
+        From ``gap_cap`` empty cells on no pair is excluded.
+
+    Examples
+    --------
+    >>> bool(forbidden_pairs(2)[0, 2, 2]), bool(forbidden_pairs(2, steps=2)[0, 2, 2])  # 0..2
+    (False, True)
+    """
+    vmax, p = check_vmax(vmax), check_p(p)
+    steps = check_int("steps", steps, low=1, high=MAX_STEPS)
+    cap = gap_cap(vmax, steps)
+    bad = np.zeros((vmax + 1, cap, vmax + 1), dtype=bool)
+    for a, d, v in itertools.product(range(vmax + 1), range(cap), range(vmax + 1)):
+        pos = np.array([0, d + 1])
+        vel = np.array([a, v])
+        bad[a, d, v] = not _k_step_exists(pos, vel, d + 2, vmax, p, False, steps)
+    return bad
+
+
+def recurrent_pairs(vmax: int, p: float = 0.5) -> tuple[np.ndarray, int]:
+    """The pair patterns of states that cannot recur: :func:`forbidden_pairs` for
+    ``steps = 1, 2, ...`` until one more step excludes no further pair.
+
+    Returns
+    -------
+    bad : ndarray of bool, shape (vmax + 1, D, vmax + 1)
+        As :func:`forbidden_pairs`, trimmed to ``D`` = the longest excluded gap plus one.
+    steps : int
+        The last number of steps tried (its set equals the one before).
+
+    Raises
+    ------
+    ParameterError
+        If the set still grows at ``MAX_STEPS`` (the history tables would be too large).
+    """
+    vmax, p = check_vmax(vmax), check_p(p)
+    previous = forbidden_pairs(vmax, steps=1, p=p)
+    for steps in range(2, MAX_STEPS + 1):
+        if (vmax + 1) ** (2 * steps + 2) > MAX_HISTORY_PAIRS:
+            break
+        bad = forbidden_pairs(vmax, steps=steps, p=p)
+        width = previous.shape[1]
+        same = not bad[:, width:].any() and (bad[:, :width] == previous).all()
+        if same:
+            top = int(np.nonzero(bad.any(axis=(0, 2)))[0].max()) + 1 if bad.any() else 1
+            return bad[:, :top], steps
+        previous = bad
+    raise ParameterError(
+        f"the excluded pairs for vmax={vmax} still grow at {steps} steps, beyond what the "
+        "history tables can hold; use a smaller vmax"
+    )

@@ -140,3 +140,23 @@ def test_correlation_range_is_for_exact_only(capsys):
     argv = ["theory", "mf", "--vmax", "1", "--p", "0.5", "--density", "0.2"]
     assert main([*argv, "--correlation-range", "3"]) == 2
     assert "only to method exact" in capsys.readouterr().err
+
+
+def test_pmf_goe_option(capsys):
+    out = _run(capsys, "pmf", "--vmax", "2", "--p", "0.5", "--density", "0.5", "--goe", "n-step")
+    assert out["flow"] == paradisical_mean_field(2, 0.5, 0.5, goe="n-step").flow
+    assert out["flow"] != paradisical_mean_field(2, 0.5, 0.5).flow
+    plain = _run(capsys, "pmf", "--vmax", "2", "--p", "0.5", "--density", "0.5")
+    assert plain == {**plain, "flow": paradisical_mean_field(2, 0.5, 0.5).flow}
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["pmf", "--goe", "two-step"], "goe must be one of one-step, n-step"),
+        (["mf", "--goe", "n-step"], "goe applies only to method pmf"),
+    ],
+)
+def test_pmf_goe_errors(capsys, argv, message):
+    assert main(["theory", *argv, "--vmax", "2", "--p", "0.5", "--density", "0.3"]) == 2
+    assert message in capsys.readouterr().err

@@ -21,6 +21,7 @@ METHODS = {
     "mf": (lambda v, p, c: mean_field(v, p, c), 3),
     "mf-R2341": (lambda v, p, c: mean_field(v, p, c, ordering="R2341"), 3),
     "pmf": (lambda v, p, c: paradisical_mean_field(v, p, c), 3),
+    "pmf-nstep": (lambda v, p, c: paradisical_mean_field(v, p, c, goe="n-step"), 2),
     "comf": (lambda v, p, c: comf(v, p, c), 2),
     "exact": (lambda v, p, c: exact_vmax1(1, p, c), 1),
     "cluster2": (lambda v, p, c: cluster(v, p, c, n=2), 2),

@@ -31,6 +31,13 @@ def register(subparsers) -> None:
     parser.add_argument("--n", type=positive_int, help="cluster size (method cluster only)")
     parser.add_argument("--ordering", help="R1234 or R2341 (default: the method's own)")
     parser.add_argument(
+        "--goe",
+        help=(
+            "method pmf only: the Garden-of-Eden states excluded, one-step (no predecessor; "
+            "the default) or n-step (every state that cannot recur)"
+        ),
+    )
+    parser.add_argument(
         "--correlation-range",
         type=nonnegative_int,
         metavar="R",
@@ -57,6 +64,10 @@ def run(args: argparse.Namespace) -> int:
         options["n"] = args.n
     if args.ordering is not None:
         options["ordering"] = args.ordering
+    if args.goe is not None:
+        if "goe" not in inspect.signature(func).parameters:
+            raise ParameterError(f"goe applies only to method pmf, not {args.method}")
+        options["goe"] = args.goe
     if args.correlation_range is not None and args.method != "exact":
         raise ParameterError(f"correlation-range applies only to method exact, not {args.method}")
     single = len(densities) == 1 and "," not in args.density and ":" not in args.density

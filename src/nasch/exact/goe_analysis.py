@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..goe import _predecessor_exists, has_predecessor
+from ..goe import MAX_STEPS, _predecessor_exists, has_predecessor
 from ..params import ParameterError, check_int, check_p, check_vmax
 
 __all__ = ["GoECount", "all_configurations", "forbidden_patterns", "goe_counts", "pattern_counts"]
@@ -119,7 +119,12 @@ def _allowed(window: str, vmax: int, p: float, extra: int) -> bool:
 
 
 def forbidden_patterns(
-    vmax: int, p: float = 0.5, *, max_window: int | None = None, extra: int | None = None
+    vmax: int,
+    p: float = 0.5,
+    *,
+    max_window: int | None = None,
+    extra: int | None = None,
+    steps: int = 1,
 ) -> list[str]:
     """Minimal forbidden windows, found by exhaustive search over ring configurations.
 
@@ -140,6 +145,11 @@ def forbidden_patterns(
     extra : int, default vmax + 2
         Cells added to close a window into a ring (enough room for the cars and gaps the
         window's cars need behind and ahead of them).
+    steps : int, default 1
+        Forbidden after this many updates: windows that occur in no configuration with a
+        ``steps``-step predecessor. For ``steps > 1`` the window test of
+        :func:`nasch.goe.has_predecessor` (``ring=False, steps=steps``, which extends the
+        window into an infinite road) decides alone and ``extra`` is not used.
 
     Returns
     -------
@@ -147,6 +157,7 @@ def forbidden_patterns(
         Sorted by length, then in the order ``.``, ``0``, ``1``, ...
     """
     vmax, p = check_vmax(vmax), check_p(p)
+    steps = check_int("steps", steps, low=1, high=MAX_STEPS)
     max_window = vmax + 2 if max_window is None else check_int("max_window", max_window, low=1)
     extra = vmax + 2 if extra is None else check_int("extra", extra, low=0, high=8)
     alphabet = "." + "".join(str(v) for v in range(vmax + 1))
@@ -156,7 +167,11 @@ def forbidden_patterns(
             text = "".join(chars)
             if any(f in text for f in forbidden):
                 continue  # not minimal
-            if not _allowed(text, vmax, p, extra):
+            if steps > 1:
+                allowed = has_predecessor(text, vmax=vmax, p=p, ring=False, steps=steps)
+            else:
+                allowed = _allowed(text, vmax, p, extra)
+            if not allowed:
                 forbidden.append(text)
     return forbidden
 

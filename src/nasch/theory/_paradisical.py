@@ -79,6 +79,10 @@ def goe_patterns(vmax: int) -> list[str]:
     ]
 
 
+#: The Garden-of-Eden sets pMF can exclude (``goe=``): states without a predecessor, or every
+#: state that cannot recur (no two-step predecessor; iterating further adds nothing).
+GOE_SETS = ("one-step", "n-step")
+
 #: Continuation: a secant predictor in the unknowns (logarithms, so it is the geometric one
 #: in the weights; 50 densities 0.02..0.98 for vmax 1, 3, 5 and p 0.01, 0.5, 0.99 take ~20%
 #: fewer Newton steps than from the previous solution). Where Newton does not converge (near
@@ -257,7 +261,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
 
 @fill_doc(vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_PMF`` (100).")
 def paradisical_mean_field(
-    vmax: int, p: float, density, *, ordering: str = "R1234"
+    vmax: int, p: float, density, *, ordering: str = "R1234", goe: str = "one-step"
 ) -> TheoryResult | list[TheoryResult]:
     """Mean-field theory on the configurations that the dynamics can reach.
 
@@ -266,12 +270,19 @@ def paradisical_mean_field(
     {{vmax, p_open, density}}
     ordering : {"R1234", "R2341"}
         Ordering of ``velocity_distribution`` (the theory itself lives in R1234).
+    goe : {"one-step", "n-step"}
+        Which Garden-of-Eden states the measure excludes: ``"one-step"`` those without a
+        predecessor (the paper's pMF); ``"n-step"`` also those without a two-step
+        predecessor, which is every state that cannot recur within a pair of cars
+        (:mod:`nasch.theory._paradisical_pairs`; ``vmax <= 10``). The same for vmax = 1.
 
     Returns
     -------
     TheoryResult or list of TheoryResult
         ``extra``: ``c_v`` (shape (vmax + 1,)), the cell ``weights`` and the
-        ``transfer_matrix`` of the restricted measure.
+        ``transfer_matrix`` of the restricted measure; with ``goe="n-step"`` also
+        ``forbidden_pairs`` (``bad[a, d, v]``, see
+        :func:`nasch.theory._paradisical_pairs.forbidden_pairs`).
 
     References
     ----------
@@ -282,6 +293,8 @@ def paradisical_mean_field(
     >>> r = paradisical_mean_field(1, 0.5, 0.5)
     >>> round(r.flow, 12)   # exact: (1 - sqrt(p)) / 2
     0.146446609407
+    >>> round(paradisical_mean_field(2, 0.5, 0.5, goe="n-step").flow, 4)  # one-step: 0.1905
+    0.1924
     """
     vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
     if vmax > MAX_VMAX_PMF:
@@ -293,6 +306,15 @@ def paradisical_mean_field(
         raise ParameterError(
             f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"
         )
+    if goe not in GOE_SETS:
+        raise ParameterError(f"goe must be one of {', '.join(GOE_SETS)}, got {goe!r}")
+    if goe != "one-step":
+        from ._paradisical_pairs import pairs_pmf
+
+        return pairs_pmf(
+            vmax, p, density, ordering, goe,
+            limit=lambda c: _limit(vmax, p, c, ordering), cold_guess=_cold_guess,
+        )  # fmt: skip
     return continuation(
         density,
         lambda c, y0: _solve(vmax, p, c, ordering, y0),

@@ -159,3 +159,21 @@ def test_distributions_draw_the_columns_of_a_real_sweep(sweep_table):
     for name, fig in figures.items():
         lines = [line for ax in fig.axes for line in ax.get_lines()]
         assert lines and all(len(line.get_xdata()) > 0 for line in lines), name
+
+
+def test_goe_figure_draws_both_pmf_variants_and_their_distance():
+    one = pd.DataFrame(_rows("pmf", goe="one-step"))
+    many = pd.DataFrame(_rows("pmf", goe="n-step")).assign(flow=lambda t: t["flow"] + 0.01)
+    fig = F.fig5_goe(pd.concat([_table("simulate", "mf"), one, many], ignore_index=True))
+    assert len(fig.axes) == 2
+    top, bottom = ([line.get_label() for line in ax.get_lines()] for ax in fig.axes)
+    assert {"MF", "pMF, one-step GoE", "pMF, n-step GoE"} <= set(top)
+    assert {"pMF, one-step GoE", "pMF, n-step GoE"} <= set(bottom)
+    # The distance panel: theory minus simulation (the synthetic sim equals one-step pMF).
+    dist = {line.get_label(): line.get_ydata() for line in fig.axes[1].get_lines()}
+    assert np.allclose(dist["pMF, one-step GoE"], 0.0)
+    assert np.allclose(dist["pMF, n-step GoE"], 0.01)
+    # Legends name exactly the drawn lines' styles.
+    for ax in fig.axes:
+        legend = {t.get_text() for t in ax.get_legend().get_texts()}
+        assert {"pMF, one-step GoE", "pMF, n-step GoE"} <= legend

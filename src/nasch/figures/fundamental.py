@@ -10,15 +10,18 @@ from __future__ import annotations
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ._style import new_figure, select, sim_errorbar, theory_line
+from ._style import STYLES, new_figure, select, sim_errorbar, theory_line
 
 __all__ = ["fig3_vmax1", "fig4_fund2", "fig5_goe", "fig7_smallp", "fig_p0"]
 
 
-def _panel(ax, table: pd.DataFrame, methods: list[tuple[str, dict]], title: str) -> None:
+def _panel(ax, table: pd.DataFrame, methods: list[tuple], title: str) -> None:
+    """Simulation and theory flows; a method is ``(kind, where)`` or ``(kind, where, style)``
+    (a ``where`` of ``None`` takes ``table`` as it is: rows chosen by the caller)."""
     sim = select(table, kind="simulate")
-    for i, (kind, where) in enumerate(methods):
-        theory_line(ax, select(table, kind=kind, **where), "flow", index=i)
+    for i, (kind, where, *style) in enumerate(methods):
+        rows = select(table, kind=kind, **where) if where is not None else table
+        theory_line(ax, rows, "flow", index=i, **(style[0] if style else {}))
     if not sim.empty:
         sim_errorbar(ax, sim["density"], sim["flow"], sim.get("flow_stderr"))
     ax.set_xlabel("density $c$")
@@ -55,10 +58,50 @@ def fig4_fund2(table: pd.DataFrame, clusters: tuple[int, ...] = (1, 2, 3, 4, 5))
     return fig
 
 
+#: The n-step pMF curve (``goe="n-step"``): its own colour and dash pattern.
+PMF_NSTEP_STYLE = dict(color="tab:blue", ls=(0, (1, 1.5)), lw=2.0, label="pMF, n-step GoE")
+
+
 def fig5_goe(table: pd.DataFrame) -> Figure:
-    """Fig. 5 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field."""
-    fig, axes = new_figure()
-    _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 5: {_params(table)}")
+    """Fig. 5 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field.
+
+    pMF excludes the one-step Garden-of-Eden states (the paper's) and, where the table has
+    rows with ``goe == "n-step"``, every state that cannot recur; then a second panel shows
+    both pMF curves' distance to the simulation, with its 2 s.e. band.
+    """
+    pmf = select(table, kind="pmf")
+    goe = pmf["goe"] if "goe" in pmf.columns else pd.Series("one-step", index=pmf.index)
+    nstep = pmf[goe == "n-step"]
+    if nstep.empty:
+        fig, axes = new_figure()
+        _panel(axes[0, 0], table, [("mf", {}), ("pmf", {})], f"Fig. 5: {_params(table)}")
+        return fig
+    fig, axes = new_figure(1, 2, height=3.2)
+    rest = table.drop(nstep.index)
+    one = select(rest, kind="pmf")
+    _panel(
+        axes[0, 0], rest, [("mf", {}), ("pmf", {}, dict(label="pMF, one-step GoE"))],
+        f"Fig. 5: {_params(table)}",
+    )  # fmt: skip
+    theory_line(axes[0, 0], nstep, "flow", **PMF_NSTEP_STYLE)
+    axes[0, 0].legend(fontsize="small")
+    ax = axes[1, 0]
+    sim = select(table, kind="simulate")
+    s = sim.set_index(sim["density"].round(9))
+    for rows, style in [(one, dict(STYLES["pmf"], label="pMF, one-step GoE")),
+                        (nstep, PMF_NSTEP_STYLE)]:  # fmt: skip
+        t = rows.set_index(rows["density"].round(9))
+        common = s.index.intersection(t.index)
+        ax.plot(common, t.loc[common, "flow"] - s.loc[common, "flow"], **style)
+    if "flow_stderr" in s.columns:
+        err = 2 * s["flow_stderr"].to_numpy(float)
+        ax.fill_between(s.index, -err, err, color="0.8", label="simulation ± 2 s.e.")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlim(0, 1)
+    ax.set_xlabel("density $c$")
+    ax.set_ylabel("$f - f_{sim}$")
+    ax.set_title("distance to the simulation")
+    ax.legend(fontsize="small")
     return fig
 
 

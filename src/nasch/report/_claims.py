@@ -38,6 +38,7 @@ from ._claims_micro import (
 )
 from ._claims_p0 import c_p0_structures
 from ._claims_p1 import c_p1_vmax1_no_metastable
+from ._claims_pmf import c_pmf_more_goe
 from ._claims_small_p import (
     c_comf_g,
     c_comf_g1_overestimated,
@@ -90,6 +91,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
     ("4.1", "COMF's accuracy between the 2- and 3-cluster ones", c_comf_accuracy_between),
     ("4.4", "m-cluster jam sizes: maximum at n <= m, exponential beyond", c_mcluster_jams),
+    ("3.4", "vmax=2: pMF without every state that cannot recur (n-step GoE)", c_pmf_more_goe),
 ]
 
 

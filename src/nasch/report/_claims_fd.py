@@ -181,7 +181,7 @@ def c_mf_worse_vmax2(data: ReportData) -> Claim:
 
 def c_pmf_improves(data: ReportData) -> Claim:
     dm, _ = dev(data, "vmax2_p0.5", "mf")
-    dp, zp = dev(data, "vmax2_p0.5", "pmf")
+    dp, zp = dev(data, "vmax2_p0.5", "pmf", goe="one-step")  # the paper's pMF
     better, inexact = dp < 0.5 * dm, zp > K
     verdict = HOLDS if better and inexact else (PARTLY if better or inexact else FAILS)
     return Claim(

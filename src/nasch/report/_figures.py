@@ -88,7 +88,7 @@ def _fig4(d: ReportData):
 
 def _fig5(d: ReportData):
     t = _kinds(d.table("vmax2_p0.5"), "simulate", "mf", "pmf")
-    return F.fig5_goe(t), _csv(t, "flow")
+    return F.fig5_goe(t), _csv(t, "flow", "goe")  # goe tells the two pMF curves apart
 
 
 def _fig6(d: ReportData):

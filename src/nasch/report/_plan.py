@@ -168,7 +168,10 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "vmax2_p0.5",
             "Figs. 4 and 5 (vmax=2, p=1/2)",
             _sim(s, 2, 0.5, dens)
-            + grid(["mf", "pmf", "comf"], 2, 0.5, dens)
+            + grid(["mf", "comf"], 2, 0.5, dens)
+            # pMF without the one-step GoE states (the paper's) and without every state that
+            # cannot recur (Sec. 3.4); goe is explicit so the two curves share the table.
+            + [pt for goe in ("one-step", "n-step") for pt in grid("pmf", 2, 0.5, dens, goe=goe)]
             + _cluster(2, 0.5, dens, s.clusters),
         ),
         SweepSpec(

@@ -29,7 +29,7 @@ def test_holds_when_n_step_is_closer_beyond_the_resolution():
 
 
 def test_partly_within_the_resolution_and_fails_when_worse():
-    within = c_pmf_more_goe(_data([-0.02, -0.01, 0, 0], [-0.0199, -0.009, 0, 0], stderr=1e-3))
+    within = c_pmf_more_goe(_data([-0.02, -0.01, -0.01, 0], [-0.0199, -0.009, -0.009, 0], 1e-3))
     assert within.verdict == PARTLY and "within 2 s.e." in within.numbers
     worse = c_pmf_more_goe(_data([-0.01, -0.01, 0, 0], [-0.02, -0.01, 0, 0]))
     assert worse.verdict == FAILS

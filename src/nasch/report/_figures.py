@@ -171,7 +171,10 @@ FIGURES = [
     FigureJob("fig04_fund2", "Fig. 4", "vmax=2, p=1/2: simulation and the n-cluster "
               "approximations.", _fig4, ("vmax2_p0.5", ("cluster",))),
     FigureJob("fig05_GoE", "Fig. 5", "vmax=2, p=1/2: simulation, mean-field (MF) and "
-              "paradisical mean-field (pMF).", _fig5, ("vmax2_p0.5", ("mf", "pmf"))),
+              "paradisical mean-field (pMF), without the one-step Garden-of-Eden states (the "
+              "paper's) and without every state that cannot recur (n-step GoE, also 0..2); "
+              "below, both pMF flows minus the simulation (grey: ±2 s.e.).", _fig5,
+              ("vmax2_p0.5", ("mf", "pmf"))),
     FigureJob("fig06_COMF", "Fig. 6", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
               "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig6),
     FigureJob("fig07_smallp", "Fig. 7", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "

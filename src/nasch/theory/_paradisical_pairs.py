@@ -6,9 +6,9 @@ Which states cannot recur
 One-step pMF removes the states without a predecessor (:mod:`nasch.goe`). A state with a
 predecessor can still be unreachable after two updates: its predecessors may all be
 Garden-of-Eden states themselves. Iterating the predecessor search
-(:func:`nasch.goe.has_predecessor` with ``steps=k``) on every window finds, for ``0 < p < 1``,
-only more pairs of cars as minimal forbidden patterns (searched: vmax = 2 up to 8 cells and
-k = 4, vmax = 3 up to 7 cells and k = 3). After two updates a car of velocity ``v`` at ``d``
+(:func:`nasch.goe.has_predecessor` with ``steps=k``) on every window of up to 8 cells finds,
+for ``0 < p < 1`` and k <= 4, pairs of cars as the new minimal forbidden patterns, and for
+vmax = 3 one three-car pattern (below). After two updates a car of velocity ``v`` at ``d``
 empty cells in front of a car of velocity ``a`` is excluded iff
 
     d < v    (no predecessor)    or    d < 2 v - a - 1    (no two-step predecessor)
@@ -18,8 +18,10 @@ front car had velocity ``u >= v - 1`` (R1 adds at most one, R3 removes at most o
 ``u = max(v - 1, 0)`` is always a legal earlier velocity, and the smallest, so the earlier
 state has a predecessor iff ``u <= g`` for every pair. For vmax = 1 nothing new appears
 (pMF is exact there); for vmax = 2 the one new pattern is ``0..2``, and a third step
-excludes nothing more; for vmax = 3 the third step adds ``0.....3`` and the fourth nothing.
-``goe="n-step"`` uses the set at which the iteration stops (:func:`nasch.goe.recurrent_pairs`).
+excludes nothing more; for vmax = 3 the third step adds ``0.....3`` and ``0.1....3`` and the
+fourth nothing. ``goe="n-step"`` uses the pairs at which the iteration stops
+(:func:`nasch.goe.recurrent_pairs`); a three-car pattern needs a longer memory than this
+chain's and is not excluded.
 
 The restricted measure
 ----------------------

@@ -143,7 +143,15 @@ def test_claims_table_keeps_every_recorded_row(report):
 #: Figures whose theories are drawn against density (or p): each curve has >= 100 points
 #: in the figure's CSV. The others show distributions over whole n, the configuration of
 #: Fig. 5 or space-time cells: their theories are exact at every n they show.
-NOT_AGAINST_DENSITY = {"fig05_GoEconf", "fig07_COMF", "sec44_jams", "sec5_spacetime"}
+#: Figures drawn against something else than the density: headways n, jam sizes n, time t
+#: and distance d (Sec. 4.5), the cluster size n and 1 - p (Sec. 5.3), the window.
+NOT_AGAINST_DENSITY = {
+    "fig05_GoEconf", "fig07_COMF", "sec44_jams", "sec5_spacetime", "sec45_headways",
+    "sec53_p_to_1",
+}  # fmt: skip
+#: Rows of the correlation-length figures that are not theory curves: simulated points
+#: (``xi_envelope``) and the fitted power laws (``fit``, two end points each).
+NOT_THEORY = ["simulate", "series", "xi_envelope", "fit"]
 
 
 def test_every_theory_curve_of_a_figure_csv_has_100_points(report):
@@ -151,10 +159,10 @@ def test_every_theory_curve_of_a_figure_csv_has_100_points(report):
         if job.stem in NOT_AGAINST_DENSITY:
             continue
         table = pd.read_csv(report / "figures" / f"{job.stem}.csv")
-        theory = table[~table["kind"].isin(["simulate", "series"])]
+        theory = table[~table["kind"].isin(NOT_THEORY)]
         assert len(theory), job.stem
         keys = [k for k in ("kind", "vmax", "p", "n", "ordering") if k in theory]
-        if job.stem == "sec43_xi":  # against p, at c = 1/2
+        if job.stem in ("sec43_xi", "sec43_xi_vmax"):  # against p, at one density per vmax
             keys = ["kind"]
         sizes = theory.astype(str).groupby(keys).size()
         assert (sizes >= 100).all(), (job.stem, sizes.to_dict())

@@ -41,6 +41,7 @@ from ._claims_micro import (
 from ._claims_p0 import c_p0_structures
 from ._claims_p1 import c_p1_vmax1_no_metastable
 from ._claims_p_to_1 import c_p_to_1
+from ._claims_pmf import c_pmf_more_goe
 from ._claims_small_p import (
     c_comf_g,
     c_comf_g1_overestimated,
@@ -100,6 +101,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("4.3", "ξ ∝ p^(-1/2) at c=1/(vmax+1) for vmax=2, 5", c_xi_vmax),
     ("4.5", "vmax=1 distance between jams exact", c_jam_distance_exact_vmax1),
     ("4.5", "time headway: COMF at vmax=1 and vmax=5", c_time_headway_comf),
+    ("3.4", "vmax=2: pMF without every state that cannot recur (n-step GoE)", c_pmf_more_goe),
 ]
 
 

@@ -181,8 +181,10 @@ def c_mf_worse_vmax2(data: ReportData) -> Claim:
 
 def c_pmf_improves(data: ReportData) -> Claim:
     dm, _ = dev(data, "vmax2_p0.5", "mf")
-    dp, zp = dev(data, "vmax2_p0.5", "pmf")
-    _, sim, err, pmf = pair(data, "vmax2_p0.5", "pmf")
+    # The paper's pMF: one-step GoE (tables made before the n-step variant have no column).
+    one = {"goe": "one-step"} if "goe" in data.table("vmax2_p0.5") else {}
+    dp, zp = dev(data, "vmax2_p0.5", "pmf", **one)
+    _, sim, err, pmf = pair(data, "vmax2_p0.5", "pmf", **one)
     better, unres = dp < 0.5 * dm, unresolved(pmf - sim, err)
     inexact = unres is None and zp > K
     verdict = HOLDS if better and inexact else (PARTLY if better or inexact else FAILS)

@@ -106,7 +106,7 @@ def _fig4(d: ReportData):
 
 def _fig6(d: ReportData):
     t = _kinds(d.table("vmax2_p0.5"), "simulate", "mf", "pmf")
-    return F.fig5_goe(t), _csv(t, "flow")
+    return F.fig5_goe(t), _csv(t, "flow", "goe")  # goe tells the two pMF curves apart
 
 
 def _fig7(d: ReportData):
@@ -220,7 +220,10 @@ FIGURES = [
               "verified by nasch.goe.has_predecessor (CSV: the test for vmax=2..5 and the vmax=1 "
               "patterns).", _fig5),
     FigureJob("fig06_GoE", "Fig. 6", "vmax=2, p=1/2: simulation, mean-field (MF) and "
-              "paradisical mean-field (pMF).", _fig6, ("vmax2_p0.5", ("mf", "pmf"))),
+              "paradisical mean-field (pMF), without the one-step Garden-of-Eden states (the "
+              "paper's) and without every state that cannot recur (n-step GoE, also 0..2); "
+              "below, both pMF flows minus the simulation (grey: ±2 s.e.).", _fig6,
+              ("vmax2_p0.5", ("mf", "pmf"))),
     FigureJob("fig07_COMF", "Fig. 7", "Headway distributions P_n: vmax=1, p=0.5 (left; exact = "
               "COMF, dashed) and vmax=5, p=0.5 (right; COMF dashed).", _fig7),
     FigureJob("fig08_smallp", "Fig. 8", "vmax=2, p=0.1: simulation vs 2-cluster (dotted) and "

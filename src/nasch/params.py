@@ -9,15 +9,18 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = [
     "ORDERINGS",
+    "Braking",
     "ParameterError",
     "Params",
     "check_bool",
+    "check_braking",
     "check_density",
     "check_int",
     "check_int_array",
@@ -93,9 +96,61 @@ def _check_unit(name: str, value: object) -> float:
     return value
 
 
-def check_p(p: object) -> float:
-    """``p`` must be a real number in [0, 1] (NaN is rejected)."""
-    return _check_unit("p", p)
+#: A braking law as :class:`Params` holds it: one number (NaSch: every velocity brakes with
+#: it) or a tuple of ``vmax + 1`` numbers ``p_v`` that are not all equal.
+Braking = float | tuple[float, ...]
+
+
+def _is_law(p: object) -> bool:
+    """Whether ``p`` is given as a sequence of numbers (a braking law) rather than one number."""
+    if isinstance(p, np.ndarray):
+        return p.ndim > 0
+    return isinstance(p, Sequence) and not isinstance(p, str | bytes)
+
+
+def check_braking(p: object, vmax: int | None = None) -> Braking:
+    """A braking law: ``p`` as one number, or ``p_v`` for ``v = 0..vmax`` as a sequence.
+
+    ``p_v`` is the probability that a car brakes in R3 when its velocity at the start of the
+    step (before R1) is ``v``. A sequence must have ``vmax + 1`` entries (any length when
+    ``vmax`` is None), each in [0, 1]. A constant sequence is the NaSch model and is returned
+    as its one number, so it runs exactly as that number does.
+
+    Examples
+    --------
+    >>> check_braking([0.5, 0.1, 0.1], vmax=2)
+    (0.5, 0.1, 0.1)
+    >>> check_braking((0.25, 0.25), vmax=1)
+    0.25
+    """
+    if not _is_law(p):
+        return _check_unit("p", p)
+    values = list(p)  # type: ignore[arg-type]
+    if vmax is not None and len(values) != vmax + 1:
+        raise ParameterError(
+            f"p must be one number or a braking law of vmax + 1 = {vmax + 1} numbers "
+            f"p_0..p_{vmax}, got {len(values)}"
+        )
+    if not values:
+        raise ParameterError("p must be one number or a braking law of vmax + 1 numbers, got []")
+    law = tuple(_check_unit(f"p[{v}]", x) for v, x in enumerate(values))
+    return law[0] if all(x == law[0] for x in law) else law
+
+
+def check_p(p: object, *, vmax: int | None = None, what: str | None = None) -> float:
+    """``p`` must be a real number in [0, 1] (NaN is rejected).
+
+    A braking law given as a constant sequence (the NaSch model) is its one number. A law
+    that depends on the velocity is refused: ``what`` (the method, for the message) has only
+    the constant one. ``vmax``, where known, checks the law's length.
+    """
+    law = check_braking(p, vmax)
+    if isinstance(law, tuple):
+        raise ParameterError(
+            f"p: {what or 'this method'} is not yet implemented for a velocity-dependent "
+            f"braking law, got p={list(law)}; give one number"
+        )
+    return law
 
 
 def check_density(density: object, *, name: str = "density") -> float:
@@ -132,8 +187,12 @@ class Params:
     ----------
     vmax : int
         Maximum velocity, cells per step, ``>= 1``.
-    p : float
-        Braking (randomisation) probability of rule R3, in [0, 1].
+    p : float or sequence of float
+        Braking (randomisation) probability of rule R3, in [0, 1]; or a braking law: the
+        probabilities ``p_v``, ``v = 0..vmax``, with which a car whose velocity at the start
+        of the step (before R1) is ``v`` brakes. Held as one float for a constant law (NaSch,
+        also when given as a constant sequence) and as a tuple of ``vmax + 1`` floats
+        otherwise; :attr:`braking` is always the tuple.
     length : int
         Number of cells of the ring, ``>= 1``.
     cars : int
@@ -145,22 +204,26 @@ class Params:
     0.2
     >>> Params.from_density(vmax=1, p=0.25, length=1000, density=0.3337).cars
     334
+    >>> Params(vmax=2, p=[0.5, 0.1, 0.1], length=10, cars=3).p  # slow-to-start (VDR)
+    (0.5, 0.1, 0.1)
     """
 
     vmax: int
-    p: float
+    p: Braking
     length: int
     cars: int
 
     def __post_init__(self) -> None:
         # Normalise numpy scalars and integral floats to plain Python types once.
         object.__setattr__(self, "vmax", check_vmax(self.vmax))
-        object.__setattr__(self, "p", check_p(self.p))
+        object.__setattr__(self, "p", check_braking(self.p, self.vmax))
         object.__setattr__(self, "length", check_int("length", self.length, low=1))
         object.__setattr__(self, "cars", check_int("cars", self.cars, low=0, high=self.length))
 
     @classmethod
-    def from_density(cls, *, vmax: int, p: float, length: int, density: float) -> Params:
+    def from_density(
+        cls, *, vmax: int, p: Braking | Sequence[float], length: int, density: float
+    ) -> Params:
         """Round ``density * length`` to the nearest whole number of cars."""
         length = check_int("length", length, low=1)
         density = check_density(density)
@@ -171,11 +234,26 @@ class Params:
         """Global density ``cars / length`` actually used."""
         return self.cars / self.length
 
-    def to_dict(self) -> dict[str, float | int]:
-        """The parameters as plain JSON-ready values (the names the CLI and JSON use)."""
+    @property
+    def braking(self) -> tuple[float, ...]:
+        """The braking law ``p_v``, ``v = 0..vmax`` (``vmax + 1`` equal entries for NaSch)."""
+        if isinstance(self.p, tuple):
+            return self.p
+        return (self.p,) * (self.vmax + 1)
+
+    @property
+    def velocity_dependent(self) -> bool:
+        """Whether the braking law depends on the velocity (then :attr:`p` is a tuple)."""
+        return isinstance(self.p, tuple)
+
+    def to_dict(self) -> dict[str, float | int | list[float]]:
+        """The parameters as plain JSON-ready values (the names the CLI and JSON use).
+
+        ``p`` is a number for a constant law and the list ``p_0..p_vmax`` otherwise.
+        """
         return {
             "vmax": self.vmax,
-            "p": self.p,
+            "p": list(self.p) if isinstance(self.p, tuple) else self.p,
             "length": self.length,
             "cars": self.cars,
             "density": self.density,

@@ -34,14 +34,17 @@ __all__ = [
     "MODE_NEVER",
     "MODE_RANDOM",
     "PARALLEL",
+    "PARALLEL_BY_VELOCITY",
     "RANDOM_SEQUENTIAL",
     "SCHEMES",
     "advance",
+    "advance_by_velocity",
     "advance_random_sequential",
     "brake_mode",
     "make_rule",
     "random_buffer_words",
     "step",
+    "two_thresholds",
 ]
 
 #: Cars per block: one step of the generator's lanes gives 2 * LANES 32-bit numbers, used
@@ -121,6 +124,81 @@ def _fixed_range(src, dst, vel, a, hi, length, vmax, always):
     return crossed, moved
 
 
+@jit(inline="always")
+def _law_range(src, dst, vel, r32, a, hi, length, vmax, thresholds):
+    """:func:`_random_range` with the threshold of each car's velocity before R1 (any law)."""
+    crossed = 0
+    moved = 0
+    one = np.uint64(1)
+    ua = np.uint64(a)
+    L = np.int32(length)
+    vm = np.int32(vmax)
+    for i in range(ua, np.uint64(hi)):
+        v0 = vel[i]
+        # int64: the law's thresholds run from 0 (never) to 2**32 (always), exactly.
+        brake = np.int64(r32[i - ua]) < thresholds[np.uint64(v0)]
+        y, v, over = _car(src[i], src[i + one], v0, L, vm, brake)
+        dst[i], vel[i] = y, v
+        crossed += over
+        moved += v
+    return crossed, moved
+
+
+@jit(inline="always")
+def _interval_range(src, dst, vel, r32, a, hi, length, vmax, two):
+    """:func:`_law_range` for a law with two thresholds, ``t_in`` on the velocities
+    ``lo..lo + width`` and ``t_out`` elsewhere (``two = (lo, width, t_in, t_out)``, both
+    below 2**32): a comparison and a select instead of a table look-up, which the compiler
+    makes a gather (measured 3x slower than NaSch; this loop is within 10 %)."""
+    crossed = 0
+    moved = 0
+    one = np.uint64(1)
+    ua = np.uint64(a)
+    L = np.int32(length)
+    vm = np.int32(vmax)
+    lo = np.int32(two[0])
+    width = np.uint32(two[1])
+    t_in = np.uint32(two[2])
+    t_out = np.uint32(two[3])
+    for i in range(ua, np.uint64(hi)):
+        v0 = vel[i]
+        th = t_in if np.uint32(v0 - lo) <= width else t_out
+        y, v, over = _car(src[i], src[i + one], v0, L, vm, r32[i - ua] < th)
+        dst[i], vel[i] = y, v
+        crossed += over
+        moved += v
+    return crossed, moved
+
+
+@jit()
+def two_thresholds(thresholds):
+    """``(lo, width, t_in, t_out)`` if the law has at most two thresholds, both below 2**32,
+    one of them on the velocities ``lo..lo + width`` only (VDR: ``lo = width = 0``; cruise
+    control: ``lo = vmax``); ``width = -1`` otherwise (the law needs the table)."""
+    vmax = thresholds.shape[0] - 1
+    t_out = thresholds[0]
+    changes = 0
+    first = last = 0  # the first and last velocity where the threshold differs from p_0's
+    t_in = t_out
+    for v in range(1, vmax + 1):
+        t = thresholds[v]
+        if t != thresholds[v - 1]:
+            changes += 1
+        if t != t_out:
+            if t_in == t_out:
+                t_in, first = t, v
+            elif t != t_in:
+                return 0, -1, 0, 0  # a third value
+            last = v
+    if max(t_in, t_out) >= 2**32 or changes > 2:
+        return 0, -1, 0, 0
+    if changes == 0:
+        return 0, vmax, t_in, t_out
+    if changes == 2 or last == vmax:  # t_in on first..last (to vmax when one change)
+        return first, last - first, t_in, t_out
+    return 0, -1, 0, 0
+
+
 @jit()
 def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     """One parallel update R1-R4 of all cars: ``src`` positions -> ``dst``; ``vel`` in place.
@@ -179,6 +257,62 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     y, v, over = _car(src[i], first, vel[i], np.int32(length), np.int32(vmax), brake)
     dst[i], vel[i] = y, v
     return crossed + c + over, moved + m + v
+
+
+@jit()
+def advance_by_velocity(src, dst, vel, length, vmax, thresholds, state, rbuf):
+    """:func:`advance` under a braking law: car ``i`` brakes with probability ``p_v[vel[i]]``.
+
+    The same parallel R1-R4 and the same random numbers as :func:`advance` in
+    :data:`MODE_RANDOM` (one 32-bit number per car and step, block by block), but car ``i``
+    brakes when its number is below ``thresholds[v]``, ``v`` its velocity at the start of the
+    step (read before R1 overwrites it). ``thresholds`` (int64, ``vmax + 1``) holds 0 for
+    ``p_v = 0`` and ``2**32`` for ``p_v = 1``, so those entries are exact. A law with one
+    value is run by :func:`advance`, which draws no numbers at p = 0 and p = 1.
+
+    Laws with two thresholds below 2**32, one on an interval of velocities (VDR, cruise
+    control) take a select per car (:func:`two_thresholds`, a scan of the law per step);
+    every other law reads its table.
+    """
+    n = src.shape[0]
+    if n == 0:
+        return 0, 0
+    r32 = rbuf.view(np.uint32)
+    first = src[0]
+    two = two_thresholds(thresholds)
+    full = (n - 1) // BLOCK  # whole blocks before the last car's, which its car ahead ends
+    crossed = 0
+    moved = 0
+    # Two loops, not one with the choice inside, and the last block apart, as in advance:
+    # LLVM then vectorises both (one loop with the choice inside was 3x slower).
+    if two[1] >= 0:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = blk * BLOCK
+            c, m = _interval_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, two)
+            crossed += c
+            moved += m
+        step_lanes(state, rbuf, 0)
+        a = full * BLOCK
+        c, m = _interval_range(src, dst, vel, r32, a, n - 1, length, vmax, two)
+    else:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = blk * BLOCK
+            c, m = _law_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, thresholds)
+            crossed += c
+            moved += m
+        step_lanes(state, rbuf, 0)
+        a = full * BLOCK
+        c, m = _law_range(src, dst, vel, r32, a, n - 1, length, vmax, thresholds)
+    crossed += c
+    moved += m
+    i = n - 1
+    v0 = vel[i]
+    brake = np.int64(r32[i - a]) < thresholds[v0]
+    y, v, over = _car(src[i], first, v0, np.int32(length), np.int32(vmax), brake)
+    dst[i], vel[i] = y, v
+    return crossed + over, moved + v
 
 
 @jit()
@@ -263,6 +397,9 @@ def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, sta
 SCHEMES = {"parallel": 0, "random-sequential": 2}  # ids need not be contiguous
 PARALLEL = SCHEMES["parallel"]
 RANDOM_SEQUENTIAL = SCHEMES["random-sequential"]
+#: The parallel update under a velocity-dependent braking law: not a scheme of its own by
+#: name (``update="parallel"``), but its own kernel, so that NaSch keeps :func:`advance`.
+PARALLEL_BY_VELOCITY = 1
 
 
 @jit()
@@ -286,6 +423,10 @@ def step(rule, src, dst, vel, state, rbuf):
         return advance(
             src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
         )
+    if rule.scheme == PARALLEL_BY_VELOCITY:
+        return advance_by_velocity(
+            src, dst, vel, rule.length, rule.vmax, rule.thresholds, state, rbuf
+        )
     if rule.scheme == RANDOM_SEQUENTIAL:
         return advance_random_sequential(
             src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds, state, rbuf
@@ -296,19 +437,40 @@ def step(rule, src, dst, vel, state, rbuf):
 def make_rule(params: Params, scheme: str = "parallel") -> Rule:
     """The rule of ``params`` for the compiled kernels.
 
-    The thresholds are ``brake_threshold(p)`` for every velocity (unused, 0, for the exact
-    limits p = 0 and p = 1, which draw no random numbers). ``scheme`` is a key of
-    :data:`SCHEMES`.
+    For a constant braking law (NaSch) the thresholds are ``brake_threshold(p)`` for every
+    velocity (unused, 0, for the exact limits p = 0 and p = 1, which draw no random numbers).
+    A law that depends on the velocity gets ``thresholds[v]`` from ``p_v`` (0 for
+    ``p_v = 0``, ``2**32`` for ``p_v = 1``: exact), :data:`MODE_RANDOM`, and under the
+    parallel update its own kernel, :func:`advance_by_velocity`. The law is cut to the
+    velocities ``0..min(vmax, length)`` a car can have on this ring; if that leaves one
+    value, the ring runs as NaSch. ``scheme`` is a key of :data:`SCHEMES`.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
-    mode = brake_mode(params.p)
     vmax = min(params.vmax, params.length)
-    threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
+    law = params.braking[: vmax + 1]
+    if all(q == law[0] for q in law):
+        mode = brake_mode(law[0])
+        threshold = brake_threshold(law[0]) if mode == MODE_RANDOM else 0
+        thresholds = np.full(vmax + 1, threshold, dtype=np.int64)
+        kernel = SCHEMES[scheme]
+    else:
+        mode = MODE_RANDOM
+        thresholds = np.array([_law_threshold(q) for q in law], dtype=np.int64)
+        kernel = PARALLEL_BY_VELOCITY if scheme == "parallel" else SCHEMES[scheme]
     return Rule(
-        scheme=SCHEMES[scheme],
+        scheme=kernel,
         length=int(params.length),
         vmax=int(vmax),
         mode=int(mode),
-        thresholds=np.full(vmax + 1, threshold, dtype=np.int64),
+        thresholds=thresholds,
     )
+
+
+def _law_threshold(q: float) -> int:
+    """Threshold of one entry of a law: ``u < t`` (u uniform in 0..2**32-1) w.p. ``q``."""
+    if q == 0.0:
+        return 0
+    if q == 1.0:
+        return 2**32
+    return brake_threshold(q)

@@ -7,6 +7,11 @@ gap ``i`` becomes ``d_i + w_{i+1} - w_i``. A car with ``u_i = 0`` cannot brake f
 its decision is irrelevant and is not enumerated: a state with ``m`` non-zero gaps has
 ``2**m`` decision patterns (one if ``p`` is 0 or 1).
 
+A braking law ``p_v`` (``p`` a tuple of ``vmax + 1`` probabilities) makes a car brake with
+the probability of its velocity in the state, the velocity before R1: only the cars with
+``u_i > 0`` and ``0 < p_v < 1`` have a decision to enumerate, those with ``p_v = 1`` always
+brake, and each pattern has the product of its cars' probabilities.
+
 The random-sequential update (:func:`successors_random_sequential`) is the chain of one
 elementary update: car ``i`` is chosen with probability ``1/N`` and R1-R4 are applied to it
 alone, ``w = u_i - brake``; gap ``i`` loses ``w``, gap ``i - 1`` gains it, ``v_i = w``.
@@ -25,7 +30,15 @@ from ._space import SYMBOL, canonical, decode, row_keys
 __all__ = ["closed_classes", "successors", "successors_random_sequential", "transition_matrix"]
 
 
-def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _brake_probability(v: np.ndarray, vmax: int, p: float | tuple[float, ...]) -> np.ndarray:
+    """The braking probability of each car, by its velocity ``v`` before R1."""
+    law = np.asarray(p if isinstance(p, tuple) else (p,) * (vmax + 1), dtype=np.float64)
+    return law[v]
+
+
+def successors(
+    rows: np.ndarray, vmax: int, p: float | tuple[float, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All one-step successors of the given states.
 
     Parameters
@@ -33,7 +46,8 @@ def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.nd
     rows : ndarray, shape (n, N)
         Symbol rows (any rotation) of the states.
     vmax : int
-    p : float
+    p : float or tuple of float
+        Braking probability, or the braking law ``p_0..p_vmax`` (module docstring).
 
     Returns
     -------
@@ -47,32 +61,36 @@ def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.nd
     d, v = decode(rows, vmax)
     n_cars = d.shape[1]
     u = np.minimum(np.minimum(v + 1, vmax), d)
-    active = u > 0
+    q = _brake_probability(v, vmax, p)
+    certain = (u > 0) & (q == 1.0)  # brakes for sure: no decision to enumerate
+    active = (u > 0) & (q > 0.0) & (q < 1.0)
     m = active.sum(axis=1)
     sources, targets, probs = [], [], []
     for k in np.unique(m):
         sel = np.flatnonzero(m == k)
-        if p == 0.0 or p == 1.0:
-            patterns = np.full((1, k), p == 1.0, dtype=bool)
-        else:
-            patterns = np.array(list(itertools.product((False, True), repeat=k)), dtype=bool)
-            patterns = patterns.reshape(2**k, k)
-        n_brake = patterns.sum(axis=1)
-        weight = p**n_brake * (1.0 - p) ** (k - n_brake)
+        patterns = np.array(list(itertools.product((False, True), repeat=k)), dtype=bool)
+        patterns = patterns.reshape(2**k, k)
         # Column indices of the active cars of each selected state, shape (len(sel), k).
         act_idx = np.nonzero(active[sel])[1].reshape(len(sel), k)
+        if isinstance(p, tuple):  # each car its own probability: one weight per state
+            q_act = np.take_along_axis(q[sel], act_idx, axis=1)[:, None, :]
+            weight = np.where(patterns[None], q_act, 1.0 - q_act).prod(axis=2).ravel()
+        else:
+            n_brake = patterns.sum(axis=1)
+            weight = np.tile(p**n_brake * (1.0 - p) ** (k - n_brake), len(sel))
         brake = np.zeros((len(sel), len(patterns), n_cars), dtype=np.int64)
         brake[
             np.arange(len(sel))[:, None, None],
             np.arange(len(patterns))[None, :, None],
             act_idx[:, None, :],
         ] = patterns[None, :, :]
+        brake |= certain[sel][:, None, :]
         w = u[sel][:, None, :] - brake
         new_d = d[sel][:, None, :] + np.roll(w, -1, axis=2) - w
         sym = (new_d * (vmax + 1) + w).reshape(-1, n_cars).astype(SYMBOL)
         sources.append(np.repeat(sel, len(patterns)))
         targets.append(canonical(sym))
-        probs.append(np.tile(weight, len(sel)))
+        probs.append(weight)
     return (
         np.concatenate(sources),
         np.concatenate(targets),
@@ -81,7 +99,7 @@ def successors(rows: np.ndarray, vmax: int, p: float) -> tuple[np.ndarray, np.nd
 
 
 def successors_random_sequential(
-    rows: np.ndarray, vmax: int, p: float
+    rows: np.ndarray, vmax: int, p: float | tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """All successors of one elementary random-sequential update (car ``i`` w.p. ``1/N``).
 
@@ -92,22 +110,26 @@ def successors_random_sequential(
     d, v = decode(rows, vmax)
     n_states, n_cars = d.shape
     u = np.minimum(np.minimum(v + 1, vmax), d)
-    outcomes = [(False, 1.0 - p), (True, p)]
+    q = _brake_probability(v, vmax, p)  # (states, cars)
+    outcomes = [False, True]
     if p in (0.0, 1.0):
-        outcomes = [(p == 1.0, 1.0)]
+        outcomes = [p == 1.0]
     sources, targets, probs, moved = [], [], [], []
     cars = np.arange(n_cars)
     for i in range(n_cars):
-        for brake, weight in outcomes:
-            w = np.maximum(u[:, i] - int(brake), 0)
-            new_d = d.copy()
-            new_v = v.copy()
+        for brake in outcomes:
+            weight = q[:, i] if brake else 1.0 - q[:, i]
+            # A law's p_v = 0 or 1 leaves an outcome impossible: no edge for the classes.
+            keep = np.flatnonzero(weight > 0.0) if isinstance(p, tuple) else np.arange(n_states)
+            w = np.maximum(u[keep, i] - int(brake), 0)
+            new_d = d[keep]
+            new_v = v[keep]
             new_d[:, i] -= w
             new_d[:, cars[i - 1]] += w  # the gap behind car i (itself for one car)
             new_v[:, i] = w
-            sources.append(np.arange(n_states))
+            sources.append(keep)
             targets.append(canonical((new_d * (vmax + 1) + new_v).astype(SYMBOL)))
-            probs.append(np.full(n_states, weight / n_cars))
+            probs.append(weight[keep] / n_cars)
             moved.append(w)
     return (
         np.concatenate(sources),

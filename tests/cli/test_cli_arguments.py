@@ -105,4 +105,7 @@ def test_zero_seed_warmup_and_cars_run(capsys):
 
 def test_missing_required_option_is_one_line(capsys):
     err = _rejected(["exact", "--vmax", "1"], capsys)
-    assert "required" in err and "--p" in err and "nasch exact --help" in err
+    assert "required" in err and "--length" in err and "nasch exact --help" in err
+    # --p or the whole braking law --p-by-velocity: one of the two.
+    err = _rejected(["exact", "--vmax", "1", "--length", "4", "--cars", "2"], capsys)
+    assert "one of the arguments --p --p-by-velocity is required" in err

@@ -6,15 +6,18 @@ import argparse
 import json
 import math
 import sys
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
 from .._io import check_output_dir, check_output_file
 from .._limits import MAX_DENSITIES, check_count
-from ..params import ParameterError
+from ..params import ParameterError, check_braking, check_density
 
 __all__ = [
+    "add_braking_arguments",
+    "braking_law",
     "check_output_dir",
     "check_output_file",
     "nonnegative_int",
@@ -112,3 +115,85 @@ def positive_int(text: str) -> int:
 def nonnegative_int(text: str) -> int:
     """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
     return _integer(text, 0, "an integer >= 0")
+
+
+def add_braking_arguments(
+    parser: argparse.ArgumentParser,
+    *,
+    p_type: Any = None,
+    p_help: str = "braking probability",
+    p_default: str | None = None,
+) -> None:
+    """``--p`` or ``--p-by-velocity`` (one of them required unless ``p_default``), ``--p0``
+    and ``--cruise-control``: the braking law of the library's ``p`` (see
+    :func:`braking_law`)."""
+    group = parser.add_mutually_exclusive_group(required=p_default is None)
+    kwargs = {} if p_type is None else {"type": p_type}
+    if p_default is not None:
+        kwargs["default"] = p_default
+    group.add_argument("--p", help=p_help, **kwargs)
+    group.add_argument(
+        "--p-by-velocity",
+        metavar="P0,P1,...",
+        help="braking law: vmax + 1 probabilities p_v, v = 0..vmax the velocity at the start "
+        "of the step (instead of --p)",
+    )
+    parser.add_argument(
+        "--p0",
+        type=_probability,
+        help="slow-to-start (VDR): cars at rest brake with P0, the others with --p",
+    )
+    parser.add_argument(
+        "--cruise-control",
+        action="store_true",
+        help="cars at vmax never brake (p_vmax = 0), the others with --p",
+    )
+
+
+def _probability(text: str) -> float:
+    """argparse type for ``--p0``: a number such as 0.5 or a fraction such as 1/3."""
+    try:
+        return float(Fraction(text.strip()))
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(
+            f"expected a number such as 0.5 or 1/3, got {text!r}"
+        ) from None
+
+
+def braking_law(args: argparse.Namespace, vmax: int, p: Any = None) -> Any:
+    """The ``p`` to pass to the library for ``vmax``: ``p`` (default ``args.p``) unchanged,
+    or the list ``p_0..p_vmax`` built from ``--p0``, ``--cruise-control`` or
+    ``--p-by-velocity`` and validated, naming the option.
+    """
+    p = args.p if p is None else p
+    if args.p_by_velocity is not None:
+        if args.p0 is not None or args.cruise_control:
+            given = "--p0" if args.p0 is not None else "--cruise-control"
+            raise ParameterError(
+                f"{given} changes the law of --p; with --p-by-velocity give every p_v there"
+            )
+        items = [x.strip() for x in args.p_by_velocity.split(",")]
+        if len(items) != vmax + 1:
+            raise ParameterError(
+                f"p-by-velocity must have vmax + 1 = {vmax + 1} values p_0..p_{vmax}, "
+                f"got {len(items)} in {args.p_by_velocity!r}"
+            )
+        law = []
+        for v, item in enumerate(items):
+            try:
+                value = float(Fraction(item))
+            except (ValueError, ZeroDivisionError):
+                raise ParameterError(
+                    f"p-by-velocity[{v}] must be a number in [0, 1], got {item!r}"
+                ) from None
+            law.append(check_density(value, name=f"p-by-velocity[{v}]"))
+        return law
+    if args.p0 is None and not args.cruise_control:
+        return p
+    base = check_braking(p)
+    law = [base] * (vmax + 1)
+    if args.p0 is not None:
+        law[0] = check_density(args.p0, name="p0")
+    if args.cruise_control:
+        law[vmax] = 0.0
+    return law

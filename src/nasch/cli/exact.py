@@ -6,7 +6,7 @@ import argparse
 from fractions import Fraction
 
 from ..params import ParameterError
-from ._common import positive_int, print_json
+from ._common import add_braking_arguments, braking_law, positive_int, print_json
 
 
 def register(subparsers) -> None:
@@ -15,7 +15,8 @@ def register(subparsers) -> None:
         help="exact stationary state of a finite ring (enumeration, or vmax=1 closed form)",
         description=(
             "Enumerate every configuration of --cars cars on a ring of --length cells, solve "
-            "the stationary state of one parallel update exactly and print flow, g, velocity, "
+            "the stationary state of one parallel (or random-sequential) update, with any "
+            "braking law, exactly and print flow, g, velocity, "
             "headway, 3-cluster and jam-size distributions (the simulator's JSON keys). "
             "--closed-form (vmax=1 only) uses the finite-ring product measure instead and "
             "works for rings of any size (the headway list is null beyond 10^6 headways); "
@@ -23,7 +24,7 @@ def register(subparsers) -> None:
         ),
     )
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
-    parser.add_argument("--p", required=True, help="braking probability, e.g. 0.5 or 1/3")
+    add_braking_arguments(parser, p_help="braking probability, e.g. 0.5 or 1/3")
     parser.add_argument("--length", type=positive_int, required=True, help="ring length L")
     parser.add_argument("--cars", type=positive_int, required=True, help="number of cars N")
     parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
@@ -55,7 +56,13 @@ def _parse_p(text: str) -> Fraction:
 
 
 def run(args: argparse.Namespace) -> int:
-    p = _parse_p(args.p)
+    p = None if args.p is None else _parse_p(args.p)
+    law = braking_law(args, args.vmax, p)
+    if isinstance(law, list) and args.closed_form:
+        raise ParameterError(
+            "--closed-form is the NaSch measure: not yet implemented for a velocity-dependent "
+            "braking law (enumerate instead: drop --closed-form)"
+        )
     if args.closed_form:
         from ..exact.ring_vmax1 import ring_vmax1
 
@@ -77,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
             )
         result = exact_stationary(
             args.vmax,
-            float(p),
+            law if isinstance(law, list) else float(law),
             length=args.length,
             cars=args.cars,
             ordering=args.ordering,

@@ -9,15 +9,23 @@ from typing import Any, TypeVar
 
 from ..lattice import INITS
 from ..params import ParameterError
-from ._common import nonnegative_int, number, positive_int, print_json
+from ._common import (
+    add_braking_arguments,
+    braking_law,
+    nonnegative_int,
+    number,
+    positive_int,
+    print_json,
+)
 
 T = TypeVar("T")
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options that fix one ring: vmax, p, length, density or cars, init, seed, update."""
+    """The options that fix one ring: vmax, the braking law, length, density or cars, init,
+    seed, update."""
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
-    parser.add_argument("--p", type=number, required=True, help="braking probability")
+    add_braking_arguments(parser, p_type=number)
     parser.add_argument("--length", type=positive_int, help="ring length in cells")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--density", type=number, help="density, rounded to whole cars")
@@ -76,7 +84,7 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
         raise ParameterError("length must be given (--length, an integer >= 1)")
     return func(
         args.vmax,
-        args.p,
+        braking_law(args, args.vmax),
         length=args.length,
         density=args.density,
         cars=args.cars,
@@ -119,8 +127,9 @@ def _fmt(est) -> str:
 
 def _print_table(result) -> None:
     p = result.params
+    law = list(p.p) if p.velocity_dependent else p.p
     print(
-        f"vmax={p.vmax} p={p.p} length={p.length} cars={p.cars} density={p.density:.6g} "
+        f"vmax={p.vmax} p={law} length={p.length} cars={p.cars} density={p.density:.6g} "
         f"steps={result.steps} warmup={result.warmup} replicas={result.replicas} "
         f"seed={result.seed} ordering={result.ordering}"
     )

@@ -10,6 +10,8 @@ from typing import Any
 
 from ..params import ParameterError
 from ._common import (
+    add_braking_arguments,
+    braking_law,
     check_output_dir,
     check_output_file,
     nonnegative_int,
@@ -35,7 +37,9 @@ def register(subparsers) -> None:
         help="simulate, or theory methods mf, pmf, cluster, comf, exact (comma list)",
     )
     parser.add_argument("--vmax", default="1", help="maximum velocity, or a comma list")
-    parser.add_argument("--p", default="0.5", help="braking probability: value, list or a:b:step")
+    add_braking_arguments(
+        parser, p_help="braking probability: value, list or a:b:step", p_default="0.5"
+    )
     parser.add_argument("--density", default="0.1:0.9:0.1", help="value, list or a:b:step")
     parser.add_argument("--n", type=positive_int, help="cluster size (kind cluster)")
     parser.add_argument("--ordering", help="observation ordering R1234 or R2341")
@@ -143,6 +147,19 @@ def write_table(table, out: Path) -> Path:
     raise ParameterError(f"out must end in .csv or .parquet, got {str(out)!r}")
 
 
+def _check_laws(args: argparse.Namespace, vmax: list[int], p: list[float]) -> None:
+    """Validate the braking laws of the grid; the sweeps take constant laws only so far."""
+    from ..params import check_p
+
+    if args.p_by_velocity is None and args.p0 is None and not args.cruise_control:
+        return
+    for v in vmax:
+        for q in [None] if args.p_by_velocity is not None else p:
+            law = braking_law(args, v, q)
+            check_p(law, vmax=v, what="nasch sweep")
+    # Every law of the grid is constant (--p0 equal to --p, say): the grid of --p as it is.
+
+
 def run(args: argparse.Namespace) -> int:
     from ..sweeps import grid, run_sweep
 
@@ -159,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
         parse_densities(args.p, "p"),
         parse_densities(args.density),
     )
+    _check_laws(args, vmax, p)
     points = [
         pt for kind in kinds for pt in grid(kind, vmax, p, density, **options_for(kind, options))
     ]

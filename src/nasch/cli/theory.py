@@ -8,7 +8,15 @@ import inspect
 import numpy as np
 
 from ..params import ParameterError
-from ._common import nonnegative_int, number, parse_densities, positive_int, print_json
+from ._common import (
+    add_braking_arguments,
+    braking_law,
+    nonnegative_int,
+    number,
+    parse_densities,
+    positive_int,
+    print_json,
+)
 
 #: Command-line method names, in the order of the paper.
 CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
@@ -26,7 +34,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("method", choices=CHOICES, help="the method")
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
-    parser.add_argument("--p", type=number, required=True, help="braking probability")
+    add_braking_arguments(parser, p_type=number)
     parser.add_argument("--density", required=True, help="density, list a,b,c or range a:b:step")
     parser.add_argument("--n", type=positive_int, help="cluster size (method cluster only)")
     parser.add_argument("--ordering", help="R1234 or R2341 (default: the method's own)")
@@ -60,7 +68,10 @@ def run(args: argparse.Namespace) -> int:
     if args.correlation_range is not None and args.method != "exact":
         raise ParameterError(f"correlation-range applies only to method exact, not {args.method}")
     single = len(densities) == 1 and "," not in args.density and ":" not in args.density
-    results = func(args.vmax, args.p, densities[0] if single else densities, **options)
+    # A velocity-dependent law reaches the method, which refuses it (ParameterError).
+    results = func(
+        args.vmax, braking_law(args, args.vmax), densities[0] if single else densities, **options
+    )
     records = [results] if single else results
     rows = [r.to_json() for r in records]
     if args.correlation_range is not None:

@@ -82,7 +82,7 @@ class Point:
         if not isinstance(self.kind, str) or not self.kind:
             raise ParameterError(f"kind must be a non-empty string, got {self.kind!r}")
         object.__setattr__(self, "vmax", check_vmax(self.vmax))
-        object.__setattr__(self, "p", check_p(self.p))
+        object.__setattr__(self, "p", check_p(self.p, vmax=self.vmax, what="the sweeps"))
         object.__setattr__(self, "density", check_density(self.density))
         items = dict(self.options.items() if isinstance(self.options, Mapping) else self.options)
         for name in items:

@@ -93,7 +93,7 @@ def cluster(
     True
     """
     vmax = check_vmax(vmax)
-    p = check_p(p)
+    p = check_p(p, vmax=vmax, what="the n-cluster approximation")
     n = check_int("n", n, low=1)
     ordering = check_ordering(ordering)
     check_size(n, vmax, ordering)

@@ -331,7 +331,8 @@ def comf(
     >>> round(r.flow, 10)   # exact for vmax = 1: (1 - sqrt(p)) / 2
     0.1464466094
     """
-    vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    vmax, ordering = check_vmax(vmax), check_ordering(ordering)
+    p = check_p(p, vmax=vmax, what="COMF")
     if not 0.0 < p < 1.0:
         raise ParameterError(f"p must be in (0, 1) for COMF (no unique stationary state), got {p}")
     tol = check_tolerance("tol", tol, high=1e-10)

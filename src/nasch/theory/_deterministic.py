@@ -99,7 +99,8 @@ def deterministic_flow(vmax: int, p: float, density, *, start: str = "random"):
     >>> float(deterministic_flow(2, 0.0, 0.25))
     0.5
     """
-    vmax, p = check_vmax(vmax), check_p(p)
+    vmax = check_vmax(vmax)
+    p = check_p(p, vmax=vmax, what="the deterministic limit")
     if p not in (0.0, 1.0):
         raise ParameterError(f"p must be 0 or 1 for the deterministic limits, got {p}")
     if start not in ("random", "metastable"):

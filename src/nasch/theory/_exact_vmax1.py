@@ -198,7 +198,7 @@ def exact_vmax1(
     """
     if check_vmax(vmax) != 1:
         raise ParameterError(f"vmax must be 1 for the exact solution, got {vmax}")
-    p = check_p(p)
+    p = check_p(p, vmax=1, what="the exact vmax=1 solution")
     ordering = check_ordering(ordering)
     return map_densities(density, lambda c, _: (_point(p, c, ordering), None))
 

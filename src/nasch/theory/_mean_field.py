@@ -165,6 +165,6 @@ def mean_field(
             f"vmax must be <= {MAX_VMAX_MEAN_FIELD} for mean field (dense (vmax + 1)^2 "
             f"matrices built in Python loops), got {vmax}"
         )
-    p = check_p(p)
+    p = check_p(p, vmax=vmax, what="mean field")
     ordering = check_ordering(ordering)
     return map_densities(density, lambda c, _: (_point(vmax, p, c, ordering), None))

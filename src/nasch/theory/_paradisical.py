@@ -283,7 +283,8 @@ def paradisical_mean_field(
     >>> round(r.flow, 12)   # exact: (1 - sqrt(p)) / 2
     0.146446609407
     """
-    vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    vmax, ordering = check_vmax(vmax), check_ordering(ordering)
+    p = check_p(p, vmax=vmax, what="paradisical mean field")
     if vmax > MAX_VMAX_PMF:
         raise ParameterError(
             f"vmax must be <= {MAX_VMAX_PMF} for paradisical mean field (a Newton step costs "

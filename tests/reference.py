@@ -48,6 +48,23 @@ def reference_step(
     return new, moved
 
 
+def reference_step_by_velocity(
+    cells: np.ndarray, vmax: int, numbers: np.ndarray, thresholds
+) -> tuple[np.ndarray, np.ndarray]:
+    """One parallel update under a braking law, cell by cell.
+
+    ``numbers[k]`` is the uniform 32-bit number of the k-th car from the left (by cell
+    index); it brakes in R3 when ``numbers[k] < thresholds[v]``, ``v`` the velocity in its
+    cell at the start of the step, before R1. Otherwise :func:`reference_step`.
+    """
+    occupied = np.flatnonzero(cells >= 0)
+    brake = np.array(
+        [int(numbers[k]) < int(thresholds[int(cells[x])]) for k, x in enumerate(occupied)],
+        dtype=bool,
+    )
+    return reference_step(cells, vmax, brake)
+
+
 def reference_random_sequential_step(
     cells: np.ndarray, labels: np.ndarray, vmax: int, draw, threshold: int | None, log=None
 ) -> tuple[np.ndarray, np.ndarray, int, int]:

@@ -37,7 +37,8 @@ class Rule(NamedTuple):
     mode: int  # MODE_NEVER (p = 0), MODE_ALWAYS (p = 1) or MODE_RANDOM
     # int64 (vmax + 1,): a car whose velocity at the start of the step is v brakes when its
     # uniform 32-bit number is below thresholds[v]. NaSch brakes with one p (all entries
-    # equal, entry 0 read); a velocity-dependent law p_v fills the entries from p_v.
+    # equal, entry 0 read); a velocity-dependent law p_v fills the entries from p_v, one per
+    # velocity 0..params.vmax (0: never, 2**32: always).
     thresholds: np.ndarray
 
 

@@ -441,22 +441,23 @@ def make_rule(params: Params, scheme: str = "parallel") -> Rule:
     velocity (unused, 0, for the exact limits p = 0 and p = 1, which draw no random numbers).
     A law that depends on the velocity gets ``thresholds[v]`` from ``p_v`` (0 for
     ``p_v = 0``, ``2**32`` for ``p_v = 1``: exact), :data:`MODE_RANDOM`, and under the
-    parallel update its own kernel, :func:`advance_by_velocity`. The law is cut to the
-    velocities ``0..min(vmax, length)`` a car can have on this ring; if that leaves one
-    value, the ring runs as NaSch. ``scheme`` is a key of :data:`SCHEMES`.
+    parallel update its own kernel, :func:`advance_by_velocity`; its thresholds cover
+    ``0..params.vmax`` (a start may hold any of those velocities). ``scheme`` is a key of
+    :data:`SCHEMES`.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
     vmax = min(params.vmax, params.length)
-    law = params.braking[: vmax + 1]
-    if all(q == law[0] for q in law):
-        mode = brake_mode(law[0])
-        threshold = brake_threshold(law[0]) if mode == MODE_RANDOM else 0
+    if not params.velocity_dependent:
+        mode = brake_mode(params.p)
+        threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
         thresholds = np.full(vmax + 1, threshold, dtype=np.int64)
         kernel = SCHEMES[scheme]
     else:
+        # Every velocity of the law, not only those below the ring's cap: a start may hold
+        # velocities up to params.vmax, and the kernels index the table by velocity.
         mode = MODE_RANDOM
-        thresholds = np.array([_law_threshold(q) for q in law], dtype=np.int64)
+        thresholds = np.array([_law_threshold(q) for q in params.braking], dtype=np.int64)
         kernel = PARALLEL_BY_VELOCITY if scheme == "parallel" else SCHEMES[scheme]
     return Rule(
         scheme=kernel,

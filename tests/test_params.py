@@ -95,3 +95,40 @@ def test_validators_normalise_what_they_accept():
     assert check_int_array("x", []).dtype == np.int64
     assert check_int_array("x", np.array([1, 2], np.int32)).dtype == np.int64
     assert check_density(np.float32(0.5)) == 0.5
+
+
+def test_braking_law_is_held_as_a_tuple_and_a_constant_law_as_its_number():
+    vdr = Params(vmax=2, p=np.array([0.5, 0.1, 0.1]), length=10, cars=3)
+    assert vdr.p == (0.5, 0.1, 0.1) and vdr.braking == vdr.p and vdr.velocity_dependent
+    assert all(type(x) is float for x in vdr.p)
+    assert vdr.to_dict()["p"] == [0.5, 0.1, 0.1]
+    nasch = Params(vmax=2, p=[0.25, 0.25, 0.25], length=10, cars=3)
+    assert nasch.p == 0.25 and type(nasch.p) is float and not nasch.velocity_dependent
+    assert nasch.braking == (0.25, 0.25, 0.25)
+    assert nasch == Params(vmax=2, p=0.25, length=10, cars=3)
+    assert hash(vdr) != hash(nasch)  # frozen and hashable with a law too
+
+
+@pytest.mark.parametrize(
+    ("p", "message"),
+    [
+        ([0.5, 0.1], r"^p must be one number or a braking law of vmax \+ 1 = 3 numbers"),
+        ([0.5, 0.1, 0.1, 0.1], r"^p must be one number or a braking law of vmax \+ 1 = 3"),
+        ([], r"^p must be one number or a braking law"),
+        ([0.5, 1.5, 0.1], r"^p\[1\] must be a number in \[0, 1\], got 1.5"),
+        ([0.5, 0.1, math.nan], r"^p\[2\] must be a number in \[0, 1\], got nan"),
+        ([0.5, "x", 0.1], r"^p\[1\] must be a number in \[0, 1\], got 'x'"),
+        ("0.5", r"^p must be a number in \[0, 1\], got '0.5'"),
+    ],
+)
+def test_bad_laws_name_the_parameter(p, message):
+    with pytest.raises(ParameterError, match=message):
+        Params(vmax=2, p=p, length=10, cars=3)
+
+
+def test_check_p_refuses_a_velocity_dependent_law_and_says_why():
+    assert check_p([0.3, 0.3]) == 0.3  # constant: the NaSch number
+    with pytest.raises(ParameterError, match=r"^p: mean field is not yet implemented for a "):
+        check_p([0.5, 0.1, 0.1], vmax=2, what="mean field")
+    with pytest.raises(ParameterError, match=r"vmax \+ 1 = 2 numbers"):
+        check_p([0.3, 0.3, 0.3], vmax=1)

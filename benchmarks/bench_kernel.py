@@ -5,8 +5,10 @@ step, no observables) on one thread and on all threads (one replica per thread),
 random-sequential update on one thread (N elementary updates per step, each with one number
 for the car and one for the brake; the issue asks for 10^8 car-updates/s), the same
 with the default observables of ``nasch simulate`` (via :func:`nasch.simulate.simulate`
-with ``warmup=0``, so only measured steps are timed), and a straightforward vectorised NumPy
-implementation of the same rules with the ratio. Compilation is excluded (one untimed call
+with ``warmup=0``, so only measured steps are timed), a straightforward vectorised NumPy
+implementation of the same rules with the ratio, and the bare update under the VDR braking
+law (p_0 = 0.5, p = 0.01 and p = 0.5, as in Barlovic et al.) under both updates, with its
+ratio to NaSch's bare update (same update). Compilation is excluded (one untimed call
 first; the kernels are cached on disk). Each figure is the best of ``--repeat`` timings, since
 other load on the machine can only slow a run down.
 
@@ -27,6 +29,8 @@ from nasch.simulate import simulate
 
 LENGTH, VMAX, P = 10**6, 5, 0.25
 REPEAT = 3
+#: The slow-to-start (VDR) laws of the VDR rows: p_0 = 0.5, then p for v >= 1.
+VDR = {p: [0.5] + [p] * VMAX for p in (0.01, 0.5)}
 
 
 def _best(run, threads: int = 1) -> np.ndarray:
@@ -54,12 +58,13 @@ def _start(cars: int, replicas: int, seed: int = 1):
     return pos, vel, states
 
 
-def bare(cars: int, steps: int, threads: int, update: str = "parallel") -> np.ndarray:
-    """Car-updates/s of warm-up steps (the update alone), one replica per thread."""
+def bare(cars: int, steps: int, threads: int, update: str = "parallel", p=P) -> np.ndarray:
+    """Car-updates/s of warm-up steps (the update alone), one replica per thread; ``p`` a
+    braking probability or law."""
     numba.set_num_threads(threads)
     pos, vel, states = _start(cars, threads)
     config = Config(pos, vel, states, np.full(threads, -1, dtype=np.int64))
-    rule = make_rule(Params(vmax=VMAX, p=P, length=LENGTH, cars=cars), update)
+    rule = make_rule(Params(vmax=VMAX, p=p, length=LENGTH, cars=cars), update)
     idle = no_observables(threads)
 
     def go(n):
@@ -103,29 +108,39 @@ def main() -> None:
     every = numba.config.NUMBA_NUM_THREADS
     print(f"length={LENGTH} vmax={VMAX} p={P}; threads available: {every}")
     print("rates in car-updates/s: by wall-clock time, and by CPU time per thread")
-    print(f"{'density':>7} {'what':<28} {'threads':>7} {'wall':>10} {'CPU':>10}")
+    print(f"{'density':>7} {'what':<32} {'threads':>7} {'wall':>10} {'CPU':>10}")
     for c in (0.2, 0.5):
         cars = int(c * LENGTH)
         rows = {}
         for threads in sorted({1, every}):
             rows["bare", threads] = bare(cars, args.steps, threads)
         rows["bare random-sequential", 1] = bare(cars, args.steps, 1, "random-sequential")
+        for q, law in VDR.items():
+            rows[f"bare VDR p={q}", 1] = bare(cars, args.steps, 1, p=law)
+            rows[f"bare VDR p={q} random-seq.", 1] = bare(
+                cars, args.steps, 1, "random-sequential", p=law
+            )
         for threads in sorted({1, every}):
             rows["default observables", threads] = with_observables(cars, args.steps, threads)
         rows["NumPy baseline", 1] = numpy_baseline(cars, max(args.steps // 20, 5))
         for (what, threads), (wall, cpu) in rows.items():
-            print(f"{c:>7} {what:<28} {threads:>7} {wall:>10.3e} {cpu:>10.3e}")
+            print(f"{c:>7} {what:<32} {threads:>7} {wall:>10.3e} {cpu:>10.3e}")
         ratios = {
             "bare / NumPy": rows["bare", 1] / rows["NumPy baseline", 1],
             "observables / bare": rows["default observables", 1] / rows["bare", 1],
         }
+        for q in VDR:
+            ratios[f"VDR p={q} / NaSch"] = rows[f"bare VDR p={q}", 1] / rows["bare", 1]
+            ratios[f"VDR p={q} / NaSch, random-seq."] = (
+                rows[f"bare VDR p={q} random-seq.", 1] / rows["bare random-sequential", 1]
+            )
         if every > 1:
             ratios[f"bare, {every} threads / 1"] = rows["bare", every] / rows["bare", 1]
             ratios[f"observables, {every} thr / 1"] = (
                 rows["default observables", every] / rows["default observables", 1]
             )
         for what, (wall, cpu) in ratios.items():
-            print(f"{c:>7} {what:<28} {'':>7} {wall:>10.2f} {cpu:>10.2f}")
+            print(f"{c:>7} {what:<32} {'':>7} {wall:>10.2f} {cpu:>10.2f}")
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ long Ctrl-C waits. The chunks cut one sequence of steps and do not change any re
 from __future__ import annotations
 
 import numbers
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -53,7 +53,7 @@ MAX_VMAX = 2**16
 
 def make_params(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     length: int | None = None,
     density: float | None = None,
@@ -124,7 +124,7 @@ def _seed_sequence(seed) -> np.random.SeedSequence:
 
 def simulate(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     length: int | None = None,
     density: float | None = None,
@@ -150,8 +150,11 @@ def simulate(
     ----------
     vmax : int
         Maximum velocity, ``1 <= vmax <= MAX_VMAX``.
-    p : float
-        Braking probability of R3, in [0, 1]; p = 0 and p = 1 draw no random numbers.
+    p : float or sequence of float
+        Braking probability of R3, in [0, 1]; p = 0 and p = 1 draw no random numbers. Or a
+        braking law: ``vmax + 1`` probabilities ``p_v``, a car braking with ``p_v`` when its
+        velocity at the start of the step (before R1) is ``v`` (VDR: ``[p0, p, ..., p]``;
+        cruise control: ``[p, ..., p, 0]``). A constant law is NaSch, bit for bit.
     length : int, optional
         Ring length in cells (fixed by ``init`` when that is a configuration string).
     density, cars : float or int, optional
@@ -350,7 +353,7 @@ def _run(params, config, counts, warmup, steps, threads, progress, update) -> No
 
 def spacetime(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     length: int | None = None,
     density: float | None = None,
@@ -363,8 +366,9 @@ def spacetime(
 ) -> np.ndarray:
     """The space-time diagram of one ring.
 
-    ``update`` is the update scheme, as for :func:`simulate` (under random-sequential update
-    a row is the state after each whole step of ``N`` elementary updates).
+    ``update`` is the update scheme and ``p`` the braking probability or law, as for
+    :func:`simulate` (under random-sequential update a row is the state after each whole
+    step of ``N`` elementary updates).
 
     Returns
     -------

@@ -9,13 +9,14 @@ states instead; the Garden-of-Eden states are then transient and get probability
 
 Which recurrent class
 ---------------------
-For ``0 < p < 1`` there is exactly one closed class (every state can reach the compact jam
-at rest by braking), and it is taken. At ``p = 0`` and ``p = 1`` the dynamics is
-deterministic and every periodic orbit is a closed class: the stationary state depends on
-the start. Then ``initial`` (a configuration string or ``(positions, velocities)``) must be
-given; the class reached from it is taken, and the stationary state is the time average
-over that orbit. Without ``initial``, or if only one class exists, the rule is the same as
-for ``0 < p < 1``: a unique class is taken, several give a ``ParameterError``.
+For ``0 < p < 1`` (a braking law: every ``0 < p_v < 1``) there is exactly one closed
+class (every state can reach the compact jam at rest by braking), and it is taken. At
+``p = 0`` and ``p = 1`` the dynamics is deterministic and every periodic orbit is a closed
+class: the stationary state depends on the start. Then ``initial`` (a configuration string
+or ``(positions, velocities)``) must be given; the class reached from it is taken, and the
+stationary state is the time average over that orbit. Without ``initial``, or if only one
+class exists, the rule is the same as for ``0 < p < 1``: a unique class is taken, several
+give a ``ParameterError``.
 
 Random-sequential update
 ------------------------
@@ -33,6 +34,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from math import comb
 
 import numpy as np
@@ -95,7 +97,7 @@ def estimate_states(
 @fill_doc()
 def exact_stationary(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     length: int,
     cars: int,
@@ -112,8 +114,11 @@ def exact_stationary(
     Parameters
     ----------
     {{vmax}}
-    p : float
-        Braking probability in [0, 1]; at 0 and 1 see ``initial``.
+    p : float or sequence of float
+        Braking probability in [0, 1]; at 0 and 1 see ``initial``. Or a braking law, the
+        ``vmax + 1`` probabilities ``p_v`` by the velocity before R1 (see :class:`Params`);
+        a law with entries 0 or 1 may have several recurrent classes (cruise control at low
+        density: free flow at vmax is absorbing), and then needs ``initial`` too.
     length, cars : int
         Ring size ``L`` and number of cars ``1 <= N <= L``.
     ordering : {"R1234", "R2341"}

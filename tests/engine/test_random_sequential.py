@@ -110,10 +110,18 @@ def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):
     assert updates == 25 * cars
 
 
-def test_kernel_reads_the_threshold_of_the_velocity_before_r1():
-    # A braking law p_v (here p_0 = 0.9, a slow-to-start rule, else 0.1): same kernel.
+@pytest.mark.parametrize(
+    "law",
+    [
+        [0.9, 0.1, 0.1, 0.1],  # slow-to-start (VDR)
+        [0.3, 0.3, 0.3, 0.0],  # cruise control
+        [0.6, 0.25, 0.05, 0.4],  # any law
+    ],
+)
+def test_kernel_reads_the_threshold_of_the_velocity_before_r1(law):
+    # A braking law p_v: the same kernel, reading thresholds[v] (v before R1).
     updates = 0
-    for *_, log in _run_both(60, 25, 3, 0.5, steps=25, seed=9, by_velocity=[0.9, 0.1, 0.1, 0.1]):
+    for *_, log in _run_both(60, 25, 3, 0.5, steps=25, seed=9, by_velocity=law):
         updates += len(log)
     assert updates == 25 * 25
 

@@ -148,3 +148,20 @@ def test_help_names_the_law_options(capsys):
             main([command, "--help"])
         out = capsys.readouterr().out
         assert all(o in out for o in ("--p0", "--cruise-control", "--p-by-velocity")), command
+
+
+def test_constant_laws_pass_where_only_nasch_is_implemented(capsys, tmp_path):
+    # A law that is constant is NaSch: theories, the closed form and sweeps take it.
+    mf = ["theory", "mf", "--vmax", "2", "--density", "0.2", "--json"]
+    assert _json([*mf, "--p-by-velocity", "0.3,0.3,0.3"], capsys) == _json(
+        [*mf, "--p", "0.3"], capsys
+    ) | {"seconds": pytest.approx(0, abs=10)}
+    out = tmp_path / "t.csv"
+    sweep = ["sweep", "--kind", "mf", "--vmax", "2", "--density", "0.2", "--serial"]
+    argv = [*sweep, "--no-progress", "--p-by-velocity", "0.3,0.3,0.3", "--out", str(out)]
+    assert main(argv) == 0
+    assert out.read_text().splitlines()[1].startswith("mf,2,0.3,0.2,")
+    closed = ["exact", "--vmax", "1", "--length", "6", "--cars", "2", "--closed-form", "--json"]
+    assert _json([*closed, "--p", "0.3", "--p0", "0.3"], capsys) == _json(
+        [*closed, "--p", "0.3"], capsys
+    ) | {"seconds": pytest.approx(0, abs=10)}

@@ -59,10 +59,13 @@ def run(args: argparse.Namespace) -> int:
     p = None if args.p is None else _parse_p(args.p)
     law = braking_law(args, args.vmax, p)
     if isinstance(law, list) and args.closed_form:
-        raise ParameterError(
-            "--closed-form is the NaSch measure: not yet implemented for a velocity-dependent "
-            "braking law (enumerate instead: drop --closed-form)"
-        )
+        if len(set(law)) > 1:
+            raise ParameterError(
+                "--closed-form is the NaSch measure: not yet implemented for a "
+                "velocity-dependent braking law (enumerate instead: drop --closed-form)"
+            )
+        if p is None:
+            raise ParameterError("--closed-form takes the braking probability as --p")
     if args.closed_form:
         from ..exact.ring_vmax1 import ring_vmax1
 

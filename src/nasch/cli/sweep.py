@@ -147,17 +147,21 @@ def write_table(table, out: Path) -> Path:
     raise ParameterError(f"out must end in .csv or .parquet, got {str(out)!r}")
 
 
-def _check_laws(args: argparse.Namespace, vmax: list[int], p: list[float]) -> None:
-    """Validate the braking laws of the grid; the sweeps take constant laws only so far."""
+def _constant_laws(args: argparse.Namespace, vmax: list[int], p: list[float]) -> list[float]:
+    """The grid's ``p`` values once the law options are applied and validated: the sweeps
+    take constant laws only so far (``--p0`` equal to ``--p``, say), so each law is its
+    number; a velocity-dependent one is refused."""
     from ..params import check_p
 
     if args.p_by_velocity is None and args.p0 is None and not args.cruise_control:
-        return
+        return p
+    out: list[float] = []
     for v in vmax:
         for q in [None] if args.p_by_velocity is not None else p:
-            law = braking_law(args, v, q)
-            check_p(law, vmax=v, what="nasch sweep")
-    # Every law of the grid is constant (--p0 equal to --p, say): the grid of --p as it is.
+            value = check_p(braking_law(args, v, q), vmax=v, what="nasch sweep")
+            if value not in out:
+                out.append(value)
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -176,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
         parse_densities(args.p, "p"),
         parse_densities(args.density),
     )
-    _check_laws(args, vmax, p)
+    p = _constant_laws(args, vmax, p)
     points = [
         pt for kind in kinds for pt in grid(kind, vmax, p, density, **options_for(kind, options))
     ]

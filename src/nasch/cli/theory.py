@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     vmax = records[0].vmax
     head = ["density", "flow"] + [f"g{a}" for a in range(vmax + 1)]
     head += ["residual", "iter", "seconds"]
-    print(f"{args.method}  vmax={vmax}  p={args.p}  ordering={records[0].ordering}")
+    print(f"{args.method}  vmax={vmax}  p={records[0].p}  ordering={records[0].ordering}")
     print("  ".join(f"{h:>10}" for h in head))
     for r in records:
         row = [f"{r.density:10.4f}", f"{r.flow:10.6f}"]

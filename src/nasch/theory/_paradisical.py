@@ -296,7 +296,8 @@ def paradisical_mean_field(
     >>> round(paradisical_mean_field(2, 0.5, 0.5, goe="n-step").flow, 4)  # one-step: 0.1905
     0.1924
     """
-    vmax, p, ordering = check_vmax(vmax), check_p(p), check_ordering(ordering)
+    vmax, ordering = check_vmax(vmax), check_ordering(ordering)
+    p = check_p(p, vmax=vmax, what="paradisical mean field")
     if vmax > MAX_VMAX_PMF:
         raise ParameterError(
             f"vmax must be <= {MAX_VMAX_PMF} for paradisical mean field (a Newton step costs "

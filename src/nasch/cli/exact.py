@@ -7,6 +7,7 @@ from fractions import Fraction
 
 from ..params import ParameterError
 from ._common import positive_int, print_json
+from ._open import add_open_arguments, check_boundary, run_exact_open
 
 
 def register(subparsers) -> None:
@@ -25,7 +26,7 @@ def register(subparsers) -> None:
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
     parser.add_argument("--p", required=True, help="braking probability, e.g. 0.5 or 1/3")
     parser.add_argument("--length", type=positive_int, required=True, help="ring length L")
-    parser.add_argument("--cars", type=positive_int, required=True, help="number of cars N")
+    parser.add_argument("--cars", type=positive_int, help="number of cars N (ring)")
     parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
     parser.add_argument(
         "--initial",
@@ -42,6 +43,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--max-states", type=positive_int, help="largest state space to enumerate")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    add_open_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -56,6 +58,10 @@ def _parse_p(text: str) -> Fraction:
 
 def run(args: argparse.Namespace) -> int:
     p = _parse_p(args.p)
+    if check_boundary(args, "exact"):
+        return run_exact_open(args, float(p))
+    if args.cars is None:
+        raise ParameterError("cars must be given for a ring (--cars, an integer >= 1)")
     if args.closed_form:
         from ..exact.ring_vmax1 import ring_vmax1
 

@@ -10,6 +10,7 @@ from typing import Any, TypeVar
 from ..lattice import INITS
 from ..params import ParameterError
 from ._common import nonnegative_int, number, positive_int, print_json
+from ._open import add_open_arguments, check_boundary, run_simulate_open
 
 T = TypeVar("T")
 
@@ -63,6 +64,7 @@ def register(subparsers) -> None:
     parser.add_argument("--threads", type=positive_int, help="threads (default: all)")
     parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    add_open_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -89,6 +91,9 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
 
 def run(args: argparse.Namespace) -> int:
     from ..simulate import simulate
+
+    if check_boundary(args, "simulate"):
+        return run_simulate_open(args)
 
     result = call_with_ring(
         simulate,

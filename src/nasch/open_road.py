@@ -1,0 +1,157 @@
+"""Monte Carlo simulation of an open road: validate once, allocate, run the driver, wrap.
+
+:func:`simulate_open_road` is the open-boundary counterpart of :func:`nasch.simulate.simulate`:
+independent replicas (each with its own random stream spawned from one
+:class:`numpy.random.SeedSequence`, bit-identical for any thread count), a warm-up, a
+measurement in blocks and a drift check, with every number an
+:class:`~nasch.estimates.Estimate`. The update rule at the entrance and the exit is that of
+:mod:`nasch.engine.open_road` (``docs/simulation.md``, "Open roads").
+
+Every road starts empty. ``warmup=None`` means ``max(10000, 4 * length)``: a density
+perturbation crosses the road at a speed of order one cell per step in the low- and
+high-density phases, so a few road lengths relax them; in the maximal-current phase the
+relaxation grows faster (as ``length**1.5``), which the drift check reports.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._limits import check_memory
+from ._pacing import paced
+from .engine.open_road import (
+    OpenConfig,
+    OpenPlan,
+    allocate_open_counters,
+    make_open_rule,
+    run_open,
+)
+from .engine.rng import seed_lanes
+from .observables.open_road import OpenRoadResult
+from .params import check_int
+from .road import RoadParams
+from .simulate import HIST_MAX, MAX_VMAX, _seed_sequence
+
+__all__ = ["OpenRoadResult", "simulate_open_road"]
+
+
+def simulate_open_road(
+    vmax: int,
+    p: float,
+    *,
+    alpha: float,
+    beta: float,
+    length: int,
+    steps: int = 20000,
+    warmup: int | None = None,
+    replicas: int = 4,
+    seed: int | None = None,
+    sample_every: int = 10,
+    blocks: int | None = None,
+    threads: int | None = None,
+    progress: bool = False,
+) -> OpenRoadResult:
+    """Simulate the NaSch model on an open road and estimate its stationary observables.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``1 <= vmax <= MAX_VMAX``.
+    p : float
+        Braking probability, in [0, 1].
+    alpha, beta : float
+        Entrance and exit probabilities per step, in [0, 1].
+    length : int
+        Cells of the road, ``>= vmax + 1``.
+    steps, warmup, replicas, seed, sample_every, blocks, threads, progress
+        As for :func:`nasch.simulate.simulate`; ``warmup=None``: ``max(10000, 4 * length)``.
+        The current and the mean density use every step, the profiles every
+        ``sample_every``-th.
+
+    Returns
+    -------
+    OpenRoadResult
+
+    References
+    ----------
+    vmax = 1: J. de Gier and B. Nienhuis, Phys. Rev. E 59, 4899 (1999); M. R. Evans,
+    N. Rajewsky and E. R. Speer, J. Stat. Phys. 95, 45 (1999).
+
+    Examples
+    --------
+    >>> r = simulate_open_road(1, 0.25, alpha=0.3, beta=0.6, length=40, steps=4000,
+    ...                        warmup=1000, seed=1)
+    >>> round(r.current.value, 1)
+    0.2
+    """
+    params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
+    check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
+    steps = check_int("steps", steps, low=1)
+    L = params.length
+    warmup = max(10000, 4 * L) if warmup is None else check_int("warmup", warmup, low=0)
+    replicas = check_int("replicas", replicas, low=1)
+    sample_every = check_int("sample_every", sample_every, low=1)
+    if blocks is None:
+        blocks = min(2 if replicas >= 2 else 10, steps)
+    blocks = check_int("blocks", blocks, low=1, high=steps)
+    if threads is not None:
+        import numba
+
+        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    # Per replica: two int32 buffers of the road, two int64 profiles per block (doubled for
+    # the estimates) and the headway histogram; per thread four int32 scratch buffers.
+    check_memory(
+        f"replicas={replicas} of an open road of length={L}",
+        replicas * (8.0 * L + 32.0 * blocks * (L + HIST_MAX) + 1024) + 16.0 * 16 * L,
+    )
+    root = _seed_sequence(seed)
+    states = np.stack([seed_lanes(s) for s in root.spawn(replicas)])
+    config = OpenConfig(
+        np.zeros((replicas, L), dtype=np.int32),
+        np.zeros((replicas, L), dtype=np.int32),
+        np.zeros(replicas, dtype=np.int64),
+        states,
+        np.full(replicas, -1, dtype=np.int64),
+    )
+    counters = allocate_open_counters(replicas, blocks, L, HIST_MAX)
+    plan = OpenPlan(steps=steps, every=sample_every)
+    rule = make_open_rule(params.vmax, params.p, L, params.alpha, params.beta)
+    _run(config, rule, plan, counters, warmup, steps, threads, progress, L)
+    return OpenRoadResult.from_counts(
+        params,
+        counters,
+        steps=steps,
+        warmup=warmup,
+        replicas=replicas,
+        seed=root.entropy,
+        sample_every=sample_every,
+        final_positions=[
+            config.pos[r, : config.count[r]].astype(np.int64) for r in range(replicas)
+        ],
+    )
+
+
+def _run(config, rule, plan, counters, warmup, steps, threads, progress, length) -> None:
+    """The warm-up, then the measurement, each in chunks (``paced``), as for the ring."""
+    import numba
+
+    replicas = config.pos.shape[0]
+    old_threads = numba.get_num_threads()
+    try:
+        if threads is not None:
+            numba.set_num_threads(threads)
+
+        def warm(t: int, n: int) -> None:
+            run_open(config, rule, plan, counters, n, 0, 0)
+
+        def measure(t: int, n: int) -> None:
+            run_open(config, rule, plan, counters, 0, t, t + n)
+
+        paced(
+            [("warm-up", warmup, warm), ("measurement", steps, measure)],
+            updates=replicas * length,
+            work=replicas * 2 * length,
+            progress=progress,
+        )
+    finally:
+        numba.set_num_threads(old_threads)

@@ -1,0 +1,85 @@
+"""The validated parameters of an open road: vmax, p, length, entrance and exit probabilities.
+
+An open road has cells ``0 .. length - 1``, an entrance before cell 0 (probability
+``alpha`` per step that a car enters an empty cell 0) and an exit after cell
+``length - 1`` (probability ``beta`` that the front car leaves when it can reach beyond the
+road). The update rule is in :mod:`nasch.engine.open_road` and ``docs/simulation.md``
+("Open roads").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .params import ParameterError, check_density, check_int, check_p, check_vmax
+
+__all__ = ["BOUNDARIES", "RING_ONLY", "RoadParams", "bulk_slice"]
+
+#: Geometries of the simulation: the paper's ring, or a road with an entrance and an exit.
+BOUNDARIES = ("ring", "open")
+
+#: Options of the ring's simulation that an open road does not have (a one-line error).
+RING_ONLY = ("density", "cars", "init", "ordering", "observables", "update")
+
+
+@dataclass(frozen=True)
+class RoadParams:
+    """Parameters of one open road; frozen and validated on construction.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float
+        Braking probability, in [0, 1].
+    length : int
+        Cells of the road, ``>= vmax + 1`` (a car entering cell 0 must be able to drive
+        ``vmax`` cells on the road).
+    alpha, beta : float
+        Entrance and exit probabilities, in [0, 1].
+
+    Examples
+    --------
+    >>> RoadParams(vmax=1, p=0.25, length=10, alpha=0.5, beta=0.5).to_dict()["boundary"]
+    'open'
+    """
+
+    vmax: int
+    p: float
+    length: int
+    alpha: float
+    beta: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "vmax", check_vmax(self.vmax))
+        object.__setattr__(self, "p", check_p(self.p))
+        object.__setattr__(self, "alpha", check_density(self.alpha, name="alpha"))
+        object.__setattr__(self, "beta", check_density(self.beta, name="beta"))
+        length = check_int("length", self.length, low=1)
+        if length < self.vmax + 1:
+            raise ParameterError(
+                f"length must be >= vmax + 1 = {self.vmax + 1} on an open road, got {length}"
+            )
+        if length >= 2**31 - 64:
+            raise ParameterError(f"length must be < {2**31 - 64}, got {length}")
+        object.__setattr__(self, "length", length)
+
+    def to_dict(self) -> dict[str, float | int | str]:
+        """The parameters as plain JSON-ready values (the names of the CLI and the JSON)."""
+        return {
+            "boundary": "open",
+            "vmax": self.vmax,
+            "p": self.p,
+            "length": self.length,
+            "alpha": self.alpha,
+            "beta": self.beta,
+        }
+
+
+def bulk_slice(length: int) -> slice:
+    """The cells of the bulk density: the middle half ``[length // 4, length - length // 4)``.
+
+    Away from both boundary layers (whose width does not grow with the road outside the
+    maximal-current phase); at least the middle cell or two of a short road.
+    """
+    return slice(length // 4, length - length // 4)

@@ -136,3 +136,50 @@ def assert_valid_configuration(pos: np.ndarray, vel: np.ndarray, cars: int, vmax
     assert pos.size == cars  # car count conserved
     assert np.unique(pos).size == cars  # exclusion
     assert np.all((vel >= 0) & (vel <= vmax))
+
+
+def reference_open_step(
+    cells: np.ndarray, vmax: int, brake: np.ndarray, enter: bool, leave: bool
+) -> tuple[np.ndarray, int, int]:
+    """One parallel update of an open road given as cells, written from its definition.
+
+    Parameters
+    ----------
+    cells : ndarray of int, shape (length,)
+        -1 for an empty cell, else the velocity of the car in it.
+    vmax : int
+    brake : ndarray of bool, shape (cars,)
+        R3's outcome for the k-th car from the left.
+    enter : bool
+        The entrance is open this step (a car enters if cell 0 is empty).
+    leave : bool
+        The exit is open this step (the front car leaves if it can reach beyond the road).
+
+    Returns
+    -------
+    new_cells : ndarray of int
+    exited, entered : int
+    """
+    length = cells.shape[0]
+    occupied = np.flatnonzero(cells >= 0)
+    new = np.full(length, -1, dtype=np.int64)
+    exited = 0
+    for k, x in enumerate(occupied):
+        v = min(int(cells[x]) + 1, vmax)  # R1 acceleration
+        d = 0  # empty cells in front, counted literally up to the end of the road
+        while x + d + 1 < length and cells[x + d + 1] < 0:
+            d += 1
+        front = k == occupied.size - 1
+        if front and x + v >= length:  # it can reach beyond the last cell
+            if leave:
+                exited = 1
+                continue
+            v = length - 1 - x  # the closed exit: a car at rest beyond the road
+        v = min(d, v)  # R2 braking
+        if brake[k]:
+            v = max(v - 1, 0)  # R3 randomisation
+        new[x + v] = v  # R4, from the old configuration
+    entered = int(enter and cells[0] < 0)
+    if entered:
+        new[0] = vmax
+    return new, exited, entered

@@ -20,6 +20,8 @@ _LAZY = {
     "simulate": "simulate",
     "SimulationResult": "simulate",
     "spacetime": "simulate",
+    "simulate_open_road": "open_road",
+    "OpenRoadResult": "open_road",
 }
 
 __all__ = [

@@ -4,6 +4,8 @@
   (:mod:`nasch.exact.enumerate`).
 * :func:`ring_vmax1`: ``vmax = 1`` on a ring of any size, from its product measure
   (:mod:`nasch.exact.ring_vmax1`).
+* :func:`open_road_exact`: a short open road, any ``vmax`` (:mod:`nasch.exact.open_road`);
+  :func:`open_vmax1_limit`: the long vmax = 1 road's phases (:mod:`nasch.exact.open_vmax1`).
 * :func:`goe_counts`, :func:`forbidden_patterns`: Garden-of-Eden counts per ring and the
   minimal forbidden local patterns (:mod:`nasch.exact.goe_analysis`).
 """
@@ -13,6 +15,8 @@ from __future__ import annotations
 from ._result import CLUSTER3_KEYS, ExactResult
 from .enumerate import estimate_states, exact_stationary
 from .goe_analysis import GoECount, forbidden_patterns, goe_counts, pattern_counts
+from .open_road import OpenRoadExact, open_road_exact
+from .open_vmax1 import OpenLimit, critical_rate, open_vmax1_limit
 from .ring_vmax1 import (
     RingVmax1Result,
     finite_size_deviation,
@@ -25,13 +29,18 @@ __all__ = [
     "CLUSTER3_KEYS",
     "ExactResult",
     "GoECount",
+    "OpenLimit",
+    "OpenRoadExact",
     "RingVmax1Result",
+    "critical_rate",
     "estimate_states",
     "exact_stationary",
     "finite_size_deviation",
     "flow_infinite",
     "forbidden_patterns",
     "goe_counts",
+    "open_road_exact",
+    "open_vmax1_limit",
     "pattern_counts",
     "ring_vmax1",
     "stationary_weight",

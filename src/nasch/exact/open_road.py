@@ -207,8 +207,12 @@ def _occupation_chain(params: RoadParams, max_transitions: int):
     the rate of the event that fills each cell (the flow into it), ``(2**L, L)``.
     """
     L = params.length
-    if L > 30:
-        raise ParameterError(f"length must be <= 30 for the vmax=1 enumeration, got {L}")
+    total = _count_transitions(params)
+    if total > max_transitions:
+        raise ParameterError(
+            f"state space too large: {total:.0f} transitions for length={L} (vmax=1); the "
+            f"limit is max_transitions={max_transitions}"
+        )
     n = 1 << L
     s = np.arange(n, dtype=np.int64)
     occ = ((s[:, None] >> np.arange(L)) & 1).astype(bool)
@@ -253,6 +257,25 @@ def _occupation_chain(params: RoadParams, max_transitions: int):
         (np.concatenate(probs), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
     ).tocsr()
     return matrix, occ, out_rate, in_rate, fill
+
+
+def _count_transitions(params: RoadParams) -> float:
+    """``sum over states of 2**(random events active)``, by a transfer matrix over the cells.
+
+    ``f[b]``: the sum over the occupations of the cells so far that end with ``b``; a random
+    event (probability strictly between 0 and 1) that becomes active doubles the weight.
+    Nothing of size ``2**L`` is allocated, so a refusal is instant.
+    """
+
+    def doubles(prob: float) -> float:
+        return 2.0 if 0.0 < prob < 1.0 else 1.0
+
+    hop = doubles(1.0 - params.p)
+    f = np.array([doubles(params.alpha), 1.0])  # cell 0 empty: the entrance is active
+    for _ in range(params.length - 1):
+        # 1 -> 0 activates the hop into the next cell.
+        f = np.array([f[0] + hop * f[1], f[0] + f[1]])
+    return float(f[0] + doubles(params.beta) * f[1])
 
 
 def _moves(cells: tuple[int, ...], params: RoadParams):

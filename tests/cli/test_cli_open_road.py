@@ -1,0 +1,79 @@
+"""``nasch simulate/exact --boundary open`` through ``main([...])``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from nasch.cli import main
+from nasch.exact.open_road import open_road_exact
+
+ROAD = ["--boundary", "open", "--alpha", "0.6", "--beta", "0.4", "--vmax", "2", "--p", "0.25",
+        "--length", "6"]  # fmt: skip
+SIM = ["simulate", *ROAD, "--steps", "400", "--warmup", "100", "--replicas", "2", "--seed", "3"]
+
+
+def test_simulate_json(capsys):
+    assert main([*SIM, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["boundary"] == "open" and data["alpha"] == 0.6 and data["seed"] == 3
+    assert set(data["current"]) == {"value", "stderr"}
+    assert len(data["density_profile"]) == 6 and len(data["velocity_profile"]) == 6
+    assert {"bulk_density", "time_headway", "drift", "entry_current"} <= set(data)
+
+
+def test_simulate_table(capsys):
+    assert main(SIM) == 0
+    out = capsys.readouterr().out
+    for key in ("current", "bulk_density", "density_profile", "velocity_profile", "±"):
+        assert key in out
+
+
+def test_exact_json_is_the_library(capsys):
+    assert main(["exact", *ROAD, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    ref = open_road_exact(2, 0.25, alpha=0.6, beta=0.4, length=6)
+    assert data["current"] == ref.current and data["bulk_density"] == ref.bulk_density
+    assert data["density_profile"] == ref.density_profile.tolist()
+    assert len(data["velocity_profile"]) == 6
+    assert main(["exact", *ROAD]) == 0
+    assert "velocity_profile" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("command", "change", "name"),
+    [
+        ("simulate", ["--alpha", "1.5"], "alpha"),
+        ("simulate", ["--beta", "-0.2"], "beta"),
+        ("exact", ["--alpha", "2"], "alpha"),
+        ("simulate", ["--length", "2"], "length"),
+        ("exact", ["--length", "2"], "length"),
+        ("simulate", ["--observables", "flow,jams"], "observables"),
+        ("simulate", ["--density", "0.3"], "density"),
+        ("simulate", ["--ordering", "R2341"], "ordering"),
+        ("simulate", ["--update", "random-sequential"], "update"),
+        ("exact", ["--cars", "3"], "cars"),
+        ("exact", ["--closed-form"], "closed_form"),
+        ("simulate", ["--boundary", "wall"], "boundary"),
+    ],
+)
+def test_bad_input_is_one_line_naming_the_parameter(command, change, name, capsys):
+    args = [*(SIM if command == "simulate" else ["exact", *ROAD])]
+    for flag, value in zip(change[::2], [*change[1::2], None], strict=False):
+        if flag in args and value is not None:
+            args[args.index(flag) + 1] = value
+        else:
+            args += [flag] if value is None else [flag, value]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and name in err and "error" in err
+
+
+def test_alpha_on_a_ring_is_an_error(capsys):
+    ring = ["simulate", "--vmax", "1", "--p", "0.5", "--length", "20", "--density", "0.3",
+            "--steps", "10", "--alpha", "0.5"]  # fmt: skip
+    assert main(ring) == 2
+    assert "alpha" in capsys.readouterr().err
+    assert main(["exact", "--vmax", "1", "--p", "0.5", "--length", "6"]) == 2
+    assert "cars" in capsys.readouterr().err

@@ -6,11 +6,14 @@ random-sequential update on one thread (N elementary updates per step, each with
 for the car and one for the brake; the issue asks for 10^8 car-updates/s), the same
 with the default observables of ``nasch simulate`` (via :func:`nasch.simulate.simulate`
 with ``warmup=0``, so only measured steps are timed), and a straightforward vectorised NumPy
-implementation of the same rules with the ratio. Compilation is excluded (one untimed call
-first; the kernels are cached on disk). Each figure is the best of ``--repeat`` timings, since
-other load on the machine can only slow a run down.
+implementation of the same rules with the ratio. ``--open`` adds (``--only-open``: only)
+the open road's bare update (entrance and exit probability 0.5, started from the same random
+cars as the ring) against the ring's, one thread, in the same process: car-updates/s of
+each and their ratio (the open road's car-updates are counted by its driver).
+Compilation is excluded (one untimed call first; the kernels are cached on disk). Each figure
+is the best of ``--repeat`` timings, since other load on the machine can only slow a run down.
 
-Run: ``python benchmarks/bench_kernel.py [--steps N]``.
+Run: ``python benchmarks/bench_kernel.py [--steps N] [--open | --only-open]``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,13 @@ import numba
 import numpy as np
 
 from nasch.engine import Config, make_rule, no_observables, run_replicas, seed_lanes
+from nasch.engine.open_road import (
+    OpenConfig,
+    OpenPlan,
+    allocate_open_counters,
+    make_open_rule,
+    run_open,
+)
 from nasch.params import Params
 from nasch.simulate import simulate
 
@@ -93,10 +103,50 @@ def numpy_baseline(cars: int, steps: int) -> np.ndarray:
     return cars * steps / _best(run)
 
 
+def open_road(cars: int, steps: int) -> np.ndarray:
+    """Car-updates/s of the open road's update, one thread (profiles sampled once per run).
+
+    The road starts with the ring's random cars; with ``alpha = beta = 0.5`` its density
+    stays near the start's over the timed steps, except near the ends.
+    """
+    numba.set_num_threads(1)
+    pos, _, states = _start(cars, 1)
+    buf = np.zeros((1, LENGTH), dtype=np.int32)
+    buf[0, :cars] = pos[0]
+    config = OpenConfig(
+        buf, np.zeros_like(buf), np.array([cars]), states, np.full(1, -1, dtype=np.int64)
+    )
+    rule = make_open_rule(VMAX, P, LENGTH, 0.5, 0.5)
+    counters = allocate_open_counters(1, 1, LENGTH, 16)
+
+    def go(n):
+        run_open(config, rule, OpenPlan(n, n + 1), counters, 0, 0, n)
+
+    go(1)
+    before = int(counters.car_steps.sum())
+    timing = _best(lambda: go(steps))
+    per_run = (int(counters.car_steps.sum()) - before) / REPEAT
+    return per_run / timing
+
+
+def open_versus_ring(steps: int) -> None:
+    """Rows: the ring's and the open road's bare update, one thread, and their ratio."""
+    for c in (0.2, 0.5):
+        cars = int(c * LENGTH)
+        ring = bare(cars, steps, 1)
+        road = open_road(cars, steps)
+        print(f"{c:>7} {'bare ring':<28} {1:>7} {ring[0]:>10.3e} {ring[1]:>10.3e}")
+        print(f"{c:>7} {'bare open road':<28} {1:>7} {road[0]:>10.3e} {road[1]:>10.3e}")
+        ratio = road / ring
+        print(f"{c:>7} {'open / ring':<28} {'':>7} {ratio[0]:>10.2f} {ratio[1]:>10.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1000, help="timed steps per figure")
     parser.add_argument("--repeat", type=int, default=3, help="timings per figure (best kept)")
+    parser.add_argument("--open", action="store_true", help="add open road against ring")
+    parser.add_argument("--only-open", action="store_true", help="only open road against ring")
     args = parser.parse_args()
     global REPEAT
     REPEAT = args.repeat
@@ -104,6 +154,10 @@ def main() -> None:
     print(f"length={LENGTH} vmax={VMAX} p={P}; threads available: {every}")
     print("rates in car-updates/s: by wall-clock time, and by CPU time per thread")
     print(f"{'density':>7} {'what':<28} {'threads':>7} {'wall':>10} {'CPU':>10}")
+    if args.open or args.only_open:
+        open_versus_ring(args.steps)
+    if args.only_open:
+        return
     for c in (0.2, 0.5):
         cars = int(c * LENGTH)
         rows = {}

@@ -13,13 +13,10 @@ from dataclasses import dataclass
 
 from .params import ParameterError, check_density, check_int, check_p, check_vmax
 
-__all__ = ["BOUNDARIES", "RING_ONLY", "RoadParams", "bulk_slice"]
+__all__ = ["BOUNDARIES", "RoadParams", "bulk_slice"]
 
 #: Geometries of the simulation: the paper's ring, or a road with an entrance and an exit.
 BOUNDARIES = ("ring", "open")
-
-#: Options of the ring's simulation that an open road does not have (a one-line error).
-RING_ONLY = ("density", "cars", "init", "ordering", "observables", "update")
 
 
 @dataclass(frozen=True)

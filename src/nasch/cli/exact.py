@@ -7,6 +7,7 @@ from fractions import Fraction
 
 from ..params import ParameterError
 from ._common import add_braking_arguments, braking_law, positive_int, print_json
+from ._open import add_open_arguments, check_boundary, run_exact_open
 
 
 def register(subparsers) -> None:
@@ -26,7 +27,7 @@ def register(subparsers) -> None:
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
     add_braking_arguments(parser, p_help="braking probability, e.g. 0.5 or 1/3")
     parser.add_argument("--length", type=positive_int, required=True, help="ring length L")
-    parser.add_argument("--cars", type=positive_int, required=True, help="number of cars N")
+    parser.add_argument("--cars", type=positive_int, help="number of cars N (ring)")
     parser.add_argument("--ordering", default="R1234", help="R1234 (default) or R2341")
     parser.add_argument(
         "--initial",
@@ -43,6 +44,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--max-states", type=positive_int, help="largest state space to enumerate")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    add_open_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -66,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
             )
         if p is None:
             raise ParameterError("--closed-form takes the braking probability as --p")
+    if check_boundary(args, "exact"):
+        return run_exact_open(args, law)
+    if args.cars is None:
+        raise ParameterError("cars must be given for a ring (--cars, an integer >= 1)")
     if args.closed_form:
         from ..exact.ring_vmax1 import ring_vmax1
 

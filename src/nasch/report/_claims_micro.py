@@ -28,7 +28,11 @@ def c_xi_law(data: ReportData) -> Claim:
     agree = ""
     if len(sim) >= 2:
         s_slope = float(np.polyfit(np.log(sim["p"]), np.log(sim[XI]), 1)[0])
-        exact = np.interp(np.log(sim["p"]), np.log(th["p"]), th[XI])
+        from ..theory import correlation_length
+
+        # The exact value at each simulated p (an interpolation of the 40-point theory
+        # grid is off by up to 0.16 %, a sizeable part of the simulation's error).
+        exact = np.array([correlation_length(float(q), 0.5) for q in sim["p"]])
         z = zscore(np.abs(sim[XI] - exact), sim[f"{XI}_stderr"])
         agree = (
             f"; simulation slope {s_slope:.3f} over p={sim['p'].min():g}..{sim['p'].max():g}"

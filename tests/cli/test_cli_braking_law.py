@@ -74,8 +74,15 @@ def test_spacetime_takes_a_law(capsys):
         ([*SIM, "--p", "-0.1", "--cruise-control"], "p must be a number in [0, 1], got -0.1"),
         ([*SIM, "--p0", "0.5"], "one of the arguments --p --p-by-velocity is required"),
         (
-            ["theory", "mf", "--vmax", "2", "--p", "0.1", "--p0", "0.5", "--density", "0.2"],
-            "p: mean field is not yet implemented for a velocity-dependent braking law",
+            [
+                *["theory", "mf", "--vmax", "2", "--p", "0.1", "--cruise-control"],
+                *["--ordering", "R2341", "--density", "0.2"],
+            ],
+            "p: mean field in ordering R2341 sees a car's velocity only as min(v + 1, vmax)",
+        ),
+        (
+            ["theory", "pmf", "--vmax", "2", "--p", "0.1", "--cruise-control", "--density", "0.2"],
+            "every p_v of a braking law too",
         ),
         (
             ["theory", "comf", "--vmax", "2", "--p-by-velocity", "0.5,0.1,0.1", "--density", "0.2"],
@@ -95,7 +102,7 @@ def test_spacetime_takes_a_law(capsys):
                 "--density",
                 "0.2",
             ],
-            "p: the n-cluster approximation is not yet implemented",
+            "p: the n-cluster approximation in ordering R2341 sees a car's velocity only",
         ),
         (
             [
@@ -140,6 +147,23 @@ def test_bad_laws_are_refused_in_one_line(argv, message, capsys, tmp_path, monke
     monkeypatch.chdir(tmp_path)
     assert message in refused(argv, capsys)
     assert list(tmp_path.iterdir()) == []  # refused before anything is written
+
+
+@pytest.mark.parametrize(
+    ("method", "extra"),
+    [
+        ("mf", []),
+        ("mf", ["--ordering", "R2341"]),
+        ("pmf", []),
+        ("cluster", ["--n", "3"]),
+        ("cluster", ["--n", "2", "--ordering", "R1234", "--cruise-control"]),
+    ],
+)
+def test_theories_run_with_a_law(method, extra, capsys):
+    argv = ["theory", method, "--vmax", "2", "--p", "0.1", "--p0", "0.5", "--density", "0.2"]
+    row = _json([*argv, *extra, "--json"], capsys)
+    want = [0.5, 0.1, 0.0] if "--cruise-control" in extra else [0.5, 0.1, 0.1]
+    assert row["p"] == want and 0.0 < row["flow"] < 0.4
 
 
 def test_help_names_the_law_options(capsys):

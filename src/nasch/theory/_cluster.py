@@ -16,13 +16,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._docstrings import fill_doc
-from ..params import check_int, check_ordering, check_p, check_vmax
+from ..params import Braking, check_braking, check_int, check_ordering, check_vmax
 from ._cluster_measure import ClusterMeasure
 from ._cluster_system import ClusterSystem, cluster_system
 from ._densities import Walk, check_densities, continuation, geometric_extrapolation
+from ._law import LAW_DOC, by_velocity
 from ._result import TheoryResult
 from ._solve import ConvergenceError, check_tolerance, solve
-from ._windows import check_size
+from ._windows import check_size, state_law
 
 __all__ = ["cluster"]
 
@@ -36,10 +37,10 @@ __all__ = ["cluster"]
 WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation, max_extrapolation=0.1)
 
 
-@fill_doc()
+@fill_doc(p=LAW_DOC)
 def cluster(
     vmax: int,
-    p: float,
+    p: Braking | Sequence[float],
     density: float | Sequence[float] | np.ndarray,
     *,
     n: int = 2,
@@ -58,7 +59,9 @@ def cluster(
         Cluster size, ``>= 1``; ``n = 1`` is mean-field theory.
     ordering : {"R2341", "R1234"}
         Observation time: after acceleration (the paper's choice; cell states empty and
-        ``v = 1..vmax``) or after the move (``v = 0..vmax``).
+        ``v = 1..vmax``) or after the move (``v = 0..vmax``). A braking law runs in
+        R1234 always and in R2341 where ``p_(vmax-1) = p_vmax`` (VDR at vmax >= 2; not
+        cruise control, not VDR at vmax = 1: ParameterError, see ``docs/cluster.md``).
     tol : float
         Max-norm tolerance on the stationary equations and the constraints (Newton goes on
         to 1e-12 where round-off allows).
@@ -93,9 +96,11 @@ def cluster(
     True
     """
     vmax = check_vmax(vmax)
-    p = check_p(p, vmax=vmax, what="the n-cluster approximation")
+    p = check_braking(p, vmax)
     n = check_int("n", n, low=1)
     ordering = check_ordering(ordering)
+    if isinstance(p, tuple):
+        state_law(p, vmax, ordering, "the n-cluster approximation")  # R2341 may refuse
     check_size(n, vmax, ordering)
     tol = check_tolerance("tol", tol, high=1.0)
     max_iter = check_int("max_iter", max_iter, low=1)
@@ -169,7 +174,27 @@ def _degenerate(system: ClusterSystem, x: np.ndarray, c: float) -> bool:
     """
     pairs = ClusterMeasure(system.full_probabilities(x), system.n, system.s).window(2)
     fronts = pairs[0, 1:].sum()
-    return bool(fronts < 1e-4 * c * (1.0 - c) * (1.0 - system.p))
+    # A law: the largest p_v, so that no physical solution is taken for degenerate.
+    return bool(fronts < 1e-4 * c * (1.0 - c) * (1.0 - np.max(system.brake)))
+
+
+def _free_moves(system: ClusterSystem) -> np.ndarray:
+    """Law of the move of a car alone on the road (the c -> 0 limit of ``g``).
+
+    It moves vmax or vmax - 1. Under a law, from velocity vmax it brakes with ``p_vmax``
+    and from vmax - 1 with ``p_(vmax-1)``: the two-state chain has
+    ``P(vmax - 1) = p_vmax / (p_vmax + 1 - p_(vmax-1))``.
+    """
+    vmax = system.vmax
+    g = np.zeros(vmax + 1)
+    if not isinstance(system.p, tuple):
+        g[vmax], g[vmax - 1] = 1.0 - system.p, system.p
+        return g
+    law = by_velocity(system.p, vmax)
+    low, top = law[vmax - 1], law[vmax]
+    slow = top / (top + 1.0 - low) if top + 1.0 - low > 0.0 else 1.0
+    g[vmax], g[vmax - 1] = 1.0 - slow, slow
+    return g
 
 
 def _result(system, c, x, residual, iterations) -> TheoryResult:
@@ -177,14 +202,13 @@ def _result(system, c, x, residual, iterations) -> TheoryResult:
     full = system.full_probabilities(x)
     measure = ClusterMeasure(full, n, s)
     single = measure.window(1)
-    moves = measure.moves(vmax, system.p, system.ordering)
+    moves = measure.moves(vmax, system.brake, system.ordering)
     if c > 0.0:
         g = moves / moves.sum()
         cars = single[1:] / single[1:].sum()
     else:
         # No cars: a test car would drive freely (g, velocities of the c -> 0 limit).
-        g = np.zeros(vmax + 1)
-        g[vmax], g[vmax - 1] = 1.0 - system.p, system.p
+        g = _free_moves(system)
         cars = g.copy() if system.ordering == "R1234" else np.eye(vmax)[vmax - 1]
     velocities = cars if system.ordering == "R1234" else np.concatenate(([0.0], cars))
     flow = float(np.dot(np.arange(vmax + 1), moves))

@@ -91,11 +91,13 @@ class ClusterMeasure:
             occ[tuple(int(t > 0) for t in idx)] += w[idx]
         return {k: float(occ[tuple(int(b) for b in k)]) for k in CLUSTER3_KEYS}
 
-    def moves(self, vmax: int, p: float, ordering: str) -> np.ndarray:
+    def moves(self, vmax: int, p: float | np.ndarray, ordering: str) -> np.ndarray:
         """Joint probability that a cell holds a car that moves alpha cells in the next step.
 
         A car's move depends on its state and on the cells up to ``vmax`` ahead (R1-R3), so it
         is a function of the (vmax + 1)-cell marginal. Shape (vmax + 1,); sums to the density.
+        ``p`` is a number or the braking probability by cell state (shape (S,), as
+        :func:`nasch.theory._windows.state_law` gives it).
         """
         w = self.window(vmax + 1).reshape(self.s, -1)
         rest = np.array(np.unravel_index(np.arange(w.shape[1]), (self.s,) * vmax)).T
@@ -107,6 +109,7 @@ class ClusterMeasure:
             v1 = min(state, vmax)  # R1 (R2341 states are already accelerated)
             v2 = np.minimum(gap, v1)  # R2
             prob = w[state]
-            np.add.at(out, v2, (1.0 - p) * prob)  # R3: no braking
-            np.add.at(out, np.maximum(v2 - 1, 0), p * prob)  # R3: braking
+            brake = p if np.ndim(p) == 0 else float(p[state])
+            np.add.at(out, v2, (1.0 - brake) * prob)  # R3: no braking
+            np.add.at(out, np.maximum(v2 - 1, 0), brake * prob)  # R3: braking
         return out

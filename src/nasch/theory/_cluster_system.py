@@ -1,5 +1,7 @@
 """The n-cluster stationary equations at one (n, vmax, ordering, p): map, Jacobian, constraints.
 
+``p`` is a number or a braking law (a tuple ``p_v``), which enters through ``W`` alone.
+
 Unknowns are the probabilities ``P(s)`` of the reachable n-cluster states ``s``. The window
 probability is the n-cluster factorisation of the paper (Eqs. condprob1, condprob2)::
 
@@ -29,7 +31,8 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
 
-from ._windows import n_states, transition_matrix
+from ..params import Braking
+from ._windows import n_states, state_law, transition_matrix
 
 __all__ = ["ClusterSystem", "cluster_system"]
 
@@ -57,9 +60,11 @@ class ClusterSystem:
         ``A`` and ``b(density)`` of the linear constraints.
     """
 
-    def __init__(self, n: int, vmax: int, ordering: str, p: float) -> None:
+    def __init__(self, n: int, vmax: int, ordering: str, p: Braking) -> None:
         self.n, self.vmax, self.ordering, self.p = n, vmax, ordering, p
         s = self.s = n_states(vmax, ordering)
+        # Braking probability by cell state: what the measure's moves and the limits read.
+        self.brake = p if not isinstance(p, tuple) else state_law(p, vmax, ordering, "")
         self.length = n + 2 * vmax
         self.m1 = s ** (n - 1)
         self.w_full = transition_matrix(n, vmax, ordering, p)
@@ -233,6 +238,6 @@ class ClusterSystem:
 
 
 @functools.lru_cache(maxsize=16)
-def cluster_system(n: int, vmax: int, ordering: str, p: float) -> ClusterSystem:
+def cluster_system(n: int, vmax: int, ordering: str, p: Braking) -> ClusterSystem:
     """The (cached) :class:`ClusterSystem`; building it costs more than one density point."""
     return ClusterSystem(n, vmax, ordering, p)

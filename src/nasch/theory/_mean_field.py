@@ -33,13 +33,15 @@ equation at it.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
 from .._docstrings import fill_doc
 from .._limits import MAX_VMAX_MEAN_FIELD
-from ..params import ParameterError, check_ordering, check_p, check_vmax
+from ..params import Braking, ParameterError, check_braking, check_ordering, check_vmax
 from ._densities import map_densities
+from ._law import LAW_DOC, after_acceleration_law, by_velocity, distinct
 from ._markov import geometric_tail, stationary_vector
 from ._result import TheoryResult
 
@@ -77,20 +79,55 @@ def move_kernel(vmax: int, p: float, density: float) -> np.ndarray:
     return kern
 
 
-def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
-    start = time.perf_counter()
-    kern = move_kernel(vmax, p, c)
-    up = np.minimum(np.arange(vmax + 1) + 1, vmax)  # velocity after R1
+def _law_transitions(
+    vmax: int, p: tuple[float, ...], c: float, ordering: str, up: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Transition matrix of the state and law of the next move, for a braking law.
+
+    A car brakes with ``p_v``, ``v`` its velocity before R1: in R1234 the state itself, in
+    R2341 read off ``tau`` (:func:`after_acceleration_law`). Row ``s`` of the move law is
+    row ``u(s)`` of :func:`move_kernel` at the car's own braking probability; one kernel per
+    distinct value of the law.
+
+    Returns
+    -------
+    trans, moves : ndarray, shape (vmax + 1, vmax + 1)
+        ``trans[s, s']`` from state to state; ``moves[s, w]`` the probability to move ``w``.
+    """
     if ordering == "R1234":
-        # State: velocity after the move (0..vmax) = distance moved.
-        trans = kern[up, :]
+        brake, rows = by_velocity(p, vmax), up  # state v, accelerates to up[v]
     else:
-        # State: velocity after acceleration (1..vmax); row/column 0 unused.
-        trans = np.zeros((vmax + 1, vmax + 1))
-        for u in range(1, vmax + 1):
-            for w in range(vmax + 1):
-                trans[u, up[w]] += kern[u, w]
-        trans[0, 1] = 1.0  # keep the matrix stochastic; state 0 is transient
+        brake, rows = after_acceleration_law(p, vmax, "mean field"), np.arange(vmax + 1)
+    kernels = {x: move_kernel(vmax, x, c) for x in distinct(brake)}
+    moves = np.array([kernels[float(brake[s])][rows[s]] for s in range(vmax + 1)])
+    if ordering == "R1234":
+        return moves, moves
+    trans = np.zeros((vmax + 1, vmax + 1))
+    for u in range(1, vmax + 1):
+        for w in range(vmax + 1):
+            trans[u, up[w]] += moves[u, w]
+    trans[0, 1] = 1.0  # keep the matrix stochastic; state 0 is transient
+    return trans, moves
+
+
+def _point(vmax: int, p: Braking, c: float, ordering: str) -> TheoryResult:
+    start = time.perf_counter()
+    up = np.minimum(np.arange(vmax + 1) + 1, vmax)  # velocity after R1
+    if isinstance(p, tuple):
+        trans, kern_g = _law_transitions(vmax, p, c, ordering, up)
+    else:
+        kern = move_kernel(vmax, p, c)
+        kern_g = kern[up, :] if ordering == "R1234" else kern
+        if ordering == "R1234":
+            # State: velocity after the move (0..vmax) = distance moved.
+            trans = kern[up, :]
+        else:
+            # State: velocity after acceleration (1..vmax); row/column 0 unused.
+            trans = np.zeros((vmax + 1, vmax + 1))
+            for u in range(1, vmax + 1):
+                for w in range(vmax + 1):
+                    trans[u, up[w]] += kern[u, w]
+            trans[0, 1] = 1.0  # keep the matrix stochastic; state 0 is transient
     try:
         pi = stationary_vector(trans)
     except np.linalg.LinAlgError:
@@ -100,7 +137,7 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
         pi[0 if ordering == "R1234" else 1] = 1.0
     pi = np.clip(pi, 0.0, None)
     pi /= pi.sum()
-    g = pi @ kern[up, :] if ordering == "R1234" else pi @ kern
+    g = pi @ kern_g
     residual = float(np.max(np.abs(c * (pi @ trans - pi))))
     flow = c * float(np.dot(np.arange(vmax + 1), g))
     d = 1.0 - c
@@ -129,9 +166,12 @@ def _point(vmax: int, p: float, c: float, ordering: str) -> TheoryResult:
     )
 
 
-@fill_doc(vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_MEAN_FIELD`` (2000).")
+@fill_doc(
+    vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_MEAN_FIELD`` (2000).",
+    p=LAW_DOC,
+)
 def mean_field(
-    vmax: int, p: float, density, *, ordering: str = "R1234"
+    vmax: int, p: Braking | Sequence[float], density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
     """Mean-field stationary state (independent cells) at one or many densities.
 
@@ -140,7 +180,9 @@ def mean_field(
     {{vmax, p, density}}
     ordering : {"R1234", "R2341"}
         Observation ordering. ``"R1234"`` is the paper's MF (Sec. 3.1); ``"R2341"`` (state
-        after acceleration) is the 1-cluster approximation of Sec. 3.2.
+        after acceleration) is the 1-cluster approximation of Sec. 3.2. A braking law
+        runs in R1234 always and in R2341 where ``p_(vmax-1) = p_vmax`` (the state
+        ``tau = min(v + 1, vmax)`` tells ``v`` only then; else ParameterError).
 
     Returns
     -------
@@ -165,6 +207,8 @@ def mean_field(
             f"vmax must be <= {MAX_VMAX_MEAN_FIELD} for mean field (dense (vmax + 1)^2 "
             f"matrices built in Python loops), got {vmax}"
         )
-    p = check_p(p, vmax=vmax, what="mean field")
+    p = check_braking(p, vmax)
     ordering = check_ordering(ordering)
+    if isinstance(p, tuple) and ordering == "R2341":
+        after_acceleration_law(p, vmax, "mean field")  # refuse before the first density
     return map_densities(density, lambda c, _: (_point(vmax, p, c, ordering), None))

@@ -39,6 +39,7 @@ here needs ``0 < p < 1``.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -46,8 +47,9 @@ from .._docstrings import fill_doc
 from .._limits import MAX_VMAX_PMF
 from .._ordering import after_acceleration
 from ..goe import has_predecessor
-from ..params import ParameterError, check_ordering, check_p, check_vmax
+from ..params import Braking, ParameterError, check_braking, check_ordering, check_vmax
 from ._densities import Walk, continuation, linear_extrapolation
+from ._law import by_velocity
 from ._markov import geometric_tail
 from ._mean_field import mean_field
 from ._result import TheoryResult
@@ -131,19 +133,24 @@ class _Measure:
     def headway_at_least(self, u: int) -> float:
         return self.r[min(u, self.vmax)] / (self.lam**u * self.r[0])
 
-    def step(self, p: float) -> np.ndarray:
-        """Velocity densities after one update with this headway law (R1-R4)."""
+    def step(self, p: float | np.ndarray) -> np.ndarray:
+        """Velocity densities after one update with this headway law (R1-R4).
+
+        ``p`` is a number or the braking law ``p_v`` (shape (vmax + 1,)): a car of velocity
+        ``v`` (the state, R1234) brakes with ``p_v[v]``.
+        """
         vmax = self.vmax
         new = np.zeros(vmax + 1)
         for v in range(vmax + 1):
+            brake = p if np.ndim(p) == 0 else float(p[v])
             u = min(v + 1, vmax)
             limits = [(k, self.headway(k)) for k in range(u)] + [(u, self.headway_at_least(u))]
             for v2, prob in limits:
                 if v2 == 0:
                     new[0] += self.c_v[v] * prob
                 else:
-                    new[v2] += self.c_v[v] * prob * (1.0 - p)
-                    new[v2 - 1] += self.c_v[v] * prob * p
+                    new[v2] += self.c_v[v] * prob * (1.0 - brake)
+                    new[v2 - 1] += self.c_v[v] * prob * brake
         return new
 
     def occupation3(self) -> dict[str, float]:
@@ -193,6 +200,7 @@ def _cold_guess(vmax, p, c) -> np.ndarray:
 
 def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
     """Newton at density ``c`` from ``y0`` (unknowns ``ln x_v`` and ``ln(lambda - 1)``)."""
+    brake = by_velocity(p, vmax) if isinstance(p, tuple) else p
 
     def measure(y: np.ndarray) -> _Measure | None:
         if np.max(np.abs(y)) > 200.0:
@@ -203,7 +211,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
     def equations(y: np.ndarray) -> np.ndarray:
         """The stationary equations as stated (reported): lambda, density, c_v' - c_v."""
         meas = measure(y)
-        return np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(p) - meas.c_v])
+        return np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(brake) - meas.c_v])
 
     def residual(y: np.ndarray) -> np.ndarray:
         # Solver form: ln(c_v' / c_v). Near a jam c_vmax is ~1e-10, and absolute equations
@@ -215,7 +223,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
             return out
         with np.errstate(all="ignore"):
             res = np.concatenate(
-                [[meas.char, meas.c_v.sum() / c - 1.0], np.log(meas.step(p) / meas.c_v)]
+                [[meas.char, meas.c_v.sum() / c - 1.0], np.log(meas.step(brake) / meas.c_v)]
             )
         return res if np.all(np.isfinite(res)) else out
 
@@ -231,7 +239,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
         residual, y0, jacobian=jacobian, polish_tol=1e-12, name="paradisical mean field"
     )
     meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
-    new = meas.step(p)
+    new = meas.step(brake)
     pi = meas.c_v / meas.c_v.sum()
     gaps = [meas.headway(k) for k in range(vmax)]
     tail = geometric_tail(meas.headway(vmax), 1.0 / meas.lam)  # geometric beyond vmax
@@ -255,9 +263,16 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
     return result, y
 
 
-@fill_doc(vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_PMF`` (100).")
+@fill_doc(
+    vmax="vmax : int\n    Maximum velocity, ``1 <= vmax <= MAX_VMAX_PMF`` (100).",
+    p_open=(
+        "p : float or sequence of float\n    Braking probability, ``0 < p < 1``; or a "
+        "braking law ``p_v``, ``v = 0..vmax``,\n    each ``0 < p_v < 1`` (the state is the "
+        "velocity after the move, so it sees ``v``)."
+    ),
+)
 def paradisical_mean_field(
-    vmax: int, p: float, density, *, ordering: str = "R1234"
+    vmax: int, p: Braking | Sequence[float], density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
     """Mean-field theory on the configurations that the dynamics can reach.
 
@@ -284,15 +299,20 @@ def paradisical_mean_field(
     0.146446609407
     """
     vmax, ordering = check_vmax(vmax), check_ordering(ordering)
-    p = check_p(p, vmax=vmax, what="paradisical mean field")
+    p = check_braking(p, vmax)
     if vmax > MAX_VMAX_PMF:
         raise ParameterError(
             f"vmax must be <= {MAX_VMAX_PMF} for paradisical mean field (a Newton step costs "
             f"~vmax^3 operations), got {vmax}"
         )
-    if not 0.0 < p < 1.0:
+    law = by_velocity(p, vmax)
+    if not np.all((law > 0.0) & (law < 1.0)):
+        # A p_v of 0 or 1 makes more configurations Garden-of-Eden states (cruise control:
+        # a free car at vmax never slows down), so the excluded set would be wrong.
+        given = list(p) if isinstance(p, tuple) else p
         raise ParameterError(
-            f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), got {p}"
+            f"p must be in (0, 1) for paradisical mean field (its Garden-of-Eden set), "
+            f"every p_v of a braking law too, got {given}"
         )
     return continuation(
         density,

@@ -30,7 +30,8 @@ import numpy as np
 import scipy.sparse
 
 from .._io import atomic_write
-from ..params import ParameterError
+from ..params import Braking, ParameterError
+from ._law import after_acceleration_law, by_velocity
 
 __all__ = [
     "FORMAT_VERSION",
@@ -38,7 +39,9 @@ __all__ = [
     "MAX_WINDOWS",
     "cache_dir",
     "n_states",
+    "state_law",
     "transition_entries",
+    "transition_entries_by_state",
     "transition_matrix",
 ]
 
@@ -178,6 +181,27 @@ def _fill(n, vmax, r1234, s, offsets, target, window, braked, random):
             out += 1
 
 
+@numba.njit(cache=True)
+def _fill_by_state(n, vmax, r1234, s, offsets, braked, random):
+    """Per image (in :func:`_fill`'s order) and cell state ``sigma``: how many cars in state
+    ``sigma`` brake (``braked[e, sigma]``) and how many have a braking that matters
+    (``random[e, sigma]``)."""
+    total = s ** (n + 2 * vmax)
+    win, pos, move, rel = _scratch(n, vmax)
+    for w in range(total):
+        m, k_rel = _window(w, n, vmax, r1234, s, win, pos, move, rel)
+        out = offsets[w]
+        for combo in range(1 << k_rel):
+            b = 0
+            for c in range(m):
+                if rel[c]:
+                    state = win[pos[c]]
+                    braked[out, state] += (combo >> b) & 1
+                    random[out, state] += 1
+                    b += 1
+            out += 1
+
+
 def cache_dir() -> Path:
     """``$NASCH_CACHE_DIR`` if set, else ``~/.cache/nasch``."""
     env = os.environ.get("NASCH_CACHE_DIR")
@@ -198,6 +222,26 @@ def _enumerate(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
     return {"target": target, "window": window, "braked": braked, "random": random}
 
 
+def _load_or_build(path: Path, keys: tuple[str, ...], build) -> dict[str, np.ndarray]:
+    """The arrays ``keys`` from the ``.npz`` at ``path``, else ``build()`` stored there."""
+    if path.exists():
+        try:
+            with np.load(path) as data:
+                return {key: data[key] for key in keys}
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged cache file is rebuilt below
+    entries = build()
+    try:
+        # Atomic: readers never see a half-written cache, and concurrent writers just
+        # replace each other's equal result.
+        buffer = io.BytesIO()
+        np.savez(buffer, **entries)
+        atomic_write(path, buffer.getvalue())
+    except OSError:
+        pass  # an unwritable cache costs time, not correctness
+    return entries
+
+
 @functools.lru_cache(maxsize=8)
 def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
     """The p-independent images of every window, from the disk cache or enumerated.
@@ -210,35 +254,74 @@ def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray
     """
     check_size(n, vmax, ordering)
     path = cache_dir() / f"cluster-W-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
-    if path.exists():
-        try:
-            with np.load(path) as data:
-                return {key: data[key] for key in ("target", "window", "braked", "random")}
-        except (OSError, ValueError, KeyError):
-            pass  # a damaged cache file is rebuilt below
-    entries = _enumerate(n, vmax, ordering)
-    try:
-        # Atomic: readers never see a half-written cache, and concurrent writers just
-        # replace each other's equal result.
-        buffer = io.BytesIO()
-        np.savez(buffer, **entries)
-        atomic_write(path, buffer.getvalue())
-    except OSError:
-        pass  # an unwritable cache costs time, not correctness
-    return entries
+    keys = ("target", "window", "braked", "random")
+    return _load_or_build(path, keys, lambda: _enumerate(n, vmax, ordering))
 
 
-def transition_matrix(n: int, vmax: int, ordering: str, p: float) -> scipy.sparse.csr_matrix:
+@functools.lru_cache(maxsize=4)
+def transition_entries_by_state(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
+    """The braking counts of :func:`transition_entries` split by the braking car's state.
+
+    Only a velocity-dependent law needs them (its weight is a product over states), so
+    they live in a cache file of their own and NaSch never builds them.
+
+    Returns
+    -------
+    dict of ndarray, each shape (E, S), int8
+        ``braked[e, sigma]`` and ``random[e, sigma]``: image ``e`` has weight
+        ``prod_sigma p_sigma**braked (1 - p_sigma)**(random - braked)``; column 0 (empty
+        cells) is zero.
+    """
+    check_size(n, vmax, ordering)
+    path = cache_dir() / f"cluster-Wstate-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
+
+    def build() -> dict[str, np.ndarray]:
+        s = n_states(vmax, ordering)
+        sizes = _count(n, vmax, ordering == "R1234", s)
+        offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        total = int(sizes.sum())
+        braked = np.zeros((total, s), np.int8)
+        random = np.zeros((total, s), np.int8)
+        _fill_by_state(n, vmax, ordering == "R1234", s, offsets, braked, random)
+        return {"braked": braked, "random": random}
+
+    return _load_or_build(path, ("braked", "random"), build)
+
+
+def state_law(p: Braking, vmax: int, ordering: str, what: str) -> np.ndarray:
+    """Braking probability by cell state (entry 0, the empty cell, unused).
+
+    R1234 states are ``1 + v``; R2341 states are ``tau`` and need ``p_(vmax-1) = p_vmax``
+    (:func:`nasch.theory._law.after_acceleration_law`, which raises otherwise).
+    """
+    if ordering == "R1234":
+        return np.concatenate(([0.0], by_velocity(p, vmax)))
+    return after_acceleration_law(p, vmax, what)
+
+
+def transition_matrix(n: int, vmax: int, ordering: str, p: Braking) -> scipy.sparse.csr_matrix:
     """``W(window -> cluster)`` at braking probability ``p``: shape ``(S**n, S**(n+2 vmax))``.
+
+    ``p`` is a number or a braking law ``p_v`` (a tuple, ``v = 0..vmax``): a car brakes
+    with the probability of its state's velocity before R1 (:func:`state_law`).
 
     Every column sums to 1 (each window has exactly one future cluster state per outcome of
     the random braking). Explicit zeros (``p`` = 0 or 1) are removed.
     """
     e = transition_entries(n, vmax, ordering)
-    k = e["braked"].astype(np.int64)
-    big_k = e["random"].astype(np.int64)
-    # 0.0**0 == 1 keeps p = 0 and p = 1 exact.
-    data = np.power(p, k) * np.power(1.0 - p, big_k - k)
+    if isinstance(p, tuple):
+        law = state_law(p, vmax, ordering, "the n-cluster approximation")
+        by = transition_entries_by_state(n, vmax, ordering)
+        data = np.ones(e["target"].size)
+        for state in range(1, law.size):
+            k = by["braked"][:, state].astype(np.int64)
+            big_k = by["random"][:, state].astype(np.int64)
+            data *= np.power(law[state], k) * np.power(1.0 - law[state], big_k - k)
+    else:
+        k = e["braked"].astype(np.int64)
+        big_k = e["random"].astype(np.int64)
+        # 0.0**0 == 1 keeps p = 0 and p = 1 exact.
+        data = np.power(p, k) * np.power(1.0 - p, big_k - k)
     s = n_states(vmax, ordering)
     shape = (s**n, s ** (n + 2 * vmax))
     w = scipy.sparse.csr_matrix((data, (e["target"], e["window"])), shape=shape)

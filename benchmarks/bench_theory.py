@@ -66,11 +66,45 @@ def bench_other(name: str, vmax: int, p: float) -> str:
     return f"{name:>10s} vmax={vmax}: {dt:8.3f} s  residual {res:.1e}"
 
 
+def bench_law(p: float, p0: float) -> None:
+    """VDR (p_0 = p0, the others p) against NaSch at p: MF and n = 3, 5 at vmax = 2 (R2341).
+
+    The law's W is weighted from its own per-state counts (built once, not timed here)."""
+    from nasch.theory import mean_field
+
+    vdr = (p0, p, p)
+    print(f"braking law, vmax=2, 50 densities in [0.02, 0.98]: NaSch p={p} vs VDR p={vdr}")
+    for label, run in (
+        ("mean_field", lambda law: mean_field(2, law, DENSITIES)),
+        ("cluster n=3", lambda law: cluster(2, law, DENSITIES, n=3)),
+        ("cluster n=5", lambda law: cluster(2, law, DENSITIES, n=5)),
+    ):
+        times = []
+        for law in (p, vdr):
+            run(law)  # W, cluster system and compilation once
+            cluster_system.cache_clear()  # time the system's construction from cached W too
+            t0 = time.perf_counter()
+            results = run(law)
+            times.append((time.perf_counter() - t0, max(r.residual for r in results)))
+        (tn, rn), (tv, rv) = times
+        print(f"{label:>12s}: NaSch {tn:7.3f} s (residual {rn:.0e})  VDR {tv:7.3f} s "
+              f"(residual {rv:.0e})")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--p", type=float, default=0.5)
     parser.add_argument("--quick", action="store_true", help="only the cases with a budget")
+    parser.add_argument(
+        "--law", action="store_true", help="only VDR (p0 = --p0) against NaSch at vmax = 2"
+    )
+    parser.add_argument("--p0", type=float, default=0.5, help="p_0 of the VDR law (--law)")
     args = parser.parse_args()
+    if args.law:
+        with tempfile.TemporaryDirectory() as tmp:
+            os.environ["NASCH_CACHE_DIR"] = tmp
+            bench_law(args.p, args.p0)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         os.environ["NASCH_CACHE_DIR"] = tmp
         cluster(2, args.p, 0.3, n=2)  # load numba-compiled enumeration once

@@ -101,3 +101,14 @@ def test_goe_validation_names_the_option():
         paradisical_mean_field(2, 0.5, 0.3, goe=2)
     with pytest.raises(ParameterError, match="goe='n-step'"):
         paradisical_mean_field(4, 0.5, 0.3, goe="n-step")
+
+
+def test_n_step_refuses_a_velocity_dependent_law():
+    # The pair tables of the n-step set are NaSch's: a law must not be solved silently.
+    from nasch.params import ParameterError
+    from nasch.theory import paradisical_mean_field
+
+    with pytest.raises(ParameterError, match="goe='n-step' is implemented for a constant p"):
+        paradisical_mean_field(2, [0.5, 0.1, 0.1], 0.3, goe="n-step")
+    one = paradisical_mean_field(2, [0.5, 0.1, 0.1], 0.3)
+    assert 0 < one.flow <= 2 * 0.3  # at most vmax c

@@ -20,6 +20,8 @@ _LAZY = {
     "simulate": "simulate",
     "SimulationResult": "simulate",
     "spacetime": "simulate",
+    "free_flow_lifetime": "lifetime",
+    "LifetimeResult": "lifetime",
 }
 
 __all__ = [

@@ -21,7 +21,7 @@ __all__ = [
 ]
 
 #: Named initial conditions accepted by :func:`initial_configuration`.
-INITS = ("random", "random-velocities", "homogeneous", "megajam")
+INITS = ("random", "random-velocities", "homogeneous", "megajam", "free-flow")
 
 
 def parse_configuration(text: str, *, vmax: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -167,11 +167,13 @@ def initial_configuration(
     Parameters
     ----------
     params : Params
-    init : {"random", "random-velocities", "homogeneous", "megajam"}
+    init : {"random", "random-velocities", "homogeneous", "megajam", "free-flow"}
         ``random``: uniformly random distinct cells, velocities 0. ``random-velocities``: the
         same with velocities uniform in ``0..vmax``. ``homogeneous``: cars as evenly spaced as
         possible (gaps differ by at most one), velocities 0. ``megajam``: all cars in one
-        compact block, velocities 0.
+        compact block, velocities 0. ``free-flow``: the cars of ``homogeneous``, each at
+        velocity ``min(vmax, gap)`` (the upper, metastable branch of models with a
+        slow-to-start rule: evenly spaced cars at rest would start at random times and jam).
     rng : numpy.random.Generator
 
     Returns
@@ -192,6 +194,9 @@ def initial_configuration(
     if init == "homogeneous":
         pos = (np.arange(n, dtype=np.int64) * length) // max(n, 1)
         return pos, np.zeros(n, dtype=np.int64)
+    if init == "free-flow":
+        pos = (np.arange(n, dtype=np.int64) * length) // max(n, 1)
+        return pos, np.minimum(_gaps_unchecked(pos, length), params.vmax)
     if init == "megajam":
         return np.arange(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
     raise ParameterError(

@@ -174,7 +174,8 @@ def simulate(
         seed used is reported in ``result.seed``).
     init : str
         ``"random"`` (random cells, velocity 0), ``"random-velocities"``, ``"homogeneous"``
-        (gaps differ by at most one), ``"megajam"`` or a configuration string such as
+        (gaps differ by at most one), ``"megajam"``, ``"free-flow"`` (as ``"homogeneous"``,
+        each car at velocity ``min(vmax, gap)``) or a configuration string such as
         ``"..1..1..1.."``, which fixes ``length`` and ``cars``.
     ordering : {"R1234", "R2341"}
         Observation ordering for the velocity-resolved observables: after the move

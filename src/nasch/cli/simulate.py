@@ -33,8 +33,8 @@ def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--init",
         default="random",
-        help="random | random-velocities | homogeneous | megajam | a configuration string "
-        "such as '..1..1..1..' (fixes length and cars)",
+        help="random | random-velocities | homogeneous | megajam | free-flow | a configuration "
+        "string such as '..1..1..1..' (fixes length and cars)",
     )
     parser.add_argument("--seed", type=nonnegative_int, help="root seed (default: fresh entropy)")
     parser.add_argument(

@@ -16,7 +16,7 @@ from ._jit import jit
 from .measure import compute_gaps, measure_cars, measure_cells, measure_jams
 from .update import random_buffer_words, step
 
-__all__ = ["run_replicas", "run_spacetime"]
+__all__ = ["run_replicas", "run_spacetime", "run_until_stop"]
 
 
 @jit()
@@ -134,3 +134,37 @@ def run_spacetime(config, rule, warmup, out):
             out[t, src[i]] = v[i]
     config.pos[0, :] = src
     config.vel[0, :] = v
+
+
+@jit(parallel=True)
+def run_until_stop(config, rule, t0, t1, first):
+    """Steps ``t0 <= t < t1`` of every replica that has had no car at rest so far.
+
+    ``first`` (int64, replicas): the number of steps after which a car first had velocity 0
+    (0: already in the initial configuration, checked at ``t0 == 0``), -1 while none has.
+    A replica with ``first >= 0`` is left as it is; the others advance until a car stops
+    or ``t1`` is reached, so a run can be made in segments (the free-flow lifetime).
+    """
+    pos, vel, states, _ = config
+    replicas = pos.shape[0]
+    for r in prange(replicas):
+        if first[r] >= 0:
+            continue
+        src = pos[r].copy()
+        dst = np.empty_like(src)
+        v = vel[r].copy()
+        state = _private_buffer(states[r].size).reshape(states[r].shape)
+        state[:] = states[r]
+        rbuf = _private_buffer(random_buffer_words())
+        if t0 == 0 and src.shape[0] > 0 and v.min() == 0:
+            first[r] = 0
+        t = t0
+        while first[r] < 0 and t < t1:
+            step(rule, src, dst, v, state, rbuf)
+            src, dst = dst, src
+            t += 1
+            if v.min() == 0:
+                first[r] = t
+        states[r] = state
+        pos[r, :] = src
+        vel[r, :] = v

@@ -1,0 +1,248 @@
+"""Lifetime of a state without stopped cars: steps until the first car at rest, per replica.
+
+From the free-flow start (:func:`nasch.lattice.initial_configuration`, ``"free-flow"``) a
+model with a slow-to-start rule (VDR: ``p_0 > p``) stays in a homogeneous, metastable free
+flow until a car comes to rest; that car is the seed of a jam, which a large ``p_0`` keeps
+alive (Barlovic et al. 1998). :func:`free_flow_lifetime` runs independent replicas until
+their first stopped car and estimates the mean lifetime with :func:`lifetime_estimate`.
+
+A replica with no car at rest within the run is *censored*: its lifetime is only known to
+exceed the run. The estimator never counts such a replica as if it had stopped at the end.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._pacing import paced
+from .engine import Config, make_rule, run_until_stop, seed_lanes
+from .estimates import Estimate
+from .lattice import initial_configuration
+from .params import ParameterError, Params, check_int
+from .simulate import _seed_sequence, check_update, make_params
+
+__all__ = ["LifetimeResult", "free_flow_lifetime", "lifetime_estimate"]
+
+
+@dataclass(frozen=True)
+class LifetimeResult:
+    """Lifetimes of replicas and their estimate (see :func:`lifetime_estimate`).
+
+    Attributes
+    ----------
+    params : Params
+    steps : int
+        Longest run of a replica: a replica with no car at rest by then is censored.
+    replicas : int
+    seed : int
+        Root entropy of the replicas' streams.
+    init, update : str
+    times : ndarray of int64, shape (replicas,)
+        Steps after which the first car had velocity 0 (0: a car at rest at the start);
+        ``steps`` for a censored replica.
+    censored : ndarray of bool, shape (replicas,)
+    mean : Estimate
+        Mean lifetime in steps (method in :func:`lifetime_estimate`).
+    median : float
+        Kaplan-Meier median; NaN when at least half the replicas are censored.
+    censored_fraction : float
+    restricted_mean : float
+        Area under the Kaplan-Meier survival curve up to ``steps``: a lower bound of the mean.
+    """
+
+    params: Params
+    steps: int
+    replicas: int
+    seed: int
+    init: str
+    update: str
+    times: np.ndarray
+    censored: np.ndarray
+    mean: Estimate
+    median: float
+    censored_fraction: float
+    restricted_mean: float
+
+
+def _kaplan_meier(times: np.ndarray, censored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Event times and the survival function just after each (censored ones at risk at their
+    time, the usual convention)."""
+    events = np.unique(times[~censored])
+    surv, s = [], 1.0
+    for t in events:
+        at_risk = np.count_nonzero(times >= t)
+        s *= 1.0 - np.count_nonzero((times == t) & ~censored) / at_risk
+        surv.append(s)
+    return events.astype(float), np.asarray(surv, dtype=float)
+
+
+def lifetime_estimate(times: Sequence[int], censored: Sequence[bool], *, horizon: int) -> dict:
+    """Estimate the mean and median lifetime of replicas, some of them censored.
+
+    Parameters
+    ----------
+    times : sequence of int, shape (replicas,)
+        Observed lifetime of each replica, or, for a censored one, the time it was last
+        seen without an event (at most ``horizon``).
+    censored : sequence of bool, shape (replicas,)
+        Whether replica ``i`` had no event by ``times[i]``.
+    horizon : int
+        Length of the observation (the restricted mean integrates up to it).
+
+    Returns
+    -------
+    dict
+        ``mean`` (:class:`~nasch.estimates.Estimate`): with no replica censored the mean
+        over replicas and its standard error ``std / sqrt(n)``; with some censored the
+        maximum-likelihood mean of an exponential lifetime, ``sum(times) / events``, with
+        standard error ``mean / sqrt(events)`` (a constant decay rate: a jam nucleates
+        anywhere on the ring at any time); with all censored NaN. ``median`` (Kaplan-Meier;
+        NaN when the survival never falls to 1/2), ``censored_fraction`` and
+        ``restricted_mean`` (area under the Kaplan-Meier curve up to ``horizon``, a lower
+        bound of the mean whatever the distribution).
+
+    Examples
+    --------
+    >>> est = lifetime_estimate([10, 20, 50], [False, False, True], horizon=50)
+    >>> est["mean"].value, est["median"], round(est["censored_fraction"], 3)
+    (40.0, 20.0, 0.333)
+    """
+    t = np.asarray(times, dtype=float)
+    c = np.asarray(censored, dtype=bool)
+    if t.ndim != 1 or t.shape != c.shape or t.size == 0:
+        raise ParameterError(
+            f"times and censored must be two sequences of the same length >= 1, got shapes "
+            f"{t.shape} and {c.shape}"
+        )
+    if np.any(t < 0) or np.any(t > horizon):
+        raise ParameterError(f"times must lie in [0, horizon={horizon}], got {t.tolist()}")
+    n, events = t.size, int(np.count_nonzero(~c))
+    if events == n:
+        err = float(t.std(ddof=1) / np.sqrt(n)) if n >= 2 else np.nan
+        mean = Estimate(float(t.mean()), err)
+    elif events > 0:
+        value = float(t.sum() / events)
+        mean = Estimate(value, value / np.sqrt(events))
+    else:
+        mean = Estimate(np.nan, np.nan)
+    at, surv = _kaplan_meier(t, c)
+    below = np.nonzero(surv <= 0.5)[0]
+    median = float(at[below[0]]) if below.size else np.nan
+    # The survival is a step function: 1 up to the first event, surv[k] from at[k] on.
+    edges = np.concatenate([[0.0], at, [float(horizon)]])
+    levels = np.concatenate([[1.0], surv])
+    restricted = float(np.sum(levels * np.diff(np.minimum(edges, horizon))))
+    return {
+        "mean": mean,
+        "median": median,
+        "censored_fraction": float(np.count_nonzero(c) / n),
+        "restricted_mean": restricted,
+    }
+
+
+def free_flow_lifetime(
+    vmax: int,
+    p: float | Sequence[float],
+    *,
+    length: int,
+    density: float | None = None,
+    cars: int | None = None,
+    steps: int = 100000,
+    replicas: int = 16,
+    seed: int | None = None,
+    init: str = "free-flow",
+    update: str = "parallel",
+    threads: int | None = None,
+) -> LifetimeResult:
+    """Steps until the first car at rest, for independent replicas from one start.
+
+    Parameters
+    ----------
+    vmax, p, length, density, cars, seed, update, threads
+        As for :func:`nasch.simulate.simulate` (``p`` a number or a braking law). Each
+        replica's streams are spawned from ``seed`` as ``simulate`` spawns them, so the
+        replicas run the same trajectories as ``simulate(..., warmup=0)`` from that seed.
+    steps : int
+        Longest run per replica; a replica with no car at rest by then is censored.
+    replicas : int
+        Independent replicas (the error bar comes from them), ``>= 1``.
+    init : str
+        A named initial condition (``"free-flow"``: evenly spaced cars at velocity
+        ``min(vmax, gap)``).
+
+    Returns
+    -------
+    LifetimeResult
+        The lifetime counts the steps after which a car first has velocity 0 (velocities
+        after the move, R1234); 0 when the start has one (``free-flow`` at density > 1/2).
+
+    References
+    ----------
+    R. Barlovic, L. Santen, A. Schadschneider, M. Schreckenberg, Eur. Phys. J. B 5, 793
+    (1998): metastable states of the VDR model.
+
+    Examples
+    --------
+    >>> r = free_flow_lifetime(5, [0.5] + [0.01] * 5, length=500, density=0.2, steps=20000,
+    ...                        replicas=4, seed=1)
+    >>> bool(r.mean.value > 0)
+    True
+    """
+    if not isinstance(init, str) or init.strip(".0123456789") == "":
+        raise ParameterError(f"init must be a named initial condition, got {init!r}")
+    params, _, _ = make_params(vmax, p, length=length, density=density, cars=cars, init=init)
+    steps = check_int("steps", steps, low=1)
+    replicas = check_int("replicas", replicas, low=1)
+    update = check_update(update)
+    if threads is not None:
+        import numba
+
+        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    root = _seed_sequence(seed)
+    # The same spawning as simulate: one child for the start, one for the kernel's lanes.
+    children = [c.spawn(2) for c in root.spawn(replicas)]
+    n = params.cars
+    pos = np.empty((replicas, n), dtype=np.int32)
+    vel = np.empty((replicas, n), dtype=np.int32)
+    for r, (init_seq, _) in enumerate(children):
+        pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(init_seq))
+    states = np.stack([seed_lanes(k) for _, k in children])
+    config = Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
+    first = np.full(replicas, -1, dtype=np.int64)
+    rule = make_rule(params, update)
+
+    import numba
+
+    old_threads = numba.get_num_threads()
+    try:
+        if threads is not None:
+            numba.set_num_threads(threads)
+
+        def run(t: int, k: int) -> None:
+            if np.any(first < 0):
+                run_until_stop(config, rule, t, t + k, first)
+
+        paced(
+            [("lifetime", steps, run)],
+            updates=replicas * n,
+            work=replicas * (n + params.length),
+        )
+    finally:
+        numba.set_num_threads(old_threads)
+    censored = first < 0
+    times = np.where(censored, steps, first).astype(np.int64)
+    est = lifetime_estimate(times, censored, horizon=steps)
+    return LifetimeResult(
+        params=params,
+        steps=steps,
+        replicas=replicas,
+        seed=root.entropy,
+        init=init,
+        update=update,
+        times=times,
+        censored=censored,
+        **est,
+    )

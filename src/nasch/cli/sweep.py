@@ -147,25 +147,35 @@ def write_table(table, out: Path) -> Path:
     raise ParameterError(f"out must end in .csv or .parquet, got {str(out)!r}")
 
 
-def _constant_laws(args: argparse.Namespace, vmax: list[int], p: list[float]) -> list[float]:
-    """The grid's ``p`` values once the law options are applied and validated: the sweeps
-    take constant laws only so far (``--p0`` equal to ``--p``, say), so each law is its
-    number; a velocity-dependent one is refused."""
-    from ..params import check_p
+def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> list:
+    """The grid's points once the law options are applied: a constant law is its number
+    (today's points and keys), a velocity-dependent one goes into the point's option
+    ``braking`` with its :func:`~nasch.sweeps.law_label` in the column ``p``."""
+    from ..params import check_braking
+    from ..sweeps import Point, grid, law_label
 
     if args.p_by_velocity is None and args.p0 is None and not args.cruise_control:
-        return p
-    out: list[float] = []
-    for v in vmax:
-        for q in [None] if args.p_by_velocity is not None else p:
-            value = check_p(braking_law(args, v, q), vmax=v, what="nasch sweep")
-            if value not in out:
-                out.append(value)
-    return out
+        return [pt for kind in kinds for pt in grid(kind, vmax, p, density,
+                                                    **options_for(kind, options))]  # fmt: skip
+    points, seen = [], set()
+    # The nesting of grid (kind, vmax, p, density), so a constant law gives today's table.
+    for kind in kinds:
+        for v in vmax:
+            for q in [None] if args.p_by_velocity is not None else p:
+                law = check_braking(braking_law(args, v, q), v)
+                opts = options_for(kind, options)
+                if isinstance(law, tuple):
+                    opts = {**opts, "braking": law}
+                for c in density:
+                    pt = Point(kind, v, law_label(law), c, opts)
+                    if pt.key not in seen:
+                        seen.add(pt.key)
+                        points.append(pt)
+    return points
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps import grid, run_sweep
+    from ..sweeps import run_sweep
 
     # Every path is checked before anything is computed or written.
     out = check_output_file("--out", args.out, (".csv", ".parquet", ".pq"))
@@ -180,10 +190,7 @@ def run(args: argparse.Namespace) -> int:
         parse_densities(args.p, "p"),
         parse_densities(args.density),
     )
-    p = _constant_laws(args, vmax, p)
-    points = [
-        pt for kind in kinds for pt in grid(kind, vmax, p, density, **options_for(kind, options))
-    ]
+    points = _law_points(args, kinds, vmax, p, density, options)
     table = run_sweep(
         points,
         seed=args.seed,

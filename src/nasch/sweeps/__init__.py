@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from ._cache import PointCache, atomic_write
 from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
-from ._points import Point, grid, point_seed
+from ._points import Point, grid, law_label, point_seed
 from ._run import (
     ClientHandle,
     SchedulerUnreachable,
@@ -40,6 +40,7 @@ __all__ = [
     "evaluate_point",
     "flatten_result",
     "grid",
+    "law_label",
     "open_client",
     "point_seed",
     "run_sweep",

@@ -66,7 +66,8 @@ class _Curve:
         first = pts[0]
         method = get_method(first.kind)
         try:
-            out = method(first.vmax, first.p, [pt.density for pt in pts], **dict(first.options))
+            options = {k: v for k, v in first.options if k != "braking"}
+            out = method(first.vmax, first.law, [pt.density for pt in pts], **options)
         except Exception:
             # One density the walk cannot reach fails the whole call: solve every point
             # alone instead, so that only the failing ones become error rows.

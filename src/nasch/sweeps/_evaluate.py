@@ -36,6 +36,7 @@ _SIM_OPTIONS = (
     "ordering",
     "observables",
     "update",
+    "braking",
 )
 
 
@@ -110,14 +111,20 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
 
     ``kind == "simulate"``: :func:`nasch.simulate.simulate` with the point's options
     (``length``, ``steps``, ``warmup``, ``replicas``, ``init``, ``ordering``, ``update``, ...)
-    and the point's ``seed``. Any other kind: the theory method of that name
+    and the point's ``seed``. ``kind == "lifetime"``: :func:`nasch.lifetime.free_flow_lifetime`
+    (options ``length``, ``steps``, ``replicas``, ``init``, ``update``). Any other kind:
+    the theory method of that name
     (:func:`nasch.theory.get_method`) with the point's options as keywords (``n``,
     ``ordering``, ...); ``seed`` is not used. Inside a sweep task that holds several points
     of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called
     once for all their densities, warm-starting each from its neighbour; the row is the
-    same as computed alone, up to the solver's tolerance.
+    same as computed alone, up to the solver's tolerance. Every kind runs with the point's
+    braking law (option ``braking``, else ``p``).
     """
     options = dict(point.options)
+    law = options.pop("braking", point.p)
+    if point.kind == "lifetime":
+        return _lifetime_row(point, law, options, seed)
     if point.kind == "simulate":
         from ..simulate import simulate
 
@@ -131,18 +138,47 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
             options["observables"] = list(options["observables"])
         if "cars" not in options:
             options["density"] = point.density
-        result = simulate(point.vmax, point.p, seed=seed, **options)
+        result = simulate(point.vmax, law, seed=seed, **options)
     else:
         result = curve_result(point)
         if result is None:
             from ..theory import get_method
 
-            result = get_method(point.kind)(point.vmax, point.p, point.density, **options)
+            result = get_method(point.kind)(point.vmax, law, point.density, **options)
     row = flatten_result(result)
     params = getattr(result, "params", None)
     if params is not None and hasattr(params, "density"):
         row["density_used"] = float(params.density)
     return {k: _plain(v) for k, v in row.items()}
+
+
+#: Options of a ``lifetime`` point (:func:`nasch.lifetime.free_flow_lifetime`).
+_LIFETIME_OPTIONS = ("length", "cars", "steps", "replicas", "init", "update")
+
+
+def _lifetime_row(point: Point, law: Any, options: dict[str, Any], seed: int) -> dict[str, Any]:
+    """The row of a ``lifetime`` point: mean (``lifetime``, ``lifetime_stderr``), median,
+    censored fraction, restricted mean and the run length ``lifetime_steps``."""
+    from ..lifetime import free_flow_lifetime
+
+    unknown = set(options) - set(_LIFETIME_OPTIONS)
+    if unknown:
+        raise ParameterError(
+            f"lifetime point option must be one of {', '.join(_LIFETIME_OPTIONS)}, "
+            f"got {sorted(unknown)}"
+        )
+    if "cars" not in options:
+        options["density"] = point.density
+    r = free_flow_lifetime(point.vmax, law, seed=seed, **options)
+    return {
+        "lifetime": float(r.mean.value),
+        "lifetime_stderr": float(r.mean.stderr),
+        "lifetime_median": float(r.median),
+        "lifetime_censored": float(r.censored_fraction),
+        "lifetime_restricted": float(r.restricted_mean),
+        "lifetime_steps": int(r.steps),
+        "density_used": float(r.params.density),
+    }
 
 
 def safe_evaluate(point: Point, seed: int) -> dict[str, Any]:

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from .._limits import MAX_POINTS, check_count
-from ..params import ParameterError, check_density, check_p, check_vmax
+from ..params import ParameterError, check_braking, check_density, check_p, check_vmax
 
-__all__ = ["Point", "grid", "point_seed"]
+__all__ = ["Point", "grid", "law_label", "point_seed"]
 
 _SCALARS = (str, bool, int, float, type(None))
 
@@ -57,19 +57,25 @@ class Point:
     vmax : int
         Maximum velocity, ``>= 1``.
     p : float
-        Braking probability in [0, 1].
+        Braking probability in [0, 1]; with option ``braking``, the number of the law that
+        the table's column ``p`` shows (one of the law's values, :func:`law_label`).
     density : float
         Car density in [0, 1].
     options : mapping or tuple of (name, value) pairs
         Everything else the computation needs (``n``, ``ordering``, ``length``, ``steps``,
         ``warmup``, ``replicas``, ``init``, ...). Stored sorted by name so that the key does not
-        depend on the order in which options were given.
+        depend on the order in which options were given. ``braking``: a braking law
+        ``p_0..p_vmax`` (VDR, cruise control) that the computation uses instead of ``p``;
+        it is part of the key, so different laws never share a cache file. A constant law
+        is dropped (it must equal ``p``): a NaSch point keeps its key, with or without it.
 
     Examples
     --------
     >>> pt = Point("cluster", 2, 0.5, 0.2, {"n": 3})
     >>> pt.option("n"), len(pt.key)
     (3, 16)
+    >>> Point("simulate", 2, 0.1, 0.2, {"braking": [0.5, 0.1, 0.1]}).law
+    (0.5, 0.1, 0.1)
     """
 
     kind: str
@@ -88,12 +94,31 @@ class Point:
         for name in items:
             if name in ("kind", "vmax", "p", "density", "seed"):
                 raise ParameterError(f"sweep option {name} is a point field, not an option")
+        if "braking" in items:
+            law = check_braking(items.pop("braking"), self.vmax)
+            if not isinstance(law, tuple) and law != self.p:
+                raise ParameterError(
+                    f"sweep option braking is the constant law {law}, which contradicts "
+                    f"p={self.p}; give a constant law as p alone"
+                )
+            if isinstance(law, tuple):
+                if self.p not in law:
+                    raise ParameterError(
+                        f"p={self.p} of a point with braking law {list(law)} must be one of "
+                        f"the law's values (its label in the table, see law_label)"
+                    )
+                items["braking"] = law
         opts = tuple(sorted((str(k), _plain(str(k), v)) for k, v in items.items()))
         object.__setattr__(self, "options", opts)
 
     def option(self, name: str, default: Any = None) -> Any:
         """The value of option ``name`` (``default`` when not given)."""
         return dict(self.options).get(name, default)
+
+    @property
+    def law(self) -> float | tuple[float, ...]:
+        """The braking law the computation uses: option ``braking``, else ``p``."""
+        return self.option("braking", self.p)
 
     def to_dict(self) -> dict[str, Any]:
         """The point as flat plain values: kind, vmax, p, density, then the options."""
@@ -129,6 +154,23 @@ def point_seed(point: Point, base_seed: int) -> int:
     spawn_key = (int(key[:8], 16), int(key[8:], 16))
     state = np.random.SeedSequence(int(base_seed), spawn_key=spawn_key).generate_state(1, np.uint64)
     return int(state[0] >> np.uint64(1))
+
+
+def law_label(law: Any) -> float:
+    """The number that stands for a braking law in a table's ``p`` column: its most frequent
+    value, ties going to the higher velocity (VDR ``[p0, p, ...]`` and cruise control
+    ``[p, ..., p, 0]`` both give ``p``).
+
+    Examples
+    --------
+    >>> law_label([0.5, 0.01, 0.01]), law_label([0.2, 0.2, 0.0]), law_label(0.3)
+    (0.01, 0.2, 0.3)
+    """
+    values = check_braking(law)
+    if not isinstance(values, tuple):
+        return values
+    counts = {v: values.count(v) for v in values}
+    return max(reversed(values), key=lambda v: counts[v])
 
 
 def _as_list(value: Any) -> list:

@@ -13,6 +13,7 @@ from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
 from .update import fig_update
+from .vdr import fig_vdr_hysteresis
 
 __all__ = [
     "OCCUPATIONS",
@@ -31,6 +32,7 @@ __all__ = [
     "fig_p1",
     "fig_spacetime",
     "fig_update",
+    "fig_vdr_hysteresis",
     "image_formats",
     "label",
     "new_figure",

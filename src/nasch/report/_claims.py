@@ -46,6 +46,7 @@ from ._claims_small_p import (
     c_small_p_exact,
 )
 from ._claims_update import c_update_mf_vmax2, c_update_vmax1
+from ._claims_vdr import c_vdr_branches_differ, c_vdr_branches_meet, c_vdr_lifetime
 from ._compare import Claim
 from ._data import ReportData
 
@@ -90,6 +91,9 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("3.1, 4.1", "vmax>1: MF not exact under either update", c_update_mf_vmax2),
     ("4.1", "COMF's accuracy between the 2- and 3-cluster ones", c_comf_accuracy_between),
     ("4.4", "m-cluster jam sizes: maximum at n <= m, exponential beyond", c_mcluster_jams),
+    ("Beyond: VDR", "VDR hysteresis: two branches on one density interval", c_vdr_branches_differ),
+    ("Beyond: VDR", "VDR hysteresis: the branches meet outside it", c_vdr_branches_meet),
+    ("Beyond: VDR", "VDR free-flow lifetime falls with density", c_vdr_lifetime),
 ]
 
 

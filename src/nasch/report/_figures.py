@@ -164,6 +164,11 @@ def _update(d: ReportData):
     return F.fig_update(t), _csv(t, "flow", "update", "length")
 
 
+def _vdr(d: ReportData):
+    t = d.table("vdr_hysteresis")
+    return F.fig_vdr_hysteresis(t), _csv(t, "braking", "flow", "lifetime", "length", "steps")
+
+
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
               "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
@@ -203,4 +208,10 @@ FIGURES = [
               "(broken) and, for vmax=1, the exact parallel flow Eq. (v1flow) = pMF (full); "
               "for vmax=1 MF is the exact random-sequential flow.", _update,
               ("update", ("exact", "mf"))),
+    FigureJob("beyond_vdr_hysteresis", "Beyond: VDR hysteresis", "VDR, vmax=5, p0=0.5, p=0.01 "
+              "(Barlovic et al. 1998): flow from a free-flow start (upper branch, metastable: "
+              "its flow is that of the run's observation time) and from a megajam (lower "
+              "branch), NaSch at p=0.01 for reference (dotted) (left); steps until the first "
+              "stopped car from the free-flow start, open markers where no replica stopped "
+              "within the run (right, log scale).", _vdr),
 ]  # fmt: skip

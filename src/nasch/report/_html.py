@@ -12,7 +12,10 @@ from typing import Any
 
 from ._template import INDEX
 
-__all__ = ["render_index"]
+__all__ = ["BEYOND", "render_index"]
+
+#: Prefix of the claim sections and figure titles of the section "Beyond the paper".
+BEYOND = "Beyond"
 
 #: Row colour of each verdict on the page.
 _VERDICT_CSS = {"holds": "holds", "partly": "partly", "does not hold": "fails"}
@@ -92,6 +95,8 @@ def render_index(
         ``caption`` and either ``files`` (``png``, ``svg``, ``csv``: paths relative to the
         report) or ``missing`` (the reason).
     claims : list of Claim
+        Those whose section starts with :data:`BEYOND` (and the figures whose title does)
+        are shown in the section "Beyond the paper", the others in "Claims" and "Figures".
     sweeps : list of dict
         The rows of ``sweeps.csv``.
     files : dict
@@ -106,6 +111,13 @@ def render_index(
         The page; every inserted text is HTML-escaped.
     """
     rows = [_claim_row(c) for c in claims]
+    # Claims whose section and figures whose title start with "Beyond" go to the section
+    # "Beyond the paper" (models the paper points to, not statements of the paper).
+    beyond_claims = [r for r in rows if r["section"].startswith(BEYOND)]
+    rows = [r for r in rows if not r["section"].startswith(BEYOND)]
+    figs = [_figure_row(f) for f in figures]
+    beyond_figures = [f for f in figs if f["title"].startswith(BEYOND)]
+    figs = [f for f in figs if not f["title"].startswith(BEYOND)]
     counts: dict[str, int] = {}
     for row in rows:
         counts[_verdict_key(row["verdict"])] = counts.get(_verdict_key(row["verdict"]), 0) + 1
@@ -118,7 +130,9 @@ def render_index(
         summary=", ".join(f"{n} {k}" for k, n in counts.items()),
         claims=rows,
         against=[r for r in rows if r["verdict"] in ("does not hold", "partly")],
-        figures=[_figure_row(f) for f in figures],
+        figures=figs,
+        beyond_claims=beyond_claims,
+        beyond_figures=beyond_figures,
         sweeps=[_sweep_row(s) for s in sweeps],
         files=files,
         misprints=None if misprints is None else [_misprint_row(m) for m in misprints],

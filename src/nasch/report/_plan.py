@@ -151,6 +151,48 @@ def _update_sweep(s: Size) -> list[Point]:
     )
 
 
+#: VDR of Barlovic, Santen, Schadschneider, Schreckenberg, EPJ B 5, 793 (1998): vmax = 5,
+#: p0 = 0.5 (slow to start), p = 0.01. The branches differ from about c = 0.1 (the density
+#: of the jam's outflow) to 1/6 (gaps >= vmax; above it a stopped car appears within a few
+#: hundred steps); both ends were measured on rings of 500 to 1000 cells.
+VDR_VMAX, VDR_P0, VDR_P = 5, 0.5, 0.01
+VDR_LAW = (VDR_P0,) + (VDR_P,) * VDR_VMAX
+#: Run per size (the warm-up is the size's ``slow_warmup``, as for every run at p <= 0.01):
+#: the free-flow branch is metastable, so its flow depends on the observation time
+#: ``warmup + steps``; its lifetime is measured over the same time.
+VDR_RUN = {
+    "tiny": dict(length=500, steps=2000, replicas=4),
+    "quick": dict(length=1000, steps=5000, replicas=8),
+    "full": dict(length=2000, steps=20000, replicas=16),
+}
+VDR_DENSITIES = {
+    "tiny": (0.05, 0.14, 0.18, 0.25),
+    "quick": tuple(sorted({round(0.02 * k, 10) for k in range(1, 16)} | {0.15, 0.17})),
+    "full": tuple(round(0.01 * k, 10) for k in range(1, 31)),
+}
+#: Replicas of the lifetime: at c > 1/6 a few hundred steps each, so many are cheap; they
+#: resolve the lifetime's fall with density (the exponential's s.e. is mean / sqrt(n)).
+VDR_LIFETIME_REPLICAS = {"tiny": 64, "quick": 16, "full": 32}
+#: The starts of the two branches: upper (free flow) and lower (one compact jam).
+VDR_INITS = ("free-flow", "megajam")
+
+
+def _vdr_sweep(s: Size) -> list[Point]:
+    """Both VDR branches, NaSch at the same p (random start) and the free-flow lifetime."""
+    run = dict(VDR_RUN.get(s.name, VDR_RUN["quick"]), warmup=s.slow_warmup)
+    dens = list(VDR_DENSITIES.get(s.name, VDR_DENSITIES["quick"]))
+    mc = dict(run, observables=("flow",))
+    law = dict(braking=VDR_LAW)
+    life = dict(length=run["length"], steps=run["warmup"] + run["steps"],
+                replicas=VDR_LIFETIME_REPLICAS.get(s.name, 16))  # fmt: skip
+    return (
+        [pt for init in VDR_INITS
+         for pt in grid("simulate", VDR_VMAX, VDR_P, dens, **mc, **law, init=init)]
+        + grid("simulate", VDR_VMAX, VDR_P, dens, **mc)
+        + grid("lifetime", VDR_VMAX, VDR_P, dens, **life, **law)
+    )  # fmt: skip
+
+
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
     """Every sweep of the report at ``size``, in the order they run."""
     s = check_size(size)
@@ -220,6 +262,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "update",
             "Secs. 3.1, 3.4, 4.1: parallel vs random-sequential update (vmax=1, 2)",
             _update_sweep(s),
+        ),
+        SweepSpec(
+            "vdr_hysteresis",
+            "Beyond the paper: VDR metastability and hysteresis (vmax=5, p0=0.5, p=0.01)",
+            _vdr_sweep(s),
         ),
     ]
 

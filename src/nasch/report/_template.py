@@ -82,6 +82,33 @@ which is not the exact finite-ring result.</p>
 </figure>
 {% endfor %}
 
+{% if beyond_claims or beyond_figures %}
+<h2 id="beyond">Beyond the paper</h2>
+<p>Models the paper points to (Secs. 3 and 4.5) and that nasch simulates with the same
+engine: statements computed here, not taken from the paper.</p>
+{% if beyond_claims %}
+<table>
+<tr><th>Section</th><th>Claim</th><th>What was computed</th><th>Numbers</th><th>Verdict</th></tr>
+{% for c in beyond_claims %}
+<tr class="{{ c.css }}"><td>{{ c.section }}</td><td>{{ c.claim }}</td><td>{{ c.computed }}</td>
+<td>{{ c.numbers }}</td><td>{{ c.verdict }}</td></tr>
+{% endfor %}
+</table>
+{% endif %}
+{% for fig in beyond_figures %}
+<figure id="{{ fig.stem }}">
+<h3>{{ fig.title }}</h3>
+{% if fig.files %}
+<img src="{{ fig.files.png }}" alt="{{ fig.title }}">
+<figcaption>{{ fig.caption }} [<a href="{{ fig.files.svg }}">SVG</a> &middot;
+<a href="{{ fig.files.png }}">PNG</a> &middot; <a href="{{ fig.files.csv }}">CSV</a>]</figcaption>
+{% else %}
+<p class="na">{{ fig.caption }}<br>not available: {{ fig.missing }}</p>
+{% endif %}
+</figure>
+{% endfor %}
+{% endif %}
+
 <h2>Sweeps</h2>
 <table>
 <tr><th>Sweep</th><th>Purpose</th><th>Parameters</th><th>Points</th><th>Cached</th>

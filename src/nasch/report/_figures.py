@@ -212,6 +212,7 @@ FIGURES = [
               "(Barlovic et al. 1998): flow from a free-flow start (upper branch, metastable: "
               "its flow is that of the run's observation time) and from a megajam (lower "
               "branch), NaSch at p=0.01 for reference (dotted) (left); steps until the first "
-              "stopped car from the free-flow start, open markers where no replica stopped "
-              "within the run (right, log scale).", _vdr),
+              "stopped car from the free-flow start: mean over replicas (the exponential estimate "
+              "where some outlived the run), open markers at the run length where none "
+              "stopped (right, log scale).", _vdr),
 ]  # fmt: skip

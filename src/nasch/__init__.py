@@ -22,6 +22,8 @@ _LAZY = {
     "spacetime": "simulate",
     "simulate_open_road": "open_road",
     "OpenRoadResult": "open_road",
+    "free_flow_lifetime": "lifetime",
+    "LifetimeResult": "lifetime",
 }
 
 __all__ = [

@@ -149,9 +149,9 @@ NOT_AGAINST_DENSITY = {
     "fig05_GoEconf", "fig07_COMF", "sec44_jams", "sec5_spacetime", "sec45_headways",
     "sec53_p_to_1",
 }  # fmt: skip
-#: Rows of the correlation-length figures that are not theory curves: simulated points
-#: (``xi_envelope``) and the fitted power laws (``fit``, two end points each).
-NOT_THEORY = ["simulate", "series", "xi_envelope", "fit"]
+#: Rows of figure CSVs that are not theory curves: simulated points
+#: (``xi_envelope``, ``lifetime``) and the fitted power laws (``fit``, two end points each).
+NOT_THEORY = ["simulate", "series", "xi_envelope", "fit", "lifetime"]
 
 
 def test_every_theory_curve_of_a_figure_csv_has_100_points(report):

@@ -15,6 +15,7 @@ from .p_to_1 import fig_p_to_1
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
 from .update import fig_update
+from .vdr import fig_vdr_hysteresis
 from .xi import fig_xi_vmax
 
 __all__ = [
@@ -37,6 +38,7 @@ __all__ = [
     "fig_spacetime",
     "fig_time_headways",
     "fig_update",
+    "fig_vdr_hysteresis",
     "fig_xi_vmax",
     "image_formats",
     "label",

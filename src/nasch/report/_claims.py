@@ -50,6 +50,7 @@ from ._claims_small_p import (
     c_small_p_exact,
 )
 from ._claims_update import c_update_mf_vmax2, c_update_vmax1
+from ._claims_vdr import c_vdr_branches_differ, c_vdr_branches_meet, c_vdr_lifetime
 from ._claims_xi import c_xi_sim_vmax1, c_xi_vmax
 from ._compare import Claim
 from ._data import ReportData
@@ -102,6 +103,9 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("4.5", "vmax=1 distance between jams exact", c_jam_distance_exact_vmax1),
     ("4.5", "time headway: COMF at vmax=1 and vmax=5", c_time_headway_comf),
     ("3.4", "vmax=2: pMF without every state that cannot recur (n-step GoE)", c_pmf_more_goe),
+    ("Beyond: VDR", "VDR hysteresis: two branches on one density interval", c_vdr_branches_differ),
+    ("Beyond: VDR", "VDR hysteresis: the branches meet outside it", c_vdr_branches_meet),
+    ("Beyond: VDR", "VDR free-flow lifetime falls with density", c_vdr_lifetime),
 ]
 
 

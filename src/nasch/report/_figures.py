@@ -210,6 +210,11 @@ def _p_to_1(d: ReportData):
     return F.fig_p_to_1(dev), dev
 
 
+def _vdr(d: ReportData):
+    t = d.table("vdr_hysteresis")
+    return F.fig_vdr_hysteresis(t), _csv(t, "braking", "flow", "lifetime", "length", "steps")
+
+
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
               "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
@@ -269,4 +274,12 @@ FIGURES = [
               "approximation, no deviation resolved at vmax=1), the exact distance at vmax=1 "
               "and COMF's at vmax=5 (broken; at c=0.1 it lies below the panel, near 1e-5: COMF's "
               "stopped cars are rare and stand alone).", _headway_time),
+    FigureJob("beyond_vdr_hysteresis", "Beyond: VDR hysteresis", "VDR, vmax=5, p0=0.5, p=0.01 "
+              "(Barlovic et al. 1998): flow from a free-flow start (upper branch, metastable: "
+              "its flow is that of the run's observation time) and from a megajam (lower "
+              "branch), NaSch at p=0.01 for reference (dotted), mean-field with the "
+              "VDR law (lines) (left); steps until the first "
+              "stopped car from the free-flow start: mean over replicas (the exponential estimate "
+              "where some outlived the run), open markers at the run length where none "
+              "stopped (right, log scale).", _vdr),
 ]  # fmt: skip

@@ -11,6 +11,7 @@ from ._style import UNRELAXED_LABEL, label, new_figure, save_figure, select, unr
 from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fig9_p3, fig_jam_sizes
 from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
 from .headways import fig_time_headways
+from .open_road import fig_open_phase, fig_open_profile, fig_open_vmax1
 from .p_to_1 import fig_p_to_1
 from .spacetime import image_formats, spacetime_figure
 from .special import fig11_goe, fig_correlation_length, fig_p1, fig_spacetime
@@ -31,6 +32,9 @@ __all__ = [
     "fig11_goe",
     "fig_correlation_length",
     "fig_jam_sizes",
+    "fig_open_phase",
+    "fig_open_profile",
+    "fig_open_vmax1",
     "fig_p0",
     "fig_p1",
     "fig_p_to_1",

@@ -38,6 +38,7 @@ from ._claims_micro import (
     c_xi_law,
     c_xi_max_half,
 )
+from ._claims_open import c_open_boundaries, c_open_exponent, c_open_vmax1_exact
 from ._claims_p0 import c_p0_structures
 from ._claims_p1 import c_p1_vmax1_no_metastable
 from ._claims_p_to_1 import c_p_to_1
@@ -102,6 +103,9 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("4.5", "vmax=1 distance between jams exact", c_jam_distance_exact_vmax1),
     ("4.5", "time headway: COMF at vmax=1 and vmax=5", c_time_headway_comf),
     ("3.4", "vmax=2: pMF without every state that cannot recur (n-step GoE)", c_pmf_more_goe),
+    ("Beyond: open roads", "vmax=1 open road: simulation vs exact current", c_open_vmax1_exact),
+    ("Beyond: open roads", "vmax=1 open road: exact phase boundaries seen", c_open_boundaries),
+    ("Beyond: open roads", "vmax=5 maximal-current profile exponent vs 2/3", c_open_exponent),
 ]
 
 

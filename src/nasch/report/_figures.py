@@ -204,6 +204,38 @@ def _update(d: ReportData):
     return F.fig_update(t), _csv(t, "flow", "update", "length")
 
 
+def _open_vmax1(d: ReportData):
+    from ._claims_open import SWEEP_V1, open_vmax1_comparison
+    from ._plan_open import OPEN_P_VMAX1
+
+    table = d.table(SWEEP_V1)
+    sim = table[table["kind"] == "open"]
+    cmp = open_vmax1_comparison(table)
+    fig = F.fig_open_vmax1(sim, cmp, p=OPEN_P_VMAX1, critical=1 - np.sqrt(OPEN_P_VMAX1))
+    return fig, cmp
+
+
+def _open_vmax5(d: ReportData):
+    from ._claims_open import SWEEP_V5
+    from ._plan_open import OPEN_P_VMAX5
+
+    sim = _kinds(d.table(SWEEP_V5), "open")
+    cols = ["vmax", "p", "alpha", "beta", "length", "current", "current_stderr",
+            "bulk_density", "bulk_density_stderr", "drift_current"]  # fmt: skip
+    return F.fig_open_phase(sim, OPEN_P_VMAX5), sim[cols].reset_index(drop=True)
+
+
+def _open_profile(d: ReportData):
+    from ._claims_open import SWEEP_PROFILE, open_profile_fit
+
+    fit = open_profile_fit(d.table(SWEEP_PROFILE))
+    mean = fit.pop("mean")
+    data = pd.DataFrame({"x": np.arange(1, len(mean) + 1), "density": mean})
+    for name, value in fit.items():
+        data[name] = value
+    return F.fig_open_profile(mean, fit), data
+
+
 def _p_to_1(d: ReportData):
     # The claim's own numbers: the figure draws exactly what the row states.
     dev = p_to_1_deviations(d.table(P_TO_1_SWEEP))
@@ -269,4 +301,18 @@ FIGURES = [
               "approximation, no deviation resolved at vmax=1), the exact distance at vmax=1 "
               "and COMF's at vmax=5 (broken; at c=0.1 it lies below the panel, near 1e-5: COMF's "
               "stopped cars are rare and stand alone).", _headway_time),
+    FigureJob("beyond_open_vmax1", "Beyond: open road, vmax=1", "Open road, vmax=1, "
+              "p=0.25: simulated current and bulk density over (alpha, beta) (one cell per "
+              "simulated point) with the exact phase boundaries (white: low density LD, high "
+              "density HD, maximal current MC; broken: coexistence line); right, the simulated "
+              "current minus the exact one (long road; in MC plus the finite-road excess "
+              "b/L + c/L² fitted to the enumeration of L = 8, 10, 12).", _open_vmax1),
+    FigureJob("beyond_open_vmax5", "Beyond: open road, vmax=5", "Open road, vmax=5, p=0.25 "
+              "(top) and p=0.5 (bottom): simulated current and bulk density over (alpha, beta). "
+              "At p=0.25 the entrance (a car into an empty cell 0, at most every second step) "
+              "caps the current at 1/2, near the ring's maximum.", _open_vmax5),
+    FigureJob("beyond_open_profile", "Beyond: open road, profile", "Maximal-current density "
+              "profile, vmax=5, p=0.5, alpha=beta=1: mean over independent runs (left) and "
+              "its excess over the fitted bulk density on log scales (right) with the fit "
+              "rho_b + A x^(-a) (error: jackknife over the runs) and x^(-2/3).", _open_profile),
 ]  # fmt: skip

@@ -402,6 +402,31 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
                 for pt in _sim(s, vmax, 0.5, dens, observables=HEADWAY_OBS, **_headway_run(s))
             ],
         ),
+        *_open_sweeps(s),
+    ]
+
+
+def _open_sweeps(s: Size) -> list[SweepSpec]:
+    """Beyond the paper: open roads (``_plan_open.py``)."""
+    from . import _plan_open as o
+
+    v1, v5, prof = o.OPEN_SWEEPS
+    return [
+        SweepSpec(
+            v1,
+            f"Beyond: open road vmax=1, p={o.OPEN_P_VMAX1:g}, over (alpha, beta), with the exact "
+            "long road and short-road enumerations",
+            o.open_grid_points(s.name, 1, o.OPEN_P_VMAX1)
+            + o.open_exact_points(s.name, o.OPEN_P_VMAX1),
+        ),
+        SweepSpec(
+            v5,
+            "Beyond: open road vmax=5, p=0.25 and 0.5, over (alpha, beta)",
+            [pt for p in o.OPEN_P_VMAX5 for pt in o.open_grid_points(s.name, 5, p)],
+        ),
+        SweepSpec(
+            prof, "Beyond: maximal-current density profile, vmax=5", o.open_profile_points(s.name)
+        ),
     ]
 
 

@@ -17,6 +17,7 @@ from .._results import DIAGNOSTICS, QUANTITIES
 from ..estimates import Estimate
 from ..params import ParameterError
 from ._curves import curve_result
+from ._open import OPEN_KINDS, evaluate_open
 from ._points import Point
 
 __all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result", "safe_evaluate"]
@@ -117,6 +118,8 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     once for all their densities, warm-starting each from its neighbour; the row is the
     same as computed alone, up to the solver's tolerance.
     """
+    if point.kind in OPEN_KINDS:
+        return {k: _plain(v) for k, v in evaluate_open(point, seed).items()}
     options = dict(point.options)
     if point.kind == "simulate":
         from ..simulate import simulate

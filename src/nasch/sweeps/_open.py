@@ -1,0 +1,104 @@
+"""Sweep points of open roads: the Monte Carlo, the enumeration and the long vmax = 1 road.
+
+Three point kinds (:data:`OPEN_KINDS`), each with the entrance and exit probabilities
+``alpha`` and ``beta`` as point options (so they are part of the key and the seed). The
+point's ``density`` is not a parameter of an open road (the road sets its own density):
+give 0.
+
+- ``"open"``: :func:`nasch.open_road.simulate_open_road` with the options ``alpha``,
+  ``beta``, ``length``, ``steps``, ``warmup``, ``replicas``, ``sample_every`` and ``copy``
+  (an index that only makes points of otherwise equal options independent runs: their
+  seeds differ, so a jackknife over copies is possible).
+- ``"open-exact"``: :func:`nasch.exact.open_road_exact` (options ``alpha``, ``beta``,
+  ``length``).
+- ``"open-limit"``: :func:`nasch.exact.open_vmax1_limit`, vmax = 1 only (``alpha``,
+  ``beta``).
+
+Rows: ``current``, ``entry_current``, ``mean_density``, ``bulk_density`` (each with
+``_stderr`` for the Monte Carlo), ``density_profile_<x>`` for every cell ``x`` (with
+``_stderr``; not cut at :data:`~nasch.sweeps.MAX_ARRAY`: the profile is the road),
+``drift_current`` and ``warnings`` for the Monte Carlo; ``phase`` and ``critical_rate`` for
+the limit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..estimates import Estimate
+from ..params import ParameterError
+from ._points import Point
+
+__all__ = ["OPEN_KINDS", "evaluate_open"]
+
+OPEN_KINDS = ("open", "open-exact", "open-limit")
+
+_OPTIONS = {
+    "open": ("alpha", "beta", "length", "steps", "warmup", "replicas", "sample_every", "copy"),
+    "open-exact": ("alpha", "beta", "length"),
+    "open-limit": ("alpha", "beta"),
+}
+_SCALARS = ("current", "entry_current", "mean_density", "bulk_density")
+
+
+def _put(row: dict[str, Any], stem: str, field: Any) -> None:
+    if isinstance(field, Estimate):
+        value, err = np.asarray(field.value, float), np.asarray(field.stderr, float)
+    else:
+        value, err = np.asarray(field, float), None
+    if value.ndim == 0:
+        row[stem] = float(value)
+        if err is not None:
+            row[f"{stem}_stderr"] = float(err)
+        return
+    for x, v in enumerate(value):
+        row[f"{stem}_{x}"] = float(v)
+        if err is not None:
+            row[f"{stem}_{x}_stderr"] = float(err[x])
+
+
+def evaluate_open(point: Point, seed: int) -> dict[str, Any]:
+    """The row of one open-road point (see the module docstring)."""
+    options = dict(point.options)
+    allowed = _OPTIONS[point.kind]
+    unknown = set(options) - set(allowed)
+    if unknown:
+        raise ParameterError(
+            f"{point.kind} point option must be one of {', '.join(allowed)}, got {sorted(unknown)}"
+        )
+    for name in ("alpha", "beta"):
+        if name not in options:
+            raise ParameterError(f"{point.kind} point needs the option {name}")
+    row: dict[str, Any] = {}
+    if point.kind == "open-limit":
+        from ..exact.open_vmax1 import open_vmax1_limit
+
+        if point.vmax != 1:
+            raise ParameterError(f"vmax: open-limit is the vmax=1 road only, got {point.vmax}")
+        lim = open_vmax1_limit(point.p, options["alpha"], options["beta"])
+        return {
+            "current": lim.current,
+            "bulk_density": lim.bulk_density,
+            "phase": lim.phase,
+            "critical_rate": lim.critical_rate,
+        }
+    if point.kind == "open-exact":
+        from ..exact.open_road import open_road_exact
+
+        result = open_road_exact(point.vmax, point.p, **options)
+    else:
+        from ..open_road import simulate_open_road
+
+        options.pop("copy", None)
+        result = simulate_open_road(point.vmax, point.p, seed=seed, **options)
+    for name in _SCALARS:
+        _put(row, name, getattr(result, name))
+    _put(row, "density_profile", result.density_profile)
+    for name, z in getattr(result, "drift", {}).items():
+        row[f"drift_{name}"] = float(z)
+    warnings = getattr(result, "warnings", ())
+    if warnings:
+        row["warnings"] = "; ".join(str(w) for w in warnings)
+    return row

@@ -28,6 +28,7 @@ from ._plan_open import OPEN_PROFILE, OPEN_SWEEPS
 
 __all__ = [
     "EXPONENT",
+    "EXPONENT_BOUNDS",
     "X_MIN",
     "c_open_boundaries",
     "c_open_exponent",
@@ -44,6 +45,8 @@ EXPONENT = 2.0 / 3.0
 #: First distance from the entrance in the fit: beyond the "buffer" cells where the cars that
 #: just entered still accelerate (a few vmax).
 X_MIN = 16
+#: The exponents the fit may take; a fit that ends on either bound is not a measurement.
+EXPONENT_BOUNDS = (0.05, 3.0)
 #: A jackknife error of the exponent above this cannot tell 2/3 from 1/2 (TASEP) or 1.
 MAX_EXPONENT_ERROR = 0.1
 _SHORT = ("low-density", "high-density", "maximal-current")
@@ -203,8 +206,11 @@ def fit_decay(profile: np.ndarray, x_min: int = X_MIN, x_max: int | None = None)
     x_max = len(profile) // 4 if x_max is None else x_max
     x = np.arange(x_min, x_max, dtype=float)
     y = np.asarray(profile, float)[x_min - 1 : x_max - 1]
-    guess = (y[-1], (y[0] - y[-1]) * x_min ** (2 / 3), 2 / 3)
-    return curve_fit(_model, x, y, p0=guess, maxfev=20000)[0]
+    guess = (min(max(y[-1], 0.0), 1.0), max(y[0] - y[-1], 1e-3) * x_min ** (2 / 3), 2 / 3)
+    # Bounded: a density in [0, 1], a decaying excess. A short road lets the unbounded fit
+    # trade the exponent against the bulk density without end (a -> 0, rho_b -> -inf).
+    bounds = ([0.0, 0.0, EXPONENT_BOUNDS[0]], [1.0, np.inf, EXPONENT_BOUNDS[1]])
+    return curve_fit(_model, x, y, p0=guess, bounds=bounds, maxfev=20000)[0]
 
 
 def open_profile_fit(table: pd.DataFrame) -> dict:
@@ -227,7 +233,8 @@ def c_open_exponent(data: ReportData) -> Claim:
     fit = open_profile_fit(table)
     a, err = fit["exponent"], fit["exponent_err"]
     z = abs(a - EXPONENT) / err if err > 0 else np.inf
-    if not np.isfinite(err) or err > MAX_EXPONENT_ERROR:
+    at_bound = np.isclose(a, EXPONENT_BOUNDS, rtol=0, atol=1e-3).any() or fit["rho_b"] < 1e-4
+    if at_bound or not np.isfinite(err) or err > MAX_EXPONENT_ERROR:
         verdict = NOT_RESOLVED
     else:
         verdict = HOLDS if z <= K else FAILS
@@ -240,8 +247,8 @@ def c_open_exponent(data: ReportData) -> Claim:
         f"{fit['runs']} independent runs of {int(sim['replicas'].iloc[0])} roads x "
         f"{int(sim['steps'].iloc[0])} steps; fit rho_b + A x^(-a) to the mean profile over "
         f"{fit['x_min']} ≤ x < {fit['x_max']} (x = distance from the entrance); jackknife error "
-        f"over the runs; criterion |a - 2/3| ≤ {K:g} errors (error ≤ {MAX_EXPONENT_ERROR:g}, "
-        "else not resolved)",
+        f"over the runs; criterion |a - 2/3| ≤ {K:g} errors (not resolved where the error exceeds "
+        f"{MAX_EXPONENT_ERROR:g} or the fit ends on a bound: a in {EXPONENT_BOUNDS}, rho_b ≥ 0)",
         f"a = {a:.3f} ± {err:.3f} ({fmt(z)} errors from 2/3); rho_b = {fit['rho_b']:.4f} ± "
         f"{fit['rho_b_err']:.4f}",
         verdict,

@@ -443,6 +443,14 @@ def describe(points: list[Point]) -> str:
         "p " + ",".join(f"{q:g}" for q in sorted({pt.p for pt in points})),
         f"{len(dens)} densities {dens[0]:g}..{dens[-1]:g}",
     ]
+    rates = {(pt.option("alpha"), pt.option("beta")) for pt in points} - {(None, None)}
+    if rates:  # open roads: the density is the road's own, the rates are the grid
+        alphas, betas = {a for a, _ in rates}, {b for _, b in rates}
+        parts[-1] = (
+            f"{len(alphas)} x {len(betas)} (alpha, beta) in [{min(alphas):g}, {max(alphas):g}]"
+        )
+        lengths = sorted({pt.option("length") for pt in points if pt.kind == "open"})
+        parts.append("roads of " + "/".join(str(n) for n in lengths) + " cells")
     sims = [pt for pt in points if pt.kind in ("simulate", XI_KIND)]
     if sims:
         opts = {k: sorted({str(pt.option(k)) for pt in sims}) for k in

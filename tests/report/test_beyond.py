@@ -19,17 +19,16 @@ from nasch.report._html import render_index
 from nasch.report._plan import VDR_LAW, check_size
 
 
-def test_the_vdr_sweep_figure_and_claims_come_last():
+def test_the_vdr_sweep_figure_and_claims_are_in_the_beyond_section():
     for size in ("tiny", "quick", "full"):
-        spec = sweep_plan(size)[-1]
-        assert spec.name == "vdr_hysteresis"
+        (spec,) = [s for s in sweep_plan(size) if s.name == "vdr_hysteresis"]
         laws = {pt.option("braking") for pt in spec.points}
         assert laws == {VDR_LAW, None}  # VDR and its NaSch reference
         inits = {pt.option("init") for pt in spec.points if pt.kind == "simulate"}
         assert inits == {"free-flow", "megajam", None}
-    assert FIGURES[-1].stem == "beyond_vdr_hysteresis"
-    assert FIGURES[-1].title.startswith("Beyond")
-    assert [s for s, _, _ in CLAIMS[-3:]] == ["Beyond: VDR"] * 3
+    (job,) = [j for j in FIGURES if j.stem == "beyond_vdr_hysteresis"]
+    assert job.title.startswith("Beyond")
+    assert [s for s, _, _ in CLAIMS].count("Beyond: VDR") == 3
 
 
 def _page(claims, figures):

@@ -38,6 +38,7 @@ from ._claims_micro import (
     c_xi_law,
     c_xi_max_half,
 )
+from ._claims_open import c_open_boundaries, c_open_exponent, c_open_vmax1_exact
 from ._claims_p0 import c_p0_structures
 from ._claims_p1 import c_p1_vmax1_no_metastable
 from ._claims_p_to_1 import c_p_to_1
@@ -106,6 +107,9 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("Beyond: VDR", "VDR hysteresis: two branches on one density interval", c_vdr_branches_differ),
     ("Beyond: VDR", "VDR hysteresis: the branches meet outside it", c_vdr_branches_meet),
     ("Beyond: VDR", "VDR free-flow lifetime falls with density", c_vdr_lifetime),
+    ("Beyond: open roads", "vmax=1 open road: simulation vs exact current", c_open_vmax1_exact),
+    ("Beyond: open roads", "vmax=1 open road: exact phase boundaries seen", c_open_boundaries),
+    ("Beyond: open roads", "vmax=5 maximal-current profile exponent vs 2/3", c_open_exponent),
 ]
 
 

@@ -464,6 +464,31 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             _vdr_sweep(s),
             _vdr_curve(VDR_DENSITIES.get(s.name, VDR_DENSITIES["quick"]))[1],
         ),
+        *_open_sweeps(s),
+    ]
+
+
+def _open_sweeps(s: Size) -> list[SweepSpec]:
+    """Beyond the paper: open roads (``_plan_open.py``)."""
+    from . import _plan_open as o
+
+    v1, v5, prof = o.OPEN_SWEEPS
+    return [
+        SweepSpec(
+            v1,
+            f"Beyond: open road vmax=1, p={o.OPEN_P_VMAX1:g}, over (alpha, beta), with the exact "
+            "long road and short-road enumerations",
+            o.open_grid_points(s.name, 1, o.OPEN_P_VMAX1)
+            + o.open_exact_points(s.name, o.OPEN_P_VMAX1),
+        ),
+        SweepSpec(
+            v5,
+            "Beyond: open road vmax=5, p=0.25 and 0.5, over (alpha, beta)",
+            [pt for p in o.OPEN_P_VMAX5 for pt in o.open_grid_points(s.name, 5, p)],
+        ),
+        SweepSpec(
+            prof, "Beyond: maximal-current density profile, vmax=5", o.open_profile_points(s.name)
+        ),
     ]
 
 
@@ -480,6 +505,14 @@ def describe(points: list[Point]) -> str:
         "p " + ",".join(f"{q:g}" for q in sorted({pt.p for pt in points})),
         f"{len(dens)} densities {dens[0]:g}..{dens[-1]:g}",
     ]
+    rates = {(pt.option("alpha"), pt.option("beta")) for pt in points} - {(None, None)}
+    if rates:  # open roads: the density is the road's own, the rates are the grid
+        alphas, betas = {a for a, _ in rates}, {b for _, b in rates}
+        parts[-1] = (
+            f"{len(alphas)} x {len(betas)} (alpha, beta) in [{min(alphas):g}, {max(alphas):g}]"
+        )
+        lengths = sorted({pt.option("length") for pt in points if pt.kind == "open"})
+        parts.append("roads of " + "/".join(str(n) for n in lengths) + " cells")
     sims = [pt for pt in points if pt.kind in ("simulate", XI_KIND)]
     if sims:
         opts = {k: sorted({str(pt.option(k)) for pt in sims}) for k in

@@ -42,15 +42,23 @@ import time
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
 
 from .._docstrings import fill_doc
 from .._limits import check_memory
 from .._results import CLUSTER3_KEYS
-from ..params import ParameterError, check_density, check_int, check_ordering, check_p, check_vmax
+from ..params import (
+    ParameterError,
+    check_braking,
+    check_density,
+    check_int,
+    check_ordering,
+    check_p,
+    check_vmax,
+)
 from ._densities import Walk, check_densities, continuation
 from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
+from ._qbd import QBDStationary, qbd_stationary
 from ._result import TheoryResult
 from ._solve import check_tolerance, solve
 
@@ -58,69 +66,89 @@ __all__ = ["comf", "comf_finite"]
 
 
 class _Chain:
-    """The (n, v) chain for fixed (vmax, p, n_max); the matrices split by ``alpha``."""
+    """COMF's one-car chain for a braking law, in levels of ``vmax`` headways.
 
-    def __init__(self, vmax: int, p: float, n_max: int) -> None:
-        self.vmax, self.n_max = vmax, n_max
-        size = (n_max + 1) * vmax
-        n = np.repeat(np.arange(n_max + 1), vmax)
-        v = np.tile(np.arange(1, vmax + 1), n_max + 1)
-        self.gap_plus_one = n + 1.0
-        # W(beta | state) for the car itself: R2 gives min(v, n), R3 lowers it w.p. p.
-        v2 = np.minimum(v, n)
-        stand = np.nonzero(v2 == 0)[0]
-        go = np.nonzero(v2 > 0)[0]
-        src = np.concatenate([stand, go, go])
-        beta = np.concatenate([np.zeros(stand.size, int), v2[go], v2[go] - 1])
-        weight = np.concatenate(
-            [np.ones(stand.size), np.full(go.size, 1.0 - p), np.full(go.size, p)]
-        )
-        keep = weight > 0.0
-        src, beta, weight = src[keep], beta[keep], weight[keep]
-        self.moves = np.zeros((size, vmax + 1))
-        np.add.at(self.moves, (src, beta), weight)
-        v_next = np.minimum(beta + 1, vmax)
-        # Transposed (column-stochastic) pieces: pi' = sum_alpha g_alpha T_alpha^T pi.
-        self.pieces = []
-        rows, cols, vals, which = [], [], [], []
-        for alpha in range(vmax + 1):
-            n_next = np.minimum(n[src] - beta + alpha, n_max)
-            dest = n_next * vmax + v_next - 1
-            self.pieces.append(scipy.sparse.csc_matrix((weight, (dest, src)), shape=(size, size)))
-            rows.append(dest), cols.append(src), vals.append(weight)
-            which.append(np.full(src.size, alpha))
-        self.size = size
-        # The system matrix sum_alpha g_alpha T_alpha^T - I with row 0 replaced by e_0 has a
-        # fixed sparsity pattern: store it once in CSC form with one coefficient column per
-        # alpha and one for the constant part, so that system(g) is a product, not sparse sums.
-        eye = np.arange(size)
-        rows.append(eye), cols.append(eye), vals.append(-np.ones(size))
-        which.append(np.full(size, vmax + 1))
-        rows, cols = np.concatenate(rows), np.concatenate(cols)
-        vals, which = np.concatenate(vals), np.concatenate(which)
-        keep = rows != 0
-        rows, cols, vals, which = rows[keep], cols[keep], vals[keep], which[keep]
-        rows, cols = np.append(rows, 0), np.append(cols, 0)
-        vals, which = np.append(vals, 1.0), np.append(which, vmax + 1)
-        keys, inverse = np.unique(cols * size + rows, return_inverse=True)
-        self.coef = np.zeros((keys.size, vmax + 2))
-        np.add.at(self.coef, (inverse, which), vals)
-        self.indices = (keys % size).astype(np.int32)
-        self.indptr = np.searchsorted(keys // size, np.arange(size + 1)).astype(np.int32)
+    A state is a headway ``n`` and a velocity label: the velocity after acceleration
+    ``v = 1..vmax`` (compact), or the velocity before it, the cells moved in the last step,
+    ``u = 0..vmax`` (extended; ``v = min(u + 1, vmax)``). Level 0 holds the headways
+    ``0..vmax-1``, level ``k`` the headways ``k vmax .. k vmax + vmax - 1``; from ``n >= vmax``
+    on, R2 no longer binds and the rules do not depend on ``n``, so every level ``k >= 1``
+    has the same blocks, linear in ``g``: ``block(g) = sum_alpha g_alpha block_alpha``.
+    """
 
-    def system(self, g: np.ndarray) -> scipy.sparse.csc_matrix:
-        """``A`` with ``A u = e_0``: stationarity with the equation of state (n=0, v=1)
-        replaced by ``u_0 = 1`` (a sparse row: a dense row of ones would spread round-off
-        of ~1e-14 over the far tail of the headway distribution)."""
-        data = self.coef @ np.append(g, 1.0)
-        return scipy.sparse.csc_matrix(
-            (data, self.indices, self.indptr), shape=(self.size, self.size)
-        )
+    def __init__(self, vmax: int, law: tuple[float, ...], extended: bool) -> None:
+        self.vmax, self.extended = vmax, extended
+        if extended:
+            speed = np.minimum(np.arange(vmax + 1) + 1, vmax)  # v after R1 of label u
+            brake = np.array(law, dtype=float)  # p_u
+        else:
+            speed = np.arange(1, vmax + 1)
+            brake = np.array(law[:vmax], dtype=float)  # p_(v-1); p_(vmax-1) = p_vmax
+        labels = speed.size
+        self.labels, self.speed, self.size = labels, speed, vmax * labels
+        offset = np.repeat(np.arange(vmax), labels)
+        label = np.tile(np.arange(labels), vmax)
+        self.gap_plus_one = offset + 1.0  # within a level
+        self.coef, self.moves = [], []
+        for level, span in ((0, 2), (1, 3)):
+            n = level * vmax + offset
+            # W(beta | state): R2 gives min(v, n), R3 lowers it with the label's p_v.
+            v2 = np.minimum(speed[label], n)
+            stand, go = np.nonzero(v2 == 0)[0], np.nonzero(v2 > 0)[0]
+            src = np.concatenate([stand, go, go])
+            beta = np.concatenate([np.zeros(stand.size, int), v2[go], v2[go] - 1])
+            b = brake[label[go]]
+            weight = np.concatenate([np.ones(stand.size), 1.0 - b, b])
+            keep = weight > 0.0
+            src, beta, weight = src[keep], beta[keep], weight[keep]
+            moves = np.zeros((self.size, vmax + 1))
+            np.add.at(moves, (src, beta), weight)
+            self.moves.append(moves)
+            nxt = beta if extended else np.minimum(beta + 1, vmax) - 1
+            # Column of headway n' and label l': the blocks of level 0 and those of level 1
+            # (levels 0, 1, 2) both start at headway 0, so the column is n' labels + l'.
+            flat, alphas, vals = [], [], []
+            for alpha in range(vmax + 1):
+                gap = n[src] - beta + alpha
+                flat.append(src * span * self.size + gap * labels + nxt)
+                alphas.append(np.full(src.size, alpha)), vals.append(weight)
+            self.coef.append(
+                scipy.sparse.csr_matrix(
+                    (np.concatenate(vals), (np.concatenate(flat), np.concatenate(alphas))),
+                    shape=(self.size * span * self.size, vmax + 1),
+                )
+            )
+
+    def stationary(self, g: np.ndarray) -> QBDStationary | None:
+        """The chain's stationary vector for the car ahead's law ``g`` (real or complex)."""
+        m = self.size
+        b = (self.coef[0] @ g).reshape(m, 2 * m)
+        a = (self.coef[1] @ g).reshape(m, 3 * m)
+        return qbd_stationary(b[:, :m], b[:, m:], a[:, :m], a[:, m : 2 * m], a[:, 2 * m :])
+
+    def observables(self, g: np.ndarray):
+        """``(G_alpha, mean headway + 1, stationary vector)``, or None off the range."""
+        st = self.stationary(g)
+        if st is None:
+            return None
+        moved = st.pi0 @ self.moves[0] + st.s1 @ self.moves[1]
+        # sum_(k>=1) pi_k (k vmax + j + 1): the tail sums of the geometric levels.
+        mean = st.pi0 @ self.gap_plus_one + self.vmax * st.s2.sum() + st.s1 @ self.gap_plus_one
+        return moved, mean, st
+
+    def headways(self, st: QBDStationary) -> np.ndarray:
+        """``P_n(v)``, shape (headways, vmax), down to a level of mass 1e-18."""
+        rows = st.levels(1e-18).reshape(-1, self.labels)  # one row per headway
+        if not self.extended:
+            return rows
+        lumped = rows[:, : self.vmax].copy()
+        lumped[:, -1] += rows[:, -1]  # u = vmax - 1 and u = vmax both accelerate to vmax
+        return lumped
 
 
 def _unknowns_to_g(x: np.ndarray) -> np.ndarray:
     """``g`` from logits ``x_alpha = ln(g_alpha / g_0)``: Newton cannot leave the simplex."""
-    e = np.exp(np.concatenate([[0.0], x]) - max(0.0, float(x.max())))
+    e = np.exp(np.concatenate([[0.0], x]) - max(0.0, float(np.max(np.real(x)))))
     return e / e.sum()
 
 
@@ -129,71 +157,55 @@ def _g_to_unknowns(g: np.ndarray) -> np.ndarray:
     return np.log(g[1:] / g[0])
 
 
+#: Complex step of the Jacobian: exact to round-off for any small step.
+_STEP = 1e-20
+
+
 class _Point:
-    """Residual and Jacobian of COMF at one density, sharing the LU of the last ``x``."""
+    """Residual and Jacobian (complex step) of COMF at one density."""
 
     def __init__(self, chain: _Chain, c: float) -> None:
         self.chain, self.c = chain, c
         self._key: bytes | None = None
 
-    def _factor(self, x: np.ndarray):
+    def _evaluate(self, x: np.ndarray):
         if self._key != x.tobytes():
-            g = _unknowns_to_g(x)
-            rhs = np.zeros(self.chain.size)
-            rhs[0] = 1.0
-            try:
-                # Banded by headway: the natural order fills in less than COLAMD.
-                self.lu = scipy.sparse.linalg.splu(self.chain.system(g), permc_spec="NATURAL")
-                u = self.lu.solve(rhs)
-            except RuntimeError:
-                # A trial step where some g_alpha underflowed to 0 and the chain split: a
-                # non-finite residual makes the solver's line search step back.
-                self.lu, u = None, np.full(self.chain.size, np.nan)
-            self.pi = u / u.sum()
+            self._value = self.chain.observables(_unknowns_to_g(x))
             self._key = x.tobytes()
-        return self.lu, self.pi
+        return self._value
+
+    def stationary(self, x: np.ndarray) -> QBDStationary:
+        return self._evaluate(x)[2]
 
     def equations(self, x: np.ndarray) -> np.ndarray:
         """The stationary equations as stated: ``G_alpha - g_alpha`` and the density."""
-        _, pi = self._factor(x)
-        moved = pi @ self.chain.moves
+        moved, mean, _ = self._evaluate(x)
         g = _unknowns_to_g(x)
-        return np.concatenate([moved[1:] - g[1:], [self.c * (self.chain.gap_plus_one @ pi) - 1.0]])
+        return np.concatenate([moved[1:] - g[1:], [self.c * mean - 1.0]])
+
+    def _solver_form(self, value, x):
+        g = _unknowns_to_g(x)
+        if value is None or np.any(g[1:].real == 0.0):
+            return np.full(g.size, np.inf)  # a trial step out of range: the line search halves
+        moved, mean, _ = value
+        return np.concatenate([moved[1:] / g[1:] - 1.0, [1.0 / (mean * self.c) - 1.0]])
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1`` with
         ``c(g) = 1 / sum (n + 1) P``. Near a jam ``g_vmax`` is ~1e-10, which absolute
         equations leave undetermined; near free flow the mean headway diverges like the
-        inverse drift, while ``c(g)`` stays smooth (roughly linear in the drift)."""
-        _, pi = self._factor(x)
-        moved = pi @ self.chain.moves
-        g = _unknowns_to_g(x)
-        if np.any(g[1:] == 0.0) or not np.all(np.isfinite(pi)):
-            return np.full(g.size, np.inf)  # a trial step out of range: the line search halves
-        density = 1.0 / (self.chain.gap_plus_one @ pi)
-        return np.concatenate([moved[1:] / g[1:] - 1.0, [density / self.c - 1.0]])
+        inverse drift, while ``c(g)`` stays smooth (roughly linear in the drift). One
+        equation is redundant (the chain conserves the mean headway), but the square system
+        without it is far worse conditioned (1e12 against 1e7 at c = 0.02, vmax = 5)."""
+        return self._solver_form(self._evaluate(x), x)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        lu, pi = self._factor(x)
-        vmax = self.chain.vmax
-        jac = np.empty((vmax + 1, vmax))
-        g = _unknowns_to_g(x)
-        base = self.chain.pieces[0] @ pi
-        for k in range(1, vmax + 1):
-            da_pi = self.chain.pieces[k] @ pi - base
-            da_pi[0] = 0.0  # the pinned row does not depend on g
-            du = -lu.solve(da_pi)  # derivative of u / total, u = total * pi
-            dpi = du - pi * du.sum()
-            jac[:vmax, k - 1] = dpi @ self.chain.moves[:, 1:]
-            jac[vmax, k - 1] = self.chain.gap_plus_one @ dpi
-        # Chain rule to the logits: dg_k / dx_j = g_k (delta_kj - g_j), k, j >= 1.
-        dg = np.diag(g[1:]) - np.outer(g[1:], g[1:])
-        jac = jac @ dg
-        moved = pi @ self.chain.moves[:, 1:]
-        jac[:vmax] = jac[:vmax] / g[1:, None] - (moved / g[1:] ** 2)[:, None] * dg
-        density = 1.0 / (self.chain.gap_plus_one @ pi)
-        jac[vmax] *= -(density**2) / self.c
-        return jac
+        jac = np.empty((x.size + 1, x.size))
+        for k in range(x.size):
+            xk = x.astype(complex)
+            xk[k] += 1j * _STEP
+            jac[:, k] = self._solver_form(self.chain.observables(_unknowns_to_g(xk)), xk).imag
+        return jac / _STEP
 
 
 #: Continuation: largest density ratio between two Newton solves, and the density of a cold
@@ -204,55 +216,30 @@ STEP, COLD = 1.5, 0.3
 WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True, max_depth=10)
 
 
-def _solve_point(chains: dict, vmax: int, p: float, c: float, x0: np.ndarray, tol: float):
-    """Newton at one density, doubling ``n_max`` until the truncated tail is below 1e-16."""
-    n_max = _n_max_guess(c, vmax)
-    while True:
-        if n_max not in chains:
-            chains[n_max] = _Chain(vmax, p, n_max)
-        problem = _Point(chains[n_max], c)
-        # Newton from a neighbouring density converges in a few steps; fail fast otherwise
-        # so that the continuation halves the step. Below tol it goes on towards round-off.
-        x, report = solve(
-            problem.residual,
-            x0,
-            jacobian=problem.jacobian,
-            tol=tol,
-            max_iter=20,
-            polish_tol=1e-12,
-            name="COMF",
-        )
-        problem._factor(x)
-        pn = np.clip(problem.pi, 0.0, None).reshape(n_max + 1, vmax)
-        if pn[-vmax:].sum() < 1e-16:
-            return x, pn, float(np.max(np.abs(problem.equations(x)))), report
-        if n_max >= 2**18:
-            raise ParameterError(
-                f"density {c} too small for COMF: headways beyond n_max={n_max} carry "
-                f"probability {pn[-vmax:].sum():.1e}"
-            )
-        n_max, x0 = 2 * n_max, x
+def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
+    """Newton at one density; the headway distribution's tail is geometric, not cut off."""
+    problem = _Point(chain, c)
+    # Newton from a neighbouring density converges in a few steps; fail fast otherwise
+    # so that the continuation halves the step. Below tol it goes on towards round-off.
+    x, report = solve(
+        problem.residual,
+        x0,
+        jacobian=problem.jacobian,
+        tol=tol,
+        max_iter=20,
+        polish_tol=1e-12,
+        name="COMF",
+    )
+    pn = np.clip(chain.headways(problem.stationary(x)), 0.0, None)
+    return x, pn, float(np.max(np.abs(problem.equations(x)))), report
 
 
-def _check_memory(vmax: int, densities: list[float]) -> None:
-    """Reject a vmax whose first chain (at the smallest density) cannot fit in memory.
-
-    A chain has ``(n_max + 1) vmax`` states with about ``2 (vmax + 1)`` entries each, and
-    the system's coefficients store ``vmax + 2`` numbers per entry: ~vmax^4 bytes, measured
-    at 3x the coefficients for vmax = 20 and 30 (the factor 4 below covers the LU too).
-    """
-    inner = [c for c in densities if 0.0 < c < 1.0]
-    if not inner:
-        return
-    n_max = _n_max_guess(min(inner), vmax)
-    entries = 2.0 * (vmax + 1) * (n_max + 1) * vmax
-    check_memory(f"COMF at vmax={vmax} (n_max={n_max})", 4 * 8.0 * entries * (vmax + 2))
-
-
-def _n_max_guess(c: float, vmax: int) -> int:
-    # A power of two, so that a fundamental diagram shares few chains.
-    guess = min(max(40.0 / c + 20 * vmax, 64), 200_000)
-    return int(2 ** np.ceil(np.log2(guess)))
+def _check_memory(vmax: int) -> None:
+    """Reject a vmax whose level blocks cannot fit in memory: ``m = vmax (vmax + 1)`` phases
+    at most, about ten complex ``m x m`` matrices at a time (16 bytes an entry), and the
+    blocks' coefficients (``2 (vmax + 1)`` entries per phase and column of a level)."""
+    m = vmax * (vmax + 1)
+    check_memory(f"COMF at vmax={vmax}", 16.0 * 10 * m * m + 8.0 * 10 * m * (vmax + 1) ** 2)
 
 
 def _result(vmax, p, c, ordering, g, pn, residual, iterations) -> TheoryResult:
@@ -332,28 +319,52 @@ def comf(
     0.1464466094
     """
     vmax, ordering = check_vmax(vmax), check_ordering(ordering)
-    p = check_p(p, vmax=vmax, what="COMF")
-    if not 0.0 < p < 1.0:
-        raise ParameterError(f"p must be in (0, 1) for COMF (no unique stationary state), got {p}")
+    p = check_braking(p, vmax)
+    law = _check_law(p, vmax)
     tol = check_tolerance("tol", tol, high=1e-10)
-    _check_memory(vmax, check_densities(density)[0])
-    chains: dict[int, _Chain] = {}  # density-independent, shared by all densities
+    check_densities(density)
+    _check_memory(vmax)
+    # The compact state (v after R1) tells v_old = v - 1 apart except at v = vmax, where
+    # v_old is vmax - 1 or vmax: it carries every law with p_(vmax-1) = p_vmax (NaSch, VDR
+    # for vmax >= 2). Any other law (cruise control, VDR at vmax = 1) takes the extended one.
+    chain = _Chain(vmax, law, extended=law[vmax - 1] != law[vmax])
+    # The cold start is NaSch mean field at the law's p_1 (the moving cars' braking).
+    p_cold = law[min(1, vmax)]
 
     def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
-        x, pn, residual, report = _solve_point(chains, vmax, p, c, x0, tol)
+        x, pn, residual, report = _solve_point(chain, c, x0, tol)
         g = _unknowns_to_g(x)
         return _result(vmax, p, c, ordering, g, pn, residual, report.iterations), x
 
     return continuation(
         density,
         point,
-        lambda c: point(c, _g_to_unknowns(mean_field(vmax, p, c).g)),
-        limit=lambda c: _limit(vmax, p, c, ordering),
+        lambda c: point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g)),
+        limit=lambda c: _limit(vmax, p, law, c, ordering),
         walk=WALK,
     )
 
 
-def _limit(vmax: int, p: float, c: float, ordering: str) -> TheoryResult | None:
+def _check_law(p: float | tuple[float, ...], vmax: int) -> tuple[float, ...]:
+    """The law as ``p_0..p_vmax``; COMF needs a unique stationary state."""
+    if not isinstance(p, tuple):
+        if not 0.0 < p < 1.0:
+            raise ParameterError(
+                f"p must be in (0, 1) for COMF (no unique stationary state), got {p}"
+            )
+        return (p,) * (vmax + 1)
+    for v, x in enumerate(p):
+        # p_vmax = 0 (cruise control) leaves free cars deterministic but the chain ergodic:
+        # a car that closes in on a slower one leaves vmax and brakes again.
+        if not 0.0 < x < 1.0 and not (v == vmax and x == 0.0):
+            raise ParameterError(
+                f"p[{v}] must be in (0, 1) for COMF (no unique stationary state; p_vmax may "
+                f"be 0), got {x}"
+            )
+    return p
+
+
+def _limit(vmax: int, p, law: tuple[float, ...], c: float, ordering: str) -> TheoryResult | None:
     """The full jam (c = 1) and the free-flow limit c -> 0 (one car alone)."""
     if c == 1.0:
         g = np.zeros(vmax + 1)
@@ -363,7 +374,8 @@ def _limit(vmax: int, p: float, c: float, ordering: str) -> TheoryResult | None:
         return _result(vmax, p, c, ordering, g, pn, 0.0, 0)
     if c == 0.0:
         g = np.zeros(vmax + 1)
-        g[vmax], g[vmax - 1] = 1.0 - p, g[vmax - 1] + p
+        # A car alone at vmax brakes with p_vmax.
+        g[vmax], g[vmax - 1] = 1.0 - law[vmax], g[vmax - 1] + law[vmax]
         velocity_free = np.zeros((1, vmax))
         velocity_free[0, -1] = 1.0
         res = _result(vmax, p, c, ordering, g, velocity_free, 0.0, 0)

@@ -78,8 +78,8 @@ def test_spacetime_takes_a_law(capsys):
             "p: mean field is not yet implemented for a velocity-dependent braking law",
         ),
         (
-            ["theory", "comf", "--vmax", "2", "--p-by-velocity", "0.5,0.1,0.1", "--density", "0.2"],
-            "p: COMF is not yet implemented for a velocity-dependent braking law",
+            ["theory", "comf", "--vmax", "2", "--p-by-velocity", "1,0.1,0.1", "--density", "0.2"],
+            "p[0] must be in (0, 1) for COMF",
         ),
         (
             [

@@ -17,22 +17,35 @@ with ``g_alpha = sum_{n,v} P_n(v) W(alpha | v, n)`` (self-consistency) and the s
 (COMFnorm) ``sum P = 1`` and (COMFdensity) ``sum (n + 1) P = 1/c``. For vmax = 1 this is
 Eq. (comfv1); for vmax = 2 the two coupled systems for ``P_n(1)``, ``P_n(2)``.
 
-Solving it: for fixed ``g`` the equation is a linear Markov chain on ``(n, v)``, truncated at
-``n <= n_max`` (headways above are mapped to ``n_max``; ``n_max`` is doubled until the
-stationary mass in the top ``vmax`` headways is below 1e-16). Stationarity conserves the mean
-headway, which makes ``sum_alpha alpha G_alpha = sum_alpha alpha g_alpha`` automatic, so the
-unknowns ``g_1..g_vmax`` are fixed by the ``vmax`` self-consistency equations together with
-the density. The shared Newton solver works on the logits ``ln(g_alpha / g_0)`` (so ``g``
-stays a distribution) with the equations in the form ``G_alpha / g_alpha - 1`` and
+Braking law: a car brakes in R3 with ``p_u``, ``u`` its velocity before R1 (the cells it
+moved in the last step). In this state ``u = v - 1`` for ``v < vmax``, and ``u`` is vmax - 1
+or vmax at ``v = vmax``; the state carries every law with ``p_(vmax-1) = p_vmax`` (NaSch,
+VDR for vmax >= 2) with ``W`` braking at ``p_(v-1)``. Any other law (cruise control, VDR at
+vmax = 1) takes the extended state ``(n, u)``, ``u in 0..vmax``, observed after the move
+(R1-R2-R3-R4): ``v = min(u + 1, vmax)``, braking at ``p_u``, next ``u' = beta``. For a
+constant law the extended chain lumps exactly onto the compact one.
+
+Solving it: for fixed ``g`` the equation is a linear Markov chain on ``(n, v)``. From
+``n >= vmax`` on, R2 does not bind and the chain is homogeneous in ``n``; in levels of
+``vmax`` headways it is a quasi-birth-death process, whose stationary vector has the
+matrix-geometric tail ``pi_k = pi_1 R^(k-1)`` (:mod:`._qbd`): no cut-off, the sums
+(COMFnorm), (COMFdensity) and ``G_alpha`` in closed form, and a cost that does not grow as
+the density falls (the truncated chain needed ~40/c headways). Stationarity conserves the
+mean headway, which makes ``sum_alpha alpha G_alpha = sum_alpha alpha g_alpha`` automatic, so
+the unknowns ``g_1..g_vmax`` are fixed by the ``vmax`` self-consistency equations together
+with the density. The shared Newton solver works on the logits ``ln(g_alpha / g_0)`` (so
+``g`` stays a distribution) with the equations in the form ``G_alpha / g_alpha - 1`` and
 ``c(g)/c - 1`` (well scaled near a jam, where ``g_vmax`` is tiny, and near free flow, where
-the mean headway diverges), and an analytic Jacobian (one sparse LU per step, reused for the
-derivative of the stationary vector). The reported ``residual`` is the max-norm of the
-equations as stated above. Each density continues from the previous one in hops of at most
-a factor 1.5, halved where Newton fails (:func:`._densities.continuation`). The chains do
-not depend on the density and are built once per call and ``n_max``.
+the mean headway diverges), and a Jacobian by complex step (exact to round-off). The
+reported ``residual`` is the max-norm of the equations as stated above. Each density
+continues from the previous one in hops of at most a factor 1.5, halved where Newton fails
+(:func:`._densities.continuation`).
 
 At ``p = 0`` and ``p = 1`` the gap chain has no unique stationary state (at p=0 any headways
-``>= vmax`` are frozen, at p=1 stopped cars never restart), so COMF needs ``0 < p < 1``.
+``>= vmax`` are frozen, at p=1 stopped cars never restart), so COMF needs ``0 < p < 1``;
+a law needs every ``0 < p_v < 1`` except ``p_vmax = 0`` (cruise control, whose free cars
+never brake: at low density COMF then tends to deterministic free flow, ``g_vmax -> 1``,
+where the chain freezes and Newton fails with a ConvergenceError).
 """
 
 from __future__ import annotations
@@ -60,7 +73,7 @@ from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
 from ._qbd import QBDStationary, qbd_stationary
 from ._result import TheoryResult
-from ._solve import check_tolerance, solve
+from ._solve import ConvergenceError, check_tolerance, solve
 
 __all__ = ["comf", "comf_finite"]
 
@@ -136,14 +149,15 @@ class _Chain:
         mean = st.pi0 @ self.gap_plus_one + self.vmax * st.s2.sum() + st.s1 @ self.gap_plus_one
         return moved, mean, st
 
-    def headways(self, st: QBDStationary) -> np.ndarray:
-        """``P_n(v)``, shape (headways, vmax), down to a level of mass 1e-18."""
-        rows = st.levels(1e-18).reshape(-1, self.labels)  # one row per headway
+    def headways(self, st: QBDStationary) -> tuple[np.ndarray, np.ndarray | None]:
+        """``P_n(v)``, shape (headways, vmax), down to a level of mass 1e-18; and for the
+        extended state ``P_n(u)``, shape (headways, vmax + 1) (else None)."""
+        rows = np.clip(st.levels(1e-18).reshape(-1, self.labels), 0.0, None)  # per headway
         if not self.extended:
-            return rows
+            return rows, None
         lumped = rows[:, : self.vmax].copy()
         lumped[:, -1] += rows[:, -1]  # u = vmax - 1 and u = vmax both accelerate to vmax
-        return lumped
+        return lumped, rows
 
 
 def _unknowns_to_g(x: np.ndarray) -> np.ndarray:
@@ -157,6 +171,8 @@ def _g_to_unknowns(g: np.ndarray) -> np.ndarray:
     return np.log(g[1:] / g[0])
 
 
+#: Smallest scale of a self-consistency equation (see ``_Point._solver_form``).
+FLOOR = 1e-5
 #: Complex step of the Jacobian: exact to round-off for any small step.
 _STEP = 1e-20
 
@@ -188,7 +204,11 @@ class _Point:
         if value is None or np.any(g[1:].real == 0.0):
             return np.full(g.size, np.inf)  # a trial step out of range: the line search halves
         moved, mean, _ = value
-        return np.concatenate([moved[1:] / g[1:] - 1.0, [1.0 / (mean * self.c) - 1.0]])
+        # Relative where g_alpha >= FLOOR; below, the round-off of G_alpha (~1e-16 absolute)
+        # would dominate (g_1 ~ 1e-7 in free flow at c = 0.02). Piecewise analytic, so the
+        # complex step differentiates it exactly.
+        scale = np.where(g[1:].real >= FLOOR, g[1:], FLOOR)
+        return np.concatenate([(moved[1:] - g[1:]) / scale, [1.0 / (mean * self.c) - 1.0]])
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1`` with
@@ -214,6 +234,10 @@ class _Point:
 #: diagram for vmax = 4 slower, not faster.
 STEP, COLD = 1.5, 0.3
 WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True, max_depth=10)
+#: The free-flow branch of a law: cold (from NaSch COMF) at the lowest density or at
+#: FREE_COLD, walked up (a cold start higher up, near the fold, fails for VDR at vmax = 5).
+FREE_COLD = 0.05
+FREE_WALK = Walk(cold_range=(0.0, FREE_COLD), max_ratio=STEP, geometric=True, max_depth=10)
 
 
 def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
@@ -230,8 +254,8 @@ def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
         polish_tol=1e-12,
         name="COMF",
     )
-    pn = np.clip(chain.headways(problem.stationary(x)), 0.0, None)
-    return x, pn, float(np.max(np.abs(problem.equations(x)))), report
+    pn, pnu = chain.headways(problem.stationary(x))
+    return x, (pn, pnu), float(np.max(np.abs(problem.equations(x)))), report
 
 
 def _check_memory(vmax: int) -> None:
@@ -288,13 +312,19 @@ def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
 
 @fill_doc()
 def comf(
-    vmax: int, p: float, density, *, ordering: str = "R2341", tol: float = 1e-10
+    vmax: int, p, density, *, ordering: str = "R2341", tol: float = 1e-10
 ) -> TheoryResult | list[TheoryResult]:
     """Car-oriented mean-field stationary state at one or many densities.
 
     Parameters
     ----------
-    {{vmax, p_open, density}}
+    {{vmax}}
+    p : float or sequence of float
+        Braking probability, ``0 < p < 1``; or a braking law ``p_0..p_vmax`` by the velocity
+        before R1 (VDR, cruise control, see :class:`~nasch.Params`), each ``0 < p_v < 1``
+        except ``p_vmax = 0``. A law with ``p_(vmax-1) != p_vmax`` (cruise control, VDR at
+        vmax = 1) is solved on the state that carries the velocity before R1.
+    {{density}}
         At 0 and 1 the limits: free flow, full jam.
     ordering : {"R2341", "R1234"}
         ``velocity_distribution`` after acceleration (the theory's own) or after the move
@@ -306,7 +336,10 @@ def comf(
     -------
     TheoryResult or list of TheoryResult
         ``g`` (``g_alpha``), ``headway_distribution`` (``P_n = sum_v P_n(v)``), ``jam_sizes``
-        (Eq. COMFjamdist), ``extra["P_nv"]``: ndarray, shape (n_max + 1, vmax), ``P_n(v)``.
+        (Eq. COMFjamdist), ``extra["P_nv"]``: ndarray, shape (headways, vmax), ``P_n(v)``
+        (``v`` after R1, down to the headway where the tail's mass is 1e-18); for a law on
+        the extended state also ``extra["P_nu"]``, shape (headways, vmax + 1), ``P_n(u)``
+        by the velocity ``u`` before R1.
 
     References
     ----------
@@ -317,6 +350,8 @@ def comf(
     >>> r = comf(1, 0.5, 0.5)
     >>> round(r.flow, 10)   # exact for vmax = 1: (1 - sqrt(p)) / 2
     0.1464466094
+    >>> round(comf(2, [0.5, 0.1, 0.1], 0.3).flow, 6)   # VDR, p0 = 0.5
+    0.345003
     """
     vmax, ordering = check_vmax(vmax), check_ordering(ordering)
     p = check_braking(p, vmax)
@@ -332,17 +367,70 @@ def comf(
     p_cold = law[min(1, vmax)]
 
     def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
-        x, pn, residual, report = _solve_point(chain, c, x0, tol)
+        x, (pn, pnu), residual, report = _solve_point(chain, c, x0, tol)
         g = _unknowns_to_g(x)
-        return _result(vmax, p, c, ordering, g, pn, residual, report.iterations), x
+        result = _result(vmax, p, c, ordering, g, pn, residual, report.iterations)
+        if pnu is not None:
+            result.extra["P_nu"] = pnu
+        return result, x
 
-    return continuation(
-        density,
-        point,
-        lambda c: point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g)),
-        limit=lambda c: _limit(vmax, p, law, c, ordering),
-        walk=WALK,
-    )
+    def walk(values, solve, cold, how=WALK):
+        return continuation(
+            values, solve, cold, limit=lambda c: _limit(vmax, p, law, c, ordering), walk=how
+        )
+
+    def cold(c: float) -> tuple[TheoryResult, np.ndarray]:
+        return point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g))
+
+    if not isinstance(p, tuple):
+        return walk(density, point, cold)
+    try:
+        return _law_branches(check_densities(density), walk, point, cold, vmax, p_cold, tol)
+    except ConvergenceError as error:
+        if law[vmax] != 0.0:
+            raise
+        raise ParameterError(
+            f"p: COMF with p_vmax = 0 (cruise control) has no unique stationary state at "
+            f"low density: deterministic free flow (g_vmax = 1, every headway >= vmax frozen) "
+            f"solves it, and Newton does not converge there ({error})"
+        ) from None
+
+
+def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, tol: float):
+    """The densities of ``checked`` (values, scalar) for a law: congested, then free flow.
+
+    A law can fold the diagram: VDR's congested branch, walked down from high density,
+    ends at a density below which only the free-flow branch exists (docs/theory.md, "COMF
+    with a braking law"). The congested branch is kept where it exists, the rest walked up
+    from free flow, started from NaSch COMF at ``p_1``.
+    """
+    values, scalar = checked
+    congested: dict[float, TheoryResult] = {}
+
+    def point_kept(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
+        result, x = point(c, x0)
+        congested[c] = result
+        return result, x
+
+    try:
+        results = walk(values, point_kept, cold)
+        return results[0] if scalar else results
+    except ConvergenceError as error:
+        low = [c for c in values if c < COLD and c not in congested]
+        if not low:
+            raise error
+    end = max(low)
+    high = [c for c in values if c > end]
+    known = {c: congested[c] for c in high if c in congested}
+    rest = [c for c in high if c not in known]
+    known.update(zip(rest, walk(rest, point, cold) if rest else [], strict=True))
+
+    def cold_free(c: float) -> tuple[TheoryResult, np.ndarray]:
+        return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
+
+    known.update(zip(low, walk(low, point, cold_free, FREE_WALK), strict=True))
+    results = [known[c] for c in values]
+    return results[0] if scalar else results
 
 
 def _check_law(p: float | tuple[float, ...], vmax: int) -> tuple[float, ...]:

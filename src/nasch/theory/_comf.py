@@ -132,21 +132,33 @@ class _Chain:
                 )
             )
 
-    def stationary(self, g: np.ndarray) -> QBDStationary | None:
-        """The chain's stationary vector for the car ahead's law ``g`` (real or complex)."""
+    def stationary(self, g: np.ndarray, check: bool = True) -> QBDStationary | None:
+        """The chain's stationary vector for the car ahead's law ``g`` (real or complex;
+        shape (..., vmax + 1), leading axes a batch)."""
         m = self.size
-        b = (self.coef[0] @ g).reshape(m, 2 * m)
-        a = (self.coef[1] @ g).reshape(m, 3 * m)
-        return qbd_stationary(b[:, :m], b[:, m:], a[:, :m], a[:, m : 2 * m], a[:, 2 * m :])
+        batch = g.shape[:-1]
+        flat = g.reshape(-1, g.shape[-1])
+        b = (self.coef[0] @ flat.T).T.reshape((*batch, m, 2 * m))
+        a = (self.coef[1] @ flat.T).T.reshape((*batch, m, 3 * m))
+        return qbd_stationary(
+            b[..., :m],
+            b[..., m:],
+            a[..., :m],
+            a[..., m : 2 * m],
+            a[..., 2 * m :],
+            check=check,
+        )
 
-    def observables(self, g: np.ndarray):
+    def observables(self, g: np.ndarray, check: bool = True):
         """``(G_alpha, mean headway + 1, stationary vector)``, or None off the range."""
-        st = self.stationary(g)
+        st = self.stationary(g, check)
         if st is None:
             return None
         moved = st.pi0 @ self.moves[0] + st.s1 @ self.moves[1]
         # sum_(k>=1) pi_k (k vmax + j + 1): the tail sums of the geometric levels.
-        mean = st.pi0 @ self.gap_plus_one + self.vmax * st.s2.sum() + st.s1 @ self.gap_plus_one
+        mean = (
+            st.pi0 @ self.gap_plus_one + self.vmax * st.s2.sum(axis=-1) + st.s1 @ self.gap_plus_one
+        )
         return moved, mean, st
 
     def headways(self, st: QBDStationary) -> tuple[np.ndarray, np.ndarray | None]:
@@ -161,9 +173,11 @@ class _Chain:
 
 
 def _unknowns_to_g(x: np.ndarray) -> np.ndarray:
-    """``g`` from logits ``x_alpha = ln(g_alpha / g_0)``: Newton cannot leave the simplex."""
-    e = np.exp(np.concatenate([[0.0], x]) - max(0.0, float(np.max(np.real(x)))))
-    return e / e.sum()
+    """``g`` from logits ``x_alpha = ln(g_alpha / g_0)``: Newton cannot leave the simplex.
+    ``x``: shape (..., vmax), leading axes a batch."""
+    zero = np.zeros((*x.shape[:-1], 1))
+    e = np.exp(np.concatenate([zero, x], axis=-1) - max(0.0, float(np.max(np.real(x)))))
+    return e / e.sum(axis=-1, keepdims=True)
 
 
 def _g_to_unknowns(g: np.ndarray) -> np.ndarray:
@@ -201,14 +215,15 @@ class _Point:
 
     def _solver_form(self, value, x):
         g = _unknowns_to_g(x)
-        if value is None or np.any(g[1:].real == 0.0):
-            return np.full(g.size, np.inf)  # a trial step out of range: the line search halves
+        if value is None or np.any(g[..., 1:].real == 0.0):
+            return np.full(g.shape, np.inf)  # a trial step out of range: the line search halves
         moved, mean, _ = value
         # Relative where g_alpha >= FLOOR; below, the round-off of G_alpha (~1e-16 absolute)
         # would dominate (g_1 ~ 1e-7 in free flow at c = 0.02). Piecewise analytic, so the
         # complex step differentiates it exactly.
-        scale = np.where(g[1:].real >= FLOOR, g[1:], FLOOR)
-        return np.concatenate([(moved[1:] - g[1:]) / scale, [1.0 / (mean * self.c) - 1.0]])
+        scale = np.where(g[..., 1:].real >= FLOOR, g[..., 1:], FLOOR)
+        density = 1.0 / (mean[..., None] * self.c) - 1.0
+        return np.concatenate([(moved[..., 1:] - g[..., 1:]) / scale, density], axis=-1)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1`` with
@@ -220,12 +235,10 @@ class _Point:
         return self._solver_form(self._evaluate(x), x)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        jac = np.empty((x.size + 1, x.size))
-        for k in range(x.size):
-            xk = x.astype(complex)
-            xk[k] += 1j * _STEP
-            jac[:, k] = self._solver_form(self.chain.observables(_unknowns_to_g(xk)), xk).imag
-        return jac / _STEP
+        # Complex step in every direction at once: one batch of vmax chains.
+        xk = x.astype(complex) + 1j * _STEP * np.eye(x.size)
+        value = self.chain.observables(_unknowns_to_g(xk), check=False)
+        return self._solver_form(value, xk).imag.T / _STEP
 
 
 #: Continuation: largest density ratio between two Newton solves, and the density of a cold

@@ -43,7 +43,7 @@ class QBDStationary:
 def _down(a0, a1, a2):
     """``G``, the minimal solution of ``G = A2 + A1 G + A0 G^2`` (first passage one level
     down), by logarithmic reduction."""
-    eye = np.eye(a1.shape[0])
+    eye = np.eye(a1.shape[-1])
     inv = np.linalg.inv(eye - a1)
     up, down = inv @ a0, inv @ a2
     g, t = down.copy(), up.copy()
@@ -71,45 +71,51 @@ def _descends(a0, a1, a2) -> bool:
     return bool(phase @ a0.real.sum(axis=1) < phase @ a2.real.sum(axis=1))
 
 
-def qbd_stationary(b1, b0, a2, a1, a0) -> QBDStationary | None:
+def _vm(v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Row vectors times matrices over the leading (batch) axes."""
+    return (v[..., None, :] @ a)[..., 0, :]
+
+
+def qbd_stationary(b1, b0, a2, a1, a0, *, check: bool = True) -> QBDStationary | None:
     """Stationary vector of the chain of blocks ``[[B1, B0], [A2, A1, A0], [A2, A1, A0], ...]``.
 
     Parameters
     ----------
-    b1, b0, a2, a1, a0 : ndarray, shape (m, m)
+    b1, b0, a2, a1, a0 : ndarray, shape (..., m, m)
         Row-substochastic blocks: level 0 to 0 and to 1; level k >= 1 to k - 1, k, k + 1.
-        Real, or complex for complex-step derivatives.
+        Real, or complex for complex-step derivatives; leading axes are a batch (one chain
+        each, solved together).
+    check : bool
+        Test the drift condition first (unbatched blocks only); off for the complex
+        perturbations of a chain already tested.
 
     Returns
     -------
     QBDStationary or None
-        ``None`` where the chain is not positive recurrent (or ``R`` has spectral radius 1).
+        ``None`` where the chain is not positive recurrent (or a solve is singular).
     """
-    if not _descends(a0, a1, a2):
+    if check and not _descends(a0, a1, a2):
         return None
-    g = _down(a0, a1, a2)
-    m = a1.shape[0]
+    m = a1.shape[-1]
     eye = np.eye(m)
-    rate = a0 @ np.linalg.inv(eye - a1 - a0 @ g)
     try:
+        g = _down(a0, a1, a2)
+        rate = a0 @ np.linalg.inv(eye - a1 - a0 @ g)
         tail = np.linalg.inv(eye - rate)
+        # x [[B1 - I, B0], [A2, A1 + R A2 - I]] = 0 with the first equation replaced by
+        # x_0 = 1, normalised after the solve: a row of ones would spread the round-off of
+        # the large entries over the small ones (a car at headway 0 in free flow, ~1e-8).
+        top = np.concatenate([b1 - eye, b0], axis=-1)
+        bottom = np.concatenate([a2, a1 + rate @ a2 - eye], axis=-1)
+        system = np.swapaxes(np.concatenate([top, bottom], axis=-2), -1, -2).copy()
+        system[..., 0, :] = 0.0
+        system[..., 0, 0] = 1.0
+        rhs = np.zeros((*system.shape[:-1], 1))
+        rhs[..., 0, 0] = 1.0
+        x = np.linalg.solve(system, rhs)[..., 0]
     except np.linalg.LinAlgError:
         return None
-    # x [[B1 - I, B0], [A2, A1 + R A2 - I]] = 0 with the first equation replaced by x_0 = 1,
-    # normalised after the solve: a row of ones would spread the round-off of the large
-    # entries over the small ones (a car at headway 0 in free flow, ~1e-8).
-    top = np.hstack([b1 - eye, b0])
-    bottom = np.hstack([a2, a1 + rate @ a2 - eye])
-    system = np.vstack([top, bottom]).T.copy()
-    system[0] = 0.0
-    system[0, 0] = 1.0
-    rhs = np.zeros(2 * m)
-    rhs[0] = 1.0
-    try:
-        x = np.linalg.solve(system, rhs)
-    except np.linalg.LinAlgError:
-        return None
-    x = x / (x[:m].sum() + x[m:] @ tail.sum(axis=1))
-    pi0, pi1 = x[:m], x[m:]
-    s1 = pi1 @ tail
-    return QBDStationary(pi0, pi1, rate, s1, s1 @ tail)
+    x = x / (x[..., :m].sum(axis=-1) + (x[..., m:] * tail.sum(axis=-1)).sum(axis=-1))[..., None]
+    pi0, pi1 = x[..., :m], x[..., m:]
+    s1 = _vm(pi1, tail)
+    return QBDStationary(pi0, pi1, rate, s1, _vm(s1, tail))

@@ -247,6 +247,9 @@ class _Point:
 #: diagram for vmax = 4 slower, not faster.
 STEP, COLD = 1.5, 0.3
 WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True, max_depth=10)
+#: The congested branch of a law: as WALK, but a fold is expected, and a failing step
+#: stops after fewer bisections (2^-4 of a hop of at most 1.5).
+LAW_WALK = dataclasses.replace(WALK, max_depth=4)
 #: The free-flow branch of a law: cold (from NaSch COMF) at the lowest density or at
 #: FREE_COLD, walked up (a cold start higher up, near the fold, fails for VDR at vmax = 5).
 FREE_COLD = 0.05
@@ -414,34 +417,34 @@ def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, tol: flo
 
     A law can fold the diagram: VDR's congested branch, walked down from high density,
     ends at a density below which only the free-flow branch exists (docs/theory.md, "COMF
-    with a braking law"). The congested branch is kept where it exists, the rest walked up
-    from free flow, started from NaSch COMF at ``p_1``.
+    with a braking law"). The densities from COLD up are walked as for NaSch, those below
+    walked down on the congested branch as far as it goes; the rest walked up from free
+    flow, started from mean field at ``p_1`` (or NaSch COMF at ``p_1`` where that fails).
     """
     values, scalar = checked
-    congested: dict[float, TheoryResult] = {}
+    known: dict[float, TheoryResult] = {}
+    high = [c for c in values if c >= COLD]
+    known.update(zip(high, walk(high, point, cold) if high else [], strict=True))
+    below = [c for c in values if c < COLD]
 
     def point_kept(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
         result, x = point(c, x0)
-        congested[c] = result
+        known[c] = result
         return result, x
 
     try:
-        results = walk(values, point_kept, cold)
-        return results[0] if scalar else results
-    except ConvergenceError as error:
-        low = [c for c in values if c < COLD and c not in congested]
-        if not low:
-            raise error
-    end = max(low)
-    high = [c for c in values if c > end]
-    known = {c: congested[c] for c in high if c in congested}
-    rest = [c for c in high if c not in known]
-    known.update(zip(rest, walk(rest, point, cold) if rest else [], strict=True))
+        if below:
+            known.update(zip(below, walk(below, point_kept, cold, LAW_WALK), strict=True))
+    except ConvergenceError:
+        low = [c for c in below if c not in known]
 
-    def cold_free(c: float) -> tuple[TheoryResult, np.ndarray]:
-        return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
+        def cold_free(c: float) -> tuple[TheoryResult, np.ndarray]:
+            try:
+                return point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g))
+            except ConvergenceError:
+                return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
 
-    known.update(zip(low, walk(low, point, cold_free, FREE_WALK), strict=True))
+        known.update(zip(low, walk(low, point, cold_free, FREE_WALK), strict=True))
     results = [known[c] for c in values]
     return results[0] if scalar else results
 

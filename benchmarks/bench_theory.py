@@ -66,11 +66,45 @@ def bench_other(name: str, vmax: int, p: float) -> str:
     return f"{name:>10s} vmax={vmax}: {dt:8.3f} s  residual {res:.1e}"
 
 
+#: COMF diagrams: (label, vmax, braking law, densities, budget in seconds from the issue).
+COMF_CASES = [
+    ("NaSch 0.5", 5, 0.5, DENSITIES, 5.0),
+    ("NaSch 0.1", 5, 0.1, DENSITIES, 5.0),
+    ("NaSch 0.5", 5, 0.5, np.linspace(0.005, 0.02, 10), None),
+    ("VDR 0.5/0.1", 5, (0.5,) + (0.1,) * 5, DENSITIES, None),
+    ("cruise 0.5", 5, (0.5,) * 5 + (0.0,), np.linspace(0.2, 0.98, 40), None),
+]
+
+
+def bench_comf() -> None:
+    """COMF diagrams at vmax = 5 (the issue's budget: 50 densities in under 5 s).
+
+    Measured on the 2-core machine under load (docs/theory.md, "Speed"): NaSch p = 0.5
+    2.5 s (29 s with the truncated chain, in one process), p = 0.1 2.6 s (the truncated
+    chain failed at c = 0.02 on round-off), c = 0.005..0.02 2.5 s, VDR 3.6 s, cruise 1.7 s.
+    """
+    from nasch.theory import comf
+
+    comf(5, 0.5, 0.3)  # imports
+    for label, vmax, law, densities, budget in COMF_CASES:
+        t0 = time.perf_counter()
+        results = comf(vmax, law, densities)
+        dt = time.perf_counter() - t0
+        res = max(r.residual for r in results)
+        span = f"{len(densities)} densities {densities[0]:g}..{densities[-1]:g}"
+        limit = f"  budget {budget:g} s: {'met' if dt < budget else 'MISSED'}" if budget else ""
+        print(f"      comf vmax={vmax} {label:11s} {span}: {dt:7.3f} s  residual {res:.1e}{limit}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--p", type=float, default=0.5)
     parser.add_argument("--quick", action="store_true", help="only the cases with a budget")
+    parser.add_argument("--comf", action="store_true", help="only the COMF diagrams")
     args = parser.parse_args()
+    if args.comf:
+        bench_comf()
+        return
     with tempfile.TemporaryDirectory() as tmp:
         os.environ["NASCH_CACHE_DIR"] = tmp
         cluster(2, args.p, 0.3, n=2)  # load numba-compiled enumeration once
@@ -90,6 +124,7 @@ def main() -> None:
     for name in ("mean_field", "comf"):
         for vmax in (2, 5):
             print(bench_other(name, vmax, args.p))
+    bench_comf()
 
 
 if __name__ == "__main__":

@@ -85,8 +85,8 @@ def test_spacetime_takes_a_law(capsys):
             "every p_v of a braking law too",
         ),
         (
-            ["theory", "comf", "--vmax", "2", "--p-by-velocity", "0.5,0.1,0.1", "--density", "0.2"],
-            "p: COMF is not yet implemented for a velocity-dependent braking law",
+            ["theory", "comf", "--vmax", "2", "--p-by-velocity", "1,0.1,0.1", "--density", "0.2"],
+            "p[0] must be in (0, 1) for COMF",
         ),
         (
             [

@@ -323,7 +323,9 @@ VDR_LIFETIME_REPLICAS = {"tiny": 64, "quick": 16, "full": 32}
 VDR_INITS = ("free-flow", "megajam")
 
 
-#: Theories drawn on the VDR diagram (vmax = 5: the n-cluster windows of n >= 2 are too many).
+#: Theories drawn on the VDR diagram. vmax = 5: the n-cluster windows of n >= 2 are too many;
+#: COMF with this law (p = 0.01) does not converge in free flow (c = 0.05: residual 7e-9 after
+#: its Newton steps; 51 of 122 densities failed, 340 s), so it is drawn at vmax = 2 only.
 VDR_THEORIES = ("mf",)
 
 

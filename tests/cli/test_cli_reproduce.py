@@ -144,10 +144,11 @@ def test_claims_table_keeps_every_recorded_row(report):
 #: in the figure's CSV. The others show distributions over whole n, the configuration of
 #: Fig. 5 or space-time cells: their theories are exact at every n they show.
 #: Figures drawn against something else than the density: headways n, jam sizes n, time t
-#: and distance d (Sec. 4.5), the cluster size n and 1 - p (Sec. 5.3), the window.
+#: and distance d (Sec. 4.5 and the phase-separated VDR state), the cluster size n and
+#: 1 - p (Sec. 5.3), the window.
 NOT_AGAINST_DENSITY = {
     "fig05_GoEconf", "fig07_COMF", "sec44_jams", "sec5_spacetime", "sec45_headways",
-    "sec53_p_to_1",
+    "sec53_p_to_1", "beyond_vdr_distributions",
 }  # fmt: skip
 #: Rows of figure CSVs that are not theory curves: simulated points
 #: (``xi_envelope``, ``lifetime``) and the fitted power laws (``fit``, two end points each).

@@ -19,17 +19,21 @@ from nasch.report._html import render_index
 from nasch.report._plan import VDR_LAW, check_size
 
 
-def test_the_vdr_sweep_figure_and_claims_come_last():
+def test_the_vdr_sweep_figure_and_claims_come_after_the_papers():
     for size in ("tiny", "quick", "full"):
-        spec = sweep_plan(size)[-1]
-        assert spec.name == "vdr_hysteresis"
+        spec = {s.name: s for s in sweep_plan(size)}["vdr_hysteresis"]
         laws = {pt.option("braking") for pt in spec.points}
         assert laws == {VDR_LAW, None}  # VDR and its NaSch reference
         inits = {pt.option("init") for pt in spec.points if pt.kind == "simulate"}
         assert inits == {"free-flow", "megajam", None}
-    assert FIGURES[-1].stem == "beyond_vdr_hysteresis"
-    assert FIGURES[-1].title.startswith("Beyond")
-    assert [s for s, _, _ in CLAIMS[-3:]] == ["Beyond: VDR"] * 3
+    stems = [job.stem for job in FIGURES]
+    first = stems.index("beyond_vdr_hysteresis")
+    assert all(job.title.startswith("Beyond") for job in FIGURES[first:])
+    assert not any(job.title.startswith("Beyond") for job in FIGURES[:first])
+    sections = [s for s, _, _ in CLAIMS]
+    first = sections.index("Beyond: VDR")
+    assert sections[first : first + 3] == ["Beyond: VDR"] * 3
+    assert all(s.startswith("Beyond") for s in sections[first:])
 
 
 def _page(claims, figures):

@@ -8,6 +8,7 @@ PNG and SVG files atomically.
 from __future__ import annotations
 
 from ._style import UNRELAXED_LABEL, label, new_figure, save_figure, select, unrelaxed_mask
+from .beyond import fig_cruise_control, fig_vdr_distributions, fig_vdr_theories
 from .distributions import OCCUPATIONS, array_columns, fig6_headways, fig8_g, fig9_p3, fig_jam_sizes
 from .fundamental import fig3_vmax1, fig4_fund2, fig5_goe, fig7_smallp, fig_p0
 from .headways import fig_time_headways
@@ -31,6 +32,7 @@ __all__ = [
     "fig9_p3",
     "fig11_goe",
     "fig_correlation_length",
+    "fig_cruise_control",
     "fig_jam_sizes",
     "fig_p0",
     "fig_p1",
@@ -38,7 +40,9 @@ __all__ = [
     "fig_spacetime",
     "fig_time_headways",
     "fig_update",
+    "fig_vdr_distributions",
     "fig_vdr_hysteresis",
+    "fig_vdr_theories",
     "fig_xi_vmax",
     "image_formats",
     "label",

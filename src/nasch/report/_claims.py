@@ -13,6 +13,7 @@ from collections.abc import Callable
 from functools import partial
 
 from ._claims_accuracy import c_comf_accuracy_between
+from ._claims_beyond import CLAIMS_BEYOND
 from ._claims_fd import (
     c_cluster_convergence,
     c_comf_between,
@@ -106,6 +107,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("Beyond: VDR", "VDR hysteresis: two branches on one density interval", c_vdr_branches_differ),
     ("Beyond: VDR", "VDR hysteresis: the branches meet outside it", c_vdr_branches_meet),
     ("Beyond: VDR", "VDR free-flow lifetime falls with density", c_vdr_lifetime),
+    *CLAIMS_BEYOND,
 ]
 
 

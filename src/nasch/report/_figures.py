@@ -215,6 +215,14 @@ def _vdr(d: ReportData):
     return F.fig_vdr_hysteresis(t), _csv(t, "braking", "flow", "lifetime", "length", "steps")
 
 
+def _beyond(sweep: str, draw: str, *stems: str):
+    def build(d: ReportData):
+        t = d.table(sweep)
+        return getattr(F, draw)(t), _csv(t, "braking", "length", "steps", *stems)
+
+    return build
+
+
 FIGURES = [
     FigureJob("fig03_vmax1", "Fig. 3", "vmax=1 fundamental diagram, p=0.5: simulation (bullets), "
               "exact solution Eq. (v1flow) (full), mean-field (broken).", _fig3,
@@ -282,4 +290,24 @@ FIGURES = [
               "stopped car from the free-flow start: mean over replicas (the exponential estimate "
               "where some outlived the run), open markers at the run length where none "
               "stopped (right, log scale).", _vdr),
+    FigureJob("beyond_vdr_theories", "Beyond: VDR theories", "VDR, vmax=2, p0=0.5, p=0.1 "
+              "(left) and 0.25 (right): simulation from a random start (bullets) and the "
+              "theories with the law: mean-field and pMF (ordering R1234), the n-cluster "
+              "approximation (R2341), COMF where computed.",
+              _beyond("vdr_vmax2", "fig_vdr_theories", "flow"),
+              ("vdr_vmax2", ("mf", "pmf", "cluster"))),
+    FigureJob("beyond_vdr_distributions", "Beyond: VDR phase separation", "Phase-separated "
+              "VDR (vmax=5, p0=0.5, p=0.01, c=0.2, from a megajam; filled) against NaSch at the "
+              "same density and p (random start; open), ±1 s.e., log scale: time headway at a "
+              "fixed bond (left), distance from a stopped car to the next stopped car (right). "
+              "VDR's distances beyond d=1 lie mostly at the length of the free-flow region, "
+              "outside the panel.",
+              _beyond("vdr_phase_separated", "fig_vdr_distributions", TIME_HEADWAY,
+                      JAM_DISTANCE)),
+    FigureJob("beyond_cruise_control", "Beyond: cruise control", "Cruise control (p_v = 0.5 "
+              "below vmax=5, 0 at vmax; bullets) against NaSch p=0.5 (open squares), random "
+              "starts, with mean-field of both (ordering R1234; the n-cluster windows of vmax=5 "
+              "are too many) (left); the flow gain f_cc - f_NaSch, simulated (±1 s.e.) and "
+              "MF's (right).", _beyond("cruise_control", "fig_cruise_control", "flow"),
+              ("cruise_control", ("mf",))),
 ]  # fmt: skip

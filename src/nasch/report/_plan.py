@@ -464,7 +464,15 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             _vdr_sweep(s),
             _vdr_curve(VDR_DENSITIES.get(s.name, VDR_DENSITIES["quick"]))[1],
         ),
+        *_beyond(s),
     ]
+
+
+def _beyond(s: Size) -> list[SweepSpec]:
+    # Imported here: the module builds on this one's helpers.
+    from ._plan_beyond import beyond_sweeps
+
+    return beyond_sweeps(s)
 
 
 def describe(points: list[Point]) -> str:

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from functools import partial
 
 from ._claims_accuracy import c_comf_accuracy_between
+from ._claims_beyond import CLAIMS_BEYOND
 from ._claims_fd import (
     c_cluster_convergence,
     c_comf_between,
@@ -110,6 +111,7 @@ CLAIMS: list[tuple[str, str, Callable[[ReportData], Claim]]] = [
     ("Beyond: open roads", "vmax=1 open road: simulation vs exact current", c_open_vmax1_exact),
     ("Beyond: open roads", "vmax=1 open road: exact phase boundaries seen", c_open_boundaries),
     ("Beyond: open roads", "vmax=5 maximal-current profile exponent vs 2/3", c_open_exponent),
+    *CLAIMS_BEYOND,
 ]
 
 

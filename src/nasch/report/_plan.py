@@ -467,6 +467,7 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             _vdr_curve(VDR_DENSITIES.get(s.name, VDR_DENSITIES["quick"]))[1],
         ),
         *_open_sweeps(s),
+        *_beyond(s),
     ]
 
 
@@ -492,6 +493,13 @@ def _open_sweeps(s: Size) -> list[SweepSpec]:
             prof, "Beyond: maximal-current density profile, vmax=5", o.open_profile_points(s.name)
         ),
     ]
+
+
+def _beyond(s: Size) -> list[SweepSpec]:
+    # Imported here: the module builds on this one's helpers.
+    from ._plan_beyond import beyond_sweeps
+
+    return beyond_sweeps(s)
 
 
 def describe(points: list[Point]) -> str:

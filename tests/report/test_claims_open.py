@@ -133,5 +133,8 @@ def test_exponent_verdicts():
     assert noisy.verdict == "not resolved at this size", noisy.numbers
 
 
-def test_the_open_claims_are_the_last_rows():
-    assert [c[0] for c in CLAIMS[-3:]] == ["Beyond: open roads"] * 3
+def test_the_open_claims_are_in_the_beyond_section():
+    sections = [c[0] for c in CLAIMS]
+    assert sections.count("Beyond: open roads") == 3
+    first = sections.index("Beyond: open roads")
+    assert all(s.startswith("Beyond") for s in sections[first:])

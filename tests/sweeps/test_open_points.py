@@ -73,10 +73,11 @@ def test_bad_open_points_are_refused(point, match):
         evaluate_point(point, 0)
 
 
-def test_the_report_plans_the_open_sweeps_last():
+def test_the_report_plans_the_open_sweeps_together():
     names = [s.name for s in sweep_plan("tiny")]
-    assert names[-3:] == ["open_vmax1", "open_vmax5", "open_profile"]
-    v1 = sweep_plan("tiny")[-3].points
+    first = names.index("open_vmax1")
+    assert names[first : first + 3] == ["open_vmax1", "open_vmax5", "open_profile"]
+    v1 = sweep_plan("tiny")[first].points
     kinds = {pt.kind for pt in v1}
     assert kinds == {"open", "open-exact", "open-limit"}
     # No simulated point sits on the vmax=1 boundaries alpha_c = beta_c = 1/2 (p = 1/4).

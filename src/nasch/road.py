@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .params import ParameterError, check_density, check_int, check_p, check_vmax
+from .params import Braking, ParameterError, check_braking, check_density, check_int, check_vmax
 
 __all__ = ["BOUNDARIES", "RoadParams", "bulk_slice"]
 
@@ -27,8 +27,10 @@ class RoadParams:
     ----------
     vmax : int
         Maximum velocity, ``>= 1``.
-    p : float
-        Braking probability, in [0, 1].
+    p : float or tuple of float
+        Braking probability, in [0, 1], or a braking law ``p_0..p_vmax`` (a sequence of
+        ``vmax + 1`` numbers, :func:`nasch.params.check_braking`: a constant one is held as
+        its one number, one that depends on the velocity as a tuple).
     length : int
         Cells of the road, ``>= vmax + 1`` (a car entering cell 0 must be able to drive
         ``vmax`` cells on the road).
@@ -42,14 +44,14 @@ class RoadParams:
     """
 
     vmax: int
-    p: float
+    p: Braking
     length: int
     alpha: float
     beta: float
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vmax", check_vmax(self.vmax))
-        object.__setattr__(self, "p", check_p(self.p, vmax=self.vmax, what="the open road"))
+        object.__setattr__(self, "p", check_braking(self.p, self.vmax))
         object.__setattr__(self, "alpha", check_density(self.alpha, name="alpha"))
         object.__setattr__(self, "beta", check_density(self.beta, name="beta"))
         length = check_int("length", self.length, low=1)
@@ -61,12 +63,27 @@ class RoadParams:
             raise ParameterError(f"length must be < {2**31 - 64}, got {length}")
         object.__setattr__(self, "length", length)
 
-    def to_dict(self) -> dict[str, float | int | str]:
-        """The parameters as plain JSON-ready values (the names of the CLI and the JSON)."""
+    @property
+    def braking(self) -> tuple[float, ...]:
+        """The braking law ``p_v``, ``v = 0..vmax`` (``vmax + 1`` equal entries for NaSch)."""
+        if isinstance(self.p, tuple):
+            return self.p
+        return (self.p,) * (self.vmax + 1)
+
+    @property
+    def velocity_dependent(self) -> bool:
+        """Whether the braking law depends on the velocity (then :attr:`p` is a tuple)."""
+        return isinstance(self.p, tuple)
+
+    def to_dict(self) -> dict[str, float | int | str | list[float]]:
+        """The parameters as plain JSON-ready values (the names of the CLI and the JSON).
+
+        ``p`` is a number for a constant law and the list ``p_0..p_vmax`` otherwise.
+        """
         return {
             "boundary": "open",
             "vmax": self.vmax,
-            "p": self.p,
+            "p": list(self.p) if isinstance(self.p, tuple) else self.p,
             "length": self.length,
             "alpha": self.alpha,
             "beta": self.beta,

@@ -25,6 +25,12 @@ Random numbers: per step one generator step first for the boundary (32-bit numbe
 entrance, 1 for the exit), then one per car as :func:`.update.advance` draws them (a block
 of :data:`.update.BLOCK` cars per generator step; none for ``p`` = 0 or 1). A probability
 is realised as ``u < threshold`` with an int64 threshold, ``0`` never and ``2**32`` always.
+
+A braking law ``p_v`` (:data:`MODE_LAW`) draws the numbers of MODE_RANDOM, one per car, also
+where some ``p_v`` are 0 or 1; a car brakes when its number is below ``thresholds[v]``, ``v``
+its velocity at the start of the step (``vsrc``, the cells it moved in the previous step).
+A car that enters has velocity ``vmax`` after the step, so in its first step on the road it
+brakes with probability ``p_vmax``, as a car that arrived at full speed.
 """
 
 from __future__ import annotations
@@ -36,9 +42,17 @@ from numba import prange
 
 from ._jit import jit
 from .rng import step_lanes
-from .update import BLOCK, MODE_ALWAYS, MODE_RANDOM, brake_mode, random_buffer_words
+from .update import (
+    BLOCK,
+    MODE_ALWAYS,
+    MODE_RANDOM,
+    brake_mode,
+    random_buffer_words,
+    two_thresholds,
+)
 
 __all__ = [
+    "MODE_LAW",
     "OpenConfig",
     "OpenCounters",
     "OpenPlan",
@@ -49,6 +63,11 @@ __all__ = [
     "probability_threshold",
     "run_open",
 ]
+
+
+#: Kernel mode of a braking law that depends on the velocity (beside :data:`.update.MODE_NEVER`,
+#: :data:`.update.MODE_ALWAYS` and :data:`.update.MODE_RANDOM` of a constant one).
+MODE_LAW = 3
 
 
 class OpenConfig(NamedTuple):
@@ -66,10 +85,11 @@ class OpenRule(NamedTuple):
 
     length: int
     vmax: int
-    mode: int  # MODE_NEVER (p = 0), MODE_ALWAYS (p = 1) or MODE_RANDOM
+    mode: int  # MODE_NEVER (p = 0), MODE_ALWAYS (p = 1), MODE_RANDOM or MODE_LAW (p_v)
     threshold: int  # brake when the car's number is below this (MODE_RANDOM)
     enter: int  # int64 threshold of alpha: 0 never, 2**32 always
     leave: int  # int64 threshold of beta
+    thresholds: np.ndarray  # int64 (vmax + 1,): threshold of p_v by the velocity before R1
 
 
 class OpenPlan(NamedTuple):
@@ -98,16 +118,34 @@ def probability_threshold(prob: float) -> int:
     return int(min(max(round(prob * 2.0**32), 0), 2**32 - 1))
 
 
-def make_open_rule(vmax: int, p: float, length: int, alpha: float, beta: float) -> OpenRule:
-    """The rule of one open road for the compiled kernels."""
-    mode = brake_mode(p)
+def make_open_rule(
+    vmax: int, p: float | tuple[float, ...], length: int, alpha: float, beta: float
+) -> OpenRule:
+    """The rule of one open road for the compiled kernels.
+
+    ``p`` is one number (NaSch: :data:`.update.MODE_NEVER`, :data:`.update.MODE_ALWAYS` or
+    :data:`.update.MODE_RANDOM`, exactly the kernel of a constant law) or a braking law
+    ``p_0..p_vmax`` that depends on the velocity (:data:`MODE_LAW`: ``thresholds[v]`` from
+    ``p_v``, 0 and ``2**32`` exact, and one random number per car as in MODE_RANDOM).
+    """
+    if isinstance(p, tuple | list | np.ndarray) and len(set(p)) > 1:
+        if len(p) != vmax + 1:
+            raise ValueError(f"a braking law needs vmax + 1 = {vmax + 1} values, got {len(p)}")
+        thresholds = np.array([probability_threshold(q) for q in p], dtype=np.int64)
+        mode, threshold = MODE_LAW, 0
+    else:
+        p = float(p[0]) if isinstance(p, tuple | list | np.ndarray) else float(p)
+        mode = brake_mode(p)
+        threshold = probability_threshold(p) if mode == MODE_RANDOM else 0
+        thresholds = np.full(vmax + 1, threshold, dtype=np.int64)
     return OpenRule(
         length=int(length),
         vmax=int(vmax),
         mode=int(mode),
-        threshold=probability_threshold(p) if mode == MODE_RANDOM else 0,
+        threshold=threshold,
         enter=probability_threshold(alpha),
         leave=probability_threshold(beta),
+        thresholds=thresholds,
     )
 
 
@@ -153,6 +191,81 @@ def _bulk_random(src, dst, vsrc, vdst, r32, a, hi, off, vmax, threshold):
         vdst[i + uo] = v
         moved += v
     return moved
+
+
+@jit(inline="always")
+def _bulk_law(src, dst, vsrc, vdst, r32, a, hi, off, vmax, thresholds):
+    """:func:`_bulk_random` with the threshold of each car's velocity before R1 (any law)."""
+    moved = 0
+    one = np.uint64(1)
+    ua = np.uint64(a)
+    uo = np.uint64(off)
+    vm = np.int32(vmax)
+    for i in range(ua, np.uint64(hi)):
+        v0 = vsrc[i]
+        # int64: the thresholds run from 0 (never) to 2**32 (always), exactly.
+        brake = np.int64(r32[i - ua]) < thresholds[np.uint64(v0)]
+        y, v = _open_car(src[i], src[i + one], v0, vm, brake)
+        dst[i + uo] = y
+        vdst[i + uo] = v
+        moved += v
+    return moved
+
+
+@jit(inline="always")
+def _bulk_interval(src, dst, vsrc, vdst, r32, a, hi, off, vmax, two):
+    """:func:`_bulk_law` for a law of two thresholds, one on an interval of velocities
+    (``two`` of :func:`.update.two_thresholds`: VDR, cruise control): a select, not a
+    gather, as the ring's ``_interval_range``."""
+    moved = 0
+    one = np.uint64(1)
+    ua = np.uint64(a)
+    uo = np.uint64(off)
+    vm = np.int32(vmax)
+    lo = np.int32(two[0])
+    width = np.uint32(two[1])
+    t_in = np.uint32(two[2])
+    t_out = np.uint32(two[3])
+    for i in range(ua, np.uint64(hi)):
+        v0 = vsrc[i]
+        th = t_in if np.uint32(v0 - lo) <= width else t_out
+        y, v = _open_car(src[i], src[i + one], v0, vm, r32[i - ua] < th)
+        dst[i + uo] = y
+        vdst[i + uo] = v
+        moved += v
+    return moved
+
+
+@jit()
+def _bulk_by_velocity(src, dst, vsrc, vdst, n, off, rule, state, rbuf):
+    """Cars ``0 .. n - 2`` under a braking law, block by block as MODE_RANDOM draws; returns
+    the cells they moved and whether the front car brakes (its number, its ``p_v``)."""
+    r32 = rbuf.view(np.uint32)
+    vmax = rule.vmax
+    thresholds = rule.thresholds
+    two = two_thresholds(thresholds)
+    full = (n - 1) // BLOCK
+    moved = 0
+    # Two loops, not one with the choice inside (as the ring's advance_by_velocity): LLVM
+    # then vectorises both.
+    if two[1] >= 0:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = blk * BLOCK
+            moved += _bulk_interval(src, dst, vsrc, vdst, r32, a, a + BLOCK, off, vmax, two)
+        step_lanes(state, rbuf, 0)
+        a = full * BLOCK
+        moved += _bulk_interval(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, two)
+    else:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = blk * BLOCK
+            moved += _bulk_law(src, dst, vsrc, vdst, r32, a, a + BLOCK, off, vmax, thresholds)
+        step_lanes(state, rbuf, 0)
+        a = full * BLOCK
+        moved += _bulk_law(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, thresholds)
+    brake = np.int64(r32[n - 1 - a]) < thresholds[vsrc[n - 1]]
+    return moved, brake
 
 
 @jit(inline="always")
@@ -222,6 +335,8 @@ def advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf):
         a = full * BLOCK
         moved += _bulk_random(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, threshold)
         brake = np.int64(r32[n - 1 - a]) < threshold
+    elif mode == MODE_LAW:
+        moved, brake = _bulk_by_velocity(src, dst, vsrc, vdst, n, off, rule, state, rbuf)
     else:
         moved = _bulk_fixed(src, dst, vsrc, vdst, n - 1, off, vmax, mode == MODE_ALWAYS)
         brake = mode == MODE_ALWAYS

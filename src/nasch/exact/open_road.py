@@ -17,6 +17,10 @@ move, as the simulator samples them.
   event that fills ``x``, computed from the stationary vector.
 * any ``vmax`` (very short roads): a state is the velocity of every cell (or empty); the
   states reachable from the empty road are found by breadth-first search.
+* a braking law ``p_v`` (any ``vmax``): a car brakes with probability ``p_v[v]``, ``v`` its
+  velocity at the start of the step (``vmax`` for a car that entered in the last step), so
+  the velocity is part of the state even at ``vmax = 1`` (whether the car moved in the last
+  step): the enumeration with velocities. A constant law is the occupation chain above.
 
 The stationary vector is that of the one recurrent class reached from the empty road,
 solved as for the rings (:func:`nasch.exact.enumerate._stationary`: sparse LU for small
@@ -125,13 +129,17 @@ def open_road_exact(
     Parameters
     ----------
     vmax : int
-    p, alpha, beta : float
-        Braking, entrance and exit probabilities, in [0, 1].
+    p : float or sequence of float
+        Braking probability, in [0, 1], or a braking law ``p_0..p_vmax``
+        (:func:`nasch.params.check_braking`).
+    alpha, beta : float
+        Entrance and exit probabilities, in [0, 1].
     length : int
         ``>= vmax + 1``.
     velocities : bool, optional
-        Keep the velocities in the state (the only way for ``vmax > 1``); ``None``: only
-        for ``vmax > 1``. At ``vmax = 1`` both give the same result (a test).
+        Keep the velocities in the state (the only way for ``vmax > 1`` or a law that
+        depends on the velocity); ``None``: only there. At ``vmax = 1`` under a constant law
+        both give the same result (a test).
     max_states, max_transitions : int
         Limits of the enumeration with velocities and of the ``vmax = 1`` matrix; checked
         before anything is allocated where they can be (``vmax = 1``), else while
@@ -150,9 +158,15 @@ def open_road_exact(
     params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
     max_states = check_int("max_states", max_states, low=1)
     max_transitions = check_int("max_transitions", max_transitions, low=1)
-    velocities = params.vmax > 1 if velocities is None else bool(velocities)
+    needed = params.vmax > 1 or params.velocity_dependent
+    velocities = needed if velocities is None else bool(velocities)
     if params.vmax > 1 and not velocities:
         raise ParameterError(f"velocities must be True for vmax > 1, got vmax={params.vmax}")
+    if params.velocity_dependent and not velocities:
+        raise ParameterError(
+            f"velocities must be True for a braking law that depends on the velocity, "
+            f"got p={list(params.p)}"
+        )
     if velocities:
         matrix, cells, out_rate, in_rate = _cells_chain(params, max_states)
         occupied = cells >= 0
@@ -283,7 +297,7 @@ def _moves(cells: tuple[int, ...], params: RoadParams):
 
     Yields ``(probability, new cells, exited, entered)``.
     """
-    L, vmax, p = params.length, params.vmax, params.p
+    L, vmax, law = params.length, params.vmax, params.braking
     cars = [x for x in range(L) if cells[x] >= 0]
     options = []  # per car: list of (cells moved or None for leaving, weight)
     for i, x in enumerate(cars):
@@ -300,7 +314,8 @@ def _moves(cells: tuple[int, ...], params: RoadParams):
             if u == 0:
                 opts.append((0, scale))
             else:
-                opts += [(u - b, scale * w) for b, w in _branches(p)]
+                # p_v of the velocity at the start of the step, before R1.
+                opts += [(u - b, scale * w) for b, w in _branches(law[cells[x]])]
         options.append(opts)
     enter = _branches(params.alpha) if cells[0] < 0 else [(False, 1.0)]
     for entered, we in enter:

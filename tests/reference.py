@@ -200,3 +200,21 @@ def reference_open_step(
     if entered:
         new[0] = vmax
     return new, exited, entered
+
+
+def reference_open_step_by_velocity(
+    cells: np.ndarray, vmax: int, numbers: np.ndarray, thresholds, enter: bool, leave: bool
+) -> tuple[np.ndarray, int, int]:
+    """One parallel update of an open road under a braking law, cell by cell.
+
+    ``numbers[k]`` is the uniform 32-bit number of the k-th car from the left; it brakes in
+    R3 when ``numbers[k] < thresholds[v]``, ``v`` the velocity in its cell at the start of
+    the step, before R1 (``vmax`` for a car that entered in the previous step). Otherwise
+    :func:`reference_open_step`.
+    """
+    occupied = np.flatnonzero(cells >= 0)
+    brake = np.array(
+        [int(numbers[k]) < int(thresholds[int(cells[x])]) for k, x in enumerate(occupied)],
+        dtype=bool,
+    )
+    return reference_open_step(cells, vmax, brake, enter, leave)

@@ -32,6 +32,40 @@ def test_short_road_matches_the_enumeration(vmax, p, alpha, beta, length, seed):
 
 
 @pytest.mark.parametrize(
+    ("vmax", "law", "alpha", "beta", "length", "seed"),
+    [
+        (1, (0.7, 0.2), 0.6, 0.7, 6, 21),  # VDR at vmax = 1
+        (2, (0.6, 0.2, 0.2), 0.6, 0.5, 5, 22),  # VDR
+        (2, (0.3, 0.3, 0.0), 0.8, 0.6, 5, 23),  # cruise control
+    ],
+)
+def test_short_road_with_a_braking_law_matches_the_enumeration(
+    vmax, law, alpha, beta, length, seed
+):
+    exact = open_road_exact(vmax, law, alpha=alpha, beta=beta, length=length)
+    nasch = open_road_exact(vmax, law[1], alpha=alpha, beta=beta, length=length)
+    r = simulate_open_road(
+        vmax, law, alpha=alpha, beta=beta, length=length, steps=40000, warmup=2000,
+        replicas=8, seed=seed, sample_every=1,
+    )  # fmt: skip
+    assert r.to_json()["p"] == list(law)
+    assert abs(r.current.deviation(exact.current)) < K
+    assert abs(r.bulk_density.deviation(exact.bulk_density)) < K
+    assert np.all(np.abs(r.density_profile.deviation(exact.density_profile)) < K)
+    assert np.all(np.abs(r.velocity_profile.deviation(exact.velocity_profile)) < K)
+    assert r.current.stderr < 2e-3
+    # The law matters here: the NaSch road of the other p is many errors away.
+    assert abs(r.current.deviation(nasch.current)) > 10
+
+
+def test_a_constant_law_runs_bit_identical_to_its_number():
+    kw = dict(alpha=0.6, beta=0.4, length=30, steps=3000, warmup=500, replicas=2, seed=9)
+    a = simulate_open_road(3, 0.25, **kw).to_json()
+    b = simulate_open_road(3, [0.25] * 4, **kw).to_json()
+    assert a == b and b["p"] == 0.25
+
+
+@pytest.mark.parametrize(
     ("alpha", "beta", "phase"),
     [(0.3, 0.7, "low-density"), (0.7, 0.3, "high-density"), (0.9, 0.9, "maximal-current")],
 )

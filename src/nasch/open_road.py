@@ -15,6 +15,8 @@ relaxation grows faster (as ``length**1.5``), which the drift check reports.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ._limits import check_memory
@@ -37,7 +39,7 @@ __all__ = ["OpenRoadResult", "simulate_open_road"]
 
 def simulate_open_road(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     alpha: float,
     beta: float,
@@ -57,8 +59,10 @@ def simulate_open_road(
     ----------
     vmax : int
         Maximum velocity, ``1 <= vmax <= MAX_VMAX``.
-    p : float
-        Braking probability, in [0, 1].
+    p : float or sequence of float
+        Braking probability, in [0, 1], or a braking law ``p_0..p_vmax``: a car brakes with
+        ``p_v`` of its velocity at the start of the step (``vmax`` for a car that entered
+        in the previous step). A constant law runs exactly as its one number.
     alpha, beta : float
         Entrance and exit probabilities per step, in [0, 1].
     length : int

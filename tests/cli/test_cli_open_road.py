@@ -77,3 +77,20 @@ def test_alpha_on_a_ring_is_an_error(capsys):
     assert "alpha" in capsys.readouterr().err
     assert main(["exact", "--vmax", "1", "--p", "0.5", "--length", "6"]) == 2
     assert "cars" in capsys.readouterr().err
+
+
+def test_a_braking_law_on_an_open_road(capsys):
+    road = ["--boundary", "open", "--alpha", "0.6", "--beta", "0.4", "--vmax", "2",
+            "--length", "5"]  # fmt: skip
+    run = ["--steps", "400", "--warmup", "100", "--replicas", "2", "--seed", "3", "--json"]
+    assert main(["exact", *road, "--p", "0.25", "--p0", "0.6", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    ref = open_road_exact(2, (0.6, 0.25, 0.25), alpha=0.6, beta=0.4, length=5)
+    assert data["p"] == [0.6, 0.25, 0.25] and data["current"] == ref.current
+    assert main(["simulate", *road, "--p", "0.25", "--p0", "0.6", *run]) == 0
+    assert json.loads(capsys.readouterr().out)["p"] == [0.6, 0.25, 0.25]
+    assert main(["simulate", *road, "--p-by-velocity", "0.3,0.3,0", *run]) == 0
+    assert json.loads(capsys.readouterr().out)["p"] == [0.3, 0.3, 0.0]
+    assert main(["simulate", *road, "--p-by-velocity", "0.3,0.3", *run]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "p-by-velocity" in err

@@ -12,6 +12,7 @@ from numba.core.registry import CPUDispatcher
 
 from nasch.engine import open_road
 from nasch.engine.open_road import (
+    MODE_LAW,
     OpenConfig,
     OpenPlan,
     advance_open,
@@ -22,7 +23,8 @@ from nasch.engine.open_road import (
 )
 from nasch.engine.rng import LANES, fill_uint32, seed_lanes
 from nasch.engine.update import BLOCK, MODE_RANDOM, random_buffer_words
-from reference import reference_open_step
+from nasch.road import RoadParams
+from reference import reference_open_step, reference_open_step_by_velocity
 
 
 def _numbers(state: np.ndarray, count: int) -> np.ndarray:
@@ -57,15 +59,21 @@ def _run_both(length, vmax, p, alpha, beta, steps, seed, fill=0.0):
     dst, vdst = np.empty_like(pos), np.empty_like(vel)
     for _ in range(steps):
         u_enter, u_leave = (int(x) for x in _numbers(shadow, 2))
-        if rule.mode == MODE_RANDOM and n:
-            brake = _numbers(shadow, n) < rule.threshold
-        else:
-            brake = np.full(n, p == 1.0)
+        enter, leave = u_enter < rule.enter, u_leave < rule.leave
         old = (pos[:n].copy(), vel[:n].copy())
-        n_new, exited, entered, _ = advance_open(pos, dst, vel, vdst, n, rule, state, rbuf)
-        cells, ex, en = reference_open_step(
-            cells, vmax, brake, u_enter < rule.enter, u_leave < rule.leave
-        )
+        if rule.mode == MODE_LAW:
+            numbers = _numbers(shadow, n) if n else np.zeros(0, dtype=np.uint32)
+            n_new, exited, entered, _ = advance_open(pos, dst, vel, vdst, n, rule, state, rbuf)
+            cells, ex, en = reference_open_step_by_velocity(
+                cells, vmax, numbers, rule.thresholds, enter, leave
+            )
+        else:
+            if rule.mode == MODE_RANDOM and n:
+                brake = _numbers(shadow, n) < rule.threshold
+            else:
+                brake = np.full(n, p == 1.0)
+            n_new, exited, entered, _ = advance_open(pos, dst, vel, vdst, n, rule, state, rbuf)
+            cells, ex, en = reference_open_step(cells, vmax, brake, enter, leave)
         pos, dst, vel, vdst = dst, pos, vdst, vel
         assert (exited, entered) == (ex, en)
         assert np.array_equal(_cells(pos, vel, n_new, length), cells)
@@ -93,6 +101,42 @@ def _run_both(length, vmax, p, alpha, beta, steps, seed, fill=0.0):
 def test_kernel_equals_reference_step_for_step(length, vmax, p, alpha, beta, fill):
     for _ in _run_both(length, vmax, p, alpha, beta, steps=80, seed=length + vmax, fill=fill):
         pass
+
+
+@pytest.mark.parametrize(
+    ("length", "vmax", "law", "alpha", "beta", "fill"),
+    [
+        (12, 1, (0.7, 0.2), 0.6, 0.4, 0.0),  # VDR at vmax = 1: whether the car moved
+        (30, 2, (0.6, 0.1, 0.1), 0.9, 0.9, 0.5),  # VDR
+        (40, 5, (0.5, 0.2, 0.2, 0.2, 0.2, 0.2), 1.0, 1.0, 0.0),  # VDR, entering cars
+        (25, 3, (0.3, 0.3, 0.3, 0.0), 0.7, 0.5, 0.3),  # cruise control
+        (100, 2, (0.6, 0.1, 0.1), 0.8, 0.3, 0.9),  # several random-number blocks
+        (70, 2, (0.2, 0.5, 0.0), 0.5, 0.6, 33 / 70),  # three values: the table
+        (20, 3, (1.0, 0.0, 0.0, 0.0), 0.5, 0.5, 0.5),  # p_v = 0 and 1 exact
+        (20, 2, (0.5, 0.1, 1.0), 0.5, 0.0, 0.0),  # closed exit, p_vmax = 1
+    ],
+)
+def test_kernel_with_a_braking_law_equals_reference_step_for_step(
+    length, vmax, law, alpha, beta, fill
+):
+    params = RoadParams(vmax=vmax, p=law, length=length, alpha=alpha, beta=beta)
+    assert params.velocity_dependent
+    assert make_open_rule(vmax, params.p, length, alpha, beta).mode == MODE_LAW
+    moved_any = False
+    for _, _, _, v, _, _ in _run_both(
+        length, vmax, params.p, alpha, beta, steps=80, seed=length + vmax, fill=fill
+    ):
+        moved_any = moved_any or bool(np.any(v > 0))
+    assert moved_any
+
+
+def test_a_constant_law_is_the_nasch_rule():
+    params = RoadParams(vmax=2, p=[0.3, 0.3, 0.3], length=10, alpha=0.5, beta=0.5)
+    assert params.p == 0.3 and not params.velocity_dependent
+    a = make_open_rule(2, params.p, 10, 0.5, 0.5)
+    b = make_open_rule(2, 0.3, 10, 0.5, 0.5)
+    assert a.mode == b.mode == MODE_RANDOM and a.threshold == b.threshold
+    assert np.array_equal(a.thresholds, np.full(3, b.threshold))
 
 
 @settings(max_examples=60, deadline=None)

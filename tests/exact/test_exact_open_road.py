@@ -23,6 +23,23 @@ def test_vmax1_occupations_equal_the_enumeration_with_velocities(p, alpha, beta,
     assert np.allclose(a.velocity_profile, b.velocity_profile, rtol=0, atol=1e-12)
 
 
+def test_a_braking_law_keeps_the_velocities_and_a_constant_one_does_not():
+    kw = dict(alpha=0.6, beta=0.45, length=6)
+    law = open_road_exact(1, (0.6, 0.2), **kw)
+    assert law.states > 2**6 and law.residual <= 1e-12  # (cell, moved or not) states
+    assert abs(law.current - law.entry_current) < 1e-12
+    assert law.to_json()["p"] == [0.6, 0.2]
+    const = open_road_exact(1, (0.2, 0.2), **kw)
+    assert const.states == 2**6 and const.to_json()["p"] == 0.2
+    assert const.current == open_road_exact(1, 0.2, **kw).current
+    # Slow to start: fewer cars get through than with p = 0.2 throughout.
+    assert law.current < const.current - 1e-3
+    with pytest.raises(ParameterError, match=r"^velocities must be True for a braking law"):
+        open_road_exact(1, (0.6, 0.2), velocities=False, **kw)
+    with pytest.raises(ParameterError, match=r"vmax \+ 1 = 2 numbers"):
+        open_road_exact(1, (0.6, 0.2, 0.2), **kw)
+
+
 @pytest.mark.parametrize(("vmax", "length"), [(1, 9), (2, 5), (3, 6)])
 def test_stationary_balance(vmax, length):
     r = open_road_exact(vmax, 0.3, alpha=0.6, beta=0.45, length=length)

@@ -32,6 +32,7 @@ stationary vector of its class is.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -115,7 +116,7 @@ class OpenRoadExact:
 
 def open_road_exact(
     vmax: int,
-    p: float,
+    p: float | Sequence[float],
     *,
     alpha: float,
     beta: float,

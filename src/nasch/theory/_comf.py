@@ -191,31 +191,54 @@ FLOOR = 1e-5
 _STEP = 1e-20
 
 
-class _Point:
-    """Residual and Jacobian (complex step) of COMF at one density."""
+def _ratios_to_g(y: np.ndarray, ref: int) -> np.ndarray:
+    """``g`` from the ratios ``y_alpha = g_alpha / g_ref`` (``alpha != ref``, all > 0);
+    ``y``: shape (..., vmax), leading axes a batch."""
+    one = np.ones((*y.shape[:-1], 1), dtype=y.dtype)
+    full = np.concatenate([y[..., :ref], one, y[..., ref:]], axis=-1)
+    return full / full.sum(axis=-1, keepdims=True)
 
-    def __init__(self, chain: _Chain, c: float) -> None:
-        self.chain, self.c = chain, c
+
+class _Point:
+    """Residual and Jacobian (complex step) of COMF at one density.
+
+    The unknowns are the ratios ``y_alpha = g_alpha / g_ref`` to the largest ``g_ref`` of the
+    starting point, kept positive by the solver. Logits ``ln(g_alpha / g_0)`` made Newton
+    linear where a ``g_alpha`` lies below FLOOR: its equation is then linear in ``g_alpha``,
+    and a step in its logarithm can lower it by no more than a factor e (free flow at
+    p = 0.01, vmax = 5, c = 0.05: ``g_0``, ``g_1`` ~ 1e-15 and ~30 Newton steps, beyond the
+    budget; the ratios take ~5). ``g_ref`` ~ 1 makes every small ratio a probability itself.
+    """
+
+    def __init__(self, chain: _Chain, c: float, ref: int | None = None) -> None:
+        self.chain, self.c, self.ref = chain, c, ref
         self._key: bytes | None = None
 
-    def _evaluate(self, x: np.ndarray):
-        if self._key != x.tobytes():
-            self._value = self.chain.observables(_unknowns_to_g(x))
-            self._key = x.tobytes()
+    def g(self, y: np.ndarray) -> np.ndarray:
+        return _unknowns_to_g(y) if self.ref is None else _ratios_to_g(y, self.ref)
+
+    def _evaluate(self, y: np.ndarray):
+        if self._key != y.tobytes():
+            self._value = self.chain.observables(self.g(y))
+            self._key = y.tobytes()
         return self._value
 
-    def stationary(self, x: np.ndarray) -> QBDStationary:
-        return self._evaluate(x)[2]
+    def stationary(self, y: np.ndarray) -> QBDStationary:
+        return self._evaluate(y)[2]
 
-    def equations(self, x: np.ndarray) -> np.ndarray:
+    def equations(self, y: np.ndarray) -> np.ndarray:
         """The stationary equations as stated: ``G_alpha - g_alpha`` and the density."""
-        moved, mean, _ = self._evaluate(x)
-        g = _unknowns_to_g(x)
+        moved, mean, _ = self._evaluate(y)
+        g = self.g(y)
         return np.concatenate([moved[1:] - g[1:], [self.c * mean - 1.0]])
 
-    def _solver_form(self, value, x):
-        g = _unknowns_to_g(x)
-        if value is None or np.any(g[..., 1:].real == 0.0):
+    def _solver_form(self, value, y):
+        g = self.g(y)
+        if (
+            value is None
+            or np.any(g[..., 1:].real == 0.0)
+            or (self.ref is not None and np.any(y.real <= 0.0))
+        ):
             return np.full(g.shape, np.inf)  # a trial step out of range: the line search halves
         moved, mean, _ = value
         # Relative where g_alpha >= FLOOR; below, the round-off of G_alpha (~1e-16 absolute)
@@ -225,20 +248,20 @@ class _Point:
         density = 1.0 / (mean[..., None] * self.c) - 1.0
         return np.concatenate([(moved[..., 1:] - g[..., 1:]) / scale, density], axis=-1)
 
-    def residual(self, x: np.ndarray) -> np.ndarray:
+    def residual(self, y: np.ndarray) -> np.ndarray:
         """Solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1`` with
         ``c(g) = 1 / sum (n + 1) P``. Near a jam ``g_vmax`` is ~1e-10, which absolute
         equations leave undetermined; near free flow the mean headway diverges like the
         inverse drift, while ``c(g)`` stays smooth (roughly linear in the drift). One
         equation is redundant (the chain conserves the mean headway), but the square system
         without it is far worse conditioned (1e12 against 1e7 at c = 0.02, vmax = 5)."""
-        return self._solver_form(self._evaluate(x), x)
+        return self._solver_form(self._evaluate(y), y)
 
-    def jacobian(self, x: np.ndarray) -> np.ndarray:
+    def jacobian(self, y: np.ndarray) -> np.ndarray:
         # Complex step in every direction at once: one batch of vmax chains.
-        xk = x.astype(complex) + 1j * _STEP * np.eye(x.size)
-        value = self.chain.observables(_unknowns_to_g(xk), check=False)
-        return self._solver_form(value, xk).imag.T / _STEP
+        yk = y.astype(complex) + 1j * _STEP * np.eye(y.size)
+        value = self.chain.observables(self.g(yk), check=False)
+        return self._solver_form(value, yk).imag.T / _STEP
 
 
 #: Continuation: largest density ratio between two Newton solves, and the density of a cold
@@ -253,25 +276,44 @@ LAW_WALK = dataclasses.replace(WALK, max_depth=4)
 #: The free-flow branch of a law: cold (from NaSch COMF) at the lowest density or at
 #: FREE_COLD, walked up (a cold start higher up, near the fold, fails for VDR at vmax = 5).
 FREE_COLD = 0.05
-FREE_WALK = Walk(cold_range=(0.0, FREE_COLD), max_ratio=STEP, geometric=True, max_depth=10)
+FREE_WALK = Walk(cold_range=(FREE_COLD, FREE_COLD), max_ratio=STEP, geometric=True, max_depth=10)
 
 
 def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
-    """Newton at one density; the headway distribution's tail is geometric, not cut off."""
-    problem = _Point(chain, c)
-    # Newton from a neighbouring density converges in a few steps; fail fast otherwise
-    # so that the continuation halves the step. Below tol it goes on towards round-off.
-    x, report = solve(
-        problem.residual,
-        x0,
-        jacobian=problem.jacobian,
-        tol=tol,
-        max_iter=20,
-        polish_tol=1e-12,
-        name="COMF",
-    )
-    pn, pnu = chain.headways(problem.stationary(x))
-    return x, (pn, pnu), float(np.max(np.abs(problem.equations(x)))), report
+    """Newton at one density from the logits ``x0``; returns the solution's logits. The
+    headway distribution's tail is geometric, not cut off.
+
+    Newton runs on the logits first, then, where that fails, on the ratios to the largest
+    ``g`` of ``x0`` (see :class:`_Point`)."""
+    g0 = _unknowns_to_g(x0)
+    ref = int(np.argmax(g0))
+    error = None
+    for problem, y0 in (
+        (_Point(chain, c), x0),
+        (_Point(chain, c, ref), np.delete(g0 / g0[ref], ref)),
+    ):
+        try:
+            # Newton from a neighbouring density converges in a few steps; fail fast
+            # otherwise so that the continuation halves the step. Below tol it goes on
+            # towards round-off.
+            y, report = solve(
+                problem.residual,
+                y0,
+                jacobian=problem.jacobian,
+                tol=tol,
+                max_iter=20,
+                positive=problem.ref is not None,
+                polish_tol=1e-12,
+                name="COMF",
+            )
+        except ConvergenceError as err:
+            error = error or err
+            continue
+        pn, pnu = chain.headways(problem.stationary(y))
+        g = problem.g(y)
+        x = y if problem.ref is None else np.log(g[1:] / g[0])  # not clipped: g_0 ~ 1e-15
+        return x, (pn, pnu), float(np.max(np.abs(problem.equations(y)))), report
+    raise error
 
 
 def _check_memory(vmax: int) -> None:
@@ -401,7 +443,9 @@ def comf(
     if not isinstance(p, tuple):
         return walk(density, point, cold)
     try:
-        return _law_branches(check_densities(density), walk, point, cold, vmax, p_cold, tol)
+        return _law_branches(
+            check_densities(density), walk, point, cold, vmax, p_cold, law[vmax], tol
+        )
     except ConvergenceError as error:
         if law[vmax] != 0.0:
             raise
@@ -412,7 +456,7 @@ def comf(
         ) from None
 
 
-def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, tol: float):
+def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, p_free: float, tol):
     """The densities of ``checked`` (values, scalar) for a law: congested, then free flow.
 
     A law can fold the diagram: VDR's congested branch, walked down from high density,
@@ -439,10 +483,15 @@ def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, tol: flo
         low = [c for c in below if c not in known]
 
         def cold_free(c: float) -> tuple[TheoryResult, np.ndarray]:
-            try:
-                return point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g))
-            except ConvergenceError:
-                return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
+            # A car alone: moves vmax, or vmax - 1 when it brakes (the rest ~0).
+            alone = np.full(vmax + 1, 1e-12)
+            alone[vmax - 1 :] = p_free, 1.0 - p_free
+            for start in (lambda: alone, lambda: mean_field(vmax, p_cold, c).g):
+                try:
+                    return point(c, _g_to_unknowns(start()))
+                except ConvergenceError:
+                    pass
+            return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
 
         known.update(zip(low, walk(low, point, cold_free, FREE_WALK), strict=True))
     results = [known[c] for c in values]

@@ -57,7 +57,12 @@ def _down(a0, a1, a2):
         # with the rest in absolute terms: stop when T, their last update, is far below.
         if np.max(np.abs(t.real)) < 1e-40:
             break
-    return g
+    # A positive recurrent chain returns to the level below for sure: G is stochastic. Near
+    # null recurrence (free flow at low density and small p: a drift of ~1e-2 levels a step)
+    # the reduction's round-off sits in the row sums (~1e-11 at c = 0.002, vmax = 5,
+    # p = 0.01), amplified ~1e3 in the mean headway; dividing by them removes it, and the
+    # division is analytic, so complex steps still differentiate exactly.
+    return g / g.sum(axis=-1, keepdims=True)
 
 
 def _descends(a0, a1, a2) -> bool:

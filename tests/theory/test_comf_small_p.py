@@ -1,0 +1,78 @@
+"""COMF in free flow at small p (VDR vmax = 5, p0 = 0.5, p = 0.01, Barlovic et al.): the
+nearly null-recurrent level chain, where G's round-off and the logits stalled Newton."""
+
+import time
+
+import numpy as np
+import pytest
+from test_comf_braking_law import _literal
+
+from nasch.theory import _comf, _qbd, comf
+
+VDR5 = (0.5,) + (0.01,) * 5
+LOW = [0.002, 0.005, 0.02, 0.05, 0.1]
+
+
+@pytest.fixture(scope="module")
+def free_flow():
+    return comf(5, VDR5, LOW)
+
+
+def test_low_densities_converge_in_free_flow(free_flow):
+    for c, r in zip(LOW, free_flow, strict=True):
+        assert r.residual <= 1e-10
+        # Free flow: every car at vmax but the few that braked (g_4 ~ p).
+        assert c * (5 - 0.01) * (1 - 1e-3) < r.flow <= 5 * c
+        assert r.g[5] > 0.98 and r.g[0] < 1e-10
+
+
+def test_free_flow_sum_rules_and_self_consistency(free_flow):
+    for c, r in zip(LOW, free_flow, strict=True):
+        pn = r.extra["P_nv"]
+        assert pn.sum() == pytest.approx(1.0, abs=1e-12)  # (COMFnorm)
+        headways = np.arange(pn.shape[0]) + 1.0
+        assert headways @ pn.sum(axis=1) == pytest.approx(1.0 / c, rel=1e-10)  # (COMFdensity)
+        moved, new, dist = _literal(VDR5, r)
+        np.testing.assert_allclose(moved, r.g, rtol=0, atol=1e-13)  # G_alpha = g_alpha
+        step = max(abs(new.get(key, 0.0) - prob) for key, prob in dist.items())
+        assert step < 1e-13  # P is stationary under the master equation, built by loops
+
+
+def test_nasch_small_p_agrees_with_vdr_in_free_flow():
+    # c = 0.05 stalled at a residual of 7e-9 before; in free flow cars hardly ever stop
+    # (g_0 ~ 1e-15), so p0 cannot matter.
+    r = comf(5, 0.01, 0.05)
+    assert r.residual <= 1e-10
+    assert r.flow == pytest.approx(comf(5, VDR5, 0.05).flow, abs=1e-10)
+
+
+def test_g_is_stochastic_near_null_recurrence(free_flow):
+    # The level blocks at the free-flow solution c = 0.002: a drift of ~1e-2 levels a step.
+    r = free_flow[0]
+    chain = _comf._Chain(5, VDR5, extended=False)
+    m = chain.size
+    a = (chain.coef[1] @ r.g).reshape(m, 3 * m)
+    g = _qbd._down(a[:, 2 * m :], a[:, m : 2 * m], a[:, :m])
+    assert np.max(np.abs(g.sum(axis=1) - 1.0)) < 1e-15
+    assert np.min(g) >= 0.0
+    # It solves G = A2 + A1 G + A0 G^2 (the division did not move it off the solution).
+    resid = a[:, :m] + a[:, m : 2 * m] @ g + a[:, 2 * m :] @ g @ g - g
+    assert np.max(np.abs(resid)) < 1e-13
+
+
+def test_the_fold_keeps_the_congested_branch():
+    # p = 0.01: free flow up to c = 0.125 (flow ~ 4.99 c), congested from c = 0.15.
+    free, jam = comf(5, VDR5, [0.125, 0.15])
+    assert free.flow == pytest.approx(0.125 * 4.99, rel=2e-3) and free.g[0] < 1e-9
+    assert jam.flow < 0.55 and jam.g[0] > 0.01
+
+
+@pytest.mark.slow
+def test_whole_low_density_curve_converges_fast():
+    densities = np.linspace(0.002, 0.25, 122)
+    start = time.perf_counter()
+    results = comf(5, VDR5, densities)
+    seconds = time.perf_counter() - start
+    assert max(r.residual for r in results) <= 1e-10
+    assert all(0.0 < r.flow <= 5 * r.density for r in results)
+    assert seconds < 30.0  # 10 s on a loaded 2-core machine; 340 s with 51 failures before

@@ -317,8 +317,8 @@ FIGURES = [
     FigureJob("beyond_vdr_hysteresis", "Beyond: VDR hysteresis", "VDR, vmax=5, p0=0.5, p=0.01 "
               "(Barlovic et al. 1998): flow from a free-flow start (upper branch, metastable: "
               "its flow is that of the run's observation time) and from a megajam (lower "
-              "branch), NaSch at p=0.01 for reference (dotted), mean-field with the "
-              "VDR law (lines) (left); steps until the first "
+              "branch), NaSch at p=0.01 for reference (dotted), mean-field and COMF "
+              "with the VDR law (lines) (left); steps until the first "
               "stopped car from the free-flow start: mean over replicas (the exponential estimate "
               "where some outlived the run), open markers at the run length where none "
               "stopped (right, log scale).", _vdr),

@@ -323,10 +323,10 @@ VDR_LIFETIME_REPLICAS = {"tiny": 64, "quick": 16, "full": 32}
 VDR_INITS = ("free-flow", "megajam")
 
 
-#: Theories drawn on the VDR diagram. vmax = 5: the n-cluster windows of n >= 2 are too many;
-#: COMF with this law (p = 0.01) does not converge in free flow (c = 0.05: residual 7e-9 after
-#: its Newton steps; 51 of 122 densities failed, 340 s), so it is drawn at vmax = 2 only.
-VDR_THEORIES = ("mf",)
+#: Theories drawn on the VDR diagram. vmax = 5: the n-cluster windows of n >= 2 are too many,
+#: so it is drawn at vmax = 2 only. COMF: the congested branch where it exists, free flow
+#: below its fold (docs/theory.md, "COMF with a braking law"); ~10 s for the 122 densities.
+VDR_THEORIES = ("mf", "comf")
 
 
 def _vdr_curve(densities) -> tuple[list[float], tuple[float, ...]]:

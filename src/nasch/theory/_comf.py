@@ -34,7 +34,8 @@ the density falls (the truncated chain needed ~40/c headways). Stationarity cons
 mean headway, which makes ``sum_alpha alpha G_alpha = sum_alpha alpha g_alpha`` automatic, so
 the unknowns ``g_1..g_vmax`` are fixed by the ``vmax`` self-consistency equations together
 with the density. The shared Newton solver works on the logits ``ln(g_alpha / g_0)`` (so
-``g`` stays a distribution) with the equations in the form ``G_alpha / g_alpha - 1`` and
+``g`` stays a distribution; where that fails, on the ratios to the largest ``g``, see
+:class:`_Point`) with the equations in the form ``G_alpha / g_alpha - 1`` and
 ``c(g)/c - 1`` (well scaled near a jam, where ``g_vmax`` is tiny, and near free flow, where
 the mean headway diverges), and a Jacobian by complex step (exact to round-off). The
 reported ``residual`` is the max-norm of the equations as stated above. Each density
@@ -202,12 +203,12 @@ def _ratios_to_g(y: np.ndarray, ref: int) -> np.ndarray:
 class _Point:
     """Residual and Jacobian (complex step) of COMF at one density.
 
-    The unknowns are the ratios ``y_alpha = g_alpha / g_ref`` to the largest ``g_ref`` of the
-    starting point, kept positive by the solver. Logits ``ln(g_alpha / g_0)`` made Newton
-    linear where a ``g_alpha`` lies below FLOOR: its equation is then linear in ``g_alpha``,
-    and a step in its logarithm can lower it by no more than a factor e (free flow at
-    p = 0.01, vmax = 5, c = 0.05: ``g_0``, ``g_1`` ~ 1e-15 and ~30 Newton steps, beyond the
-    budget; the ratios take ~5). ``g_ref`` ~ 1 makes every small ratio a probability itself.
+    Unknowns: the logits ``x_alpha = ln(g_alpha / g_0)`` (``ref`` None), or the ratios
+    ``y_alpha = g_alpha / g_ref`` (``alpha != ref``) to the largest ``g_ref`` of the start,
+    kept positive by the solver. The equations of the ``g_alpha`` below FLOOR are absolute,
+    so the smallest ``g`` barely enters any equation (free flow, VDR vmax = 5, p = 0.1,
+    c = 0.05: ``g_0`` ~ 1e-10, condition 7e9): along that direction Newton on the logits
+    is exponential and overshoots, on the ratios (``g_ref`` ~ 1) it is linear.
     """
 
     def __init__(self, chain: _Chain, c: float, ref: int | None = None) -> None:
@@ -273,8 +274,9 @@ WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True,
 #: The congested branch of a law: as WALK, but a fold is expected, and a failing step
 #: stops after fewer bisections (2^-4 of a hop of at most 1.5).
 LAW_WALK = dataclasses.replace(WALK, max_depth=4)
-#: The free-flow branch of a law: cold (from NaSch COMF) at the lowest density or at
-#: FREE_COLD, walked up (a cold start higher up, near the fold, fails for VDR at vmax = 5).
+#: The free-flow branch of a law: cold at FREE_COLD, walked down and up from there (a cold
+#: start higher up, near the fold, fails for VDR at vmax = 5, and one at c = 0.002 for
+#: p = 0.01).
 FREE_COLD = 0.05
 FREE_WALK = Walk(cold_range=(FREE_COLD, FREE_COLD), max_ratio=STEP, geometric=True, max_depth=10)
 
@@ -462,8 +464,9 @@ def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, p_free: 
     A law can fold the diagram: VDR's congested branch, walked down from high density,
     ends at a density below which only the free-flow branch exists (docs/theory.md, "COMF
     with a braking law"). The densities from COLD up are walked as for NaSch, those below
-    walked down on the congested branch as far as it goes; the rest walked up from free
-    flow, started from mean field at ``p_1`` (or NaSch COMF at ``p_1`` where that fails).
+    walked down on the congested branch as far as it goes; the rest on the free-flow
+    branch, from FREE_COLD, started from a car alone (or mean field at ``p_1``, or NaSch
+    COMF at ``p_1``, where that fails).
     """
     values, scalar = checked
     known: dict[float, TheoryResult] = {}

@@ -98,6 +98,8 @@ COMF_CASES = [
     ("NaSch 0.5", 5, 0.5, np.linspace(0.005, 0.02, 10), None),
     ("VDR 0.5/0.1", 5, (0.5,) + (0.1,) * 5, DENSITIES, None),
     ("cruise 0.5", 5, (0.5,) * 5 + (0.0,), np.linspace(0.2, 0.98, 40), None),
+    # The report's VDR hysteresis curve (Barlovic et al.: p0 = 0.5, p = 0.01).
+    ("VDR 0.5/0.01", 5, (0.5,) + (0.01,) * 5, np.linspace(0.002, 0.25, 122), None),
 ]
 
 

@@ -1,7 +1,6 @@
 """COMF in free flow at small p (VDR vmax = 5, p0 = 0.5, p = 0.01, Barlovic et al.): the
 nearly null-recurrent level chain, where G's round-off and the logits stalled Newton."""
 
-import time
 
 import numpy as np
 import pytest
@@ -68,11 +67,9 @@ def test_the_fold_keeps_the_congested_branch():
 
 
 @pytest.mark.slow
-def test_whole_low_density_curve_converges_fast():
-    densities = np.linspace(0.002, 0.25, 122)
-    start = time.perf_counter()
-    results = comf(5, VDR5, densities)
-    seconds = time.perf_counter() - start
+def test_whole_low_density_curve_converges():
+    # The report's curve (122 densities; 51 failed before). Its time (about 10 s on a loaded
+    # 2-core machine, 340 s before) is a benchmark figure: benchmarks/bench_theory.py --comf.
+    results = comf(5, VDR5, np.linspace(0.002, 0.25, 122))
     assert max(r.residual for r in results) <= 1e-10
     assert all(0.0 < r.flow <= 5 * r.density for r in results)
-    assert seconds < 30.0  # 10 s on a loaded 2-core machine; 340 s with 51 failures before

@@ -1,7 +1,6 @@
 """COMF in free flow at small p (VDR vmax = 5, p0 = 0.5, p = 0.01, Barlovic et al.): the
 nearly null-recurrent level chain, where G's round-off and the logits stalled Newton."""
 
-
 import numpy as np
 import pytest
 from test_comf_braking_law import _literal

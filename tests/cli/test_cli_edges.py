@@ -109,3 +109,18 @@ def test_python_dash_m():
         capture_output=True, text=True, check=True,
     )  # fmt: skip
     assert out.stdout.split() == ["1.", "0."]  # at p=1 the lone car brakes to a stop
+
+
+def test_a_closed_pipe_on_stdout_ends_quietly():
+    # ``nasch ... --json | head -1``: the reader leaves early; no traceback on stderr.
+    import subprocess
+    import sys
+
+    # 999 records, about 16 MB: far more than a pipe holds, so the writer meets the closed end.
+    cmd = (
+        f"{sys.executable} -m nasch.cli theory mf --vmax 2 --p 0.5 "
+        "--density 0.001:0.999:0.001 --json | head -1"
+    )
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "["
+    assert "Traceback" not in out.stderr and "BrokenPipe" not in out.stderr, out.stderr

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -79,6 +80,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         kept = "; finished work is kept" if args.command in _CACHING else ""
         print(f"nasch {args.command}: interrupted{kept}", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of stdout left (``nasch ... --json | head``): stop quietly, and point
+        # stdout at /dev/null so that the interpreter's final flush does not fail again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what a shell reports for a command killed by the pipe
     finally:
         logger.removeHandler(handler)
 

@@ -11,8 +11,18 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
-__all__ = ["CHUNK_SECONDS", "FIRST_CHUNK_WORK", "LONG_RUN_SECONDS", "paced"]
+__all__ = [
+    "CHUNK_SECONDS",
+    "FIRST_CHUNK_WORK",
+    "LONG_RUN_SECONDS",
+    "check_threads",
+    "numba_threads",
+    "paced",
+    "warm_then_measure",
+]
 
 #: Wall time aimed at per call of the compiled driver. Compiled code does not look at
 #: signals, so Python sees Ctrl-C only between calls: this bounds the delay of an interrupt
@@ -30,6 +40,60 @@ LONG_RUN_SECONDS = 10.0
 
 # The notice belongs to simulate() and spacetime(), whose logger users know.
 _log = logging.getLogger("nasch.simulate")
+
+
+def check_threads(threads: object) -> int | None:
+    """``threads`` as given (``None``: numba's current count), else an int in 1..the
+    threads numba was started with (``NUMBA_NUM_THREADS``)."""
+    if threads is None:
+        return None
+    import numba
+
+    from .params import check_int
+
+    return check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+
+
+@contextmanager
+def numba_threads(threads: int | None) -> Iterator[None]:
+    """numba's thread count set to ``threads`` (``None``: left as it is) inside the block,
+    and restored after it, also on an interrupt."""
+    import numba
+
+    old = numba.get_num_threads()
+    try:
+        if threads is not None:
+            numba.set_num_threads(threads)
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+def warm_then_measure(
+    run: Callable[[int, int, int], None],
+    warmup: int,
+    steps: int,
+    *,
+    threads: int | None,
+    updates: int,
+    work: int,
+    progress: bool = False,
+) -> None:
+    """A driver's warm-up, then its measurement, each :func:`paced`, on ``threads`` threads.
+
+    ``run(n, t0, t1)`` is the driver's call: ``n`` unmeasured steps, or (``n = 0``) the
+    measured steps ``t0 .. t1 - 1``; ``updates`` and ``work`` are those of :func:`paced`.
+    """
+    with numba_threads(threads):
+        paced(
+            [
+                ("warm-up", warmup, lambda t, n: run(n, 0, 0)),
+                ("measurement", steps, lambda t, n: run(0, t, t + n)),
+            ],
+            updates=updates,
+            work=work,
+            progress=progress,
+        )
 
 
 def paced(phases, *, updates: int, work: int, progress: bool = False) -> None:

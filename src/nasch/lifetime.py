@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._pacing import paced
+from ._pacing import check_threads, numba_threads, paced
 from .engine import Config, make_rule, run_until_stop, seed_lanes
 from .estimates import Estimate
 from .lattice import initial_configuration
@@ -197,10 +197,7 @@ def free_flow_lifetime(
     steps = check_int("steps", steps, low=1)
     replicas = check_int("replicas", replicas, low=1)
     update = check_update(update)
-    if threads is not None:
-        import numba
-
-        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    threads = check_threads(threads)
     root = _seed_sequence(seed)
     # The same spawning as simulate: one child for the start, one for the kernel's lanes.
     children = [c.spawn(2) for c in root.spawn(replicas)]
@@ -214,24 +211,16 @@ def free_flow_lifetime(
     first = np.full(replicas, -1, dtype=np.int64)
     rule = make_rule(params, update)
 
-    import numba
+    def run(t: int, k: int) -> None:
+        if np.any(first < 0):
+            run_until_stop(config, rule, t, t + k, first)
 
-    old_threads = numba.get_num_threads()
-    try:
-        if threads is not None:
-            numba.set_num_threads(threads)
-
-        def run(t: int, k: int) -> None:
-            if np.any(first < 0):
-                run_until_stop(config, rule, t, t + k, first)
-
+    with numba_threads(threads):
         paced(
             [("lifetime", steps, run)],
             updates=replicas * n,
             work=replicas * (n + params.length),
         )
-    finally:
-        numba.set_num_threads(old_threads)
     censored = first < 0
     times = np.where(censored, steps, first).astype(np.int64)
     est = lifetime_estimate(times, censored, horizon=steps)

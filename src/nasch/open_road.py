@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._limits import check_memory
-from ._pacing import paced
+from ._pacing import check_threads, warm_then_measure
 from .engine.open_road import (
     OpenConfig,
     OpenPlan,
@@ -98,10 +98,7 @@ def simulate_open_road(
     if blocks is None:
         blocks = min(2 if replicas >= 2 else 10, steps)
     blocks = check_int("blocks", blocks, low=1, high=steps)
-    if threads is not None:
-        import numba
-
-        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    threads = check_threads(threads)
     # Per replica: two int32 buffers of the road, two int64 profiles per block (doubled for
     # the estimates) and the headway histogram; per thread four int32 scratch buffers.
     check_memory(
@@ -137,25 +134,13 @@ def simulate_open_road(
 
 def _run(config, rule, plan, counters, warmup, steps, threads, progress, length) -> None:
     """The warm-up, then the measurement, each in chunks (``paced``), as for the ring."""
-    import numba
-
     replicas = config.pos.shape[0]
-    old_threads = numba.get_num_threads()
-    try:
-        if threads is not None:
-            numba.set_num_threads(threads)
-
-        def warm(t: int, n: int) -> None:
-            run_open(config, rule, plan, counters, n, 0, 0)
-
-        def measure(t: int, n: int) -> None:
-            run_open(config, rule, plan, counters, 0, t, t + n)
-
-        paced(
-            [("warm-up", warmup, warm), ("measurement", steps, measure)],
-            updates=replicas * length,
-            work=replicas * 2 * length,
-            progress=progress,
-        )
-    finally:
-        numba.set_num_threads(old_threads)
+    warm_then_measure(
+        lambda n, t0, t1: run_open(config, rule, plan, counters, n, t0, t1),
+        warmup,
+        steps,
+        threads=threads,
+        updates=replicas * length,
+        work=replicas * 2 * length,
+        progress=progress,
+    )

@@ -30,7 +30,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from ._limits import check_memory
-from ._pacing import paced
+from ._pacing import check_threads, paced, warm_then_measure
 from .engine import SCHEMES, Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
@@ -248,10 +248,7 @@ def simulate(
     if blocks is None:
         blocks = min(2 if replicas >= 2 else 10, steps)
     blocks = check_int("blocks", blocks, low=1, high=steps)
-    if threads is not None:
-        import numba
-
-        threads = check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
+    threads = check_threads(threads)
     if params.length >= 2**31 - 64:
         raise ParameterError(f"length must be < {2**31 - 64}, got {params.length}")
     _check_memory(params, replicas, blocks, threads, chosen, correlation_range, cluster_size)
@@ -327,30 +324,18 @@ def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, 
 
 def _run(params, config, counts, warmup, steps, threads, progress, update) -> None:
     """Run the driver: the warm-up, then the measurement, each in chunks (``paced``)."""
-    import numba
-
     rule = make_rule(params, update)
     plan, counters = counts.plan, counts.counters
     replicas = config.pos.shape[0]
-    old_threads = numba.get_num_threads()
-    try:
-        if threads is not None:
-            numba.set_num_threads(threads)
-
-        def warm(t: int, n: int) -> None:
-            run_replicas(config, rule, plan, counters, n, 0, 0)
-
-        def measure(t: int, n: int) -> None:
-            run_replicas(config, rule, plan, counters, 0, t, t + n)
-
-        paced(
-            [("warm-up", warmup, warm), ("measurement", steps, measure)],
-            updates=replicas * params.cars,
-            work=replicas * (params.cars + params.length),
-            progress=progress,
-        )
-    finally:
-        numba.set_num_threads(old_threads)
+    warm_then_measure(
+        lambda n, t0, t1: run_replicas(config, rule, plan, counters, n, t0, t1),
+        warmup,
+        steps,
+        threads=threads,
+        updates=replicas * params.cars,
+        work=replicas * (params.cars + params.length),
+        progress=progress,
+    )
 
 
 def spacetime(

@@ -11,6 +11,30 @@ from __future__ import annotations
 __all__ = ["INDEX"]
 
 INDEX = """\
+{#- The claims table and the figure list, used by the paper's section and "Beyond". -#}
+{% macro claim_table(rows) -%}
+<table>
+<tr><th>Section</th><th>Claim</th><th>What was computed</th><th>Numbers</th><th>Verdict</th></tr>
+{% for c in rows %}
+<tr class="{{ c.css }}"><td>{{ c.section }}</td><td>{{ c.claim }}</td><td>{{ c.computed }}</td>
+<td>{{ c.numbers }}</td><td>{{ c.verdict }}</td></tr>
+{% endfor %}
+</table>
+{%- endmacro -%}
+{% macro figure_list(items) -%}
+{% for fig in items %}
+<figure id="{{ fig.stem }}">
+<h3>{{ fig.title }}</h3>
+{% if fig.files %}
+<img src="{{ fig.files.png }}" alt="{{ fig.title }}">
+<figcaption>{{ fig.caption }} [<a href="{{ fig.files.svg }}">SVG</a> &middot;
+<a href="{{ fig.files.png }}">PNG</a> &middot; <a href="{{ fig.files.csv }}">CSV</a>]</figcaption>
+{% else %}
+<p class="na">{{ fig.caption }}<br>not available: {{ fig.missing }}</p>
+{% endif %}
+</figure>
+{% endfor %}
+{%- endmacro -%}
 <!DOCTYPE html>
 <html lang="en">
 <head>
@@ -42,13 +66,7 @@ td.num{text-align:right;font-variant-numeric:tabular-nums}
 {% endfor %}
 </ul>
 {% endif %}
-<table>
-<tr><th>Section</th><th>Claim</th><th>What was computed</th><th>Numbers</th><th>Verdict</th></tr>
-{% for c in claims %}
-<tr class="{{ c.css }}"><td>{{ c.section }}</td><td>{{ c.claim }}</td><td>{{ c.computed }}</td>
-<td>{{ c.numbers }}</td><td>{{ c.verdict }}</td></tr>
-{% endfor %}
-</table>
+{{ claim_table(claims) }}
 
 {% if misprints is not none %}
 <h2 id="misprints">Where the printed formulas are wrong</h2>
@@ -69,44 +87,16 @@ which is not the exact finite-ring result.</p>
 {% endif %}
 
 <h2>Figures</h2>
-{% for fig in figures %}
-<figure id="{{ fig.stem }}">
-<h3>{{ fig.title }}</h3>
-{% if fig.files %}
-<img src="{{ fig.files.png }}" alt="{{ fig.title }}">
-<figcaption>{{ fig.caption }} [<a href="{{ fig.files.svg }}">SVG</a> &middot;
-<a href="{{ fig.files.png }}">PNG</a> &middot; <a href="{{ fig.files.csv }}">CSV</a>]</figcaption>
-{% else %}
-<p class="na">{{ fig.caption }}<br>not available: {{ fig.missing }}</p>
-{% endif %}
-</figure>
-{% endfor %}
+{{ figure_list(figures) }}
 
 {% if beyond_claims or beyond_figures %}
 <h2 id="beyond">Beyond the paper</h2>
 <p>Models the paper points to (Secs. 3 and 4.5) and that nasch simulates with the same
 engine: statements computed here, not taken from the paper.</p>
 {% if beyond_claims %}
-<table>
-<tr><th>Section</th><th>Claim</th><th>What was computed</th><th>Numbers</th><th>Verdict</th></tr>
-{% for c in beyond_claims %}
-<tr class="{{ c.css }}"><td>{{ c.section }}</td><td>{{ c.claim }}</td><td>{{ c.computed }}</td>
-<td>{{ c.numbers }}</td><td>{{ c.verdict }}</td></tr>
-{% endfor %}
-</table>
+{{ claim_table(beyond_claims) }}
 {% endif %}
-{% for fig in beyond_figures %}
-<figure id="{{ fig.stem }}">
-<h3>{{ fig.title }}</h3>
-{% if fig.files %}
-<img src="{{ fig.files.png }}" alt="{{ fig.title }}">
-<figcaption>{{ fig.caption }} [<a href="{{ fig.files.svg }}">SVG</a> &middot;
-<a href="{{ fig.files.png }}">PNG</a> &middot; <a href="{{ fig.files.csv }}">CSV</a>]</figcaption>
-{% else %}
-<p class="na">{{ fig.caption }}<br>not available: {{ fig.missing }}</p>
-{% endif %}
-</figure>
-{% endfor %}
+{{ figure_list(beyond_figures) }}
 {% endif %}
 
 <h2>Sweeps</h2>

@@ -9,6 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from nasch._ordering import after_acceleration
+from nasch.engine.driver import DRIVERS
 from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
 from nasch.engine.update import (
     BLOCK,
@@ -19,7 +20,6 @@ from nasch.engine.update import (
     advance_by_velocity,
     make_rule,
     random_buffer_words,
-    step,
     two_thresholds,
 )
 from nasch.params import Params
@@ -146,7 +146,7 @@ def test_step_dispatches_a_law_to_its_kernel():
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     for _ in range(20):
         dx, dpos = np.empty_like(x), np.empty_like(pos)
-        got = step(rule, x, dx, v, s, rbuf)
+        got = DRIVERS[rule.scheme].step(rule, x, dx, v, s, rbuf)
         want = advance_by_velocity(pos, dpos, vel, 90, 3, rule.thresholds, state, rbuf)
         assert got == want
         x, pos = dx, dpos

@@ -47,7 +47,7 @@ def test_editing_an_inlined_kernel_invalidates_the_cached_driver(tmp_path):
     )
     before = _run(tmp_path)
     assert before[1] == [-1, -1, -1, -1, 2, -1, -1, -1, 2, -1]  # both cars accelerate
-    cached = list((tmp_path / "cache").rglob("driver.run_spacetime-*.nbi"))
+    cached = list((tmp_path / "cache").rglob("driver._spacetime_parallel-*.nbi"))
     assert cached, "the first run did not cache the spacetime recorder"
     assert _run(tmp_path) == before  # cached code, same result
 

@@ -12,6 +12,7 @@ from numba.core.registry import CPUDispatcher
 
 import nasch.engine as engine
 from nasch.engine import driver, measure, rng, update
+from nasch.engine.driver import DRIVERS
 from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
 from nasch.engine.update import (
     MODE_ALWAYS,
@@ -21,7 +22,6 @@ from nasch.engine.update import (
     brake_mode,
     make_rule,
     random_buffer_words,
-    step,
 )
 from nasch.params import Params
 from reference import assert_valid_configuration, reference_step, ring_gaps
@@ -198,7 +198,7 @@ def test_step_dispatches_the_rule_to_its_kernel():
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     for _ in range(20):
         dx, dpos = np.empty_like(x), np.empty_like(pos)
-        got = step(rule, x, dx, v, s, rbuf)
+        got = DRIVERS[rule.scheme].step(rule, x, dx, v, s, rbuf)
         want = advance(pos, dpos, vel, 90, 3, MODE_RANDOM, brake_threshold(0.4), state, rbuf)
         assert got == want
         x, pos = dx, dpos
@@ -213,4 +213,4 @@ def test_compiled_signatures_stay_small():
         if isinstance(f, CPUDispatcher)
     }
     assert sizes and max(sizes.values()) <= 12, sizes
-    assert len(inspect.signature(engine.run_replicas.py_func).parameters) <= 10
+    assert len(inspect.signature(engine.run_replicas).parameters) <= 10

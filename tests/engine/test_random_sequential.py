@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from nasch.engine.driver import DRIVERS
 from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
 from nasch.engine.update import (
     BLOCK,
@@ -17,7 +18,6 @@ from nasch.engine.update import (
     brake_mode,
     make_rule,
     random_buffer_words,
-    step,
 )
 from nasch.params import ParameterError, Params
 from nasch.simulate import simulate, spacetime
@@ -178,7 +178,7 @@ def test_step_dispatches_random_sequential():
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     for _ in range(10):
         dx, dpos = np.empty_like(x), np.empty_like(pos)
-        got = step(rule, x, dx, v, s, rbuf)
+        got = DRIVERS[rule.scheme].step(rule, x, dx, v, s, rbuf)
         want = advance_random_sequential(
             pos, dpos, vel, 90, 3, MODE_RANDOM, rule.thresholds, state, rbuf
         )

@@ -1,26 +1,53 @@
-"""The compiled driver: warm-up and measurement of independent replicas, in parallel.
+"""The drivers: warm-up and measurement of independent replicas, in parallel threads.
 
-Replicas run in a ``prange`` loop, each with its own configuration, generator state and
-slice of every accumulator, and nothing is reduced across replicas inside the kernel: the
-counts (hence every estimate) are bit-identical whatever the number of threads.
-Accumulators have a leading ``(replica, block)`` shape; step ``t`` of the measurement
-belongs to block ``t * blocks // steps``.
+Each driver loop is written once, as an inlined function that takes the update kernel as a
+first-class function (``step(rule, src, dst, vel, state, rbuf)``, :mod:`.update`). The
+compiled entry points below bind one kernel each, so a run compiles the kernel of its rule
+only (NaSch does not compile the braking-law or random-sequential kernels). They are spelled
+out, one line each, because numba cannot cache a function that takes a kernel as an argument
+or closes over one (its cache key would hold the kernel object's address).
+
+An entry point advances one replica ``r`` and releases the GIL; :func:`for_replicas` runs
+the replicas on a pool of threads. Nothing is reduced across replicas inside compiled code,
+and each replica owns its generator and its slice of every accumulator, so the counts (hence
+every estimate) are bit-identical whatever the number of threads. Accumulators have a
+leading ``(replica, block)`` shape; step ``t`` of the measurement belongs to block
+``t * blocks // steps``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
 import numpy as np
-from numba import prange
 
 from ._jit import jit
 from .measure import compute_gaps, measure_cars, measure_cells, measure_jams
-from .update import random_buffer_words, step
+from .update import (
+    PARALLEL,
+    PARALLEL_BY_VELOCITY,
+    RANDOM_SEQUENTIAL,
+    random_buffer_words,
+    step_by_velocity,
+    step_parallel,
+    step_random_sequential,
+)
 
-__all__ = ["run_replicas", "run_spacetime", "run_until_stop"]
+__all__ = [
+    "DRIVERS",
+    "Drivers",
+    "for_replicas",
+    "private_buffer",
+    "run_replicas",
+    "run_spacetime",
+    "run_until_stop",
+]
 
 
 @jit()
-def _private_buffer(words):
+def private_buffer(words):
     """A buffer of ``words`` uint64 with a cache line of padding on each side.
 
     Small buffers of two threads can share a cache line (adjacent allocations, or adjacent
@@ -31,24 +58,52 @@ def _private_buffer(words):
     return np.empty(words + 16, dtype=np.uint64)[8 : 8 + words]
 
 
-@jit(parallel=True)
-def run_replicas(config, rule, plan, counters, warmup, t0, t1):
-    """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
+# Copies are loops: numba's slice assignment compiles a shape check whose error message
+# (string formatting) took 4 s of the first run's compilation.
+@jit(inline="always")
+def _load(config, r):
+    """Replica ``r``'s positions, velocities and generator state, as private copies."""
+    src = config.pos[r].copy()
+    v = config.vel[r].copy()
+    states = config.states
+    state = private_buffer(states[r].size).reshape(states[r].shape)
+    for a in range(states.shape[1]):
+        for b in range(states.shape[2]):
+            state[a, b] = states[r, a, b]
+    return src, np.empty_like(src), v, state, private_buffer(random_buffer_words())
+
+
+@jit(inline="always")
+def _store(config, r, src, v, state):
+    """Write replica ``r``'s configuration and generator state back into ``config``."""
+    states = config.states
+    for a in range(states.shape[1]):
+        for b in range(states.shape[2]):
+            states[r, a, b] = state[a, b]
+    for i in range(src.shape[0]):
+        config.pos[r, i] = src[i]
+        config.vel[r, i] = v[i]
+
+
+@jit(inline="always")
+def _measure(step, config, rule, plan, counters, r, warmup, t0, t1):
+    """Advance replica ``r`` ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
     Parameters
     ----------
+    step : compiled function
+        The update kernel, ``step(rule, src, dst, vel, state, rbuf) -> (crossed, moved)``.
     config : Config
         ``pos``/``vel`` (replicas, cars) hold the configurations and receive the new ones;
         ``states`` advance in place; ``last`` (replicas,) carries the step of the last
         detector passage (-1: none yet) from one segment to the next.
     rule : Rule
-        The update, applied through :func:`.update.step`.
     plan : Plan
         What to measure; ``plan.steps`` is the length of the whole measurement (it fixes
         the blocks), so a run can be made in segments.
     counters : Counters
         Accumulators, added to.
-    warmup, t0, t1 : int
+    r, warmup, t0, t1 : int
 
     Notes
     -----
@@ -59,7 +114,6 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1):
     ``hist`` of width 1 when gaps are not wanted), :func:`measure_jams` if ``do_jams``,
     :func:`measure_cells` if ``do_cells``.
     """
-    pos, vel, states, last = config
     # By name: a counter added to Counters does not shift the others.
     moved, hist, pairs = counters.moved, counters.hist, counters.pairs
     crossings, time_headway = counters.crossings, counters.time_headway
@@ -69,65 +123,52 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1):
     steps, every = plan.steps, plan.every
     do_jams, do_cells, shift_acc = plan.do_jams, plan.do_cells, plan.shift_acc
     cluster_size, cluster_base = plan.cluster_size, plan.cluster_base
-    replicas = pos.shape[0]
     blocks = hist.shape[1]
     tmax = time_headway.shape[2] - 1
     pad = max(corr.shape[2] - 1, cluster_size - 1, 0)
-    for r in prange(replicas):
-        src = pos[r].copy()
-        dst = np.empty_like(src)
-        v = vel[r].copy()
-        state = _private_buffer(states[r].size).reshape(states[r].shape)
-        state[:] = states[r]
-        rbuf = _private_buffer(random_buffer_words())
-        cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
-        gaps = np.empty_like(src)
-        idx = np.empty_like(src)
-        sub = np.zeros((4, max(jams.shape[2], jam_dist.shape[2])), dtype=np.int64)
-        for _ in range(warmup):
-            step(rule, src, dst, v, state, rbuf)
-            src, dst = dst, src
-        prev = last[r]
-        for t in range(t0, t1):
-            b = t * blocks // steps
-            c, m = step(rule, src, dst, v, state, rbuf)
-            src, dst = dst, src
-            moved[r, b] += m
-            if c > 0:
-                crossings[r, b] += c
-                if prev >= 0:
-                    time_headway[r, b, min(t - prev, tmax)] += 1
-                    headway_steps[r, b] += t - prev
-                prev = t
-            if t % every == 0:
-                samples[r, b] += 1
-                compute_gaps(src, length, gaps)
-                pairs[r, b] += measure_cars(gaps, v, hist[r, b])
-                if do_jams:
-                    measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b], idx, sub)
-                if do_cells:
-                    measure_cells(
-                        src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],
-                        cluster_size, cluster_base,
-                    )  # fmt: skip
-        last[r] = prev
-        states[r] = state
-        pos[r, :] = src
-        vel[r, :] = v
+    src, dst, v, state, rbuf = _load(config, r)
+    cells = np.zeros(length + pad if do_cells else 1, dtype=np.int64)
+    gaps = np.empty_like(src)
+    idx = np.empty_like(src)
+    sub = np.zeros((4, max(jams.shape[2], jam_dist.shape[2])), dtype=np.int64)
+    for _ in range(warmup):
+        step(rule, src, dst, v, state, rbuf)
+        src, dst = dst, src
+    prev = config.last[r]
+    for t in range(t0, t1):
+        b = t * blocks // steps
+        c, m = step(rule, src, dst, v, state, rbuf)
+        src, dst = dst, src
+        moved[r, b] += m
+        if c > 0:
+            crossings[r, b] += c
+            if prev >= 0:
+                time_headway[r, b, min(t - prev, tmax)] += 1
+                headway_steps[r, b] += t - prev
+            prev = t
+        if t % every == 0:
+            samples[r, b] += 1
+            compute_gaps(src, length, gaps)
+            pairs[r, b] += measure_cars(gaps, v, hist[r, b])
+            if do_jams:
+                measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b], idx, sub)
+            if do_cells:
+                measure_cells(
+                    src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],
+                    cluster_size, cluster_base,
+                )  # fmt: skip
+    config.last[r] = prev
+    _store(config, r, src, v, state)
 
 
-@jit()
-def run_spacetime(config, rule, warmup, out):
+@jit(inline="always")
+def _spacetime(step, config, rule, warmup, out):
     """Warm up replica 0 of ``config``, then record ``out.shape[0]`` steps of it.
 
     ``out[t, x]`` = velocity or -1 (empty). Row 0 is the configuration after the warm-up;
     each later row one step of ``rule`` on. ``config`` receives the final state.
     """
-    src = config.pos[0].copy()
-    dst = np.empty_like(src)
-    v = config.vel[0].copy()
-    state = config.states[0]
-    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
+    src, dst, v, state, rbuf = _load(config, 0)
     for _ in range(warmup):
         step(rule, src, dst, v, state, rbuf)
         src, dst = dst, src
@@ -138,39 +179,147 @@ def run_spacetime(config, rule, warmup, out):
         out[t, :] = -1
         for i in range(src.shape[0]):
             out[t, src[i]] = v[i]
-    config.pos[0, :] = src
-    config.vel[0, :] = v
+    _store(config, 0, src, v, state)
 
 
-@jit(parallel=True)
-def run_until_stop(config, rule, t0, t1, first):
-    """Steps ``t0 <= t < t1`` of every replica that has had no car at rest so far.
+@jit(inline="always")
+def _until_stop(step, config, rule, r, t0, t1, first):
+    """Steps ``t0 <= t < t1`` of replica ``r`` while it has had no car at rest.
 
     ``first`` (int64, replicas): the number of steps after which a car first had velocity 0
     (0: already in the initial configuration, checked at ``t0 == 0``), -1 while none has.
     A replica with ``first >= 0`` is left as it is; the others advance until a car stops
     or ``t1`` is reached, so a run can be made in segments (the free-flow lifetime).
     """
-    pos, vel, states, _ = config
-    replicas = pos.shape[0]
-    for r in prange(replicas):
-        if first[r] >= 0:
-            continue
-        src = pos[r].copy()
-        dst = np.empty_like(src)
-        v = vel[r].copy()
-        state = _private_buffer(states[r].size).reshape(states[r].shape)
-        state[:] = states[r]
-        rbuf = _private_buffer(random_buffer_words())
-        if t0 == 0 and src.shape[0] > 0 and v.min() == 0:
-            first[r] = 0
-        t = t0
-        while first[r] < 0 and t < t1:
-            step(rule, src, dst, v, state, rbuf)
-            src, dst = dst, src
-            t += 1
-            if v.min() == 0:
-                first[r] = t
-        states[r] = state
-        pos[r, :] = src
-        vel[r, :] = v
+    if first[r] >= 0:
+        return
+    src, dst, v, state, rbuf = _load(config, r)
+    if t0 == 0 and src.shape[0] > 0 and v.min() == 0:
+        first[r] = 0
+    t = t0
+    while first[r] < 0 and t < t1:
+        step(rule, src, dst, v, state, rbuf)
+        src, dst = dst, src
+        t += 1
+        if v.min() == 0:
+            first[r] = t
+    _store(config, r, src, v, state)
+
+
+# The entry points: one per driver loop and kernel (see the module docstring for why).
+@jit(nogil=True)
+def _measure_parallel(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_parallel, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _measure_by_velocity(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_by_velocity, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _measure_random_sequential(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_random_sequential, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _spacetime_parallel(config, rule, warmup, out):
+    _spacetime(step_parallel, config, rule, warmup, out)
+
+
+@jit(nogil=True)
+def _spacetime_by_velocity(config, rule, warmup, out):
+    _spacetime(step_by_velocity, config, rule, warmup, out)
+
+
+@jit(nogil=True)
+def _spacetime_random_sequential(config, rule, warmup, out):
+    _spacetime(step_random_sequential, config, rule, warmup, out)
+
+
+@jit(nogil=True)
+def _until_stop_parallel(config, rule, r, t0, t1, first):
+    _until_stop(step_parallel, config, rule, r, t0, t1, first)
+
+
+@jit(nogil=True)
+def _until_stop_by_velocity(config, rule, r, t0, t1, first):
+    _until_stop(step_by_velocity, config, rule, r, t0, t1, first)
+
+
+@jit(nogil=True)
+def _until_stop_random_sequential(config, rule, r, t0, t1, first):
+    _until_stop(step_random_sequential, config, rule, r, t0, t1, first)
+
+
+class Drivers(NamedTuple):
+    """One update kernel and the compiled entry points that run it."""
+
+    step: Callable  # the kernel: step(rule, src, dst, vel, state, rbuf) -> (crossed, moved)
+    measure: Callable
+    spacetime: Callable
+    until_stop: Callable
+
+
+#: The driver table: ``Rule.scheme`` (a kernel id of :mod:`.update`) -> its entry points.
+DRIVERS: dict[int, Drivers] = {
+    PARALLEL: Drivers(step_parallel, _measure_parallel, _spacetime_parallel, _until_stop_parallel),
+    PARALLEL_BY_VELOCITY: Drivers(
+        step_by_velocity, _measure_by_velocity, _spacetime_by_velocity, _until_stop_by_velocity
+    ),
+    RANDOM_SEQUENTIAL: Drivers(
+        step_random_sequential,
+        _measure_random_sequential,
+        _spacetime_random_sequential,
+        _until_stop_random_sequential,
+    ),
+}
+
+
+def for_replicas(call: Callable[[int], None], replicas: int) -> None:
+    """``call(r)`` for every replica ``r``, on numba's current number of threads.
+
+    ``call`` is a compiled entry point that releases the GIL, so the threads run in
+    parallel. Replicas are independent, so the order in which threads take them does not
+    change any result.
+    """
+    import numba
+
+    threads = min(numba.get_num_threads(), replicas)
+    if threads <= 1:
+        for r in range(replicas):
+            call(r)
+        return
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        # list(): re-raise the first exception of any replica here.
+        list(pool.map(call, range(replicas)))
+
+
+def run_replicas(config, rule, plan, counters, warmup, t0, t1) -> None:
+    """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
+
+    Arguments as for :func:`_measure` (one call covers all replicas of ``config``).
+    """
+    measure = DRIVERS[rule.scheme].measure
+    for_replicas(
+        lambda r: measure(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]
+    )
+
+
+def run_spacetime(config, rule, warmup, out) -> None:
+    """Warm up replica 0 of ``config``, then record ``out.shape[0]`` steps of it.
+
+    ``out[t, x]`` (int32) = velocity or -1 (empty). Row 0 is the configuration after the
+    warm-up; each later row one step of ``rule`` on. ``config`` receives the final state.
+    """
+    DRIVERS[rule.scheme].spacetime(config, rule, warmup, out)
+
+
+def run_until_stop(config, rule, t0, t1, first) -> None:
+    """Steps ``t0 <= t < t1`` of every replica that has had no car at rest so far.
+
+    ``first`` (int64, replicas): the number of steps after which a car first had velocity 0
+    (0: already in the initial configuration, checked at ``t0 == 0``), -1 while none has.
+    """
+    until_stop = DRIVERS[rule.scheme].until_stop
+    for_replicas(lambda r: until_stop(config, rule, r, t0, t1, first), config.pos.shape[0])

@@ -38,9 +38,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import prange
 
 from ._jit import jit
+from .driver import for_replicas, private_buffer
 from .rng import step_lanes
 from .update import (
     BLOCK,
@@ -353,29 +353,23 @@ def advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf):
     return off + n, 0, off, moved + u
 
 
-@jit()
-def _private(words):
-    """``words`` uint64 padded by a cache line on each side (see ``driver._private_buffer``)."""
-    return np.empty(words + 16, dtype=np.uint64)[8 : 8 + words]
-
-
-@jit(parallel=True)
-def run_open(config, rule, plan, counters, warmup, t0, t1):
+def run_open(config, rule, plan, counters, warmup, t0, t1) -> None:
     """Advance every open road ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
     Every step: exits, entries, the cars on the road and the time headway between successive
     exits. Every ``plan.every``-th step (counted in ``samples``): the cars and the sum of
-    their velocities in every cell (after the move). Replicas run in ``prange`` without any
-    reduction across them, so the counts do not depend on the number of threads.
+    their velocities in every cell (after the move). Replicas run on threads
+    (:func:`.driver.for_replicas`) without any reduction across them, so the counts do not
+    depend on the number of threads.
     """
-    for r in prange(config.pos.shape[0]):
-        _run_one(config, rule, plan, counters, r, warmup, t0, t1)
+    for_replicas(
+        lambda r: _run_one(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]
+    )
 
 
-@jit()
+@jit(nogil=True)
 def _run_one(config, rule, plan, counters, r, warmup, t0, t1):
-    """Replica ``r`` of :func:`run_open` (a function of its own: the loop-carried car count
-    inside a ``prange`` body was lost by numba's parallel lowering)."""
+    """Replica ``r`` of :func:`run_open`; releases the GIL."""
     exits, entries, car_steps, occupation, speed, samples, time_headway = counters
     steps, every = plan.steps, plan.every
     blocks = exits.shape[1]
@@ -384,9 +378,12 @@ def _run_one(config, rule, plan, counters, r, warmup, t0, t1):
     dst = np.empty_like(src)
     vsrc = config.vel[r].copy()
     vdst = np.empty_like(vsrc)
-    state = _private(config.states[r].size).reshape(config.states[r].shape)
-    state[:] = config.states[r]
-    rbuf = _private(random_buffer_words())
+    state = private_buffer(config.states[r].size).reshape(config.states[r].shape)
+    # Loops, not slice assignments: see driver._load.
+    for a in range(state.shape[0]):
+        for b in range(state.shape[1]):
+            state[a, b] = config.states[r, a, b]
+    rbuf = private_buffer(random_buffer_words())
     n = config.count[r]
     for _ in range(warmup):
         n = advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf)[0]
@@ -413,7 +410,10 @@ def _run_one(config, rule, plan, counters, r, warmup, t0, t1):
                 occ[src[i]] += 1
                 spd[src[i]] += vsrc[i]
     config.last[r] = prev
-    config.states[r] = state
+    for a in range(state.shape[0]):
+        for b in range(state.shape[1]):
+            config.states[r, a, b] = state[a, b]
     config.count[r] = n
-    config.pos[r, :] = src
-    config.vel[r, :] = vsrc
+    for i in range(src.shape[0]):
+        config.pos[r, i] = src[i]
+        config.vel[r, i] = vsrc[i]

@@ -1,4 +1,4 @@
-"""The update kernels and the one place where a rule chooses its kernel (:func:`step`).
+"""The update kernels, one adapter per kernel that takes the rule, and the scheme table.
 
 Kernels take plain arrays and scalars, return counts; no objects, globals or I/O.
 
@@ -43,7 +43,9 @@ __all__ = [
     "brake_mode",
     "make_rule",
     "random_buffer_words",
-    "step",
+    "step_by_velocity",
+    "step_parallel",
+    "step_random_sequential",
     "two_thresholds",
 ]
 
@@ -390,10 +392,10 @@ def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, sta
     return crossed, moved
 
 
-# The rule table. An update scheme (or a braking law) is one kernel with the signature of
-# ``advance`` but taking the rule, one id here and one branch in ``step``; the driver, the
-# spacetime recorder, ``simulate`` and the observables see only the rule.
-#: Update schemes by name: the kernel id that :func:`step` dispatches on.
+# The rule table. An update scheme (or a braking law) is one kernel, its adapter taking the
+# rule (below), one id here and one row of the driver table (:data:`.driver.DRIVERS`); the
+# drivers, ``simulate`` and the observables see only the rule.
+#: Update schemes by name: the kernel id that picks the driver.
 SCHEMES = {"parallel": 0, "random-sequential": 2}  # ids need not be contiguous
 PARALLEL = SCHEMES["parallel"]
 RANDOM_SEQUENTIAL = SCHEMES["random-sequential"]
@@ -402,36 +404,30 @@ RANDOM_SEQUENTIAL = SCHEMES["random-sequential"]
 PARALLEL_BY_VELOCITY = 1
 
 
+# One adapter per kernel, all with the signature ``(rule, src, dst, vel, state, rbuf)``: the
+# drivers (:mod:`.driver`) take one of them as a first-class function, so that a run
+# compiles only the kernel of its rule.
 @jit()
-def step(rule, src, dst, vel, state, rbuf):
-    """One time step of all cars under ``rule``: the one place where a kernel is chosen.
+def step_parallel(rule, src, dst, vel, state, rbuf):
+    """:func:`advance` with the parameters of ``rule`` (NaSch: entry 0 of the thresholds,
+    all entries being equal)."""
+    return advance(
+        src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
+    )
 
-    Parameters
-    ----------
-    rule : Rule
-        ``rule.scheme`` picks the kernel; the other fields are its parameters.
-    src, dst, vel, state, rbuf
-        As for :func:`advance`.
 
-    Returns
-    -------
-    crossed, moved : int
-        As for :func:`advance`.
-    """
-    if rule.scheme == PARALLEL:
-        # Entry 0: NaSch brakes with one probability, so all entries are equal.
-        return advance(
-            src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
-        )
-    if rule.scheme == PARALLEL_BY_VELOCITY:
-        return advance_by_velocity(
-            src, dst, vel, rule.length, rule.vmax, rule.thresholds, state, rbuf
-        )
-    if rule.scheme == RANDOM_SEQUENTIAL:
-        return advance_random_sequential(
-            src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds, state, rbuf
-        )
-    raise ValueError("unknown update scheme")
+@jit()
+def step_by_velocity(rule, src, dst, vel, state, rbuf):
+    """:func:`advance_by_velocity` with the parameters of ``rule``."""
+    return advance_by_velocity(src, dst, vel, rule.length, rule.vmax, rule.thresholds, state, rbuf)
+
+
+@jit()
+def step_random_sequential(rule, src, dst, vel, state, rbuf):
+    """:func:`advance_random_sequential` with the parameters of ``rule``."""
+    return advance_random_sequential(
+        src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds, state, rbuf
+    )
 
 
 def make_rule(params: Params, scheme: str = "parallel") -> Rule:

@@ -6,11 +6,16 @@ figures come from :mod:`nasch.figures`. :func:`reproduce` is what ``nasch reprod
 
 from __future__ import annotations
 
-from ._build import ReportResult, reproduce
-from ._claims import CLAIMS, Claim, evaluate_claims
-from ._data import ReportData, report_point
-from ._figures import FIGURES, FigureJob
-from ._plan import SIZES, Size, SweepSpec, check_size, sweep_plan
+from .._extras import needs_extra
+
+# The report needs every optional dependency (sweeps, figures, its HTML template): without
+# the extra, importing this package names the extra to install.
+with needs_extra("nasch.report"):
+    from ._build import ReportResult, reproduce
+    from ._claims import CLAIMS, Claim, evaluate_claims
+    from ._data import ReportData, report_point
+    from ._figures import FIGURES, FigureJob
+    from ._plan import SIZES, Size, SweepSpec, check_size, sweep_plan
 
 __all__ = [
     "CLAIMS",

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from .._extras import needs_extra
 from ._template import INDEX
 
 __all__ = ["BEYOND", "render_index"]
@@ -23,8 +24,9 @@ _VERDICT_CSS = {"holds": "holds", "partly": "partly", "does not hold": "fails"}
 
 def _template():
     # jinja2 ships with dask's distributed, a dependency of the report; imported here so that
-    # importing nasch.report stays cheap.
-    import jinja2
+    # importing nasch.report stays cheap (reproduce() checks for it before its sweeps).
+    with needs_extra("nasch.report.reproduce"):
+        import jinja2
 
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
     return env.from_string(INDEX)

@@ -24,6 +24,7 @@ _LAZY = {
     "OpenRoadResult": "open_road",
     "free_flow_lifetime": "lifetime",
     "LifetimeResult": "lifetime",
+    "warmup": "_warmup",
 }
 
 __all__ = [

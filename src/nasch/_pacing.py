@@ -14,10 +14,14 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
+from ._compiling import compile_notice
+from ._extras import require
+
 __all__ = [
     "CHUNK_SECONDS",
     "FIRST_CHUNK_WORK",
     "LONG_RUN_SECONDS",
+    "SIMULATION_KERNELS",
     "check_threads",
     "numba_threads",
     "paced",
@@ -34,6 +38,9 @@ CHUNK_SECONDS = 0.5
 #: Work (car and cell updates per step, times steps) of the first chunk, which measures
 #: the rate: about 10^-3 s.
 FIRST_CHUNK_WORK = 10**6
+
+#: What a first run compiles, and its CPU seconds (measured: docs/simulation.md).
+SIMULATION_KERNELS = ("the simulation kernels", 10.0)
 
 #: A run estimated to take longer than this is announced first (:func:`_announce`).
 LONG_RUN_SECONDS = 10.0
@@ -78,11 +85,13 @@ def warm_then_measure(
     updates: int,
     work: int,
     progress: bool = False,
+    kernels: tuple[str, float] = SIMULATION_KERNELS,
 ) -> None:
     """A driver's warm-up, then its measurement, each :func:`paced`, on ``threads`` threads.
 
     ``run(n, t0, t1)`` is the driver's call: ``n`` unmeasured steps, or (``n = 0``) the
-    measured steps ``t0 .. t1 - 1``; ``updates`` and ``work`` are those of :func:`paced`.
+    measured steps ``t0 .. t1 - 1``; ``updates``, ``work`` and ``kernels`` are those of
+    :func:`paced`.
     """
     with numba_threads(threads):
         paced(
@@ -93,10 +102,18 @@ def warm_then_measure(
             updates=updates,
             work=work,
             progress=progress,
+            kernels=kernels,
         )
 
 
-def paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
+def paced(
+    phases,
+    *,
+    updates: int,
+    work: int,
+    progress: bool = False,
+    kernels: tuple[str, float] = SIMULATION_KERNELS,
+) -> None:
     """Run ``phases``, ``(name, steps, call)``, as calls ``call(t, n)`` of ``n`` whole steps.
 
     ``call(t, n)`` advances steps ``t .. t + n - 1`` of its phase. The first call covers
@@ -111,38 +128,46 @@ def paced(phases, *, updates: int, work: int, progress: bool = False) -> None:
     that lasts a quarter of a chunk, long enough for the per-call cost not to matter, a run
     expected to last longer than :data:`LONG_RUN_SECONDS` is announced, with ``updates``
     car-updates per step, and the progress bar starts (after the notice, so that the notice
-    does not cut through the bar's line).
+    does not cut through the bar's line). A compilation of the kernels (a cache miss) is
+    announced (:func:`nasch._compiling.compile_notice` with ``kernels``, what is compiled
+    and its expected seconds); it happens in the first call, so neither the rate nor the
+    progress bar count it.
     """
+    if progress:
+        # Checked before the first step: the bar starts only once a run has shown itself to
+        # be long, and a missing tqdm then would throw away the steps already done.
+        require("progress=True", "tqdm")
     total = sum(steps for _, steps, _ in phases)
     size = max(1, FIRST_CHUNK_WORK // max(1, work))
     done = calls = 0
     bar = None
     timed = False
     try:
-        for _, steps, call in phases:
-            if calls:
-                size = max(1, size // 4)
-            t = 0
-            while t < steps:
-                n = steps - t if steps - t <= 2 * size else size
-                tic = time.perf_counter()
-                call(t, n)
-                seconds = time.perf_counter() - tic
-                t += n
-                done += n
-                calls += 1
-                rate = n / max(seconds, 1e-9)  # steps per second
-                size = max(1, int(min(1024 * size, rate * CHUNK_SECONDS)))
-                if bar is not None:
-                    bar.update(n)
-                elif not timed and calls >= 2 and seconds >= CHUNK_SECONDS / 4:
-                    timed = True
-                    if (total - done) / rate > LONG_RUN_SECONDS:
-                        _announce(phases, updates, rate)
-                    if progress:
-                        from tqdm import tqdm
+        with compile_notice(*kernels):
+            for _, steps, call in phases:
+                if calls:
+                    size = max(1, size // 4)
+                t = 0
+                while t < steps:
+                    n = steps - t if steps - t <= 2 * size else size
+                    tic = time.perf_counter()
+                    call(t, n)
+                    seconds = time.perf_counter() - tic
+                    t += n
+                    done += n
+                    calls += 1
+                    rate = n / max(seconds, 1e-9)  # steps per second
+                    size = max(1, int(min(1024 * size, rate * CHUNK_SECONDS)))
+                    if bar is not None:
+                        bar.update(n)
+                    elif not timed and calls >= 2 and seconds >= CHUNK_SECONDS / 4:
+                        timed = True
+                        if (total - done) / rate > LONG_RUN_SECONDS:
+                            _announce(phases, updates, rate)
+                        if progress:
+                            from tqdm import tqdm
 
-                        bar = tqdm(total=total, initial=done, unit="step", leave=False)
+                            bar = tqdm(total=total, initial=done, unit="step", leave=False)
     finally:
         if bar is not None:
             bar.close()

@@ -143,4 +143,5 @@ def _run(config, rule, plan, counters, warmup, steps, threads, progress, length)
         updates=replicas * length,
         work=replicas * 2 * length,
         progress=progress,
+        kernels=("the open-road kernels", 10.0),
     )

@@ -211,4 +211,4 @@ def test_compiled_signatures_stay_small():
         if isinstance(f, CPUDispatcher)
     }
     assert sizes and max(sizes.values()) <= 12, sizes
-    assert len(inspect.signature(run_open.py_func).parameters) <= 10
+    assert len(inspect.signature(run_open).parameters) <= 10

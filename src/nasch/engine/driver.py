@@ -86,13 +86,21 @@ def _store(config, r, src, v, state):
 
 
 @jit(inline="always")
-def _measure(step, config, rule, plan, counters, r, warmup, t0, t1):
+def _no_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size, base):
+    """The cell pass of a run that measures no correlations and no clusters: nothing."""
+
+
+@jit(inline="always")
+def _measure(step, cell_pass, config, rule, plan, counters, r, warmup, t0, t1):
     """Advance replica ``r`` ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
     Parameters
     ----------
     step : compiled function
         The update kernel, ``step(rule, src, dst, vel, state, rbuf) -> (crossed, moved)``.
+    cell_pass : compiled function
+        :func:`measure_cells` (the plan's ``do_cells``), else :func:`_no_cells`, so that a
+        run without cell observables does not compile that pass.
     config : Config
         ``pos``/``vel`` (replicas, cars) hold the configurations and receive the new ones;
         ``states`` advance in place; ``last`` (replicas,) carries the step of the last
@@ -112,7 +120,7 @@ def _measure(step, config, rule, plan, counters, r, warmup, t0, t1):
     the last bin counts longer ones) with ``headway_steps``, their sum (unclipped). Every
     ``every``-th step (counted in ``samples``): ``hist``/``pairs`` (:func:`measure_cars`;
     ``hist`` of width 1 when gaps are not wanted), :func:`measure_jams` if ``do_jams``,
-    :func:`measure_cells` if ``do_cells``.
+    ``cell_pass``.
     """
     # By name: a counter added to Counters does not shift the others.
     moved, hist, pairs = counters.moved, counters.hist, counters.pairs
@@ -152,11 +160,10 @@ def _measure(step, config, rule, plan, counters, r, warmup, t0, t1):
             pairs[r, b] += measure_cars(gaps, v, hist[r, b])
             if do_jams:
                 measure_jams(gaps, src, v, length, jams[r, b], jam_dist[r, b], idx, sub)
-            if do_cells:
-                measure_cells(
-                    src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],
-                    cluster_size, cluster_base,
-                )  # fmt: skip
+            cell_pass(
+                src, v, length, shift_acc, vmax, cells, corr[r, b], clusters[r, b],
+                cluster_size, cluster_base,
+            )  # fmt: skip
     config.last[r] = prev
     _store(config, r, src, v, state)
 
@@ -209,17 +216,32 @@ def _until_stop(step, config, rule, r, t0, t1, first):
 # The entry points: one per driver loop and kernel (see the module docstring for why).
 @jit(nogil=True)
 def _measure_parallel(config, rule, plan, counters, r, warmup, t0, t1):
-    _measure(step_parallel, config, rule, plan, counters, r, warmup, t0, t1)
+    _measure(step_parallel, _no_cells, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _measure_cells_parallel(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_parallel, measure_cells, config, rule, plan, counters, r, warmup, t0, t1)
 
 
 @jit(nogil=True)
 def _measure_by_velocity(config, rule, plan, counters, r, warmup, t0, t1):
-    _measure(step_by_velocity, config, rule, plan, counters, r, warmup, t0, t1)
+    _measure(step_by_velocity, _no_cells, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _measure_cells_by_velocity(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_by_velocity, measure_cells, config, rule, plan, counters, r, warmup, t0, t1)
 
 
 @jit(nogil=True)
 def _measure_random_sequential(config, rule, plan, counters, r, warmup, t0, t1):
-    _measure(step_random_sequential, config, rule, plan, counters, r, warmup, t0, t1)
+    _measure(step_random_sequential, _no_cells, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _measure_cells_random_sequential(config, rule, plan, counters, r, warmup, t0, t1):
+    _measure(step_random_sequential, measure_cells, config, rule, plan, counters, r, warmup, t0, t1)
 
 
 @jit(nogil=True)
@@ -256,20 +278,32 @@ class Drivers(NamedTuple):
     """One update kernel and the compiled entry points that run it."""
 
     step: Callable  # the kernel: step(rule, src, dst, vel, state, rbuf) -> (crossed, moved)
-    measure: Callable
+    measure: Callable  # without the cell pass (plan.do_cells false)
+    measure_cells: Callable  # with it
     spacetime: Callable
     until_stop: Callable
 
 
 #: The driver table: ``Rule.scheme`` (a kernel id of :mod:`.update`) -> its entry points.
 DRIVERS: dict[int, Drivers] = {
-    PARALLEL: Drivers(step_parallel, _measure_parallel, _spacetime_parallel, _until_stop_parallel),
+    PARALLEL: Drivers(
+        step_parallel,
+        _measure_parallel,
+        _measure_cells_parallel,
+        _spacetime_parallel,
+        _until_stop_parallel,
+    ),
     PARALLEL_BY_VELOCITY: Drivers(
-        step_by_velocity, _measure_by_velocity, _spacetime_by_velocity, _until_stop_by_velocity
+        step_by_velocity,
+        _measure_by_velocity,
+        _measure_cells_by_velocity,
+        _spacetime_by_velocity,
+        _until_stop_by_velocity,
     ),
     RANDOM_SEQUENTIAL: Drivers(
         step_random_sequential,
         _measure_random_sequential,
+        _measure_cells_random_sequential,
         _spacetime_random_sequential,
         _until_stop_random_sequential,
     ),
@@ -300,7 +334,8 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1) -> None:
 
     Arguments as for :func:`_measure` (one call covers all replicas of ``config``).
     """
-    measure = DRIVERS[rule.scheme].measure
+    drivers = DRIVERS[rule.scheme]
+    measure = drivers.measure_cells if plan.do_cells else drivers.measure
     for_replicas(
         lambda r: measure(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]
     )

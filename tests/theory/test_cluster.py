@@ -95,8 +95,12 @@ def test_n1_is_mean_field(vmax):
     for r in cluster(vmax, p, DENSITIES, n=1, ordering="R1234"):
         c = r.density
         cv = mean_field_velocities(vmax, p, c)
-        np.testing.assert_allclose(r.velocity_distribution * c, cv, atol=1e-12, rtol=0)
-        assert abs(r.flow - np.dot(np.arange(vmax + 1), cv)) < 1e-12
+        # The solve is good to |J^+| times its residual (|J^+|_inf <= 3.8 on this grid,
+        # measured; Newton may stop anywhere below the polish goal 1e-12), the reference
+        # eigenvector to n u / (spectral gap), gap >= 0.73 here: ~1e-15.
+        atol = 10.0 * r.residual + 1e-14
+        np.testing.assert_allclose(r.velocity_distribution * c, cv, atol=atol, rtol=0)
+        assert abs(r.flow - np.dot(np.arange(vmax + 1), cv)) < vmax * (vmax + 1) / 2 * atol
 
 
 def test_n1_reproduces_printed_mean_field_closed_forms():
@@ -252,6 +256,19 @@ def test_bad_parameters_name_themselves(kwargs, name):
 def test_too_large_window_says_size_and_limit():
     with pytest.raises(ParameterError, match=r"n=12 with vmax=2 .* windows, more than the limit"):
         cluster(2, 0.5, 0.2, n=12)
+
+
+def test_stored_index_types_hold_their_largest_index():
+    """The images' integer types come from the sizes: the cache files' int32/int32/int8
+    within the limits, wider (not wrapped) where an index would not fit."""
+    small = _windows.entry_types(3, 2, "R1234")
+    assert [t.itemsize for t in small] == [4, 4, 1]
+    e = _windows.transition_entries(2, 1, "R2341")
+    assert [e[k].dtype.itemsize for k in ("target", "window", "braked", "random")] == [4, 4, 1, 1]
+    # 3^22 windows (beyond MAX_WINDOWS, so never enumerated) would need 64-bit indices.
+    assert _windows.entry_types(20, 1, "R1234")[1].itemsize == 8
+    with pytest.raises(ParameterError, match=r"^cluster indices reach .* more than int64"):
+        _windows.entry_types(200, 1, "R1234")
 
 
 def test_non_convergence_raises_with_residual():

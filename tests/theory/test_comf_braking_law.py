@@ -68,7 +68,11 @@ def test_extended_state_with_a_constant_law_is_nasch(vmax):
         chain = _comf._Chain(vmax, law, extended=True)
         x, (pn, pnu), residual, _ = _comf._solve_point(chain, c, x0, 1e-10)
         g = _comf._unknowns_to_g(x)
-        assert residual < 1e-12 and np.max(np.abs(g - nasch.g)) < 1e-12
+        # The lumped chain's equations hold at NaSch's solution as well as NaSch's own do
+        # (which stop anywhere below the polish goal 1e-12, or up to tol); evaluating them
+        # through the other chain adds round-off (measured <= 1e-15).
+        assert residual <= nasch.residual + 1e-13
+        assert np.max(np.abs(g - nasch.g)) < 1e-12
         n = min(pn.shape[0], nasch.headway_distribution.size)
         assert np.max(np.abs(pn[:n] - nasch.extra["P_nv"][:n])) < 1e-12
         assert np.max(np.abs(pnu.sum(axis=1)[:n] - nasch.headway_distribution[:n])) < 1e-12

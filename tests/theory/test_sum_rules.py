@@ -71,7 +71,12 @@ def test_three_cell_occupations_are_consistent_with_the_pairs(name, data):
     assert np.all(occ >= -1e-15) and abs(occ.sum() - 1.0) < 1e-12
     left, right = occ.sum(axis=2), occ.sum(axis=0)  # P(n1, n2, .) and P(., n1, n2)
     np.testing.assert_allclose(left, right, atol=1e-12, rtol=0)  # translation invariance
-    np.testing.assert_allclose(left.sum(axis=1), [1.0 - c, c], atol=1e-12, rtol=0)
+    # The density holds to the solve's accuracy, |J^+| times its residual (Newton stops
+    # anywhere below the polish goal 1e-12, or up to tol): |J^+|_inf <= 94 for the pMF
+    # solves over p in [0.1, 0.9], c in [0.05, 0.95] (measured on a 5 x 7 grid; the other
+    # methods hold it by construction); plus the sums' round-off.
+    atol = 100.0 * r.residual + 1e-14
+    np.testing.assert_allclose(left.sum(axis=1), [1.0 - c, c], atol=atol, rtol=0)
     pairs = _pairs(r)
     if pairs is not None:  # the method's own 2-cluster probabilities
         np.testing.assert_allclose(left, pairs, atol=1e-12, rtol=0)

@@ -10,6 +10,8 @@ from nasch.theory import correlation_function, correlation_length, exact_vmax1
 from nasch.theory._exact_vmax1 import _cluster2_map, pair_probabilities
 
 GRID = [(p, c) for p in (0.01, 0.25, 0.5, 0.9) for c in (0.05, 0.3, 0.5, 0.8)]
+#: Unit round-off of float64.
+U = np.finfo(np.float64).eps / 2
 
 
 @pytest.mark.parametrize(("p", "c"), GRID)
@@ -29,9 +31,13 @@ def test_flow_pairs_and_gaps_match_printed_closed_forms(p, c):
     assert abs(r.headway_distribution[0] - p0) < 1e-12
     assert np.max(np.abs(r.headway_distribution[1:] - p0 / p * ratio**n)) < 1e-12
     assert abs(r.headway_distribution.sum() - 1) < 1e-14  # Eq. (COMFnorm)
-    assert (
-        abs(np.arange(1, r.headway_distribution.size + 1) @ r.headway_distribution - 1 / c) < 1e-12
-    )
+    # The mean headway 1/c: a BLAS dot of N positive terms (round-off <= N u times the sum,
+    # whichever kernel; the terms add ~3 u each), less the geometric tail cut off beyond
+    # the last term: 1.6e-12 at c = 0.05 (N ~ 700), 4e-15 at c = 0.8.
+    size, last = r.headway_distribution.size, r.headway_distribution[-1]
+    omitted = last * (size * ratio / (1 - ratio) + ratio / (1 - ratio) ** 2)
+    mean = np.arange(1, size + 1) @ r.headway_distribution
+    assert abs(mean - 1 / c) <= omitted + (size + 3) * U / c
     # Stationary under one literal step of the 2-cluster master equation.
     assert r.residual < 1e-15
     assert abs(r.g[1] * c - r.flow) < 1e-15

@@ -74,10 +74,14 @@ def test_vmax1_is_exact_eq_goec1(p, c):
     r = paradisical_mean_field(1, p, c)
     q, d = 1 - p, 1 - c
     c1 = 0.5 * (1 - np.sqrt(1 - 4 * q * d * c))  # Eq. (GoEc1)
-    assert abs(r.flow - c1) < 1e-12 and abs(r.flow - exact_vmax1(1, p, c).flow) < 1e-12
+    # The solve's error is |J^+| times its residual (Newton may stop anywhere below the
+    # polish goal 1e-12, or up to tol): |J^+|_inf <= 43 at these solutions (p = 0.1,
+    # c = 0.9), measured; plus the closed forms' round-off, a few u.
+    solved = 50.0 * r.residual + 1e-14
+    assert abs(r.flow - c1) < solved and abs(r.flow - exact_vmax1(1, p, c).flow) < solved
     c0 = c - c1
     norm = 1 / (c0 + d)
-    assert abs(r.extra["c_v"][0] - c0) < 1e-12
+    assert abs(r.extra["c_v"][0] - c0) < solved
     assert abs(norm * q * c * d - c1) < 1e-12  # Eq. (pmf11) holds at the solution
     assert abs(norm * (c0 + p * d) * c - c0) < 1e-12  # Eq. (pmf10)
     assert r.residual <= 1e-10

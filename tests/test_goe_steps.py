@@ -121,3 +121,15 @@ def test_has_predecessor_steps_validation():
         has_predecessor("..1", vmax=2, steps=1.5)
     with pytest.raises(ParameterError, match="steps"):
         forbidden_patterns(2, steps=0)
+
+
+def test_history_tables_are_checked_before_they_are_allocated():
+    """vmax = 50 over 2 steps: 51^6 * 151 entries (about 29 TiB), refused in one line; it
+    used to be allocated (a MemoryError at best). A table that fits is unchanged."""
+    from nasch.goe import _pair_table
+
+    _pair_table.cache_clear()
+    message = r"^the predecessor tables of vmax=50, steps=2 needs about .* memory"
+    with pytest.raises(ParameterError, match=message):
+        has_predecessor("0..2", vmax=50, ring=False, steps=2)
+    assert [has_predecessor("0..2", vmax=2, ring=False, steps=k) for k in (1, 2)] == [True, False]

@@ -210,3 +210,15 @@ def test_vmax1_correlation_length(p, c):
     res = simulate(1, p, length=2000, density=c, steps=8000, warmup=8000, replicas=16,
                    seed=11, observables=["correlation"], correlation_range=20)  # fmt: skip
     assert abs(res.correlation_length.deviation(xi)) < K
+
+
+def test_spacetime_keeps_velocities_above_127():
+    """A ring of at most 128 cells was returned as int8 whatever its start: random velocities
+    up to vmax = 200 in row 0 (warmup 0) wrapped to negative numbers."""
+    from nasch.simulate import spacetime
+
+    out = spacetime(200, 0.5, length=100, cars=10, init="random-velocities", steps=2, seed=3)
+    assert out.dtype == np.int32 and out.min() == -1 and out[0].max() > 127
+    assert np.count_nonzero(out[0] >= 0) == 10
+    # After a step no velocity exceeds a gap (< 100): int8 for every other start.
+    assert spacetime(200, 0.5, length=100, cars=10, steps=2, seed=3).dtype == np.int8

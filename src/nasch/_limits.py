@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from .params import ParameterError
 
 __all__ = [
@@ -22,6 +24,7 @@ __all__ = [
     "check_count",
     "check_memory",
     "format_bytes",
+    "int_dtype",
     "machine_memory",
     "max_workers",
 ]
@@ -83,6 +86,18 @@ def check_count(name: str, value: int, limit: int, hint: str = "", *, unit: str 
         raise ParameterError(
             f"{name} has {value} {unit}, more than the limit of {limit}{hint and '; ' + hint}"
         )
+
+
+def int_dtype(top: int, what: str) -> np.dtype:
+    """The narrowest of int8, int16, int32, int64 that holds every value in ``[-top, top]``.
+
+    For arrays whose values are bounded by the sizes that made them: the bound is checked
+    once here, so a value cannot wrap; ``what`` names the values for the error beyond int64.
+    """
+    for dtype in (np.int8, np.int16, np.int32, np.int64):
+        if top <= np.iinfo(dtype).max:
+            return np.dtype(dtype)
+    raise ParameterError(f"{what} reach {top}, more than int64 holds")
 
 
 def max_workers() -> int:

@@ -24,6 +24,7 @@ import itertools
 
 import numpy as np
 
+from ._limits import check_memory, int_dtype
 from .lattice import _gaps_unchecked, check_configuration, parse_configuration
 from .params import ParameterError, check_bool, check_int, check_p, check_vmax
 
@@ -171,12 +172,20 @@ def gap_cap(vmax: int, steps: int) -> int:
 def _pair_table(vmax: int, steps: int, p_class: float) -> np.ndarray:
     """``ok[h, d, h2]``: histories ``h`` (car) and ``h2`` (car ahead) are compatible at gap
     ``d`` (``0..gap_cap``, the last meaning ``>= gap_cap``). Histories are indexed by
-    ``itertools.product(range(vmax + 1), repeat=steps + 1)``."""
-    hist = np.array(list(itertools.product(range(vmax + 1), repeat=steps + 1)), dtype=np.int16)
-    n, cap = len(hist), gap_cap(vmax, steps)
+    ``itertools.product(range(vmax + 1), repeat=steps + 1)``.
+
+    The table has ``(vmax + 1)^(2 steps + 2) (gap_cap + 1)`` entries, a few temporaries of
+    them besides; its memory is checked first. A gap here is ``d`` plus a difference of two
+    prefix sums, ``|gap| <= (2 steps + 1) vmax``: the integer type is chosen to hold it.
+    """
+    n, cap = (vmax + 1) ** (steps + 1), gap_cap(vmax, steps)
+    # The bool table, and per step an int gap, its minimum and two bool comparisons.
+    check_memory(f"the predecessor tables of vmax={vmax}, steps={steps}", 12.0 * n * n * (cap + 1))
+    dtype = int_dtype((2 * steps + 1) * vmax + 1, "gaps of the predecessor tables")
+    hist = np.array(list(itertools.product(range(vmax + 1), repeat=steps + 1)), dtype=dtype)
     # g_j - d = sum_{l < j} (w_l(h) - w_l(h2)): prefix sums of each history.
-    prefix = np.concatenate([np.zeros((n, 1), np.int16), np.cumsum(hist, axis=1)], axis=1)
-    d = np.arange(cap + 1, dtype=np.int16)[None, :, None]
+    prefix = np.concatenate([np.zeros((n, 1), dtype), np.cumsum(hist, axis=1, dtype=dtype)], axis=1)
+    d = np.arange(cap + 1, dtype=dtype)[None, :, None]
     ok = np.ones((n, cap + 1, n), dtype=bool)
     for j in range(1, steps + 1):
         gap = d + (prefix[:, j][:, None, None] - prefix[:, j][None, None, :])

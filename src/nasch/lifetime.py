@@ -17,12 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._limits import check_memory
 from ._pacing import check_threads, numba_threads, paced
 from .engine import Config, make_rule, run_until_stop, seed_lanes
 from .estimates import Estimate
 from .lattice import initial_configuration
 from .params import ParameterError, Params, check_int
-from .simulate import _seed_sequence, check_update, make_params
+from .simulate import _seed_sequence, check_int32, check_update, make_params
 
 __all__ = ["LifetimeResult", "free_flow_lifetime", "lifetime_estimate"]
 
@@ -168,7 +169,8 @@ def free_flow_lifetime(
     steps : int
         Longest run per replica; a replica with no car at rest by then is censored.
     replicas : int
-        Independent replicas (the error bar comes from them), ``>= 1``.
+        Independent replicas (the error bar comes from them), ``>= 1``; their memory is
+        checked against the machine's first.
     init : str
         A named initial condition (``"free-flow"``: evenly spaced cars at velocity
         ``min(vmax, gap)``).
@@ -178,6 +180,12 @@ def free_flow_lifetime(
     LifetimeResult
         The lifetime counts the steps after which a car first has velocity 0 (velocities
         after the move, R1234); 0 when the start has one (``free-flow`` at density > 1/2).
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters, no car on the ring (``cars`` or ``density`` giving 0: a ring without
+        cars has no car to come to rest), or replicas beyond the machine's memory.
 
     References
     ----------
@@ -194,10 +202,18 @@ def free_flow_lifetime(
     if not isinstance(init, str) or init.strip(".0123456789") == "":
         raise ParameterError(f"init must be a named initial condition, got {init!r}")
     params, _, _ = make_params(vmax, p, length=length, density=density, cars=cars, init=init)
+    if params.cars == 0:
+        given = f"cars={cars}" if cars is not None else f"density={density} gives 0 cars"
+        raise ParameterError(
+            f"cars must be an integer in [1, {params.length}] for a lifetime (a ring without "
+            f"cars has no car to stop), got {given}"
+        )
     steps = check_int("steps", steps, low=1)
     replicas = check_int("replicas", replicas, low=1)
     update = check_update(update)
     threads = check_threads(threads)
+    check_int32(params, init)
+    _check_memory(params, replicas, threads)
     root = _seed_sequence(seed)
     # The same spawning as simulate: one child for the start, one for the kernel's lanes.
     children = [c.spawn(2) for c in root.spawn(replicas)]
@@ -234,4 +250,23 @@ def free_flow_lifetime(
         times=times,
         censored=censored,
         **est,
+    )
+
+
+def _check_memory(params: Params, replicas: int, threads: int | None) -> None:
+    """Estimate the memory of :func:`free_flow_lifetime` before anything is allocated.
+
+    Per replica: its seed sequences (~1 KB, as for :func:`nasch.simulate.simulate`), the
+    generator state (4 x 16 uint64), positions and velocities (int32, their int64 start
+    first) and the lifetime arrays and their estimate (a few int64 and floats); per thread
+    the kernel's scratch (as for ``simulate``).
+    """
+    import numba
+
+    n, length = float(params.cars), float(params.length)
+    per_replica = 1024.0 + 512.0 + 24.0 * n + 64.0
+    scratch = (threads or numba.get_num_threads()) * (16.0 * n + 8.0 * length)
+    check_memory(
+        f"replicas={replicas} of length={params.length} with {params.cars} cars",
+        replicas * per_replica + scratch + 16.0 * length,
     )

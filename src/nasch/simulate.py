@@ -50,6 +50,26 @@ HIST_MAX = 4096
 #: Largest vmax of the simulator (its velocity-resolved arrays have vmax + 1 entries).
 MAX_VMAX = 2**16
 
+#: The kernels hold positions and velocities as int32: lengths and start velocities stay
+#: below this, so that a step's sums (a position plus a velocity, ``v + 1``) cannot wrap.
+INT32_BOUND = 2**31 - 64
+
+
+def check_int32(params: Params, init: str) -> None:
+    """Refuse a ring whose cells or start velocities (``init``) the int32 kernels cannot hold.
+
+    Only ``"random-velocities"`` starts cars at up to ``vmax``; every other start holds
+    velocities below the length (a configuration string: digits), and after one step no
+    velocity exceeds a gap.
+    """
+    if params.length >= INT32_BOUND:
+        raise ParameterError(f"length must be < {INT32_BOUND}, got {params.length}")
+    if init == "random-velocities" and params.vmax >= INT32_BOUND:
+        raise ParameterError(
+            f"vmax must be < {INT32_BOUND} with init='random-velocities' (the start's "
+            f"velocities are int32), got {params.vmax}"
+        )
+
 
 def make_params(
     vmax: int,
@@ -201,7 +221,8 @@ def simulate(
     threads : int, optional
         Threads for the replicas; ``None``: numba's current setting.
     progress : bool
-        Show a progress bar (tqdm) on stderr. Either way the run goes in chunks of about
+        Show a progress bar (tqdm, of the ``all`` extra; without it an ``ImportError``
+        before the first step) on stderr. Either way the run goes in chunks of about
         0.5 s, so Ctrl-C stops it within a second or so; a run expected to last longer than
         10 s is announced first (a warning of the ``nasch.simulate`` logger).
     update : {"parallel", "random-sequential"}
@@ -249,8 +270,7 @@ def simulate(
         blocks = min(2 if replicas >= 2 else 10, steps)
     blocks = check_int("blocks", blocks, low=1, high=steps)
     threads = check_threads(threads)
-    if params.length >= 2**31 - 64:
-        raise ParameterError(f"length must be < {2**31 - 64}, got {params.length}")
+    check_int32(params, init)
     _check_memory(params, replicas, blocks, threads, chosen, correlation_range, cluster_size)
     root = _seed_sequence(seed)
 
@@ -359,7 +379,7 @@ def spacetime(
 
     Returns
     -------
-    ndarray of int8 (int32 for velocities above 127), shape (steps, length)
+    ndarray of int8 (int32 where a velocity above 127 can occur), shape (steps, length)
         ``out[t, x]``: the velocity of the car in cell ``x`` at time ``t`` (after the move,
         R1234), or -1 for an empty cell. Row 0 is the state after ``warmup`` steps.
 
@@ -374,6 +394,7 @@ def spacetime(
     steps = check_int("steps", steps, low=1)
     warmup = check_int("warmup", warmup, low=0)
     update = check_update(update)
+    check_int32(params, init)
     # The diagram (int32, then its int8 copy) is steps x length cells.
     check_memory(
         f"spacetime of steps={steps} x length={params.length}", 5.0 * steps * params.length
@@ -403,4 +424,8 @@ def spacetime(
         updates=params.cars,
         work=params.cars + params.length,
     )
-    return out.astype(np.int8 if params.length <= 128 or params.vmax < 128 else np.int32)
+    # int8 when no velocity can exceed 127: vmax < 128, or a ring of at most 128 cells (a
+    # velocity is at most a gap) whose start has no faster car (random-velocities draws up
+    # to vmax, and row 0 may be the start itself).
+    short = params.length <= 128 and int(cfg_vel.max(initial=0)) < 128
+    return out.astype(np.int8 if params.vmax < 128 or short else np.int32)

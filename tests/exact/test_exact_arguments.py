@@ -20,6 +20,7 @@ from nasch.exact import (
     ring_vmax1,
     stationary_weight,
 )
+from nasch.exact._space import pack, symbol_dtype
 from nasch.exact.goe_analysis import all_configurations
 
 RING = dict(length=6, cars=2)
@@ -71,13 +72,60 @@ CASES = [
     (lambda: pattern_counts([""], 1, max_length=3), r"^patterns must be a list of non-empty"),
     (lambda: all_configurations(0, 1), r"^length must be an integer in \[1, 12\]"),
     (lambda: all_configurations(3, 0), r"^vmax must be an integer >= 1"),
-]
+    # 1002^12 rows: refused on memory, before np.arange (which overflowed: OverflowError).
+    (lambda: all_configurations(12, 1000), r"^the 1002\^12 configurations .* memory"),
+    # The longest ring first: not after the shorter ones (1002^3 rows one by one).
+    (lambda: goe_counts(1000, max_length=12), r"^the 1002\^12 configurations .* memory"),
+    (lambda: pattern_counts([], 1000, max_length=12), r"^the 1002\^12 configurations"),
+    # A window is one character per cell: "10" was read as two cars (a silent wrong answer).
+    (lambda: forbidden_patterns(10, max_window=1, extra=0), r"^vmax must be .* \[1, 9\]"),
+    # A start at 2^62 cells/step: its symbols need more than 63 bits (they wrapped at 16).
+    (lambda: exact_stationary(2**62, 0.5, length=10, cars=3,
+                              initial=([0, 3, 6], [2**62, 0, 0])), r"symbols up to .* 63 bits"),
+]  # fmt: skip
 
 
 @pytest.mark.parametrize(("call", "message"), CASES)
 def test_bad_argument_is_a_parameter_error_naming_it(call, message):
     with pytest.raises(ParameterError, match=message):
         call()
+
+
+def test_symbols_never_wrap():
+    """A symbol outside its type is an error, not a wrapped value (the type is chosen per
+    ring by symbol_dtype; pack checks it anyway)."""
+    assert symbol_dtype(10, 3, 7).itemsize == 2 and symbol_dtype(20000, 1, 5).itemsize == 4
+    assert symbol_dtype(10, 3, 2**40).itemsize == 8
+    with pytest.raises(RuntimeError, match="does not fit"):
+        pack(np.array([70000]), np.array([0]), 0, symbol_dtype(10, 3, 7))
+    with pytest.raises(ParameterError, match="63 bits"):
+        symbol_dtype(10, 3, 2**62)
+
+
+def test_exact_memory_is_checked_before_the_enumeration(monkeypatch):
+    """An enumeration beyond the machine's memory (here set to 1 MiB) is refused in one line
+    naming its counts, before anything is enumerated."""
+    import nasch.exact.enumerate as enum
+
+    def never(*args, **kwargs):
+        raise AssertionError("the enumeration started before its memory was checked")
+
+    monkeypatch.setattr("nasch._limits.machine_memory", lambda: 2**20)
+    monkeypatch.setattr(enum, "enumerate_necklaces", never)
+    message = r"^the exact enumeration of vmax=2, length=14, cars=7 \(8737 states, 202627 "
+    with pytest.raises(ParameterError, match=message + r"transitions\) needs about .* memory"):
+        exact_stationary(2, 0.5, length=14, cars=7)
+
+
+def test_a_long_enumeration_says_so_first(monkeypatch, caplog):
+    import nasch.exact.enumerate as enum
+
+    monkeypatch.setattr(enum, "TRANSITIONS_PER_SECOND", 10.0)
+    with caplog.at_level("WARNING", logger="nasch.exact"):
+        r = exact_stationary(2, 0.5, length=10, cars=3)
+    (notice,) = [rec.getMessage() for rec in caplog.records]
+    assert notice.startswith("long run: about 144 states and 942 transitions for vmax=2")
+    assert r.states == 144 and "length and cars change them" in notice
 
 
 def test_good_edge_values_still_work():

@@ -276,3 +276,112 @@ def test_simulator_agrees_in_the_other_ordering_and_distributions():
         seen = np.asarray(est.stderr) > 0
         assert seen.sum() >= 3
         assert np.all(np.abs(est[seen].deviation(ref[:n][seen])) < k)
+
+
+# --- Any vmax: the chain is capped at L - N + 1 (docs/exact.md, "Any vmax") -----------------
+
+
+def test_flow_does_not_depend_on_vmax_beyond_the_gaps():
+    """On 3 cars in 10 cells no velocity exceeds 7: every vmax >= 7 has the same state.
+
+    vmax = 7 is below the cap (8) and runs the chain as it is; the others are capped. The
+    symbols used to wrap at 16 bits: 16384 raised, 65535 gave flow 0 (ordered so that the
+    test stops there, before vmax = 10^9 could allocate its 10^9-entry tables).
+    """
+    ref = exact_stationary(7, 0.5, length=10, cars=3)
+    ref2341 = exact_stationary(7, 0.5, length=10, cars=3, ordering="R2341")
+    for vmax in (8, 100, 16384, 65535, 10**9):
+        r = exact_stationary(vmax, 0.5, length=10, cars=3)
+        assert r.params.vmax == vmax and r.to_json()["vmax"] == vmax
+        assert abs(r.flow - ref.flow) < 1e-14, vmax
+        # vmax + 1 entries as the simulator's up to 2^16, zero beyond 8; then up to 8 only.
+        assert len(r.g) == (vmax + 1 if vmax <= 2**16 else 9)
+        np.testing.assert_allclose(r.g[:8], ref.g, rtol=0, atol=1e-14)
+        assert np.all(r.g[8:] == 0.0)
+        np.testing.assert_allclose(r.headway_distribution, ref.headway_distribution, atol=1e-14)
+        b = exact_stationary(vmax, 0.5, length=10, cars=3, ordering="R2341")
+        np.testing.assert_allclose(b.velocity_distribution[:8], ref2341.velocity_distribution,
+                                   rtol=0, atol=1e-14)  # fmt: skip
+        assert np.all(b.velocity_distribution[8:] == 0.0)
+    assert 0.2958 < ref.flow < 0.2959
+
+
+@pytest.mark.parametrize(("vmax", "p", "length", "cars"), [(10, 0.3, 5, 2), (6, 0.5, 5, 3)])
+def test_capped_chain_equals_the_literal_chain_of_the_full_vmax(vmax, p, length, cars):
+    """The literal chain on every configuration with velocities 0..vmax (no cap, no symmetry)."""
+    assert vmax > length - cars + 1
+    flow, g, c3, headway = _brute_force(vmax, p, length, cars)
+    r = exact_stationary(vmax, p, length=length, cars=cars)
+    assert abs(r.flow - flow) < 1e-10
+    np.testing.assert_allclose(r.g, g, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r.headway_distribution, headway, rtol=0, atol=1e-10)
+    for key, value in c3.items():
+        assert abs(r.cluster3_occupation[key] - value) < 1e-10, key
+
+
+def _uncapped(monkeypatch):
+    import nasch.exact.enumerate as enum
+
+    monkeypatch.setattr(enum, "chain_vmax", lambda vmax, length, cars, start=0: vmax)
+
+
+# A law that differs at every velocity, also above the cap (where it must not matter).
+LAW20 = [0.6, 0.15, 0.3, 0.1, 0.45, 0.2, 0.35, 0.25, 0.05, 0.4] + [0.5, 0.9] * 5 + [0.7]
+
+
+@pytest.mark.parametrize(
+    ("vmax", "p", "length", "cars", "options"),
+    [
+        (20, LAW20, 10, 3, {}),
+        (20, LAW20, 10, 3, {"ordering": "R2341"}),
+        (9, LAW20[:10], 7, 3, {"update": "random-sequential"}),
+        (9, 0.4, 7, 2, {"include_garden_of_eden": True}),
+        (12, 1.0, 9, 3, {"initial": "..1..1..1"}),
+    ],
+)
+def test_capped_chain_equals_the_uncapped_chain(monkeypatch, vmax, p, length, cars, options):
+    """The chain cut at L - N + 1 (law cut with it) gives the uncapped chain's numbers."""
+    capped = exact_stationary(vmax, p, length=length, cars=cars, **options)
+    _uncapped(monkeypatch)
+    full = exact_stationary(vmax, p, length=length, cars=cars, **options)
+    assert abs(capped.flow - full.flow) < 1e-13
+    for name in ("g", "velocity_distribution", "headway_distribution", "jam_sizes"):
+        np.testing.assert_allclose(getattr(capped, name), getattr(full, name), atol=1e-13)
+    np.testing.assert_allclose(capped.headway_by_velocity, full.headway_by_velocity,
+                               atol=1e-13, equal_nan=True)  # fmt: skip
+    assert capped.recurrent_states == full.recurrent_states
+
+
+def test_a_start_faster_than_the_cap_is_exact():
+    """At p = 1 a start decides the class; a car at 10^6 cells/step moves its gap minus one,
+    as one at vmax = 3 (above its gap of 2) does: the same orbit. (vmax = 10^6 is above
+    PADDED_VMAX: the arrays end at the cap, 7.)"""
+    start = (np.array([0, 3, 6]), np.array([10**6, 0, 0]))
+    fast = exact_stationary(10**6, 1.0, length=9, cars=3, initial=start)
+    slow = exact_stationary(3, 1.0, length=9, cars=3, initial=(start[0], np.array([3, 0, 0])))
+    assert fast.flow == slow.flow and fast.recurrent_states == slow.recurrent_states
+    assert len(fast.g) == 8 and np.all(fast.g[4:] == 0.0)
+    moving = exact_stationary(10**6, 1.0, length=9, cars=3, initial="..1..1..1")
+    assert abs(moving.flow - 1 / 3) < 1e-14
+    assert exact_stationary(10**6, 1.0, length=9, cars=3, initial="..0..0..0").flow == 0.0
+
+
+def test_monte_carlo_agrees_at_the_largest_simulated_vmax():
+    """vmax = 2^16 - 1 on 3 cars in 10 cells: the simulator (its own cap, min(vmax, L)) agrees
+    within K = 4 standard errors (8 replicas, seed 5)."""
+    from nasch.simulate import simulate
+
+    sim = simulate(65535, 0.5, length=10, cars=3, steps=20_000, warmup=500, replicas=8,
+                   seed=5, observables=["flow"])  # fmt: skip
+    exact = exact_stationary(65535, 0.5, length=10, cars=3)
+    assert abs(sim.flow.deviation(exact.flow)) < 4.0
+    assert sim.flow.stderr < 3e-3
+
+
+def test_symbols_widen_on_a_long_ring():
+    """One car on 20000 cells: symbols up to 19999 * 6 + 5 need 32 bits (16 wrapped: a
+    missing-state RuntimeError). The car runs at vmax or vmax - 1: flow (vmax - p) / L."""
+    r = exact_stationary(5, 0.5, length=20000, cars=1, return_distribution=True)
+    assert r.extra["rows"].dtype.itemsize == 4
+    assert r.flow == pytest.approx(4.5 / 20000, rel=1e-13)
+    assert r.states == 6 and r.headway_distribution[-1] == 1.0

@@ -92,3 +92,12 @@ def test_paper_patterns():
     # Fig. 5: "0.2" for vmax=2, and the car directly behind a moving car.
     found = forbidden_patterns(2, 0.5)
     assert "0.2" in found and "02" in found and "0..2" not in found
+
+
+def test_long_patterns_are_matched_without_packing_the_window():
+    """A window of 19 cells at vmax = 9 is a base-11 number above 2^63: packed into int64 it
+    wrapped and never matched ("999" counted as free of "9" * 19, read cyclically)."""
+    counts = pattern_counts(["9" * 19], 9, max_length=3)
+    assert counts[(3, 3)] == 10**3 - 1  # every full ring of 3 cars but "999"
+    assert counts[(2, 2)] == 10**2 - 1 and counts[(3, 2)] == 3 * 10**2
+    assert pattern_counts(["9" * 18], 9, max_length=3) == counts

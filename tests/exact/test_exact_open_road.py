@@ -132,3 +132,110 @@ def test_limit_at_the_deterministic_ends():
     assert open_vmax1_limit(1.0, 0.5, 0.5).current == 0.0
     assert open_vmax1_limit(0.3, 0.0, 0.5).current == 0.0
     assert open_vmax1_limit(0.3, 0.5, 0.0).bulk_density == 1.0
+
+
+# --- Sizes known before the search (docs/exact.md, section 4) ---------------------------------
+
+
+def _has_a_past(cells, vmax):
+    """The condition the bound counts, written out: every car moved at most the empty cells
+    behind it (the rearmost: the cells behind it; in cell 0: at rest or just entered)."""
+    behind = 0
+    for x, v in enumerate(cells):
+        if v < 0:
+            behind += 1
+            continue
+        if v not in (0, vmax) if x == 0 else v > behind:
+            return False
+        behind = 0
+    return True
+
+
+@pytest.mark.parametrize(
+    ("vmax", "p", "alpha", "beta", "length"),
+    [(2, 0.25, 0.6, 0.4, 6), (4, 0.5, 0.3, 0.7, 6), (1, (0.6, 0.25), 0.5, 0.5, 8),
+     (3, (0.5, 0.0, 1.0, 0.3), 0.5, 1.0, 7), (2, 0.0, 1.0, 0.5, 6), (2, 1.0, 0.0, 0.0, 5)],
+)  # fmt: skip
+def test_state_bound_counts_the_configurations_with_a_past(vmax, p, alpha, beta, length):
+    """The transfer matrix's count equals the configurations of the condition, its
+    transitions their outcomes; the search reaches a subset (all of them for vmax = 1)."""
+    import itertools
+
+    from nasch.exact.open_road import _cells_chain, _count_cell_states, _moves
+    from nasch.road import RoadParams
+
+    params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
+    configs = [c for c in itertools.product(range(-1, vmax + 1), repeat=length)
+               if _has_a_past(c, vmax)]  # fmt: skip
+    outcomes = sum(sum(1 for _ in _moves(c, params)) for c in configs)
+    assert _count_cell_states(params, 1e15) == (len(configs), outcomes)
+    reached = {tuple(c) for c in _cells_chain(params, 10**6)[1].tolist()}
+    assert reached <= set(configs)
+    if vmax == 1:
+        assert len(reached) == len(configs)
+
+
+@pytest.fixture
+def no_search(monkeypatch):
+    """The breadth-first search fails the test if it starts."""
+
+    def never(*args, **kwargs):
+        raise AssertionError("the search started before its size was checked")
+
+    monkeypatch.setattr("nasch.exact.open_road._cells_chain", never)
+
+
+def test_a_long_road_is_refused_before_the_search(no_search):
+    """L = 40 at vmax = 5: the refusal came after 2·10^5 states of search (5-13 s), or with
+    --max-states 10^8 not at all (1.3 GB after 90 s); now it is counted first."""
+    refusal = r"^state space too large: more than 10\^15 states for vmax=5, length=40 .* "
+    for limit in (300_000, 10**8):
+        with pytest.raises(ParameterError, match=rf"{refusal}max_states={limit}$"):
+            open_road_exact(5, 0.25, alpha=0.3, beta=0.7, length=40, max_states=limit)
+    with pytest.raises(ParameterError, match=r"up to 5503 states .* max_states=1000$"):
+        open_road_exact(3, 0.5, alpha=0.5, beta=0.5, length=9, max_states=1000)
+
+
+def test_road_memory_is_checked_before_the_search(monkeypatch, no_search):
+    monkeypatch.setattr("nasch._limits.machine_memory", lambda: 2**20)
+    refusal = r"^the open road of vmax=2, length=8 \(up to 1933 states\) needs about .* of "
+    with pytest.raises(ParameterError, match=refusal + "memory, more than the 1 MiB"):
+        open_road_exact(2, 0.25, alpha=0.5, beta=0.5, length=8)
+    # The vmax = 1 occupation chain (2^12 states) too.
+    with pytest.raises(ParameterError, match=r"^the open road of vmax=1, length=12 \(2\^12"):
+        open_road_exact(1, 0.25, alpha=0.5, beta=0.5, length=12)
+
+
+def test_a_long_search_says_so_first(monkeypatch, caplog):
+    import nasch.exact.open_road as road
+
+    search = road._cells_chain
+
+    def announced(*args):
+        assert [r.getMessage()[:24] for r in caplog.records] == ["long run: up to 1933 sta"]
+        return search(*args)
+
+    monkeypatch.setattr(road, "ROAD_TRANSITIONS_PER_SECOND", 100.0)
+    monkeypatch.setattr(road, "_cells_chain", announced)
+    with caplog.at_level("WARNING", logger="nasch.exact"):
+        r = open_road_exact(2, 0.25, alpha=0.5, beta=0.5, length=8)
+    assert r.states == 1745
+    assert "length and vmax change them" in caplog.records[0].getMessage()
+
+
+def test_a_deterministic_long_road_is_one_orbit_not_a_refusal():
+    """Every probability 0 or 1: the bound (above 10^15 configurations) is not the state
+    count, which the search finds (one orbit of the empty road)."""
+    r = open_road_exact(2, 0.0, alpha=1.0, beta=1.0, length=40)
+    assert r.current == 0.5 and r.states < 100
+
+
+def test_the_vmax1_count_gives_up_above_its_limit():
+    """The transfer matrix stops once above max_transitions, so any length is instant."""
+    from nasch.exact.open_road import _count_transitions
+    from nasch.road import RoadParams
+
+    params = RoadParams(vmax=1, p=0.5, length=2**31 - 65, alpha=0.5, beta=0.5)
+    assert _count_transitions(params, cap=1e6) == float("inf")
+    with pytest.raises(ParameterError, match="more than 20000000 transitions for length="):
+        open_road_exact(1, 0.5, alpha=0.5, beta=0.5, length=2**31 - 65)

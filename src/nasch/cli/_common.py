@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .._io import check_output_dir, check_output_file
-from .._limits import MAX_DENSITIES, check_count
+from .._limits import MAX_DENSITIES, check_count, check_memory
 from ..params import ParameterError, check_braking, check_density
 
 __all__ = [
@@ -84,9 +84,19 @@ def _default(obj: Any) -> Any:
 
 
 def print_json(data: Any) -> None:
-    """Print ``data`` as indented JSON (NumPy values converted)."""
-    json.dump(data, sys.stdout, indent=2, default=_default, allow_nan=False)
-    sys.stdout.write("\n")
+    """Print ``data`` as indented JSON (NumPy values converted).
+
+    Streamed as ``json.dump`` does, but in writes of a few thousand pieces: one write per
+    piece cost 12 s for the 5·10^5 entries of ``nasch exact --vmax 65535``.
+    """
+    encoder = json.JSONEncoder(indent=2, default=_default, allow_nan=False)
+    pieces: list[str] = []
+    for piece in encoder.iterencode(data):
+        pieces.append(piece)
+        if len(pieces) >= 4096:
+            sys.stdout.write("".join(pieces))
+            pieces.clear()
+    sys.stdout.write("".join(pieces) + "\n")
 
 
 def number(text: str) -> float:
@@ -95,6 +105,17 @@ def number(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def positive_seconds(text: str) -> float:
+    """argparse type for a finite number of seconds ``> 0`` (a timeout)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = None
+    if value is None or not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
+    return value
 
 
 def _integer(text: str, low: int, what: str) -> int:
@@ -191,6 +212,9 @@ def braking_law(args: argparse.Namespace, vmax: int, p: Any = None) -> Any:
     if args.p0 is None and not args.cruise_control:
         return p
     base = check_braking(p)
+    # The law, its validated tuple and its JSON list: a few pointers and a float per entry.
+    given = "--p0" if args.p0 is not None else "--cruise-control"
+    check_memory(f"{given} with vmax={vmax} (a law of vmax + 1 entries)", 80.0 * (vmax + 1))
     law = [base] * (vmax + 1)
     if args.p0 is not None:
         law[0] = check_density(args.p0, name="p0")

@@ -25,15 +25,16 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
-from ._space import SYMBOL, canonical, decode, row_keys
+from ._space import canonical, decode, pack, row_keys
 
 __all__ = ["closed_classes", "successors", "successors_random_sequential", "transition_matrix"]
 
 
 def _brake_probability(v: np.ndarray, vmax: int, p: float | tuple[float, ...]) -> np.ndarray:
     """The braking probability of each car, by its velocity ``v`` before R1."""
-    law = np.asarray(p if isinstance(p, tuple) else (p,) * (vmax + 1), dtype=np.float64)
-    return law[v]
+    if not isinstance(p, tuple):
+        return np.full(v.shape, float(p))  # no table of vmax + 1 entries: vmax may be huge
+    return np.asarray(p, dtype=np.float64)[v]
 
 
 def successors(
@@ -54,10 +55,11 @@ def successors(
     source : ndarray of int64, shape (k,)
         Row index of the state each successor comes from.
     target : ndarray, shape (k, N)
-        Canonical symbol rows of the successors.
+        Canonical symbol rows of the successors, of the type of ``rows``.
     prob : ndarray of float64, shape (k,)
         Probability of the decision pattern (patterns of zero probability are left out).
     """
+    rows = np.asarray(rows)
     d, v = decode(rows, vmax)
     n_cars = d.shape[1]
     u = np.minimum(np.minimum(v + 1, vmax), d)
@@ -87,7 +89,7 @@ def successors(
         brake |= certain[sel][:, None, :]
         w = u[sel][:, None, :] - brake
         new_d = d[sel][:, None, :] + np.roll(w, -1, axis=2) - w
-        sym = (new_d * (vmax + 1) + w).reshape(-1, n_cars).astype(SYMBOL)
+        sym = pack(new_d, w, vmax, rows.dtype).reshape(-1, n_cars)
         sources.append(np.repeat(sel, len(patterns)))
         targets.append(canonical(sym))
         probs.append(weight)
@@ -107,6 +109,7 @@ def successors_random_sequential(
     (int64, shape (k,)): the cells the chosen car moves. Per state and car two outcomes
     (no brake, brake; one for p in {0, 1}), a car with ``u_i = 0`` giving the same twice.
     """
+    rows = np.asarray(rows)
     d, v = decode(rows, vmax)
     n_states, n_cars = d.shape
     u = np.minimum(np.minimum(v + 1, vmax), d)
@@ -128,7 +131,7 @@ def successors_random_sequential(
             new_d[:, cars[i - 1]] += w  # the gap behind car i (itself for one car)
             new_v[:, i] = w
             sources.append(keep)
-            targets.append(canonical((new_d * (vmax + 1) + new_v).astype(SYMBOL)))
+            targets.append(canonical(pack(new_d, new_v, vmax, rows.dtype)))
             probs.append(weight[keep] / n_cars)
             moved.append(w)
     return (

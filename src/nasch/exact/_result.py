@@ -37,7 +37,9 @@ class ExactResult(StationaryResult):
     mean_velocity : float
         Mean distance moved per car and step, ``flow / density``.
     g : ndarray, shape (vmax + 1,)
-        ``g[alpha]``: probability that a car moves ``alpha`` cells in a step.
+        ``g[alpha]``: probability that a car moves ``alpha`` cells in a step. Above
+        ``vmax = 2**16`` (:data:`nasch.exact.enumerate.PADDED_VMAX`) the velocity-resolved
+        arrays end at ``L - N + 1``, the largest velocity that can occur.
     velocity_distribution : ndarray, shape (vmax + 1,)
         Probability of velocity ``v`` at the observation time of ``ordering`` (sums to 1).
     headway_distribution : ndarray, shape (L - N + 1,)
@@ -119,30 +121,45 @@ def occupations(d: np.ndarray) -> np.ndarray:
 
 
 def observables(
-    rows: np.ndarray, weight: np.ndarray, params: Params, ordering: str
+    rows: np.ndarray,
+    weight: np.ndarray,
+    params: Params,
+    ordering: str,
+    *,
+    top: int | None = None,
 ) -> dict[str, Any]:
     """Stationary averages of the quantities of :class:`ExactResult` over weighted states.
 
     Parameters
     ----------
     rows : ndarray, shape (n, N)
-        Symbol rows of the states (ordering R1234).
+        Symbol rows of the states (ordering R1234), of radix ``params.vmax + 1``.
     weight : ndarray, shape (n,)
         Probability of every state (of its whole translation orbit); sums to 1.
+    params : Params
+        The parameters of the chain that produced ``rows``.
+    top : int, optional
+        Largest velocity of the velocity-resolved arrays (default ``params.vmax``); a larger
+        one pads them (with 0, and NaN in ``headway_by_velocity``), a smaller one must still
+        hold every velocity of the states.
     """
     vmax, length, n_cars = params.vmax, params.length, params.cars
+    top = vmax if top is None else top
     d, v = decode(rows, vmax)
     gaps_max = length - n_cars
-    g = np.array([weight @ (v == a).mean(axis=1) for a in range(vmax + 1)])
     seen = np.minimum(v + 1, vmax) if ordering == "R2341" else v
-    vel = np.array([weight @ (seen == a).mean(axis=1) for a in range(vmax + 1)])
-    headway = np.array([weight @ (d == k).mean(axis=1) for k in range(gaps_max + 1)])
-    joint = np.array(
-        [
-            [weight @ ((seen == a) & (d == k)).mean(axis=1) for k in range(gaps_max + 1)]
-            for a in range(vmax + 1)
-        ]
-    )
+    # Histograms over the cars of all states at once (a state's cars weigh weight / N each):
+    # the loops over velocities and gaps would be Python loops of L - N + 1 iterations.
+    per_car = np.repeat(weight / n_cars, n_cars)
+    g = np.bincount(v.ravel(), weights=per_car, minlength=top + 1)
+    vel = np.bincount(seen.ravel(), weights=per_car, minlength=top + 1)
+    if g.size != top + 1 or vel.size != top + 1:
+        raise RuntimeError(f"a velocity of the states is above top={top}")
+    headway = np.bincount(d.ravel(), weights=per_car, minlength=gaps_max + 1)
+    # (velocity, gap) as one index: below (top + 1) (L - N + 1), the length of the array.
+    joint = np.bincount(
+        (seen * (gaps_max + 1) + d).ravel(), weights=per_car, minlength=(top + 1) * (gaps_max + 1)
+    ).reshape(top + 1, gaps_max + 1)
     with np.errstate(invalid="ignore", divide="ignore"):
         by_velocity = np.where(vel[:, None] > 0, joint / vel[:, None], np.nan)
     occ = occupations(d)
@@ -152,7 +169,7 @@ def observables(
     }
     return {
         "flow": float(weight @ v.sum(axis=1)) / length,
-        "mean_velocity": float(g @ np.arange(vmax + 1)),
+        "mean_velocity": float(g @ np.arange(top + 1)),
         "g": g,
         "velocity_distribution": vel,
         "headway_distribution": headway,

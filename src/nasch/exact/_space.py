@@ -7,9 +7,12 @@ translation invariant, so the position is dropped and a state is the class of th
 under cyclic relabelling of the cars (a necklace). Its representative is the
 lexicographically smallest rotation of the symbol sequence ``s_i = d_i (vmax + 1) + v_i``.
 
-Symbols are stored as big-endian ``uint16`` so that the bytes of a row, viewed as one
+Symbols are stored as big-endian unsigned integers so that the bytes of a row, viewed as one
 ``numpy.void`` item, compare like the row itself: sorting and binary search then work on
-whole rows without any integer packing that could overflow on long rings.
+whole rows without packing a row into one integer. The type is the narrowest of ``>u2``,
+``>u4``, ``>u8`` that holds the ring's largest symbol, ``(L - N) (vmax + 1) + vmax``
+(:func:`symbol_dtype`), and :func:`pack` checks every symbol against it: a symbol never
+wraps.
 """
 
 from __future__ import annotations
@@ -27,10 +30,47 @@ __all__ = [
     "count_sequences_slow",
     "decode",
     "enumerate_necklaces",
+    "pack",
     "row_keys",
+    "symbol_dtype",
 ]
 
-SYMBOL = np.dtype(">u2")
+#: Symbol types, narrowest first; big-endian, so that a row's bytes compare like the row.
+SYMBOL_TYPES = (np.dtype(">u2"), np.dtype(">u4"), np.dtype(">u8"))
+
+
+def symbol_dtype(length: int, cars: int, vmax: int) -> np.dtype:
+    """The narrowest of :data:`SYMBOL_TYPES` that holds every symbol of the ring.
+
+    A gap is at most ``L - N`` and a velocity at most ``vmax``, so the largest symbol is
+    ``(L - N) (vmax + 1) + vmax``. Symbols are computed in int64 first, so one that needs
+    64 bits is refused rather than wrapped (``vmax`` is capped by the caller, see
+    :func:`nasch.exact.enumerate.exact_stationary`; only a start velocity near ``2**63``
+    gets here).
+    """
+    top = (length - cars) * (vmax + 1) + vmax
+    for dtype in SYMBOL_TYPES:
+        if top <= min(np.iinfo(dtype).max, np.iinfo(np.int64).max):
+            return dtype
+    raise ParameterError(
+        f"the states of vmax={vmax}, length={length}, cars={cars} need symbols up to {top}, "
+        f"more than the {np.iinfo(np.int64).max} of 63 bits"
+    )
+
+
+def pack(d: np.ndarray, v: np.ndarray, vmax: int, dtype: np.dtype) -> np.ndarray:
+    """Symbols ``d (vmax + 1) + v`` as ``dtype``; raise instead of wrapping out of its range.
+
+    ``d`` and ``v`` are int64 with ``0 <= v <= vmax``; ``dtype`` comes from
+    :func:`symbol_dtype` for the same ring, so a failure here is a programming error.
+    """
+    sym = np.asarray(d, dtype=np.int64) * (vmax + 1) + np.asarray(v, dtype=np.int64)
+    dtype = np.dtype(dtype).newbyteorder(">")
+    if sym.size and (sym.min() < 0 or sym.max() > np.iinfo(dtype).max):
+        raise RuntimeError(
+            f"a state symbol in [{sym.min()}, {sym.max()}] does not fit {dtype} (vmax={vmax})"
+        )
+    return sym.astype(dtype)
 
 
 def count_sequences(
@@ -95,8 +135,8 @@ def count_sequences_slow(
 
 
 def canonical(rows: np.ndarray) -> np.ndarray:
-    """Lexicographically smallest rotation of every row, shape ``(n, N)`` kept."""
-    rows = np.asarray(rows, dtype=SYMBOL)
+    """Lexicographically smallest rotation of every row, shape and symbol type kept."""
+    rows = np.asarray(rows)
     best = rows.copy()
     n_cars = best.shape[1]
     if best.shape[0] == 0:
@@ -112,8 +152,15 @@ def canonical(rows: np.ndarray) -> np.ndarray:
 
 
 def row_keys(rows: np.ndarray) -> np.ndarray:
-    """One ``void`` item per row, ordered like the rows (lexicographically)."""
-    rows = np.ascontiguousarray(rows, dtype=SYMBOL)
+    """One ``void`` item per row, ordered like the rows (lexicographically).
+
+    ``rows`` holds symbols of an unsigned type (NumPy's concatenation may have turned a
+    big-endian one native); their big-endian bytes compare like the values.
+    """
+    rows = np.asarray(rows)
+    if rows.dtype.kind != "u":
+        raise TypeError(f"rows must hold unsigned symbols, got {rows.dtype}")
+    rows = np.ascontiguousarray(rows, dtype=rows.dtype.newbyteorder(">"))
     return rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
 
 
@@ -144,10 +191,11 @@ def enumerate_necklaces(
     ``image=True`` keeps only states with a predecessor for ``0 < p < 1``: these contain
     every recurrent state at every ``p`` and are closed under the update. Sequences are
     generated about ``chunk`` at a time, so memory follows the number of necklaces, not the
-    ``N`` times larger number of sequences.
+    ``N`` times larger number of sequences. The symbol type is :func:`symbol_dtype`'s.
     """
     if cars == 0:
         raise ParameterError("cars must be >= 1 for the exact enumeration, got 0")
+    dtype = symbol_dtype(length, cars, vmax)
     d_all = _compositions(length - cars, cars)
     # Velocity of car i ranges over 0..cap[i]; car i's constraint comes from the gap behind it.
     cap = np.minimum(np.roll(d_all, 1, axis=1), vmax) if image else np.full_like(d_all, vmax)
@@ -168,7 +216,7 @@ def enumerate_necklaces(
         for i in range(cars):
             v[:, i] = local % rad[:, i]
             local //= rad[:, i]
-        rows = (d[which] * (vmax + 1) + v).astype(SYMBOL)
+        rows = pack(d[which], v, vmax, dtype)
         # Every sequence is generated once; exactly one rotation of a necklace is its minimum.
         kept.append(rows[np.all(canonical(rows) == rows, axis=1)])
     rows = np.concatenate(kept)

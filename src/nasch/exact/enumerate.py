@@ -28,10 +28,23 @@ of its last elementary update. The flow is per time step of ``N`` elementary upd
 ``N`` times the mean distance of one elementary update, over ``L``. (Since
 ``sum_i v_i`` is stationary, this equals ``E[sum_i v_i] / L``, the flow the stored
 velocities give; the tests check it.)
+
+Any vmax
+--------
+After R2 a car's velocity is at most its gap, so once every car has moved no velocity
+exceeds ``L - N``, and ``min(v + 1, vmax, d) = min(v + 1, d)`` for every ``vmax >= L - N``:
+the chain of such a vmax is that of ``vmax = L - N + 1`` (one more, for the velocities
+after acceleration that ordering R2341 observes), with the braking law cut to
+``p_0..p_(L-N+1)`` (it is read at velocities the states hold). A start may hold faster
+cars (until they move, under random-sequential update), so the cap rises to its fastest
+car. The result keeps the vmax asked for; its velocity-resolved arrays have ``vmax + 1``
+entries, as the simulator's, up to :data:`PADDED_VMAX`, and above that end at the cap
+(``L - N + 1``): the entries beyond it are zero.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -43,15 +56,25 @@ import scipy.sparse.linalg as spla
 from scipy.sparse import csgraph
 
 from .._docstrings import fill_doc
+from .._limits import check_memory
+from .._pacing import LONG_RUN_SECONDS, _duration
 from ..lattice import check_configuration, gaps, parse_configuration
 from ..params import ParameterError, Params, check_bool, check_int, check_ordering
 from ._chain import closed_classes, successors_random_sequential, transition_matrix
 from ._result import ExactResult, observables
-from ._space import SYMBOL, canonical, count_sequences, enumerate_necklaces, row_keys
+from ._space import (
+    canonical,
+    count_sequences,
+    enumerate_necklaces,
+    pack,
+    row_keys,
+    symbol_dtype,
+)
 
 __all__ = [
     "DEFAULT_MAX_STATES",
     "DEFAULT_MAX_TRANSITIONS",
+    "PADDED_VMAX",
     "UPDATES",
     "estimate_states",
     "exact_stationary",
@@ -68,12 +91,41 @@ LU_LIMIT = 1500
 POWER_ITERATIONS = 5000
 #: Largest number of (state, decision pattern) pairs one update may enumerate.
 DEFAULT_MAX_TRANSITIONS = 20_000_000
+#: Largest vmax whose result has ``vmax + 1`` velocity entries (padded with zeros above the
+#: cap of the module docstring): the simulator's largest vmax, so the two compare field by
+#: field. Above it the arrays end at the cap (a vmax of 10^9 needs no 10^9 zeros).
+PADDED_VMAX = 2**16
+#: Transitions enumerated and solved per second (measured on the loaded 2-core machine,
+#: 2-4·10^5; the lower end): a run estimated to last longer than LONG_RUN_SECONDS says so.
+TRANSITIONS_PER_SECOND = 2e5
+
+_log = logging.getLogger("nasch.exact")
+
+
+def chain_vmax(vmax: int, length: int, cars: int, start: int = 0) -> int:
+    """The vmax of the chain that is exact for ``vmax`` (module docstring, "Any vmax").
+
+    ``min(vmax, max(L - N + 1, start))``, ``start`` the fastest car of a start configuration.
+    """
+    return min(vmax, max(length - cars + 1, start))
+
+
+def _chain_params(params: Params, start: int = 0) -> Params:
+    """``params`` with vmax capped by :func:`chain_vmax` and the braking law cut to it."""
+    vmax = chain_vmax(params.vmax, params.length, params.cars, start)
+    if vmax == params.vmax:
+        return params
+    p = params.braking[: vmax + 1] if params.velocity_dependent else params.p
+    return Params(vmax=vmax, p=p, length=params.length, cars=params.cars)
 
 
 def estimate_states(
     vmax: int, p: float, *, length: int, cars: int, include_garden_of_eden: bool = False
 ) -> tuple[int, int]:
     """Number of states and of transitions to enumerate, computed without allocating.
+
+    The counts are those of the chain :func:`exact_stationary` enumerates: vmax capped at
+    ``L - N + 1`` (module docstring, "Any vmax").
 
     Returns
     -------
@@ -83,7 +135,7 @@ def estimate_states(
     transitions : int
         (state, random-decision pattern) pairs of one update, estimated the same way.
     """
-    params = Params(vmax=vmax, p=p, length=length, cars=cars)
+    params = _chain_params(Params(vmax=vmax, p=p, length=length, cars=cars))
     n_cars = max(params.cars, 1)
     image = not check_bool("include_garden_of_eden", include_garden_of_eden)
     seq = count_sequences(params.length, params.cars, params.vmax, image=image)
@@ -131,7 +183,9 @@ def exact_stationary(
         Limits checked on the estimated counts before anything is allocated.
     return_distribution : bool, default False
         Put the states (symbol rows) and their stationary probabilities into ``extra``
-        (keys ``"rows"``, ``"pi"``; the probability of a necklace is that of its orbit).
+        (keys ``"rows"``, ``"pi"``; the probability of a necklace is that of its orbit), with
+        ``"matrix"`` and ``"rows_vmax"``, the vmax of the chain (capped: module docstring)
+        whose radix ``rows_vmax + 1`` the symbols have.
     update : {"parallel", "random-sequential"}
         The chain of one parallel update, or of one elementary random-sequential update
         (module docstring; ordering R1234 only, all states enumerated, the flow per time
@@ -144,8 +198,8 @@ def exact_stationary(
     Raises
     ------
     ParameterError
-        Bad parameters, a state space above the limits (the message gives the estimate and
-        the limit), or several recurrent classes and no ``initial``.
+        Bad parameters, a state space above the limits or the machine's memory (the message
+        gives the estimate and the limit), or several recurrent classes and no ``initial``.
 
     References
     ----------
@@ -174,15 +228,21 @@ def exact_stationary(
     return_distribution = check_bool("return_distribution", return_distribution)
     max_states = check_int("max_states", max_states, low=1)
     max_transitions = check_int("max_transitions", max_transitions, low=1)
+    fastest = 0
     if initial is not None:
-        _initial_arrays(params, initial)  # a bad start is reported before any work
+        _, start_vel = _initial_arrays(params, initial)  # a bad start is reported before any work
+        fastest = int(start_vel.max(initial=0))
+    # The chain actually enumerated: vmax capped where it no longer matters (module docstring).
+    chain = _chain_params(params, fastest)
+    dtype = symbol_dtype(chain.length, chain.cars, chain.vmax)
     # The state count first: it is cheap, and the pattern count is slow on huge rings.
     # Cheaper still, a lower bound: every composition of the gaps gives at least one state.
     # The predecessor condition holds for the parallel update only (module docstring).
     image = not include_garden_of_eden and not sequential
     per_car = max(params.cars, 1)
     m = params.length - params.cars
-    lower = comb(m + params.cars - 1, params.cars - 1) // per_car
+    compositions = comb(m + params.cars - 1, params.cars - 1)
+    lower = compositions // per_car
     if lower > max_states:
         shown = str(lower) if lower < 10**30 else f"10^{int(math.log10(lower))}"
         raise ParameterError(
@@ -190,7 +250,7 @@ def exact_stationary(
             f"vmax={params.vmax}, length={params.length}, cars={params.cars}; "
             f"the limit is max_states={max_states}"
         )
-    n_states = -(-count_sequences(params.length, params.cars, params.vmax, image=image) // per_car)
+    n_states = -(-count_sequences(params.length, params.cars, chain.vmax, image=image) // per_car)
     if n_states > max_states:
         raise ParameterError(
             f"state space too large: about {n_states} states up to translation for "
@@ -199,40 +259,54 @@ def exact_stationary(
         )
     if sequential:
         n_trans = n_states * 2 * params.cars  # two outcomes per state and chosen car
+    elif chain.p in (0.0, 1.0):
+        n_trans = n_states
     else:
-        _, n_trans = estimate_states(
-            params.vmax,
-            params.p,
-            length=params.length,
-            cars=params.cars,
-            include_garden_of_eden=include_garden_of_eden,
+        weighted = count_sequences(
+            params.length, params.cars, chain.vmax, image=image, weight2=True
         )
+        n_trans = -(-weighted // per_car)
     if n_trans > max_transitions:
         raise ParameterError(
             f"state space too large: about {n_trans} transitions for vmax={params.vmax}, "
             f"length={params.length}, cars={params.cars}; "
             f"the limit is max_transitions={max_transitions}"
         )
-    rows = enumerate_necklaces(params.length, params.cars, params.vmax, image=image)
-    matrix = transition_matrix(rows, params.vmax, params.p, update=update)
+    # Velocity entries of the result: vmax + 1 as the simulator's, or up to the cap.
+    top = params.vmax if params.vmax <= PADDED_VMAX else min(params.vmax, m + 1)
+    check_memory(
+        f"the exact enumeration of vmax={params.vmax}, length={params.length}, "
+        f"cars={params.cars} ({n_states} states, {n_trans} transitions)",
+        _memory_estimate(n_states, n_trans, compositions, params, dtype.itemsize, top),
+    )
+    seconds = n_trans / TRANSITIONS_PER_SECOND
+    if seconds > LONG_RUN_SECONDS:
+        _log.warning(
+            "long run: about %d states and %d transitions for vmax=%d, length=%d, cars=%d, "
+            "about %s at %.3g transitions/s; length and cars change them",
+            n_states, n_trans, params.vmax, params.length, params.cars, _duration(seconds),
+            TRANSITIONS_PER_SECOND,
+        )  # fmt: skip
+    rows = enumerate_necklaces(chain.length, chain.cars, chain.vmax, image=image)
+    matrix = transition_matrix(rows, chain.vmax, chain.p, update=update)
     labels, closed = closed_classes(matrix)
-    taken = _choose_class(rows, matrix, labels, closed, params, initial)
+    taken = _choose_class(rows, matrix, labels, closed, params, chain, initial)
     members = np.flatnonzero(labels == taken)
     pi_class, residual = _stationary(matrix[members][:, members])
     pi = np.zeros(len(rows))
     pi[members] = pi_class
     residual = max(residual, float(np.max(np.abs(matrix.T @ pi - pi))))
-    obs = observables(rows[members], pi_class, params, ordering)
+    obs = observables(rows[members], pi_class, chain, ordering, top=top)
     extra: dict = {"closed_classes": len(closed)}
     if sequential:
         # Flow per time step of N elementary updates, from the moves themselves.
-        src, _, prob, moved = successors_random_sequential(rows[members], params.vmax, params.p)
+        src, _, prob, moved = successors_random_sequential(rows[members], chain.vmax, chain.p)
         per_update = float(np.sum(pi_class[src] * prob * moved))
         obs["flow"] = params.cars * per_update / params.length
         obs["mean_velocity"] = per_update
         extra["update"] = update
     if return_distribution:
-        extra.update(rows=rows, pi=pi, matrix=matrix)
+        extra.update(rows=rows, pi=pi, matrix=matrix, rows_vmax=chain.vmax)
     return ExactResult(
         params=params,
         ordering=ordering,
@@ -243,6 +317,33 @@ def exact_stationary(
         seconds=time.perf_counter() - start,
         extra=extra,
         **obs,
+    )
+
+
+def _memory_estimate(
+    n_states: int, n_trans: int, compositions: int, params: Params, itemsize: int, top: int
+) -> float:
+    """Peak bytes of :func:`exact_stationary`, from the counts (floats: no overflow).
+
+    Per transition: the source, target and probability lists, their concatenation, the
+    sparse matrix and the class's submatrix and transpose (80 bytes; 61 measured at 4·10^7
+    transitions, vmax = 1, L = 20, N = 10: 2.8 GB in all, estimated 4.0 GB). Per state: its
+    symbol row a few times (sorting, keys, orbits), the int64 gaps and velocities of the
+    observables and their temporaries, and the occupation arrays of the cluster
+    probabilities (a few bytes per cell). The compositions of the gaps (int64 rows, four
+    arrays) and the velocity-by-headway arrays; the chunks of sequences (10^6) and of
+    successors (5·10^5) are bounded by their sizes.
+    """
+    n_cars, length = float(params.cars), float(params.length)
+    per_state = n_cars * (4.0 * itemsize + 64.0) + 8.0 * length
+    sequences = min(1e6, n_cars * n_states)
+    chunks = sequences * 8.0 * (3 * n_cars + 2) + min(5e5, n_trans) * 80.0 * n_cars
+    return (
+        80.0 * n_trans
+        + per_state * n_states
+        + 32.0 * n_cars * compositions
+        + 64.0 * (top + 1.0) * (length - n_cars + 1.0)
+        + chunks
     )
 
 
@@ -257,8 +358,12 @@ def _orbit_sizes(rows: np.ndarray, length: int) -> np.ndarray:
     return length * period // n_cars
 
 
-def _choose_class(rows, matrix, labels, closed, params: Params, initial) -> int:
-    """The label of the recurrent class to take (see the module docstring)."""
+def _choose_class(rows, matrix, labels, closed, params: Params, chain: Params, initial) -> int:
+    """The label of the recurrent class to take (see the module docstring).
+
+    ``params`` are the parameters asked for (the start is checked against them), ``chain``
+    those of the enumerated chain (:func:`_chain_params`), whose symbols ``rows`` hold.
+    """
     if initial is None:
         if len(closed) == 1:
             return int(closed[0])
@@ -267,14 +372,15 @@ def _choose_class(rows, matrix, labels, closed, params: Params, initial) -> int:
             f"({len(closed)} recurrent classes); give an initial configuration "
             "(initial=..., --initial)"
         )
-    start = _initial_state(rows, params, initial)
+    pos, vel = _initial_arrays(params, initial)
+    sym = _symbols(pos, vel, chain, rows.dtype)
+    start = _initial_state(rows, sym)
     if start is None:
-        # A Garden-of-Eden start lies outside the enumerated space: take one update first.
+        # A Garden-of-Eden start lies outside the enumerated space (only the parallel
+        # update enumerates a part of the states): take one update first.
         from ._chain import successors
 
-        pos, vel = _initial_arrays(params, initial)
-        sym = _symbols(pos, vel, params)
-        _, targets, prob = successors(sym[None, :], params.vmax, params.p)
+        _, targets, prob = successors(sym[None, :], chain.vmax, chain.p)
         keys = row_keys(rows)
         starts = np.searchsorted(keys, row_keys(targets[prob > 0]))
     else:
@@ -312,14 +418,14 @@ def _initial_arrays(params: Params, initial) -> tuple[np.ndarray, np.ndarray]:
     return pos, vel
 
 
-def _symbols(pos: np.ndarray, vel: np.ndarray, params: Params) -> np.ndarray:
-    return (gaps(pos, params.length) * (params.vmax + 1) + vel).astype(SYMBOL)
+def _symbols(pos: np.ndarray, vel: np.ndarray, chain: Params, dtype: np.dtype) -> np.ndarray:
+    """The symbol row of a configuration, in the chain's radix (``vel <= chain.vmax``)."""
+    return pack(gaps(pos, chain.length), vel, chain.vmax, dtype)
 
 
-def _initial_state(rows, params: Params, initial) -> int | None:
-    """Index of the start's necklace among ``rows``, or None if it is not enumerated."""
-    pos, vel = _initial_arrays(params, initial)
-    key = row_keys(canonical(_symbols(pos, vel, params)[None, :]))
+def _initial_state(rows: np.ndarray, sym: np.ndarray) -> int | None:
+    """Index of the necklace of the symbol row ``sym`` among ``rows``, or None if absent."""
+    key = row_keys(canonical(sym[None, :]))
     keys = row_keys(rows)
     i = int(min(np.searchsorted(keys, key[0]), len(rows) - 1))
     return i if keys[i] == key[0] else None

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._limits import check_memory
 from ..goe import MAX_STEPS, _predecessor_exists, has_predecessor
 from ..params import ParameterError, check_int, check_p, check_vmax
 
@@ -52,6 +53,7 @@ def all_configurations(length: int, vmax: int) -> np.ndarray:
     vmax : int
     """
     length, vmax = check_int("length", length, low=1, high=MAX_LENGTH), check_vmax(vmax)
+    _check_configurations(length, vmax)
     base = vmax + 2
     codes = np.arange(base**length, dtype=np.int64)
     cells = np.empty((codes.size, length), dtype=np.int64)
@@ -59,6 +61,17 @@ def all_configurations(length: int, vmax: int) -> np.ndarray:
         cells[:, j] = codes % base
         codes //= base
     return cells
+
+
+def _check_configurations(length: int, vmax: int) -> None:
+    """The memory of :func:`all_configurations` and its callers' arrays over the rows (the
+    codes, the int64 cells, masks and temporaries), checked before anything is allocated;
+    the loops over ring lengths check their longest ring first."""
+    base = vmax + 2
+    check_memory(
+        f"the {base}^{length} configurations of length={length}, vmax={vmax}",
+        float(base) ** length * (24.0 * length + 16.0),
+    )
 
 
 def _has_predecessor_rows(cells: np.ndarray, vmax: int, p: float) -> np.ndarray:
@@ -87,6 +100,7 @@ def goe_counts(vmax: int, p: float = 0.5, *, max_length: int) -> list[GoECount]:
     """
     vmax, p = check_vmax(vmax), check_p(p)
     max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)
+    _check_configurations(max_length, vmax)
     out = []
     for length in range(1, max_length + 1):
         cells = all_configurations(length, vmax)
@@ -157,6 +171,11 @@ def forbidden_patterns(
         Sorted by length, then in the order ``.``, ``0``, ``1``, ...
     """
     vmax, p = check_vmax(vmax), check_p(p)
+    if vmax > 9:
+        # A window is a string of one character per cell: velocities are single digits.
+        raise ParameterError(
+            f"vmax must be an integer in [1, 9] for windows written as strings, got {vmax}"
+        )
     steps = check_int("steps", steps, low=1, high=MAX_STEPS)
     max_window = vmax + 2 if max_window is None else check_int("max_window", max_window, low=1)
     extra = vmax + 2 if extra is None else check_int("extra", extra, low=0, high=8)
@@ -209,19 +228,18 @@ def pattern_counts(
     vmax = check_vmax(vmax)
     max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)
     patterns = _check_patterns(patterns, vmax)
-    base = vmax + 2
+    _check_configurations(max_length, vmax)
     out = {}
     for length in range(1, max_length + 1):
         cells = all_configurations(length, vmax)
         bad = np.zeros(len(cells), dtype=bool)
         for pat in patterns:
-            code = 0
-            for ch in pat:
-                code = code * base + (0 if ch == "." else int(ch) + 1)
-            win = np.zeros((len(cells), length), dtype=np.int64)
-            for k in range(len(pat)):
-                win = win * base + np.roll(cells, -k, axis=1)
-            bad |= np.any(win == code, axis=1)
+            # Cell by cell, not as one base-(vmax + 2) number of the window: that number
+            # would wrap int64 for a long pattern (11^19 > 2^63 at vmax = 9).
+            found = np.ones(cells.shape, dtype=bool)
+            for k, ch in enumerate(pat):
+                found &= np.roll(cells, -k, axis=1) == (0 if ch == "." else int(ch) + 1)
+            bad |= np.any(found, axis=1)
         cars = (cells > 0).sum(axis=1)
         for n in range(length + 1):
             out[(length, n)] = int(((cars == n) & ~bad).sum())

@@ -22,6 +22,13 @@ move, as the simulator samples them.
   the velocity is part of the state even at ``vmax = 1`` (whether the car moved in the last
   step): the enumeration with velocities. A constant law is the occupation chain above.
 
+Before anything is enumerated the states are counted (:func:`_count_cell_states`): the
+configurations in which every car has moved at most the empty cells behind it (the car
+behind could not have passed its old cell; the rearmost car came from the road) are a bound
+on the reachable ones, counted with their decision patterns by a transfer matrix over the
+cells. The bound is checked against ``max_states``, its memory against the machine's, and a
+run expected to be long says so first.
+
 The stationary vector is that of the one recurrent class reached from the empty road,
 solved as for the rings (:func:`nasch.exact.enumerate._stationary`: sparse LU for small
 classes, power iteration with a BiCGSTAB polish for large ones). A deterministic road
@@ -32,6 +39,8 @@ stationary vector of its class is.
 from __future__ import annotations
 
 import itertools
+import logging
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -39,6 +48,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
+from .._limits import check_memory
+from .._pacing import LONG_RUN_SECONDS, _duration
 from .._results import plain_list
 from ..params import ParameterError, check_int
 from ..road import RoadParams, bulk_slice
@@ -55,8 +66,17 @@ __all__ = [
 #: Largest number of (state, decision pattern) pairs the vmax = 1 matrix may have (about
 #: 0.6 GB while it is assembled): ``L = 17`` at ``0 < p, alpha, beta < 1``.
 DEFAULT_MAX_ROAD_TRANSITIONS = 20_000_000
-#: Largest number of states the enumeration with velocities explores.
-DEFAULT_MAX_ROAD_STATES = 200_000
+#: Largest bound on the states of the enumeration with velocities (:func:`_count_cell_states`;
+#: it exceeds the states reached by up to half near this size: L = 13 reaches 1.7-1.8·10^5).
+DEFAULT_MAX_ROAD_STATES = 300_000
+#: Transitions the breadth-first search explores per second (measured 2.3-2.5·10^5 on the
+#: loaded 2-core machine): for the notice of a long run.
+ROAD_TRANSITIONS_PER_SECOND = 2e5
+#: Transitions the vmax = 1 matrix is built and solved with per second (1.4·10^6 measured at
+#: L = 18, the lower end of the runs on the loaded machine).
+OCCUPATION_TRANSITIONS_PER_SECOND = 1e6
+
+_log = logging.getLogger("nasch.exact")
 
 
 @dataclass(frozen=True)
@@ -142,9 +162,10 @@ def open_road_exact(
         depends on the velocity); ``None``: only there. At ``vmax = 1`` under a constant law
         both give the same result (a test).
     max_states, max_transitions : int
-        Limits of the enumeration with velocities and of the ``vmax = 1`` matrix; checked
-        before anything is allocated where they can be (``vmax = 1``), else while
-        exploring.
+        Limits of the enumeration with velocities (on the bound of its states,
+        :func:`_count_cell_states`) and of the ``vmax = 1`` matrix; both checked, with the
+        memory they need, before anything is enumerated (a deterministic road, one orbit
+        far below the bound, is stopped by the search at ``max_states``).
 
     Returns
     -------
@@ -169,6 +190,7 @@ def open_road_exact(
             f"got p={list(params.p)}"
         )
     if velocities:
+        _check_cells_chain(params, max_states)
         matrix, cells, out_rate, in_rate = _cells_chain(params, max_states)
         occupied = cells >= 0
         speed = np.where(occupied, cells, 0).astype(float)
@@ -222,12 +244,26 @@ def _occupation_chain(params: RoadParams, max_transitions: int):
     the rate of the event that fills each cell (the flow into it), ``(2**L, L)``.
     """
     L = params.length
-    total = _count_transitions(params)
+    total = _count_transitions(params, cap=max_transitions)
     if total > max_transitions:
+        shown = f"{total:.0f}" if math.isfinite(total) else f"more than {max_transitions}"
         raise ParameterError(
-            f"state space too large: {total:.0f} transitions for length={L} (vmax=1); the "
+            f"state space too large: {shown} transitions for length={L} (vmax=1); the "
             f"limit is max_transitions={max_transitions}"
         )
+    # Per state its index, occupation, active events, fill rates and the products of the
+    # patterns' flips (int64 over the events); per transition the lists and the matrix.
+    check_memory(
+        f"the open road of vmax=1, length={L} (2^{L} states, {total:.0f} transitions)",
+        2.0**L * (24.0 * L + 64.0) + 80.0 * total,
+    )
+    seconds = total / OCCUPATION_TRANSITIONS_PER_SECOND
+    if seconds > LONG_RUN_SECONDS:
+        _log.warning(
+            "long run: 2^%d states and %.0f transitions for vmax=1, length=%d, about %s at "
+            "%.3g transitions/s; length changes them",
+            L, total, L, _duration(seconds), OCCUPATION_TRANSITIONS_PER_SECOND,
+        )  # fmt: skip
     n = 1 << L
     s = np.arange(n, dtype=np.int64)
     occ = ((s[:, None] >> np.arange(L)) & 1).astype(bool)
@@ -274,12 +310,13 @@ def _occupation_chain(params: RoadParams, max_transitions: int):
     return matrix, occ, out_rate, in_rate, fill
 
 
-def _count_transitions(params: RoadParams) -> float:
+def _count_transitions(params: RoadParams, cap: float = math.inf) -> float:
     """``sum over states of 2**(random events active)``, by a transfer matrix over the cells.
 
     ``f[b]``: the sum over the occupations of the cells so far that end with ``b``; a random
     event (probability strictly between 0 and 1) that becomes active doubles the weight.
-    Nothing of size ``2**L`` is allocated, so a refusal is instant.
+    Nothing of size ``2**L`` is allocated, and the sum, which at least doubles with every
+    cell, is given up as ``inf`` once above ``cap``, so a refusal is instant at any length.
     """
 
     def doubles(prob: float) -> float:
@@ -288,9 +325,122 @@ def _count_transitions(params: RoadParams) -> float:
     hop = doubles(1.0 - params.p)
     f = np.array([doubles(params.alpha), 1.0])  # cell 0 empty: the entrance is active
     for _ in range(params.length - 1):
+        if f.sum() > cap:
+            return math.inf
         # 1 -> 0 activates the hop into the next cell.
         f = np.array([f[0] + hop * f[1], f[0] + f[1]])
     return float(f[0] + doubles(params.beta) * f[1])
+
+
+def _outcomes(prob: float) -> int:
+    """Outcomes of an event of probability ``prob`` with a nonzero weight (as :func:`_branches`)."""
+    return 2 if 0.0 < prob < 1.0 else 1
+
+
+def _count_cell_states(params: RoadParams, cap: float) -> tuple[float, float]:
+    """A bound on the states of :func:`_cells_chain` and their transitions, before any search.
+
+    A state reached after the move satisfies: the rearmost car moved at most the cells behind
+    it (a car in cell 0 has velocity 0, or ``vmax`` if it just entered), every other car at
+    most the empty cells between it and the car behind (that car moved at most up to the
+    cell behind this one's old cell). These configurations are counted by a transfer matrix
+    over the cells, each with the number of outcomes :func:`_moves` yields from it (the
+    product of its cars' and the entrance's, for the transitions). The state of the matrix
+    is the velocity of the last car so far (row) and the empty cells after it (column, at
+    most ``vmax``: beyond, nothing depends on it). Equal to the reached states for vmax = 1;
+    up to 1.5 times more at vmax = 2..5 and ``L <= 13`` (measured).
+
+    Every cell at least doubles the count (empty, or a car at rest), so the count exceeds
+    ``cap`` after ``log2(cap) + 2`` cells: the sweep stops there and returns ``(inf, inf)``.
+    In those cells only the car that entered is faster than its cell number, so the
+    matrix has ``min(vmax, cells) + 2`` rows, one of them that car's.
+    """
+    vmax, length = params.vmax, params.length
+    cells = min(length, int(math.log2(max(cap, 1.0))) + 3)
+    top = min(vmax, cells)  # largest velocity and gap that need their own row and column
+    speeds = list(range(top + 1)) + ([vmax] if vmax > top else [])
+    law = params.p
+
+    def brake_outcomes(v: int) -> int:
+        return _outcomes(law[v] if isinstance(law, tuple) else law)
+
+    rows = len(speeds)
+    fast = rows - 1 if vmax > top else vmax  # the row of velocity vmax
+    random_car = np.array([brake_outcomes(v) for v in speeds], dtype=float)
+    # A car's outcomes once the cell after it is known: none to choose without a gap.
+    closing = np.ones((rows, top + 1))
+    closing[:, 1:] = random_car[:, None]
+    count = np.zeros((rows, top + 1))
+    trans = np.zeros((rows, top + 1))
+    # Cell 0: empty (the entrance is active), or a car at rest or just entered.
+    none_count, none_trans = 1.0, float(_outcomes(params.alpha))
+    count[0, 0] += 1.0
+    trans[0, 0] += 1.0
+    count[fast, 0] += 1.0
+    trans[fast, 0] += 1.0
+    for x in range(1, length):
+        if none_count + count.sum() > cap:
+            return math.inf, math.inf
+        # A car of velocity w in cell x: after a gap g >= w, or the rearmost (w <= x).
+        closed = (count.sum(axis=0), (trans * closing).sum(axis=0))
+        new_count = np.zeros_like(count)
+        new_trans = np.zeros_like(trans)
+        reach = min(x, vmax)
+        for w in range(min(reach, top) + 1):
+            new_count[w, 0] = closed[0][w:].sum() + none_count
+            new_trans[w, 0] = closed[1][w:].sum() + none_trans
+        # Or the cell is empty: one more empty cell after the last car.
+        new_count[:, 1:] += count[:, :-1]
+        new_trans[:, 1:] += trans[:, :-1]
+        new_count[:, -1] += count[:, -1]
+        new_trans[:, -1] += trans[:, -1]
+        count, trans = new_count, new_trans
+    total = none_count + count.sum()
+    if total > cap:
+        return math.inf, math.inf
+    # The front car: it may leave when it reaches beyond the road (u > the cells ahead).
+    gap = np.arange(top + 1)[None, :]
+    u = np.minimum(np.array(speeds) + 1, vmax)[:, None]
+    leave = float(params.beta > 0.0) + float(params.beta < 1.0) * closing
+    front = np.where(u > gap, leave, random_car[:, None])
+    return total, none_trans + float((trans * front).sum())
+
+
+def _check_cells_chain(params: RoadParams, max_states: int) -> None:
+    """Refuse, or announce, the enumeration with velocities before it starts.
+
+    A road with a random event (an entrance, exit or braking probability strictly between
+    0 and 1) is refused when the bound of :func:`_count_cell_states` exceeds ``max_states``.
+    A deterministic road is one orbit of the empty road, one transition per state: the
+    bound can be far above it, so only the search stops it at ``max_states`` (in at most
+    ``max_states`` steps, a few seconds), and its memory is checked for that many states.
+    """
+    memory_cap = 1e15  # no count of interest is larger; the memory check refuses far below
+    states, transitions = _count_cell_states(params, max(float(max_states), memory_cap))
+    where = f"vmax={params.vmax}, length={params.length}"
+    shown = f"up to {states:.0f}" if math.isfinite(states) else "more than 10^15"
+    law = params.p if isinstance(params.p, tuple) else (params.p,)
+    random = any(0.0 < q < 1.0 for q in (params.alpha, params.beta, *law))
+    if random and states > max_states:
+        raise ParameterError(
+            f"state space too large: {shown} states for {where} (a bound on those "
+            f"reachable); the limit is max_states={max_states}"
+        )
+    if not random:
+        states = transitions = min(states, float(max_states))
+        shown = f"up to {states:.0f}"
+    # Per state its tuple, dictionary entry and rates; per transition three list entries.
+    check_memory(
+        f"the open road of {where} ({shown} states)",
+        states * (256.0 + 8.0 * params.length) + 100.0 * transitions,
+    )
+    seconds = transitions / ROAD_TRANSITIONS_PER_SECOND
+    if seconds > LONG_RUN_SECONDS:
+        _log.warning(
+            "long run: up to %.0f states and %.0f transitions for %s, up to about %s at "
+            "%.3g transitions/s; length and vmax change them",
+            states, transitions, where, _duration(seconds), ROAD_TRANSITIONS_PER_SECOND,
+        )  # fmt: skip
 
 
 def _moves(cells: tuple[int, ...], params: RoadParams):

@@ -209,3 +209,58 @@ def test_sigint_stops_a_long_simulate_within_two_seconds():
     assert rest == ["nasch simulate: interrupted\n"]
     assert stdout == ""
     assert elapsed < 2.0, f"exit took {elapsed:.2f} s after SIGINT"
+
+
+def test_sigterm_stops_a_sweep_and_the_next_run_finishes_it(tmp_path, capsys):
+    """SIGTERM (a batch system's stop, ``kill``) is handled like Ctrl-C: exit code 143, one
+    line, finished points kept, no temporary file left. The next run removes the temporary
+    file of a writer killed outright (planted here, half-written) without reading it, and
+    finishes: its table equals a fresh run's."""
+    from nasch._io import _writer
+
+    # Ten serial simulation points of about 0.2 s each.
+    argv = ["sweep", "--kind", "simulate", "--vmax", "2", "--p", "0.5", "--density",
+            "0.05:0.95:0.1", "--length", "8000", "--steps", "6000", "--warmup", "500",
+            "--replicas", "2", "--serial", "--no-progress"]  # fmt: skip
+    out, cache = tmp_path / "t.csv", tmp_path / "t.csv.cache"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nasch.cli", *argv, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        deadline = time.monotonic() + 300  # start-up and, with a cold cache, compiling
+        while len(list(cache.glob("*.json"))) < 3 and proc.poll() is None:
+            assert time.monotonic() < deadline, "no point was cached"
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 143, stderr
+    assert stderr == "nasch sweep: terminated; finished work is kept\n" and stdout == ""
+    kept = len(list(cache.glob("*.json")))
+    assert 3 <= kept < 10 and not list(cache.glob(".*")) and not out.exists()
+    # A writer killed outright (SIGKILL) leaves its temporary file: the next run removes it.
+    host = _writer().split("-")[1]
+    stale = cache / f".{'0' * 24}.json.{proc.pid}-{host}.abcdefgh.tmp"
+    stale.write_text('{"format": 2, "row": {"flow": ')
+    capsys.readouterr()
+    assert main([*argv, "--out", str(out)]) == 0
+    assert f"10 points ({kept} cached, {10 - kept} computed)" in capsys.readouterr().err
+    assert not stale.exists() and not list(cache.glob(".*"))
+    assert main([*argv, "--out", str(tmp_path / "fresh.csv")]) == 0
+    assert _without_seconds(out) == _without_seconds(tmp_path / "fresh.csv")
+
+
+def _without_seconds(path: Path) -> list[list[str]]:
+    """The table's cells as written, less ``seconds`` (a compute time, not reproducible)."""
+    import csv
+
+    rows = list(csv.reader(path.read_text().splitlines()))
+    drop = rows[0].index("seconds")
+    return [row[:drop] + row[drop + 1 :] for row in rows]

@@ -1,11 +1,16 @@
-"""The command line's remaining paths: helpers, warnings, interrupts and ``python -m``."""
+"""The command line's remaining paths: helpers, warnings, interrupts (Ctrl-C, SIGTERM),
+``python -m``, stdout that cannot be written, and output paths that are broken symlinks."""
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -124,3 +129,107 @@ def test_a_closed_pipe_on_stdout_ends_quietly():
     out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "["
     assert "Traceback" not in out.stderr and "BrokenPipe" not in out.stderr, out.stderr
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
+@pytest.mark.parametrize("density", ["0.2", "0.1:0.9:0.1"], ids=["at-exit", "mid-write"])
+def test_stdout_on_a_full_device_is_one_line_and_exit_1(density):
+    """One record stays in stdout's buffer until the final flush; nine (about 150 kB) fill it
+    while the JSON is written. Either way: one line naming stdout and the errno, no second
+    message from the interpreter's own flush at exit."""
+    cmd = [sys.executable, "-m", "nasch.cli", "theory", "mf", "--vmax", "2", "--p", "0.5",
+           "--density", density, "--json"]  # fmt: skip
+    with open("/dev/full", "w") as full:
+        out = subprocess.run(cmd, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert out.returncode == 1
+    assert out.stderr == (
+        "nasch theory: error: cannot write stdout: No space left on device (ENOSPC)\n"
+    )
+
+
+SWEEP = ["sweep", "--kind", "mf", "--vmax", "1", "--density", "0.2", "--serial", "--no-progress"]
+SPACETIME = ["spacetime", "--vmax", "1", "--p", "0.5", "--length", "5", "--cars", "1"]
+
+#: Where the broken link is (its name) and the command line that meets it there.
+LINK_CASES = {
+    "sweep --out": ("t.csv", lambda d, link: [*SWEEP, "--out", str(link)]),
+    "sweep --cache-dir": (
+        "c",
+        lambda d, link: [*SWEEP, "--out", str(d / "t.csv"), "--cache-dir", str(link)],
+    ),
+    "sweep, a parent of --out": ("sub", lambda d, link: [*SWEEP, "--out", str(link / "t.csv")]),
+    "reproduce --out": ("report", lambda d, link: ["reproduce", "--tiny", "--out", str(link)]),
+    "spacetime --out": ("st.png", lambda d, link: [*SPACETIME, "--out", str(link)]),
+}
+
+
+@pytest.mark.parametrize("kind", ["dangling", "loop"])
+@pytest.mark.parametrize("case", LINK_CASES)
+def test_a_broken_symlink_as_an_output_path_is_refused_before_the_run(tmp_path, capsys, kind, case):
+    """Refused, not followed: a dangling link's target is most often a directory that is gone
+    (a disk not mounted), and a file created there would be one nobody looks for."""
+    name, argv = LINK_CASES[case]
+    link = tmp_path / name
+    link.symlink_to(tmp_path / "gone" if kind == "dangling" else link)
+    assert main(argv(tmp_path, link)) == 2
+    err = capsys.readouterr().err
+    why = "which does not exist" if kind == "dangling" else "is a symlink loop"
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "cannot be written" in err and f"{str(link)!r}" in err and why in err, err
+    assert [p.name for p in tmp_path.iterdir()] == [name]  # nothing created, not even "gone"
+
+
+def test_an_out_that_is_a_symlink_to_a_file_is_written_through(tmp_path, capsys):
+    target = tmp_path / "data" / "table.csv"
+    target.parent.mkdir()
+    target.write_text("an earlier table")
+    link = tmp_path / "t.csv"
+    link.symlink_to(target)
+    assert main([*SWEEP, "--out", str(link)]) == 0
+    assert link.is_symlink() and link.resolve() == target
+    assert target.read_text().startswith("kind,vmax,p,density")
+
+
+def test_a_full_disk_under_spacetime_out_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    out = tmp_path / "st.png"
+    monkeypatch.setattr(os, "fsync", full)
+    assert main([*SPACETIME, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err == f"nasch spacetime: error: cannot write {out}: No space left on device (ENOSPC)\n"
+    assert list(tmp_path.iterdir()) == []  # no image, no temporary file
+
+
+def test_sigterm_is_exit_143_one_line_and_the_handler_is_restored(capsys, monkeypatch):
+    import nasch.cli.sweep
+
+    def terminated(args):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)  # the handler raises here, in the main thread
+        raise AssertionError("SIGTERM did not stop the command")
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(nasch.cli.sweep, "run", terminated)
+    assert main([*SWEEP, "--out", "t.csv"]) == 143
+    assert capsys.readouterr().err == "nasch sweep: terminated; finished work is kept\n"
+    assert signal.getsignal(signal.SIGTERM) is before
+    # A caller that ignores SIGTERM keeps it ignored.
+    monkeypatch.setattr(nasch.cli.sweep, "run", lambda args: signal.getsignal(signal.SIGTERM))
+    previous = signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        assert main([*SWEEP, "--out", "t.csv"]) == signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def test_quiet_sweep_prints_nothing_but_writes_the_table(tmp_path, capsys):
+    argv = ["sweep", "--kind", "mf", "--vmax", "1", "--p", "0.5", "--density", "0.2,0.4"]
+    out = tmp_path / "t.csv"
+    assert main([*argv, "--serial", "--out", str(out), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    assert len(out.read_text().splitlines()) == 3
+    # Without --quiet the same run (now cached) says what it did.
+    assert main([*argv, "--serial", "--out", str(out)]) == 0
+    assert "2 points (2 cached, 0 computed)" in capsys.readouterr().err

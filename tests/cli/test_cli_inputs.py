@@ -125,6 +125,29 @@ def test_sweep_refuses_grids_that_are_empty_or_malformed(option, text, expected,
     assert "nan" not in line.replace(text, "")  # no value invented by the parser
 
 
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--kind", "mf", "--option", "bogus=1"],
+         "mf point option must be one of ordering, braking, got ['bogus']"),
+        (["--kind", "cluster", "--n", "3", "--option", "goe=n-step"],
+         "cluster point option must be one of n, ordering, tol, max_iter, braking, got ['goe']"),
+        (["--kind", "comf", "--option", "max_iter=5"],
+         "comf point option must be one of ordering, tol, braking, got ['max_iter']"),
+        (["--kind", "simulate", "--length", "50", "--option", "bogus=1"],
+         "simulate point option must be one of length, cars, steps, warmup, replicas, init, "
+         "ordering, observables, update, braking, got ['bogus']"),
+        (["--kind", "mf,bogus"],
+         "kind must be one of simulate, lifetime, open, open-exact, open-limit, mf, pmf, "
+         "cluster, comf, exact, got 'bogus'"),
+    ],
+)  # fmt: skip
+def test_sweep_refuses_an_option_its_kind_does_not_take(argv, expected, tmp_path, capsys,
+                                                        no_work):  # fmt: skip
+    line = refused([*SWEEP, *argv, "--out", "t.csv"], capsys, tmp_path)
+    assert line == f"nasch sweep: error: {expected}"
+
+
 def test_an_empty_density_range_is_refused_by_theory_too(tmp_path, capsys):
     argv = ["theory", "mf", "--vmax", "1", "--p", "0.5", "--density", "0.9:0.1:0.1"]
     assert "is empty" in refused(argv, capsys, tmp_path)

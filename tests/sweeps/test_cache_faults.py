@@ -3,7 +3,10 @@
 Every fault (garbage bytes, a truncated or empty file, valid JSON of the wrong shape, the
 file of another point copied over this one's) goes through :func:`run_sweep` and through
 ``nasch sweep``: one warning line names the file, the file is renamed ``NAME.bad-<time>``,
-the point is computed again and the table is the fresh run's. The points are mean-field
+the point is computed again and the table is the fresh run's. A file that cannot be written
+(a full disk, a read-only filesystem) or followed (a symlink loop) is one line naming it and
+its errno, exit code 1, and the next run finishes the work; the temporary files of a killed
+run are removed by the next one, those of a live run kept. The points are mean-field
 theory at vmax=1 (a closed form: bit-identical whether solved alone or along a curve) and
 one tiny simulation with a tuple option (``observables``).
 """
@@ -11,15 +14,22 @@ one tiny simulation with a tuple option (``observables``).
 from __future__ import annotations
 
 import csv
+import errno
 import hashlib
 import io
 import json
+import os
+import re
 import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from nasch import __version__
+from nasch._io import STALE_SECONDS, ReadError, WriteError, _writer
 from nasch.cli import main
 from nasch.params import ParameterError
 from nasch.sweeps import Point, PointCache, grid, run_sweep
@@ -135,17 +145,47 @@ def test_a_damaged_file_is_set_aside_and_recomputed(fresh, tmp_path, capsys, fau
     assert _csv(again) == _csv(table)
 
 
-def test_an_unreadable_entry_is_set_aside(fresh, tmp_path, capsys):
-    """A directory where a point's file should be cannot be read as one: moved aside too."""
+def _directory(path: Path, raw: bytes) -> None:
+    path.mkdir()
+
+
+def _fifo(path: Path, raw: bytes) -> None:
+    os.mkfifo(path)  # reading it would block the sweep forever
+
+
+def _link_to_dev_zero(path: Path, raw: bytes) -> None:
+    path.symlink_to("/dev/zero")  # reading it would never end
+
+
+def _link_to_a_good_file(path: Path, raw: bytes) -> None:
+    good = path.with_name("elsewhere.json")
+    good.write_bytes(raw)
+    path.symlink_to(good.name)
+
+
+@pytest.mark.parametrize(
+    ("make", "what"),
+    [
+        (_directory, "a directory, not a file"),
+        (_fifo, "a FIFO, not a file"),
+        (_link_to_dev_zero, "a symbolic link, not a file"),
+        (_link_to_a_good_file, "a symbolic link, not a file"),
+    ],
+)
+def test_an_entry_that_is_no_plain_file_is_set_aside_unread(fresh, tmp_path, capsys, make, what):
+    """Whatever stands where a point's file should be and is not a plain file (a directory,
+    a FIFO, a link, even to a good file) is never opened: moved aside, and recomputed."""
     cache = tmp_path / "cache"
     shutil.copytree(fresh[0], cache)
     path = PointCache(cache, __version__).path(MF, 0)
+    raw = path.read_bytes()
     path.unlink()
-    path.mkdir()
+    make(path, raw)
     table = run_sweep(POINTS, cache_dir=cache, **KW)
     err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and str(path) in err[0] and "IsADirectoryError" in err[0]
-    assert path.is_file() and _set_aside(path)[0].is_dir()
+    assert len(err) == 1 and str(path) in err[0] and f"({what})" in err[0], err
+    assert path.is_file() and not path.is_symlink()
+    assert len(_set_aside(path)) == 1
     assert _without_seconds(_csv(table)) == _without_seconds(fresh[1])
 
 
@@ -259,3 +299,153 @@ def test_nasch_sweep_cache_dir_that_is_a_file_is_one_line(tmp_path, capsys):
     # The command line checks its paths before anything runs; the cache checks it too (below).
     assert code == 2 and len(err) == 1 and "must be a directory" in err[0]
     assert str(tmp_path / "c") in err[0] and not (tmp_path / "t.csv").exists()
+
+
+# Disk faults: a write that fails (a full disk, a read-only filesystem) is one line naming the
+# file and its errno, exit code 1; no file is half-written, no temporary file is left, and the
+# next run finishes the work. Simulated without root: ``os.fsync``, the last step of every
+# atomic write before its rename, fails at its Nth call, with the temporary file on disk.
+
+
+def fail_fsync(monkeypatch, call: int, code: int) -> None:
+    """``os.fsync`` raises ``OSError(code)`` at its ``call``-th call (counted from 1)."""
+    real, calls = os.fsync, []
+
+    def fsync(fd: int) -> None:
+        calls.append(fd)
+        if len(calls) == call:
+            raise OSError(code, os.strerror(code))
+        real(fd)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+
+
+def _temporaries(directory: Path) -> list[Path]:
+    return sorted(directory.rglob("*.tmp"))
+
+
+@pytest.mark.parametrize(
+    ("call", "code", "name", "cached"),
+    [(3, errno.ENOSPC, "ENOSPC", 2), (5, errno.EROFS, "EROFS", 4)],
+    ids=["full-disk-at-a-cache-file", "read-only-at-the-table"],
+)
+def test_nasch_sweep_disk_fault_is_one_line_and_the_next_run_finishes(
+    fresh_cli, tmp_path, capsys, monkeypatch, call, code, name, cached
+):
+    """The four cache files are written first (the mf curve, then the two simulations), the
+    table last: call 3 fails at the first simulation's file, call 5 at the table."""
+    out, cache = tmp_path / "t.csv", tmp_path / "t.csv.cache"
+    fail_fsync(monkeypatch, call, code)
+    assert main([*ARGS, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    target = str(out) if call == 5 else rf"{re.escape(str(cache))}/[0-9a-f]{{24}}\.json"
+    line = rf"nasch sweep: error: cannot write {target}: {re.escape(os.strerror(code))} \({name}\)"
+    assert re.fullmatch(line + "\n", err), err
+    # Nothing half-written: every file of the cache is a whole entry; no temporary file left.
+    assert not _temporaries(tmp_path) and not out.exists()
+    assert len(list(cache.glob("*.json"))) == cached
+    for path in cache.glob("*.json"):
+        assert json.loads(path.read_text())["key"] == path.stem
+    monkeypatch.undo()
+    assert main([*ARGS, "--out", str(out)]) == 0
+    assert f"4 points ({cached} cached, {4 - cached} computed)" in capsys.readouterr().err
+    got, want = (out.read_text(), (fresh_cli / "t.csv").read_text())
+    assert _without_seconds(got) == _without_seconds(want)
+
+
+def test_a_failed_write_names_the_cache_file_not_its_temporary(tmp_path, monkeypatch):
+    fail_fsync(monkeypatch, 1, errno.ENOSPC)
+    with pytest.raises(WriteError) as info:
+        run_sweep(POINTS, cache_dir=tmp_path, **KW)
+    exc = info.value
+    assert isinstance(exc, OSError) and exc.errno == errno.ENOSPC
+    assert exc.filename == str(PointCache(tmp_path, __version__).path(POINTS[0], 0))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_symlink_loop_in_the_cache_is_unreadable_not_damaged(fresh, tmp_path, capsys):
+    """A loop is a path that cannot be followed: an error naming it, not a damaged file set
+    aside (nothing to set aside) and recomputed (its file could not be written either)."""
+    cache = tmp_path / "cache"
+    shutil.copytree(fresh[0], cache)
+    path = PointCache(cache, __version__).path(MF, 0)
+    path.unlink()
+    path.symlink_to(path.name)
+    with pytest.raises(ReadError) as info:
+        run_sweep(POINTS, cache_dir=cache, **KW)
+    assert info.value.errno == errno.ELOOP and info.value.filename == str(path)
+    assert "damaged" not in capsys.readouterr().err
+    assert path.is_symlink() and not _set_aside(path)
+    # The command line: one line, exit code 1.
+    shutil.copytree(cache, tmp_path / "t.csv.cache", symlinks=True)
+    link = tmp_path / "t.csv.cache" / path.name
+    argv = ["sweep", "--kind", "mf", "--vmax", "1", "--p", "0.5", "--density", "0.4"]
+    assert main([*argv, "--serial", "--no-progress", "--out", str(tmp_path / "t.csv")]) == 1
+    err = capsys.readouterr().err
+    assert err == f"nasch sweep: error: cannot read {link}: {os.strerror(errno.ELOOP)} (ELOOP)\n"
+
+
+@pytest.mark.parametrize("target", ["missing", "loop"])
+def test_a_cache_dir_that_is_a_broken_symlink_is_a_parameter_error(tmp_path, target):
+    link = tmp_path / "cache"
+    link.symlink_to(tmp_path / "missing" if target == "missing" else link)
+    with pytest.raises(ParameterError, match="symlink"):
+        run_sweep(POINTS[:1], cache_dir=link, **KW)
+    assert link.is_symlink() and not (tmp_path / "missing").exists()
+
+
+def _dead_pid() -> int:
+    """The pid of a process that has ended (and been reaped)."""
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_stale_temporary_files_are_removed_and_live_ones_kept(tmp_path):
+    """A run killed outright leaves its temporary files: the next run removes those of a
+    writer that has ended and any older than STALE_SECONDS (a write takes milliseconds: an
+    old file of a live pid is a reused pid's); those of a live run (another run into the same
+    cache) and every other file stay."""
+    host = _writer().split("-")[1]
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        name = f"{'a' * 24}.json"
+        old = time.time() - STALE_SECONDS - 60
+        stale = {
+            f".{name}.{_dead_pid()}-{host}.abcdefgh.tmp": None,  # this host, writer gone
+            f".{name}.{live.pid}-{host}.mnopqrst.tmp": old,  # old: its pid has been reused
+            f".{name}.{live.pid}-00000000.ijklmnop.tmp": old,  # another host's, old
+            f".{name}.qrstuvwx.tmp": old,  # an earlier version's, old
+        }
+        kept = {
+            f".{name}.{live.pid}-{host}.abcdefgh.tmp": None,  # a live writer's (another run)
+            f".{name}.{os.getpid()}-{host}.ijklmnop.tmp": None,  # this process's
+            f".{name}.{_dead_pid()}-00000000.qrstuvwx.tmp": None,  # another host's, recent
+            f".{name}.abcdefgh.tmp": None,  # an earlier version's, recent
+            f".t.csv.{_dead_pid()}-{host}.abcdefgh.tmp": None,  # not a cache file's
+            ".notes.tmp": old,  # not ours at all
+        }
+        for file, mtime in {**stale, **kept}.items():
+            (tmp_path / file).write_text('{"half": ')
+            if mtime is not None:
+                os.utime(tmp_path / file, (mtime, mtime))
+        table = run_sweep(POINTS[:1], cache_dir=tmp_path, **KW)
+    finally:
+        live.kill()
+        live.wait()
+    assert table.attrs["sweep"]["computed"] == 1
+    left = {p.name for p in tmp_path.glob(".*.tmp")}
+    assert left == set(kept)
+
+
+def test_a_temporary_name_records_its_writer(tmp_path, monkeypatch):
+    seen = []
+    real = os.replace
+
+    def replace(src, dst):
+        seen.append(Path(src).name)
+        real(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    run_sweep(POINTS[:1], cache_dir=tmp_path, **KW)
+    assert re.fullmatch(rf"\.[0-9a-f]{{24}}\.json\.{_writer()}\.[a-z0-9_]{{8}}\.tmp", seen[0])

@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .._io import atomic_write, check_output_dir
+from .._io import FileError, atomic_write, check_output_dir
 from ..figures import save_figure
-from ..sweeps import run_sweep
+from ..sweeps import ClusterLost, run_sweep
 from ._claims import Claim, evaluate_claims
 from ._claims_p0 import p0_structures
 from ._claims_p1 import p1_vmax1_exhaustive
@@ -134,12 +134,28 @@ def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     return Plan(out=out, size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
 
 
+def _compile_first(plan: Plan) -> None:
+    """Compile every kernel the report runs, once, before the first sweep's progress bar
+    (the correlation-length points and the space-time diagrams run the ring's kernels)."""
+    from .._warmup import kernels_for_point, warmup
+
+    names = {"simulate", "simulate-cells", "spacetime"}
+    for spec in plan.sweeps:
+        for pt in spec.points:
+            names.update(kernels_for_point(pt.kind, pt.vmax, pt.p, dict(pt.options)))
+    warmup(sorted(names), jobs=1)
+
+
 def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[SweepRun]:
     """Run every sweep of ``plan`` on ``client``, cached in ``plan.out / "cache"``.
 
     A sweep that fails as a whole becomes a :class:`SweepRun` with ``missing`` set; a point
-    that fails is an error row of its table.
+    that fails is an error row of its table. A file that cannot be written or read (a full
+    disk: :class:`~nasch._io.FileError`) stops the report instead: the sweep did not fail;
+    so does a lost Dask scheduler or no worker alive (:class:`~nasch.sweeps.ClusterLost`,
+    named with the sweep): every sweep after it would fail the same way.
     """
+    _compile_first(plan)
     runs = []
     for spec in plan.sweeps:
         try:
@@ -152,6 +168,10 @@ def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[Swee
                 progress=progress,
                 name=spec.name,
             )
+        except FileError:
+            raise
+        except ClusterLost as exc:
+            raise ClusterLost(f"sweep {spec.name}: {exc}") from None
         except Exception as exc:
             runs.append(SweepRun(spec, missing=f"sweep {spec.name} failed: {_reason(exc)}"))
             continue
@@ -238,7 +258,8 @@ def stage_tables(
 
 def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
     """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data); a
-    figure that cannot be drawn leaves none of its files, not even an earlier run's."""
+    figure that cannot be drawn leaves none of its files, not even an earlier run's. A file
+    that cannot be written (a full disk) stops the report: the figure could be drawn."""
     note = job.note(data)
     caption = f"{job.caption} [{note}]" if note else job.caption
     files = {k: f"figures/{job.stem}.{k}" for k in ("png", "svg", "csv")}
@@ -246,6 +267,8 @@ def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
         fig, table = job.build(data)
         save_figure(fig, out / "figures" / job.stem)
         atomic_write(out / files["csv"], _csv(table))
+    except FileError:
+        raise
     except Exception as exc:
         _remove_stale(out, list(files.values()))
         return FigureOutcome(job.stem, job.title, caption, missing=_reason(exc))

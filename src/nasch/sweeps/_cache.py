@@ -6,21 +6,23 @@ leaves the old file, the new file or nothing, never a half-written result. Every
 what it is the result of (its cache key, point, base seed, version and format), and a load
 checks all of it: a file that cannot be read, is not a row of this format or belongs to
 another point (one copied over another's) is moved aside with one warning line on stderr,
-and the point is computed again. ``atomic_write`` is re-exported here because
-:mod:`nasch.sweeps` has it in its public API.
+and the point is computed again. A path that cannot be followed (a symlink loop) is no
+damaged file: it raises :class:`~nasch._io.ReadError` naming it. Temporary files of writers
+that were killed before they could remove them are removed by :meth:`PointCache.remove_stale`.
+``atomic_write`` is re-exported here because :mod:`nasch.sweeps` has it in its public API.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
-import sys
-import time
 from pathlib import Path
 from typing import Any
 
-from .._io import atomic_write
+from .._damaged import NotAFile, open_regular, set_aside
+from .._io import ReadError, atomic_write, broken_link, remove_stale_temporaries
 from ..params import ParameterError
 from ._points import Point
 
@@ -65,7 +67,8 @@ class PointCache:
     ----------
     directory : path
         Created on the first write, not before (a failed run writes nothing). A path that
-        exists and is not a directory raises :class:`~nasch.params.ParameterError`.
+        exists and is not a directory, or a dangling symlink or a loop, raises
+        :class:`~nasch.params.ParameterError`.
     version : str
         Package version; part of every key, so a new version recomputes everything.
     """
@@ -75,6 +78,9 @@ class PointCache:
         self.version = version
         if self.directory.exists() and not self.directory.is_dir():
             raise ParameterError(f"cache directory {str(self.directory)!r} is not a directory")
+        link = broken_link(self.directory)
+        if link is not None:
+            raise ParameterError(f"cache directory {str(self.directory)!r} cannot be used: {link}")
 
     def key(self, point: Point, base_seed: int) -> str:
         """Hash of the point's parameters, the base seed, the package version and the
@@ -109,14 +115,20 @@ class PointCache:
 
         A damaged file (unreadable, not JSON, not a row of this format, or the file of
         another point) is moved aside (see :meth:`set_aside`) and ``None`` returned, so the
-        point is computed again.
+        point is computed again. A path that cannot be followed (a symlink loop) raises
+        :class:`~nasch._io.ReadError`: there is no file to set aside.
         """
         path = self.path(point, base_seed)
         try:
-            raw = path.read_bytes()
+            with open_regular(path) as fh:
+                raw = fh.read()
         except FileNotFoundError:
             return None
+        except NotAFile as exc:  # a FIFO, a device, a link (to /dev/zero, say): never read
+            return self.set_aside(path, str(exc))
         except OSError as exc:
+            if exc.errno == errno.ELOOP:
+                raise ReadError(exc.errno, exc.strerror, str(path)) from None
             return self.set_aside(path, f"unreadable: {type(exc).__name__}")
         try:
             payload = json.loads(raw.decode("utf-8"))
@@ -146,29 +158,20 @@ class PointCache:
         return None
 
     def set_aside(self, path: Path, reason: str) -> None:
-        """Rename the damaged ``path`` to ``NAME.bad-<time>`` and say so on one stderr line.
+        """Rename the damaged ``path`` to ``NAME.bad-<time>`` and say so on one stderr line
+        (:func:`nasch._damaged.set_aside`).
 
         The file is kept, not deleted, so that whatever damaged it can be looked into;
         nothing reads it again. Returns ``None``, the :meth:`load` of a missing point.
         """
-        stamp = time.strftime("%Y%m%dT%H%M%S")
-        target = path.with_name(f"{path.name}.bad-{stamp}")
-        n = 1
-        while target.exists():
-            target = path.with_name(f"{path.name}.bad-{stamp}-{n}")
-            n += 1
-        try:
-            path.rename(target)
-            moved = f"moved to {target.name}"
-        except OSError as exc:
-            # Not fatal: the point is recomputed and its new file replaces this one.
-            moved = f"could not be moved aside ({type(exc).__name__})"
-        reason = " ".join(reason.split())  # one line, whatever the exception said
-        print(
-            f"nasch: damaged cache file {path} ({reason}): {moved}; computing the point again",
-            file=sys.stderr,
-        )
+        set_aside(path, reason, "computing the point again")
         return None
+
+    def remove_stale(self) -> list[Path]:
+        """Remove the temporary files of cache writes whose writer is gone (a run killed
+        outright) or that are older than :data:`~nasch._io.STALE_SECONDS`; those of a live
+        run into the same directory are kept. Returns the files removed."""
+        return remove_stale_temporaries(self.directory, "*.json")
 
     def store(self, point: Point, base_seed: int, row: dict[str, Any]) -> Path:
         """Store the finished ``row`` of ``point`` atomically, with the key it belongs to."""

@@ -1,8 +1,9 @@
 """Theory curves in sweeps: one warm-started method call per curve, one cached row per point.
 
-The rows of a curve must be the rows of its points computed alone (up to the solver's
-tolerance), only the missing points of a curve are solved on resume, and a curve the
-method cannot walk in one call falls back to solving its points one by one.
+The rows of a curve must be the rows of its points computed alone, bit for bit (a theory's
+result at a density depends on that density alone, :mod:`nasch.theory._densities`), so a
+resumed table, which solves only the missing points of a curve, is the fresh table; and a
+curve the method cannot walk in one call falls back to solving its points one by one.
 """
 
 from __future__ import annotations
@@ -11,11 +12,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasch.sweeps import Point, evaluate_point, grid, run_sweep, safe_evaluate
+from nasch import __version__
+from nasch.sweeps import Point, PointCache, evaluate_point, grid, run_sweep, safe_evaluate
 from nasch.sweeps._curves import group_curves
+from nasch.theory import _densities
 
-#: Columns that hold how a solve went (or took), not its result.
-SOLVER = ["seconds", "iterations", "residual"]
+#: The column that a point computed again cannot reproduce: its compute time.
+SOLVER = ["seconds"]
 DENS = [0.1, 0.25, 0.4, 0.6, 0.8]
 
 
@@ -56,7 +59,7 @@ def test_a_curve_is_one_call_and_gives_the_rows_of_its_points_alone(calls):
     alone = pd.DataFrame([evaluate_point(pt, 0) for pt in pts])
     got = table[alone.columns].drop(columns=SOLVER, errors="ignore")
     want = alone.drop(columns=SOLVER, errors="ignore")
-    pd.testing.assert_frame_equal(got, want, check_exact=False, rtol=1e-9, atol=1e-10)
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
     assert list(table["density"]) == DENS[::-1]  # the table keeps the points' order
 
 
@@ -75,7 +78,7 @@ def test_curve_rows_equal_single_point_rows(points):
         alone = evaluate_point(pt, 0)
         for col, value in alone.items():
             if col not in SOLVER:
-                assert row[col] == pytest.approx(value, rel=1e-9, abs=1e-10), (pt, col)
+                assert row[col] == value, (pt, col)  # iterations and residual too
 
 
 def test_resume_solves_only_the_missing_points_of_a_curve(calls, tmp_path):
@@ -127,3 +130,26 @@ def test_custom_point_function_sees_every_point_of_a_curve():
     table = run_sweep(grid("mf", 1, 0.5, DENS), func=record, seed=4, client="serial",
                       progress=False)  # fmt: skip
     assert sorted(seen) == sorted(zip(DENS, table["seed"], strict=True))
+
+
+@pytest.mark.parametrize(
+    ("kind", "p", "options"),
+    [("cluster", 0.95, {"n": 3}), ("comf", 0.25, {})],
+    ids=["cluster3", "comf"],
+)
+def test_a_resumed_curve_is_bit_identical_to_a_fresh_one(kind, p, options, tmp_path):
+    """``nasch sweep --kind cluster --n 3 --vmax 2 --p 0.95 --density ...``, then every
+    second cache file deleted and the sweep run again: the same table (it was not: the
+    missing points were solved from one another, 1e-10 off)."""
+    pts = grid(kind, 2, p, [round(0.06 * k, 10) for k in range(1, 17)], **options)
+    fresh = run_sweep(pts, client="serial", cache_dir=tmp_path / "fresh", progress=False)
+    cache = PointCache(tmp_path / "resumed", __version__)
+    run_sweep(pts, client="serial", cache_dir=cache.directory, progress=False)
+    for pt in pts[1::2]:
+        cache.path(pt, 0).unlink()
+    _densities._kept_rungs.cache_clear()  # as in a new process
+    resumed = run_sweep(pts, client="serial", cache_dir=cache.directory, progress=False)
+    assert resumed.attrs["sweep"]["computed"] == len(pts[1::2])
+    pd.testing.assert_frame_equal(
+        resumed.drop(columns=SOLVER), fresh.drop(columns=SOLVER), check_exact=True
+    )

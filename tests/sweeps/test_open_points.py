@@ -64,13 +64,17 @@ def test_exact_and_limit_rows():
     ("point", "match"),
     [
         (Point("open-limit", 2, 0.25, 0.0, {"alpha": 0.3, "beta": 0.6}), "vmax"),
-        (Point("open", 1, 0.25, 0.0, {**OPTS, "cars": 3}), "option"),
         (Point("open-limit", 1, 0.25, 0.0, {"alpha": 0.3}), "beta"),
     ],
 )
 def test_bad_open_points_are_refused(point, match):
     with pytest.raises(ParameterError, match=match):
         evaluate_point(point, 0)
+
+
+def test_an_option_an_open_road_does_not_take_is_refused_with_the_point():
+    with pytest.raises(ParameterError, match=r"open point option .* got \['cars'\]"):
+        Point("open", 1, 0.25, 0.0, {**OPTS, "cars": 3})
 
 
 def test_the_report_plans_the_open_sweeps_together():

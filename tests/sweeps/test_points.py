@@ -1,14 +1,20 @@
-"""Sweep point keys: a property of the point, not of how its options were spelled."""
+"""Sweep points: keys that are a property of the point, not of how its options were spelled,
+and the options each kind of the default point function takes."""
 
 from __future__ import annotations
 
+import inspect
 import json
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from nasch.sweeps import Point, point_seed
+from nasch.params import ParameterError
+from nasch.sweeps import Point, grid, point_seed, run_sweep
+from nasch.sweeps._kinds import kind_options, known_kinds
 from nasch.sweeps._points import _INTEGER_OPTIONS
+from nasch.theory import METHODS, get_method
 
 COUNTS = sorted(_INTEGER_OPTIONS)
 counts = st.dictionaries(st.sampled_from(COUNTS), st.integers(0, 10**9), max_size=4)
@@ -18,9 +24,11 @@ labels = st.dictionaries(
     max_size=2,
 )
 sequences = st.lists(st.sampled_from(["flow", "headway", "jams", "clusters"]), max_size=3)
+# Kinds of a custom point function, which take any options (the default point function's
+# kinds take only their own: test_known_kinds_take_only_their_own_options).
 points = st.builds(
     lambda kind, vmax, p, density, c, lab, obs: (kind, vmax, p, density, {**c, **lab}, obs),
-    st.sampled_from(["simulate", "mf", "cluster", "comf"]),
+    st.sampled_from(["my-simulation", "my-theory", "xi"]),
     st.integers(1, 6),
     st.floats(0, 1),
     st.floats(0, 1),
@@ -74,3 +82,48 @@ def test_keys_of_recorded_points_do_not_change():
 
 
 KEYS = {"mf": "cda891aa1f97a07e", "cluster": "751c209a343ceca0", "simulate": "bfc5d5ca2153bd4f"}
+
+
+@pytest.mark.parametrize(
+    ("kind", "options", "allowed"),
+    [
+        ("mf", {"bogus": 1}, "ordering, braking"),
+        ("cluster", {"n": 3, "goe": "n-step"}, "n, ordering, tol, max_iter, braking"),
+        ("comf", {"n": 3}, "ordering, tol, braking"),
+        ("pmf", {"tol": 1e-10}, "ordering, goe, braking"),
+        ("exact", {"length": 10}, "ordering, braking"),
+        ("simulate", {"length": 100, "n": 3}, "length, cars, steps, warmup, replicas, init"),
+        ("lifetime", {"length": 100, "warmup": 5}, "length, cars, steps, replicas, init, update"),
+        ("open", {"alpha": 0.5, "beta": 0.5, "cars": 3}, "alpha, beta, length, steps, warmup"),
+        ("open-limit", {"alpha": 0.5, "beta": 0.5, "length": 9}, "alpha, beta, got"),
+    ],
+)
+def test_known_kinds_take_only_their_own_options(kind, options, allowed):
+    bad = sorted(set(options) - set(kind_options(kind)))
+    message = f"{kind} point option must be one of .*{allowed}.*{bad}"
+    with pytest.raises(ParameterError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        Point(kind, 1, 0.5, 0.3, options)
+    with pytest.raises(ParameterError, match=f"{kind} point option"):
+        grid(kind, 1, 0.5, [0.2, 0.4], **options)
+
+
+def test_a_bad_option_is_refused_before_a_sweep_computes_anything(tmp_path):
+    def never(point, seed):
+        raise AssertionError("a point was computed")
+
+    with pytest.raises(ParameterError, match=r"mf point option .* got \['bogus'\]"):
+        run_sweep(
+            grid("mf", 1, 0.5, [0.2, 0.4], bogus=1), func=never, client="serial",
+            cache_dir=tmp_path / "cache", progress=False,
+        )  # fmt: skip
+    assert not (tmp_path / "cache").exists()
+
+
+def test_theory_options_are_the_keyword_only_parameters_of_each_method():
+    for kind in METHODS:
+        params = inspect.signature(get_method(kind)).parameters.values()
+        keywords = [q.name for q in params if q.kind is q.KEYWORD_ONLY]
+        assert kind_options(kind) == (*keywords, "braking")
+        Point(kind, 1, 0.5, 0.3, dict.fromkeys(keywords, 1))  # every one of them is taken
+    assert set(METHODS) < set(known_kinds())
+    assert kind_options("xi") is None and Point("xi", 1, 0.5, 0.3, {"bogus": 1}).options

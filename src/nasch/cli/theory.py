@@ -7,6 +7,7 @@ import inspect
 
 import numpy as np
 
+from .._limits import check_memory
 from ..params import ParameterError
 from ._common import (
     add_braking_arguments,
@@ -78,6 +79,14 @@ def run(args: argparse.Namespace) -> int:
         options["goe"] = args.goe
     if args.correlation_range is not None and args.method != "exact":
         raise ParameterError(f"correlation-range applies only to method exact, not {args.method}")
+    if args.correlation_range is not None:
+        # Per distance and density: the arrays of C(r), its list of floats and its printed
+        # text (55 bytes measured at R = 4·10^6).
+        values = f"{len(densities)} value{'s' if len(densities) > 1 else ''}"
+        check_memory(
+            f"correlation-range={args.correlation_range} with --density of {values}",
+            64.0 * (args.correlation_range + 1) * len(densities),
+        )
     single = len(densities) == 1 and "," not in args.density and ":" not in args.density
     # A velocity-dependent law reaches the method, which refuses it (ParameterError).
     results = func(

@@ -16,21 +16,28 @@ Examples
 
 from __future__ import annotations
 
-from ._cache import PointCache, atomic_write
-from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
-from ._points import Point, grid, law_label, point_seed
-from ._run import (
-    ClientHandle,
-    SchedulerUnreachable,
-    compute_point,
-    compute_task,
-    open_client,
-    run_sweep,
-)
+from .._extras import needs_extra
+
+# A sweep's table is a pandas DataFrame: without the extra, importing this package names the
+# extra to install rather than ending in "No module named 'pandas'".
+with needs_extra("nasch.sweeps"):
+    from ._cache import PointCache, atomic_write
+    from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
+    from ._points import Point, grid, law_label, point_seed
+    from ._run import (
+        ClientHandle,
+        ClusterLost,
+        SchedulerUnreachable,
+        compute_point,
+        compute_task,
+        open_client,
+        run_sweep,
+    )
 
 __all__ = [
     "MAX_ARRAY",
     "ClientHandle",
+    "ClusterLost",
     "Point",
     "PointCache",
     "SchedulerUnreachable",

@@ -1,13 +1,13 @@
 """Theory curves: the points of one method at one (vmax, p, options), solved in one call.
 
-A theory method given a list of densities walks it with warm starts (each density starts
-from its neighbour's solution), which is faster and more robust than solving every density
-cold. A sweep therefore runs the theory points of one curve as one task
-(:func:`group_curves`); while the task runs (:func:`theory_curve`),
+A theory method given a list of densities solves them by continuation from fixed densities
+(the rungs of :mod:`nasch.theory._densities`, solved once per call), which is faster and
+more robust than solving every density cold. A sweep therefore runs the theory points of one
+curve as one task (:func:`group_curves`); while the task runs (:func:`theory_curve`),
 :func:`~nasch.sweeps.evaluate_point` takes each point's result from one call of the method
-with all the task's densities. Each point keeps its own key, seed and cache file, so a
-resumed sweep solves only the densities still missing, and the row is the one the point
-gives alone, up to the solver's tolerance.
+with all the task's densities. No density of the call seeds another, so each row is the one
+the point gives alone, bit for bit; each point keeps its own key, seed and cache file, and a
+resumed sweep, which solves only the densities still missing, gives the fresh table.
 """
 
 from __future__ import annotations

@@ -17,6 +17,8 @@ from .._results import DIAGNOSTICS, QUANTITIES
 from ..estimates import Estimate
 from ..params import ParameterError
 from ._curves import curve_result
+from ._kinds import LIFETIME_OPTIONS as _LIFETIME_OPTIONS
+from ._kinds import SIM_OPTIONS as _SIM_OPTIONS
 from ._open import OPEN_KINDS, evaluate_open
 from ._points import Point
 
@@ -24,21 +26,6 @@ __all__ = ["MAX_ARRAY", "evaluate_point", "flatten_result", "safe_evaluate"]
 
 #: Entries kept of a headway or jam-size distribution (the paper's figures show n <= 20).
 MAX_ARRAY = 64
-
-# ``update`` is given only where it is not parallel (simulate's default), so that the keys of
-# parallel points, and with them the caches written before the option existed, stay valid.
-_SIM_OPTIONS = (
-    "length",
-    "cars",
-    "steps",
-    "warmup",
-    "replicas",
-    "init",
-    "ordering",
-    "observables",
-    "update",
-    "braking",
-)
 
 
 def _plain(x: Any) -> Any:
@@ -118,8 +105,8 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     (:func:`nasch.theory.get_method`) with the point's options as keywords (``n``,
     ``ordering``, ...); ``seed`` is not used. Inside a sweep task that holds several points
     of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called
-    once for all their densities, warm-starting each from its neighbour; the row is the
-    same as computed alone, up to the solver's tolerance. Every kind runs with the point's
+    once for all their densities (its continuation's rungs solved once); the row is the
+    same as computed alone, bit for bit. Every kind runs with the point's
     braking law (option ``braking``, else ``p``).
     """
     if point.kind in OPEN_KINDS:
@@ -153,10 +140,6 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     if params is not None and hasattr(params, "density"):
         row["density_used"] = float(params.density)
     return {k: _plain(v) for k, v in row.items()}
-
-
-#: Options of a ``lifetime`` point (:func:`nasch.lifetime.free_flow_lifetime`).
-_LIFETIME_OPTIONS = ("length", "cars", "steps", "replicas", "init", "update")
 
 
 def _lifetime_row(point: Point, law: Any, options: dict[str, Any], seed: int) -> dict[str, Any]:

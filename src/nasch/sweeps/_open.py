@@ -29,17 +29,13 @@ import numpy as np
 
 from ..estimates import Estimate
 from ..params import ParameterError
+from ._kinds import OPEN_OPTIONS
 from ._points import Point
 
 __all__ = ["OPEN_KINDS", "evaluate_open"]
 
-OPEN_KINDS = ("open", "open-exact", "open-limit")
+OPEN_KINDS = tuple(OPEN_OPTIONS)
 
-_OPTIONS = {
-    "open": ("alpha", "beta", "length", "steps", "warmup", "replicas", "sample_every", "copy"),
-    "open-exact": ("alpha", "beta", "length"),
-    "open-limit": ("alpha", "beta"),
-}
 _SCALARS = ("current", "entry_current", "mean_density", "bulk_density")
 
 
@@ -62,7 +58,7 @@ def _put(row: dict[str, Any], stem: str, field: Any) -> None:
 def evaluate_open(point: Point, seed: int) -> dict[str, Any]:
     """The row of one open-road point (see the module docstring)."""
     options = dict(point.options)
-    allowed = _OPTIONS[point.kind]
+    allowed = OPEN_OPTIONS[point.kind]
     unknown = set(options) - set(allowed)
     if unknown:
         raise ParameterError(

@@ -15,6 +15,7 @@ import numpy as np
 
 from .._limits import MAX_POINTS, check_count
 from ..params import ParameterError, check_braking, check_density, check_p, check_vmax
+from ._kinds import check_options
 
 __all__ = ["Point", "grid", "law_label", "point_seed"]
 
@@ -64,7 +65,10 @@ class Point:
     options : mapping or tuple of (name, value) pairs
         Everything else the computation needs (``n``, ``ordering``, ``length``, ``steps``,
         ``warmup``, ``replicas``, ``init``, ...). Stored sorted by name so that the key does not
-        depend on the order in which options were given. ``braking``: a braking law
+        depend on the order in which options were given. A kind of the default point
+        function takes only its own options (:func:`nasch.sweeps._kinds.kind_options`: a
+        theory method's keyword-only parameters, the simulation's, ...); any other raises
+        :class:`~nasch.params.ParameterError`. ``braking``: a braking law
         ``p_0..p_vmax`` (VDR, cruise control) that the computation uses instead of ``p``;
         it is part of the key, so different laws never share a cache file. A constant law
         is dropped (it must equal ``p``): a NaSch point keeps its key, with or without it.
@@ -108,6 +112,9 @@ class Point:
                         f"the law's values (its label in the table, see law_label)"
                     )
                 items["braking"] = law
+        # Before any point is computed: an option that the kind does not take (a typo, or
+        # a theory's option given to another kind) is refused here, not in a worker.
+        check_options(self.kind, items)
         opts = tuple(sorted((str(k), _plain(str(k), v)) for k, v in items.items()))
         object.__setattr__(self, "options", opts)
 

@@ -11,6 +11,7 @@ checks are described in ``docs/cluster.md``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -19,7 +20,7 @@ from .._docstrings import fill_doc
 from ..params import Braking, check_braking, check_int, check_ordering, check_vmax
 from ._cluster_measure import ClusterMeasure
 from ._cluster_system import ClusterSystem, cluster_system
-from ._densities import Walk, check_densities, continuation, geometric_extrapolation
+from ._densities import Walk, check_densities, continuation, linear_extrapolation
 from ._law import LAW_DOC, by_velocity
 from ._result import TheoryResult
 from ._solve import ConvergenceError, check_tolerance, solve
@@ -27,14 +28,17 @@ from ._windows import check_size, state_law
 
 __all__ = ["cluster"]
 
-#: Continuation: the next density starts from the geometric extrapolation of the previous
-#: two solutions (probabilities span many decades and must stay positive; linear
-#: extrapolation of the small ones goes negative), else from the previous solution, else
-#: cold. Neither guess has density c exactly; the bordered Newton step restores the linear
-#: constraints. (Not a mixture with the full jam: that is an exact but unphysical solution,
-#: see _degenerate.) Over density steps longer than 0.1 the extrapolation failed more often
-#: than not (report curves at spacing 0.25), and each failure costs max_iter Newton steps.
-WALK = Walk(max_depth=0, extrapolate=geometric_extrapolation, max_extrapolation=0.1)
+#: Continuation: cold at c = 1/2, then rung by rung out to both ends (the rungs of
+#: nasch.theory._densities.Walk, a logit step of 0.3 apart: 0.075 in density at c = 1/2),
+#: each rung from the one before it, each density from the linear interpolation of the two
+#: rungs around it (a convex combination: it stays positive and consistent), else from the
+#: rung before it, else cold. No guess has density c exactly; the bordered Newton step
+#: restores the linear constraints. (Not a mixture with the full jam: that is an exact but
+#: unphysical solution, see _degenerate.) Measured on the report's curves (c = k/120) and
+#: on 19 densities 0.05..0.95 (vmax = 2, n = 3, 5, p = 0.01 .. 0.95; vmax = 3, n = 1): a
+#: geometric extrapolation between rungs cost Newton steps (at p = 0.01 its guesses fail),
+#: and so did a geometric interpolation; logit steps of 0.3 and 0.4 took the fewest.
+WALK = Walk(rung_step=0.3, max_depth=0, interpolate=linear_extrapolation)
 
 
 @fill_doc(p=LAW_DOC)
@@ -53,8 +57,8 @@ def cluster(
     Parameters
     ----------
     {{vmax, p, density}}
-        The points are solved by continuation, each starting from the extrapolation of
-        its neighbours.
+        The points are solved by continuation from fixed densities (the same result at a
+        density, asked alone or in a list).
     n : int
         Cluster size, ``>= 1``; ``n = 1`` is mean-field theory.
     ordering : {"R2341", "R1234"}
@@ -119,6 +123,7 @@ def cluster(
         lambda c: _attempt(system, system.cold_start(c), c, kwargs | cold, unrestricted=True),
         limit=lambda c: _limit(system, c),
         walk=WALK,
+        key=("cluster", n, vmax, ordering, p, tol, max_iter),
     )
 
 
@@ -133,11 +138,12 @@ def _limit(system: ClusterSystem, c: float) -> TheoryResult | None:
     return _result(system, c, x, float(res), 0)
 
 
-def _attempt(system, start, c, kwargs, *, unrestricted: bool) -> tuple[TheoryResult, np.ndarray]:
+def _attempt(system, start, c, kwargs, *, unrestricted: bool):
     """Newton from ``start`` keeping the iterates positive (which keeps them away from the
     degenerate solutions), then, if ``unrestricted``, without that (at small p true
     probabilities are ~1e-19 and positive steps crawl there); a degenerate result is
-    discarded.
+    discarded. Returns how to make the result (the continuation's rungs need only ``x``)
+    and ``x``.
 
     Raises
     ------
@@ -157,7 +163,7 @@ def _attempt(system, start, c, kwargs, *, unrestricted: bool) -> tuple[TheoryRes
             error = err
             continue
         if not _degenerate(system, x, c):
-            return _result(system, c, x, rep.residual, rep.iterations), x
+            return functools.partial(_result, system, c, x, rep.residual, rep.iterations), x
         error = ConvergenceError(
             f"{name}: converged to a phase-separated (degenerate) solution", rep
         )

@@ -39,8 +39,9 @@ with the density. The shared Newton solver works on the logits ``ln(g_alpha / g_
 ``c(g)/c - 1`` (well scaled near a jam, where ``g_vmax`` is tiny, and near free flow, where
 the mean headway diverges), and a Jacobian by complex step (exact to round-off). The
 reported ``residual`` is the max-norm of the equations as stated above. Each density
-continues from the previous one in hops of at most a factor 1.5, halved where Newton fails
-(:func:`._densities.continuation`).
+is solved from the two fixed densities around it (rungs a factor 1.2 apart), walked out to
+from a cold start at c = 0.3, halving a step where Newton fails
+(:func:`._densities.continuation`), so that its result depends on that density alone.
 
 At ``p = 0`` and ``p = 1`` the gap chain has no unique stationary state (at p=0 any headways
 ``>= vmax`` are frozen, at p=1 stopped cars never restart), so COMF needs ``0 < p < 1``;
@@ -69,7 +70,7 @@ from ..params import (
     check_p,
     check_vmax,
 )
-from ._densities import Walk, check_densities, continuation
+from ._densities import Ladder, Walk, check_densities, continuation, linear_extrapolation
 from ._markov import geometric_tail, stationary_vector
 from ._mean_field import mean_field
 from ._qbd import QBDStationary, qbd_stationary
@@ -265,20 +266,38 @@ class _Point:
         return self._solver_form(value, yk).imag.T / _STEP
 
 
-#: Continuation: largest density ratio between two Newton solves, and the density of a cold
-#: start (mean field is a good enough start at and above it, see the tests for vmax <= 5).
-#: Hops are halved geometrically where Newton fails. No predictor: a linear one made the
-#: diagram for vmax = 4 slower, not faster.
-STEP, COLD = 1.5, 0.3
-WALK = Walk(cold_range=(COLD, 1.0), anchor=COLD, max_ratio=STEP, geometric=True, max_depth=10)
+#: Continuation: cold at COLD (mean field is a good enough start at and above it, see the
+#: tests for vmax <= 5), then along the rungs of nasch.theory._densities.Walk, a factor 1.2
+#: apart in c at low density and in 1 - c near the jam (RUNG_STEP, a logit step), each rung
+#: from the one before it, each density from the linear interpolation of the two rungs
+#: around it (in the logits). Steps are halved geometrically where Newton fails.
+COLD = 0.3
+RUNG_STEP = float(np.log(1.2))
+WALK = Walk(
+    start=COLD,
+    rung_step=RUNG_STEP,
+    cold_range=(COLD, 1.0),
+    anchor=COLD,
+    geometric=True,
+    max_depth=10,
+    interpolate=linear_extrapolation,
+)
 #: The congested branch of a law: as WALK, but a fold is expected, and a failing step
-#: stops after fewer bisections (2^-4 of a hop of at most 1.5).
+#: stops after fewer bisections (2^-4 of a rung step).
 LAW_WALK = dataclasses.replace(WALK, max_depth=4)
 #: The free-flow branch of a law: cold at FREE_COLD, walked down and up from there (a cold
 #: start higher up, near the fold, fails for VDR at vmax = 5, and one at c = 0.002 for
 #: p = 0.01).
 FREE_COLD = 0.05
-FREE_WALK = Walk(cold_range=(FREE_COLD, FREE_COLD), max_ratio=STEP, geometric=True, max_depth=10)
+#: Its rungs are closer (a factor 1.1): near deterministic free flow (p_v = 0.01) Newton
+#: from rungs a factor 1.2 apart took 12 to 19 steps a density.
+FREE_WALK = dataclasses.replace(
+    WALK,
+    start=FREE_COLD,
+    rung_step=float(np.log(1.1)),
+    cold_range=(FREE_COLD, FREE_COLD),
+    anchor=None,
+)
 
 
 def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
@@ -426,27 +445,35 @@ def comf(
     # The cold start is NaSch mean field at the law's p_1 (the moving cars' braking).
     p_cold = law[min(1, vmax)]
 
-    def point(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
+    def point(c: float, x0: np.ndarray):
         x, (pn, pnu), residual, report = _solve_point(chain, c, x0, tol)
-        g = _unknowns_to_g(x)
-        result = _result(vmax, p, c, ordering, g, pn, residual, report.iterations)
-        if pnu is not None:
-            result.extra["P_nu"] = pnu
-        return result, x
 
-    def walk(values, solve, cold, how=WALK):
-        return continuation(
-            values, solve, cold, limit=lambda c: _limit(vmax, p, law, c, ordering), walk=how
-        )
+        def make() -> TheoryResult:
+            g = _unknowns_to_g(x)
+            result = _result(vmax, p, c, ordering, g, pn, residual, report.iterations)
+            if pnu is not None:
+                result.extra["P_nu"] = pnu
+            return result
+
+        return make, x  # made only where a density asks for it (not on a rung)
+
+    def limit(c: float) -> TheoryResult | None:
+        return _limit(vmax, p, law, c, ordering)
+
+    # The solves depend on vmax, the law and tol (ordering only shapes the result).
+    key = ("comf", vmax, p, tol)
+
+    def ladder(solve, cold, how) -> Ladder:
+        return Ladder(solve, cold, how, limit, key)
 
     def cold(c: float) -> tuple[TheoryResult, np.ndarray]:
         return point(c, _g_to_unknowns(mean_field(vmax, p_cold, c).g))
 
     if not isinstance(p, tuple):
-        return walk(density, point, cold)
+        return continuation(density, point, cold, limit=limit, walk=WALK, key=key)
     try:
         return _law_branches(
-            check_densities(density), walk, point, cold, vmax, p_cold, law[vmax], tol
+            check_densities(density), ladder, point, cold, vmax, p_cold, law[vmax], tol
         )
     except ConvergenceError as error:
         if law[vmax] != 0.0:
@@ -458,46 +485,41 @@ def comf(
         ) from None
 
 
-def _law_branches(checked, walk, point, cold, vmax: int, p_cold: float, p_free: float, tol):
+def _law_branches(checked, ladder, point, cold, vmax: int, p_cold: float, p_free: float, tol):
     """The densities of ``checked`` (values, scalar) for a law: congested, then free flow.
 
     A law can fold the diagram: VDR's congested branch, walked down from high density,
     ends at a density below which only the free-flow branch exists (docs/theory.md, "COMF
-    with a braking law"). The densities from COLD up are walked as for NaSch, those below
-    walked down on the congested branch as far as it goes; the rest on the free-flow
-    branch, from FREE_COLD, started from a car alone (or mean field at ``p_1``, or NaSch
-    COMF at ``p_1``, where that fails).
+    with a braking law"). The densities from COLD up are solved as for NaSch, each one below
+    on the congested branch where its walk down reaches it, else on the free-flow branch,
+    from FREE_COLD, started from a car alone (or mean field at ``p_1``, or NaSch COMF at
+    ``p_1``, where that fails). Each density's branch and result depend on it alone.
     """
     values, scalar = checked
-    known: dict[float, TheoryResult] = {}
-    high = [c for c in values if c >= COLD]
-    known.update(zip(high, walk(high, point, cold) if high else [], strict=True))
-    below = [c for c in values if c < COLD]
 
-    def point_kept(c: float, x0: np.ndarray) -> tuple[TheoryResult, np.ndarray]:
-        result, x = point(c, x0)
-        known[c] = result
-        return result, x
+    def cold_free(c: float):
+        # A car alone: moves vmax, or vmax - 1 when it brakes (the rest ~0).
+        alone = np.full(vmax + 1, 1e-12)
+        alone[vmax - 1 :] = p_free, 1.0 - p_free
+        for start in (lambda: alone, lambda: mean_field(vmax, p_cold, c).g):
+            try:
+                return point(c, _g_to_unknowns(start()))
+            except ConvergenceError:
+                pass
+        return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
 
-    try:
-        if below:
-            known.update(zip(below, walk(below, point_kept, cold, LAW_WALK), strict=True))
-    except ConvergenceError:
-        low = [c for c in below if c not in known]
-
-        def cold_free(c: float) -> tuple[TheoryResult, np.ndarray]:
-            # A car alone: moves vmax, or vmax - 1 when it brakes (the rest ~0).
-            alone = np.full(vmax + 1, 1e-12)
-            alone[vmax - 1 :] = p_free, 1.0 - p_free
-            for start in (lambda: alone, lambda: mean_field(vmax, p_cold, c).g):
-                try:
-                    return point(c, _g_to_unknowns(start()))
-                except ConvergenceError:
-                    pass
-            return point(c, _g_to_unknowns(comf(vmax, p_cold, c, tol=tol).g))
-
-        known.update(zip(low, walk(low, point, cold_free, FREE_WALK), strict=True))
-    results = [known[c] for c in values]
+    congested, folded = ladder(point, cold, WALK), ladder(point, cold, LAW_WALK)
+    free = ladder(point, cold_free, FREE_WALK)
+    results: list[TheoryResult | None] = [None] * len(values)
+    for i in sorted(range(len(values)), key=values.__getitem__):
+        c = values[i]
+        if c >= COLD:
+            results[i] = congested.result(c)
+            continue
+        try:
+            results[i] = folded.result(c)
+        except ConvergenceError:
+            results[i] = free.result(c)
     return results[0] if scalar else results
 
 

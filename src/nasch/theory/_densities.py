@@ -1,29 +1,38 @@
 """One density or a whole fundamental diagram: the two density loops of the theories.
 
 Closed forms evaluate each density on its own (:func:`map_densities`). Iterative methods
-share one continuation walk (:func:`continuation`): the densities are solved in increasing
-order (those below the range where the method's cold start is trusted first, decreasing),
-each Newton solve starting from the nearest solution so far (or from the extrapolation of
-the two before), with intermediate densities inserted where a solve fails.
-A method supplies three small functions and a few numbers (its :class:`Walk`):
+share one continuation (:func:`continuation`, :class:`Ladder`): Newton solves along a fixed
+ladder of densities (the *rungs* of the method's :class:`Walk`), started cold at one rung and
+walked outward from it, each rung from the one before (or from the extrapolation of the two
+before), with intermediate densities inserted where a solve fails. Each requested density is
+then solved from the interpolation of the two rungs around it (where the walk has one), else
+from the last rung before it on the way from the start. So the result at a density is a
+function of that density and the method's parameters alone: the other densities of the call
+never seed its solve, and one density asked alone, in a list, or again after a resumed sweep
+gives the same result, bit for bit. The rungs a call needs are solved once, and their
+solutions kept for the next call of the same method and parameters (``key``). A method
+supplies three small functions and a few numbers (its :class:`Walk`):
 
 * ``solve(c, x0) -> (result, x)``: the solve at density ``c`` from the guess ``x0``, raising
   :class:`~._solve.ConvergenceError` where it fails (``x`` is the solution in the method's
   unknowns, handed to the next solve);
-* ``cold(c) -> (result, x)``: the solve at ``c`` from the method's own starting point;
+* ``cold(c) -> (result, x)``: the solve at ``c`` from the method's own starting point
+  (either may hand back a function without arguments that makes the result: a rung's is
+  never made);
 * ``limit(c) -> result | None`` (optional): the closed form at ``c`` where there is one
   (``c = 0``, ``c = 1``), taken without a solve and not used as a starting point.
 
 A scalar density gives one :class:`TheoryResult`, a sequence a list in the caller's order,
 whatever order the walk solved them in. Each result's ``seconds`` is the wall time of the
-walk to its density (intermediate solves included).
+walk to its density (the rungs it needed first included).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,6 +43,7 @@ from ._result import TheoryResult
 from ._solve import ConvergenceError
 
 __all__ = [
+    "Ladder",
     "Walk",
     "check_densities",
     "continuation",
@@ -87,16 +97,23 @@ def geometric_extrapolation(c: float, c0: float, x0: np.ndarray, c1: float, x1: 
 class Walk:
     """How a method continues in density.
 
+    The rungs are the densities ``c_k`` whose logits ``ln(c / (1 - c))`` are
+    ``ln(start / (1 - start)) + k * rung_step`` (every integer ``k``): a density step
+    proportional to ``c`` at low density, to ``1 - c`` near the jam, where the solutions
+    change fastest.
+
     Attributes
     ----------
+    start : float
+        The rung where the walk starts cold, in ``cold_range``.
+    rung_step : float
+        The logit step between neighbouring rungs (0.2: 0.05 in density at c = 1/2).
     cold_range : (float, float)
-        Densities where ``cold`` is trusted; a first density outside is reached from the
-        nearest end of the range.
+        Densities where ``cold`` is trusted: a rung or a density whose warm solve fails is
+        solved cold there.
     anchor : float, optional
-        Where to start cold when the cold solve at the first density fails (then walk from
-        there); ``None``: raise.
-    max_ratio : float, optional
-        Largest density ratio of one step; longer steps are cut into equal geometric hops.
+        Where to start cold when the cold solve at ``start`` fails (then walk from there to
+        ``start``); ``None``: raise.
     geometric : bool
         Bisect a failing step at the geometric (else arithmetic) mean of its ends.
     max_depth : int
@@ -109,15 +126,183 @@ class Walk:
         Longest density step over which ``extrapolate`` is tried. A secant over a long step
         guesses worse than the last solution itself, and a Newton solve that fails from it
         costs its full iteration limit; ``None``: no limit.
+    interpolate : callable, optional
+        ``(c, c0, x0, c1, x1) -> guess`` at a density ``c`` between two rungs from their
+        solutions, tried first (the next rung out is then solved too); ``None``: a density
+        starts from the rung before it only.
     """
 
+    start: float = 0.5
+    rung_step: float = 0.2
     cold_range: tuple[float, float] = (0.0, 1.0)
     anchor: float | None = None
-    max_ratio: float | None = None
     geometric: bool = False
     max_depth: int = 12
     extrapolate: Callable | None = None
     max_extrapolation: float | None = None
+    interpolate: Callable | None = None
+
+    def __post_init__(self) -> None:
+        lo, hi = self.cold_range
+        if not (0.0 < self.start < 1.0 and lo <= self.start <= hi and self.rung_step > 0.0):
+            raise ValueError(f"a walk needs a start in (0, 1) and its cold range: {self}")
+
+
+@functools.lru_cache(maxsize=16)
+def _kept_rungs(key: Hashable) -> dict:
+    """The rung solutions kept between calls for ``key`` (a method, its parameters and its
+    walk; see :func:`continuation`): a sweep's theory points, asked one at a time, reuse
+    them. The 16 keys used last are kept."""
+    return {}
+
+
+def _result_of(made: Any) -> TheoryResult:
+    """A method's result, made now if the method handed over how to make it."""
+    return made() if callable(made) else made
+
+
+class Ladder:
+    """The solutions of one method on the rungs of its :class:`Walk`, solved on demand.
+
+    :meth:`result` gives the result at any density; it depends on that density alone (see
+    the module docstring). A rung keeps only its solution ``x`` (read-only), never a result,
+    and a rung that could not be reached is remembered as such; ``key`` (hashable, naming
+    the method and every parameter of ``solve`` and ``cold``) shares them between ladders.
+
+    ``solve`` and ``cold`` may return, in place of the result, a function without arguments
+    that makes it: a rung's result is never asked for, so it costs only its solve.
+    """
+
+    def __init__(self, solve: Solve, cold, walk: Walk, limit=None, key: Hashable = None) -> None:
+        self.solve, self.cold, self.walk, self.limit = solve, cold, walk, limit
+        self._logit = float(np.log(walk.start / (1.0 - walk.start)))
+        # Rung index -> its solution x, or the error that stopped the walk there.
+        self._solved: dict[int, np.ndarray | ConvergenceError] = {}
+        if key is not None:
+            self._solved = _kept_rungs((key, walk))
+
+    # -- the rungs ----------------------------------------------------------------------------
+    def rung(self, j: int) -> float:
+        """The density of rung ``j`` (rung 0 is the start)."""
+        if j == 0:
+            return self.walk.start
+        t = self._logit + j * self.walk.rung_step
+        # The logistic function, written so that neither side overflows.
+        return float(1.0 / (1.0 + np.exp(-t)) if t >= 0 else np.exp(t) / (1.0 + np.exp(t)))
+
+    def _inner(self, j: int) -> int | None:
+        """The rung that rung ``j`` is reached from (``None`` for the start)."""
+        if j == 0:
+            return None
+        return j - 1 if j > 0 else j + 1
+
+    def _outer(self, j: int, c: float) -> int | None:
+        """The rung after rung ``j`` on the way out to ``c`` (``None`` where it rounds to a
+        density of 0 or 1)."""
+        k = j + 1 if c > self.rung(j) else j - 1
+        return k if 0.0 < self.rung(k) < 1.0 else None
+
+    def _base(self, c: float) -> int | None:
+        """The last rung strictly before ``c`` (in (0, 1)) on the way out from the start
+        (``None``: ``c`` is the start itself)."""
+        if c == self.walk.start:
+            return None
+        j = 0
+        if c > self.walk.start:
+            while self.rung(j + 1) < c:
+                j += 1
+        else:
+            while self.rung(j - 1) > c:
+                j -= 1
+        return j
+
+    def _trail(self, j: int) -> list[tuple[float, np.ndarray]]:
+        """The solutions of rung ``j`` and of the rung before it (the predictor's base)."""
+        inner = self._inner(j)
+        trail = [] if inner is None else [(self.rung(inner), self._solved[inner])]
+        return [*trail, (self.rung(j), self._solved[j])]
+
+    def _solve_rungs(self, j: int) -> np.ndarray | ConvergenceError:
+        """The solution of rung ``j``, solving the rungs on the way to it first."""
+        todo = []
+        k = j
+        while k is not None and k not in self._solved:
+            todo.append(k)
+            k = self._inner(k)
+        for k in reversed(todo):
+            try:
+                x = self._solve(self.rung(k), self._inner(k))[1]
+            except ConvergenceError as err:
+                x = err
+            else:
+                x = np.array(x, dtype=float)
+                x.flags.writeable = False  # shared by every later solve from this rung
+            self._solved[k] = x
+        return self._solved[j]
+
+    def _solve(self, c: float, base: int | None, guess=None) -> tuple[Any, np.ndarray]:
+        """``(result, x)`` at ``c``, reached from rung ``base`` (solved; ``guess`` tried
+        first), or the start."""
+        if base is None:
+            return self._cold_start(c)
+        stopped = self._solved[base]
+        if isinstance(stopped, ConvergenceError):
+            # The walk out stopped before ``c``: cold where that is trusted. (A new error
+            # each time: raising the kept one again would grow its traceback.)
+            if not self._cold_ok(c):
+                raise ConvergenceError(str(stopped), stopped.report) from None
+            return self.cold(c)
+        path = self._trail(base)
+        result = _step(c, path, self.solve, self.cold, self.walk, 0, guess)
+        return result, path[-1][1]
+
+    def _between(self, c: float, base: int) -> np.ndarray | None:
+        """The walk's interpolation at ``c`` between rung ``base`` and the next one out."""
+        interpolate = self.walk.interpolate
+        outer = self._outer(base, c)
+        if interpolate is None or outer is None:
+            return None
+        x_out, x_in = self._solve_rungs(outer), self._solved[base]
+        if isinstance(x_out, ConvergenceError) or isinstance(x_in, ConvergenceError):
+            return None
+        return interpolate(c, self.rung(outer), x_out, self.rung(base), x_in)
+
+    def _cold_ok(self, c: float) -> bool:
+        lo, hi = self.walk.cold_range
+        return lo <= c <= hi
+
+    def _cold_start(self, c: float) -> tuple[Any, np.ndarray]:
+        try:
+            return self.cold(c)
+        except ConvergenceError:
+            anchor = self.walk.anchor
+            if anchor is None or anchor == c:
+                raise
+        path = [(anchor, self.cold(anchor)[1])]
+        return _step(c, path, self.solve, self.cold, self.walk, 0), path[-1][1]
+
+    # -- the densities asked for ----------------------------------------------------------------
+    def result(self, c: float) -> TheoryResult:
+        """The result at density ``c`` (validated by the caller), a function of ``c`` alone.
+
+        Raises
+        ------
+        ConvergenceError
+            Where no path reaches ``c``.
+        """
+        start = time.perf_counter()
+        result = self.limit(c) if self.limit is not None else None
+        if result is None:
+            if not 0.0 < c < 1.0:  # no rung lies beyond: only a cold solve can give it
+                result = self.cold(c)[0]
+            else:
+                base = self._base(c)
+                guess = None
+                if base is not None:
+                    self._solve_rungs(base)
+                    guess = self._between(c, base)
+                result = self._solve(c, base, guess)[0]
+        return dataclasses.replace(_result_of(result), seconds=time.perf_counter() - start)
 
 
 def continuation(
@@ -127,6 +312,7 @@ def continuation(
     *,
     limit: Callable[[float], TheoryResult | None] | None = None,
     walk: Walk | None = None,
+    key: Hashable = None,
 ) -> TheoryResult | list[TheoryResult]:
     """Solve at every density of ``density`` by continuation (see the module docstring).
 
@@ -135,14 +321,18 @@ def continuation(
     density : float or sequence of float
         Densities in [0, 1].
     solve, cold, limit : callable
-        The method's solves (see the module docstring).
+        The method's solves (see the module docstring and :class:`Ladder`).
     walk : Walk, optional
-        Its step limits and cold starts (default: ``Walk()``).
+        Its rungs, step limits and cold starts (default: ``Walk()``).
+    key : hashable, optional
+        Names the method and all the parameters of its solves: the rungs solved are kept
+        for the next call with the same ``key`` (a few keys are kept).
 
     Returns
     -------
     TheoryResult or list of TheoryResult
-        One result per density, in the order of ``density``.
+        One result per density, in the order of ``density``; each the same, bit for bit,
+        as ``continuation`` gives for that density alone.
 
     Raises
     ------
@@ -152,71 +342,25 @@ def continuation(
         Where no path reaches a density.
     """
     values, scalar = check_densities(density)
-    walk = Walk() if walk is None else walk
-    path: list[tuple[float, np.ndarray]] = []  # every solution so far, in walk order
+    ladder = Ladder(solve, cold, Walk() if walk is None else walk, limit, key)
     results: list[TheoryResult | None] = [None] * len(values)
-    for i in _walk_order(values, walk):
-        start = time.perf_counter()
-        c = values[i]
-        result = limit(c) if limit is not None else None
-        if result is None:
-            result = _reach(c, path, solve, cold, walk)
-        results[i] = dataclasses.replace(result, seconds=time.perf_counter() - start)
+    # In increasing density: each rung is solved when the first density needs it.
+    for i in sorted(range(len(values)), key=values.__getitem__):
+        results[i] = ladder.result(values[i])
     return results[0] if scalar else results
 
 
-def _walk_order(values: list[float], walk: Walk) -> list[int]:
-    """The indices of ``values`` in walk order: away from where the cold starts are trusted.
-
-    Densities below ``walk.cold_range`` come first, in decreasing order (each is reached from
-    the denser solution before it, the direction in which these methods continue well: a
-    long step up from a sparse solution fails and is bisected), then the others increasing.
-    """
-    order = sorted(range(len(values)), key=values.__getitem__)
-    lo = walk.cold_range[0]
-    return [i for i in reversed(order) if values[i] < lo] + [i for i in order if values[i] >= lo]
-
-
-def _reach(c, path, solve, cold, walk: Walk) -> TheoryResult:
-    """The result at ``c``, walking from the nearest density of ``path`` (appended to) or
-    cold."""
-    if not path:
-        lo, hi = walk.cold_range
-        first = min(max(c, lo), hi)
-        try:
-            result, x = cold(first)
-        except ConvergenceError:
-            if walk.anchor is None or walk.anchor == first:
-                raise
-            first = walk.anchor
-            result, x = cold(first)
-        path.append((first, x))
-        if first == c:
-            return result
-    near = min(range(len(path)), key=lambda k: (abs(path[k][0] - c), -k))
-    if near != len(path) - 1:
-        # Walking back from the end of the path can cost more than a cold start (the walk to
-        # the densities below the cold range ends far from the ones above it): restart from
-        # the nearest solution, after the one it was reached from (the predictor's base; the
-        # first solution repeated has none).
-        path += [path[near - 1] if near else path[near], path[near]]
-    c_from = path[-1][0]
-    hops = 1
-    if walk.max_ratio is not None:
-        hops = max(1, int(np.ceil(abs(np.log(c / c_from)) / np.log(walk.max_ratio))))
-    for k in range(1, hops):
-        _step(c_from * (c / c_from) ** (k / hops), path, solve, cold, walk, 0)
-    return _step(c, path, solve, cold, walk, 0)
-
-
-def _step(c, path, solve, cold, walk: Walk, depth: int) -> TheoryResult:
-    """Solve at ``c`` from the end of ``path``, bisecting the step where that fails."""
+def _step(c, path, solve, cold, walk: Walk, depth: int, first=None) -> TheoryResult:
+    """Solve at ``c`` from the end of ``path`` (``first``, a guess, tried before), bisecting
+    the step where that fails."""
     c1, x1 = path[-1]
     guesses = [x1]
     near = walk.max_extrapolation is None or abs(c - c1) <= walk.max_extrapolation
     if walk.extrapolate is not None and near and len(path) >= 2 and path[-2][0] != c1:
         c0, x0 = path[-2]
         guesses.insert(0, walk.extrapolate(c, c0, x0, c1, x1))
+    if first is not None:
+        guesses.insert(0, first)
     error = None
     for guess in guesses:
         if not np.all(np.isfinite(guess)):

@@ -85,12 +85,13 @@ def goe_patterns(vmax: int) -> list[str]:
 #: state that cannot recur (no two-step predecessor; iterating further adds nothing).
 GOE_SETS = ("one-step", "n-step")
 
-#: Continuation: a secant predictor in the unknowns (logarithms, so it is the geometric one
-#: in the weights; 50 densities 0.02..0.98 for vmax 1, 3, 5 and p 0.01, 0.5, 0.99 take ~20%
-#: fewer Newton steps than from the previous solution). Where Newton does not converge (near
-#: a jam at small p the first step is tiny), approach the density through midpoints; a cold
-#: start that fails begins from mean field at c = 1/2.
-WALK = Walk(anchor=0.5, max_depth=12, extrapolate=linear_extrapolation)
+#: Continuation: cold at c = 1/2, then along the rungs of nasch.theory._densities.Walk, with
+#: a secant predictor in the unknowns (logarithms, so it is the geometric one in the
+#: weights; 50 densities 0.02..0.98 for vmax 1, 3, 5 and p 0.01, 0.5, 0.99 took ~20% fewer
+#: Newton steps than from the previous solution), each density interpolated between the two
+#: rungs around it. Where Newton does not converge (near a jam at small p the first step is
+#: tiny), approach the density through midpoints.
+WALK = Walk(max_depth=12, extrapolate=linear_extrapolation, interpolate=linear_extrapolation)
 
 
 class _Measure:
@@ -238,9 +239,11 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
         cols = [(residual(y + h * e) - residual(y - h * e)) / (2 * h) for e in np.eye(y.size)]
         return np.array(cols).T
 
-    # Newton goes on below 1e-10 towards round-off where a step still helps.
+    # Newton goes on below 1e-10 towards round-off where a step still helps (to 1e-14: a
+    # good guess from the rungs around c can stop a step earlier than a cold start, at a
+    # residual near 1e-12 that the sum rules would show; one step more costs little).
     y, report = solve(
-        residual, y0, jacobian=jacobian, polish_tol=1e-12, name="paradisical mean field"
+        residual, y0, jacobian=jacobian, polish_tol=1e-14, name="paradisical mean field"
     )
     meas = _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
     new = meas.step(brake)
@@ -352,4 +355,5 @@ def paradisical_mean_field(
         lambda c: _solve(vmax, p, c, ordering, _cold_guess(vmax, p, c)),
         limit=lambda c: _limit(vmax, p, c, ordering),
         walk=WALK,
+        key=("pmf", vmax, p, ordering, goe),
     )

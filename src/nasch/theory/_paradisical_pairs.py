@@ -53,7 +53,8 @@ __all__ = ["MAX_VMAX_NSTEP", "excluded_pairs", "pairs_pmf", "two_step_pairs"]
 #: ``(vmax + 1)^(2 k + 2)`` pairs of k-step histories (vmax = 3 needs k = 4, ~10 s once).
 MAX_VMAX_NSTEP = 3
 
-WALK = Walk(anchor=0.5, max_depth=12, extrapolate=linear_extrapolation)
+#: As one-step pMF's walk (nasch.theory._paradisical.WALK).
+WALK = Walk(max_depth=12, extrapolate=linear_extrapolation, interpolate=linear_extrapolation)
 
 
 def excluded_pairs(vmax: int, goe: str) -> np.ndarray:
@@ -204,7 +205,8 @@ def _solve_pairs(vmax, p, c, ordering, y0, bad) -> tuple[TheoryResult, np.ndarra
         cols = [(residual(y + h * e) - residual(y - h * e)) / (2 * h) for e in np.eye(y.size)]
         return np.array(cols).T
 
-    y, report = solve(residual, y0, jacobian=jacobian, polish_tol=1e-12, name="n-step pMF")
+    # To 1e-14, as one-step pMF (nasch.theory._paradisical._solve).
+    y, report = solve(residual, y0, jacobian=jacobian, polish_tol=1e-14, name="n-step pMF")
     meas = _PairMeasure(np.exp(y), bad)
     new = meas.step(p)
     pi = meas.c_v / meas.c_v.sum()
@@ -247,4 +249,5 @@ def pairs_pmf(vmax, p, density, ordering, goe, *, limit, cold_guess):
         lambda c: _solve_pairs(vmax, p, c, ordering, cold_guess(vmax, p, c)[:-1], bad),
         limit=limit,
         walk=WALK,
+        key=("pmf on pairs", vmax, p, ordering, goe),  # not pMF's unknowns
     )

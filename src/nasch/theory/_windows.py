@@ -20,7 +20,6 @@ so ``P.reshape((S,) * n)[s0, s1, ...]`` indexes cells left to right (cars move r
 from __future__ import annotations
 
 import functools
-import io
 import math
 import os
 from pathlib import Path
@@ -29,9 +28,11 @@ import numba
 import numpy as np
 import scipy.sparse
 
-from .._io import atomic_write
+from .._compiling import compile_notice
+from .._limits import int_dtype
 from ..params import Braking, ParameterError
 from ._law import after_acceleration_law, by_velocity
+from ._window_cache import load_or_build
 
 __all__ = [
     "FORMAT_VERSION",
@@ -45,8 +46,10 @@ __all__ = [
     "transition_matrix",
 ]
 
-#: Bump when the stored arrays change meaning; part of the cache key.
-FORMAT_VERSION = 1
+#: Bump when the stored arrays change meaning; part of the cache key and of the file name.
+#: 2: every file records its key and a SHA-256 of its content (:mod:`._window_cache`);
+#: files of version 1 are not read (their tables are enumerated once more).
+FORMAT_VERSION = 2
 #: Largest number of windows ``S**(n + 2 vmax)`` we enumerate (memory ~ 10 bytes per image).
 MAX_WINDOWS = 10**7
 #: Largest number of cluster states ``S**n`` (the unknowns of the Newton solve).
@@ -208,38 +211,96 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "nasch"
 
 
+#: What the window enumeration compiles on a first run, and its CPU seconds.
+_KERNELS = ("the n-cluster window kernels", 5.0)
+
+
 def _enumerate(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
+    with compile_notice(*_KERNELS):
+        return _enumerate_windows(n, vmax, ordering)
+
+
+def entry_types(n: int, vmax: int, ordering: str) -> tuple[np.dtype, np.dtype, np.dtype]:
+    """Integer types of the stored images: cluster index, window index, braking counts.
+
+    Each holds its largest value, ``S**n - 1``, ``S**(n + 2 vmax) - 1`` and the cars of a
+    window (at most its ``n + 2 vmax`` cells), and is at least the type of the cache files
+    (int32, int32, int8), which the limits of :func:`check_size` keep it at.
+    """
+    s = n_states(vmax, ordering)
+    return (
+        int_dtype(max(s**n - 1, 2**31 - 1), "cluster indices"),
+        int_dtype(max(s ** (n + 2 * vmax) - 1, 2**31 - 1), "window indices"),
+        int_dtype(n + 2 * vmax, "braking counts"),
+    )
+
+
+def _enumerate_windows(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
     s = n_states(vmax, ordering)
     r1234 = ordering == "R1234"
     sizes = _count(n, vmax, r1234, s)
     offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
     total = int(sizes.sum())
-    target = np.empty(total, np.int32)
-    window = np.empty(total, np.int32)
-    braked = np.empty(total, np.int8)
-    random = np.empty(total, np.int8)
+    cluster_type, window_type, count_type = entry_types(n, vmax, ordering)
+    target = np.empty(total, cluster_type)
+    window = np.empty(total, window_type)
+    braked = np.empty(total, count_type)
+    random = np.empty(total, count_type)
     _fill(n, vmax, r1234, s, offsets, target, window, braked, random)
     return {"target": target, "window": window, "braked": braked, "random": random}
 
 
-def _load_or_build(path: Path, keys: tuple[str, ...], build) -> dict[str, np.ndarray]:
-    """The arrays ``keys`` from the ``.npz`` at ``path``, else ``build()`` stored there."""
-    if path.exists():
-        try:
-            with np.load(path) as data:
-                return {key: data[key] for key in keys}
-        except (OSError, ValueError, KeyError):
-            pass  # a damaged cache file is rebuilt below
-    entries = build()
-    try:
-        # Atomic: readers never see a half-written cache, and concurrent writers just
-        # replace each other's equal result.
-        buffer = io.BytesIO()
-        np.savez(buffer, **entries)
-        atomic_write(path, buffer.getvalue())
-    except OSError:
-        pass  # an unwritable cache costs time, not correctness
-    return entries
+def _key(table: str, n: int, vmax: int, ordering: str) -> str:
+    """What a cache file of ``table`` ("W", "Wstate") records that it holds."""
+    return f"nasch n-cluster {table}, format {FORMAT_VERSION}, {ordering}, vmax={vmax}, n={n}"
+
+
+def _check_images(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) -> str | None:
+    """Why the arrays ``e`` are not the images of :func:`transition_entries` (``None``: they
+    may be): indices and braking counts in range, ``2**K`` images of each window."""
+    s, length = n_states(vmax, ordering), n + 2 * vmax
+    target, window, braked, random = (e[k] for k in ("target", "window", "braked", "random"))
+    if target.size == 0:
+        return "no images"
+    if target.min() < 0 or target.max() >= s**n:
+        return f"a target outside [0, {s**n})"
+    if window.min() < 0 or window.max() >= s**length:
+        return f"a window outside [0, {s**length})"
+    if braked.min() < 0 or np.any(braked > random) or random.max() > length:
+        return f"braking counts outside 0 <= braked <= random <= {length}"
+    # Every window has one image per outcome of the braking of its K random cars ...
+    counts = np.bincount(window, minlength=s**length)
+    if counts.min() == 0 or np.any(counts[window] != np.left_shift(1, random.astype(np.int64))):
+        return "a window without its 2**K images"
+    # ... and k of them brake in C(K, k) of these: the braking counts' first two moments
+    # over a window's images, K 2**(K-1) and K (K+1) 2**(K-2), are what makes every column
+    # of W sum to 1 whatever p (exact in floats: integers far below 2**53).
+    big_k = np.zeros(counts.size)
+    big_k[window] = random
+    k = braked.astype(float)
+    first = np.bincount(window, weights=k, minlength=counts.size)
+    second = np.bincount(window, weights=k * k, minlength=counts.size)
+    if np.any(first != big_k * counts / 2) or np.any(second != big_k * (big_k + 1) * counts / 4):
+        return "braking counts of a window that are not those of its 2**K outcomes"
+    return None
+
+
+def _check_by_state(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) -> str | None:
+    """Why ``e`` are not the counts of :func:`transition_entries_by_state` (``None``: they
+    may be): in range, none for empty cells, and summing to the images' own counts."""
+    braked, random = e["braked"], e["random"]
+    if braked.size == 0 or braked.min() < 0 or np.any(braked > random):
+        return "braking counts outside 0 <= braked <= random"
+    if np.any(random[:, 0] != 0):
+        return "braking counts of empty cells"
+    images = transition_entries(n, vmax, ordering)
+    if braked.shape[0] != images["braked"].size:
+        return f"{braked.shape[0]} images, not the {images['braked'].size} of the windows"
+    if np.any(braked.sum(axis=1) != images["braked"]) or np.any(
+        random.sum(axis=1) != images["random"]
+    ):
+        return "braking counts that do not add up to the images' own"
+    return None
 
 
 @functools.lru_cache(maxsize=8)
@@ -254,8 +315,20 @@ def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray
     """
     check_size(n, vmax, ordering)
     path = cache_dir() / f"cluster-W-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
-    keys = ("target", "window", "braked", "random")
-    return _load_or_build(path, keys, lambda: _enumerate(n, vmax, ordering))
+    cluster_type, window_type, count_type = entry_types(n, vmax, ordering)
+    layout = {
+        "target": (cluster_type, ()),
+        "window": (window_type, ()),
+        "braked": (count_type, ()),
+        "random": (count_type, ()),
+    }
+    return load_or_build(
+        path,
+        _key("W", n, vmax, ordering),
+        layout,
+        lambda: _enumerate(n, vmax, ordering),
+        lambda e: _check_images(e, n, vmax, ordering),
+    )
 
 
 @functools.lru_cache(maxsize=4)
@@ -276,16 +349,38 @@ def transition_entries_by_state(n: int, vmax: int, ordering: str) -> dict[str, n
     path = cache_dir() / f"cluster-Wstate-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
 
     def build() -> dict[str, np.ndarray]:
-        s = n_states(vmax, ordering)
-        sizes = _count(n, vmax, ordering == "R1234", s)
-        offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-        total = int(sizes.sum())
-        braked = np.zeros((total, s), np.int8)
-        random = np.zeros((total, s), np.int8)
-        _fill_by_state(n, vmax, ordering == "R1234", s, offsets, braked, random)
-        return {"braked": braked, "random": random}
+        with compile_notice(*_KERNELS):
+            return _enumerate_by_state(n, vmax, ordering)
 
-    return _load_or_build(path, ("braked", "random"), build)
+    count_type = entry_types(n, vmax, ordering)[2]
+    layout = {name: (count_type, (n_states(vmax, ordering),)) for name in ("braked", "random")}
+    return load_or_build(
+        path,
+        _key("Wstate", n, vmax, ordering),
+        layout,
+        build,
+        lambda e: _check_by_state(e, n, vmax, ordering),
+    )
+
+
+def _enumerate_by_state(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
+    s = n_states(vmax, ordering)
+    sizes = _count(n, vmax, ordering == "R1234", s)
+    offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    total = int(sizes.sum())
+    count_type = entry_types(n, vmax, ordering)[2]
+    braked = np.zeros((total, s), count_type)
+    random = np.zeros((total, s), count_type)
+    _fill_by_state(n, vmax, ordering == "R1234", s, offsets, braked, random)
+    return {"braked": braked, "random": random}
+
+
+def warm_kernels() -> None:
+    """Compile the enumeration kernels (a tiny enumeration that bypasses the disk cache of
+    windows; :func:`nasch.warmup`)."""
+    with compile_notice(*_KERNELS):
+        _enumerate_windows(2, 1, "R1234")
+        _enumerate_by_state(2, 1, "R1234")
 
 
 def state_law(p: Braking, vmax: int, ordering: str, what: str) -> np.ndarray:

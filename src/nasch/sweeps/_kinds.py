@@ -1,0 +1,100 @@
+"""The point kinds of the default point function and the options each one takes.
+
+One registry, :func:`kind_options`, read when a :class:`~nasch.sweeps.Point` is made: an
+option the kind does not take is refused there, in one line naming the kind, the option and
+the options it takes, before any point of a sweep is computed (``nasch sweep``: exit code
+2). A kind the registry does not know is one of a custom point function, whose options are
+its own business.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+from collections.abc import Iterable
+
+from ..params import ParameterError
+
+__all__ = [
+    "LIFETIME_OPTIONS",
+    "OPEN_OPTIONS",
+    "SIM_OPTIONS",
+    "check_kind",
+    "check_options",
+    "kind_options",
+    "known_kinds",
+]
+
+#: Options of a ``simulate`` point (:func:`nasch.simulate.simulate`). ``update`` is given
+#: only where it is not parallel (simulate's default), so that the keys of parallel points,
+#: and with them the caches written before the option existed, stay valid.
+SIM_OPTIONS = (
+    "length",
+    "cars",
+    "steps",
+    "warmup",
+    "replicas",
+    "init",
+    "ordering",
+    "observables",
+    "update",
+    "braking",
+)
+#: Options of a ``lifetime`` point (:func:`nasch.lifetime.free_flow_lifetime`), besides the
+#: law ``braking`` that every kind but the open roads takes.
+LIFETIME_OPTIONS = ("length", "cars", "steps", "replicas", "init", "update")
+#: Options of the open-road kinds (:mod:`nasch.sweeps._open`); they take ``p`` only.
+OPEN_OPTIONS = {
+    "open": ("alpha", "beta", "length", "steps", "warmup", "replicas", "sample_every", "copy"),
+    "open-exact": ("alpha", "beta", "length"),
+    "open-limit": ("alpha", "beta"),
+}
+
+
+def known_kinds() -> tuple[str, ...]:
+    """Every kind the default point function computes."""
+    from ..theory import METHODS
+
+    return ("simulate", "lifetime", *OPEN_OPTIONS, *METHODS)
+
+
+@functools.cache
+def kind_options(kind: str) -> tuple[str, ...] | None:
+    """The options a point of ``kind`` takes, or ``None`` for a kind the default point
+    function does not know (a custom one).
+
+    A theory method takes the keyword-only parameters of its function (``n``, ``ordering``,
+    ``tol``, ...) and ``braking``.
+    """
+    if kind == "simulate":
+        return SIM_OPTIONS
+    if kind == "lifetime":
+        return (*LIFETIME_OPTIONS, "braking")
+    if kind in OPEN_OPTIONS:
+        return OPEN_OPTIONS[kind]
+    from ..theory import METHODS, get_method
+
+    if kind not in METHODS:
+        return None
+    parameters = inspect.signature(get_method(kind)).parameters.values()
+    return (*(q.name for q in parameters if q.kind is q.KEYWORD_ONLY), "braking")
+
+
+def check_options(kind: str, names: Iterable[str]) -> None:
+    """Raise :class:`~nasch.params.ParameterError` if ``kind`` is known and does not take
+    one of the option ``names``."""
+    allowed = kind_options(kind)
+    if allowed is None:
+        return
+    unknown = sorted(set(names) - set(allowed))
+    if unknown:
+        raise ParameterError(
+            f"{kind} point option must be one of {', '.join(allowed)}, got {unknown}"
+        )
+
+
+def check_kind(kind: str) -> str:
+    """``kind`` if the default point function computes it, else a ParameterError."""
+    if kind_options(kind) is None:
+        raise ParameterError(f"kind must be one of {', '.join(known_kinds())}, got {kind!r}")
+    return kind

@@ -1,27 +1,42 @@
-"""Scheduler addresses that are not a usable Dask scheduler fail at once with one line.
+"""Scheduler addresses that are not a usable Dask scheduler fail at once with one line, and
+a cluster that fails during a sweep stops it with one line, its finished points cached.
 
 Every server here listens on 127.0.0.1 only, runs in a thread (or, for Dask, in this process)
 and stops by itself: a silent TCP server, an HTTP server (what the dashboard's port is), a
 Dask worker, and a real Dask scheduler without workers. None of them may make a sweep wait
 forever; each gives :class:`SchedulerUnreachable` (``nasch``: exit code 2, one line on stderr,
-no traceback) before anything is written.
+no traceback) before anything is written; so does a port outside 1..65535.
+
+During a sweep (real ``dask scheduler`` / ``dask worker`` processes on 127.0.0.1, killed by
+the test): a killed scheduler and a killed only worker (past ``--worker-timeout``) are one
+line and exit code 1 (:class:`ClusterLost`); without a timeout the sweep waits with a notice,
+and goes on when a worker comes back; Ctrl-C on a LocalCluster is one line, exit code 130,
+no worker tracebacks and no worker process left.
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
+import os
 import re
+import signal
 import socket
+import subprocess
+import sys
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
 
 import pytest
-from test_sweeps import noisy_point
+from test_sweeps import counting_point, noisy_point
 
+import nasch
 from nasch.cli import main
-from nasch.sweeps import SchedulerUnreachable, grid, open_client, run_sweep
+from nasch.params import ParameterError
+from nasch.sweeps import ClusterLost, SchedulerUnreachable, grid, open_client, run_sweep
 from nasch.sweeps._run import WORKER_TIMEOUT
 
 # Not a timing: the point of these tests is that nothing hangs. Each check is bounded by a
@@ -106,9 +121,9 @@ def _sweep(address: str, cache, **kw):
                      cache_dir=cache, progress=False, **kw)  # fmt: skip
 
 
-def _bounded(call):
-    """``(value, exception)`` of ``call()`` in a thread given ``GUARD_S`` seconds: a
-    regression that hangs fails the test instead of hanging the suite (a daemon thread)."""
+def _in_thread(call):
+    """A started daemon thread running ``call()`` and the list it appends ``(value,
+    exception)`` to when done."""
     outcome = []
 
     def target():
@@ -119,6 +134,13 @@ def _bounded(call):
 
     thread = threading.Thread(target=target, daemon=True)
     thread.start()
+    return thread, outcome
+
+
+def _bounded(call):
+    """``(value, exception)`` of ``call()`` in a thread given ``GUARD_S`` seconds: a
+    regression that hangs fails the test instead of hanging the suite (a daemon thread)."""
+    thread, outcome = _in_thread(call)
     thread.join(GUARD_S)
     assert outcome, f"still waiting after {GUARD_S:g} s"
     return outcome[0]
@@ -236,3 +258,209 @@ def test_sweep_command_on_a_scheduler_without_workers(tmp_path, capsys, monkeypa
                 "--scheduler", cluster.scheduler_address]  # fmt: skip
         line = _one_line_exit_2(argv, capsys, [out, tmp_path / "t.csv.cache"])
     assert "has no workers: none joined within 0.5 s" in line
+
+
+@pytest.mark.parametrize("port", ["99999", "65536", "0"])
+def test_a_port_outside_its_range_is_refused_before_anything_starts(port, tmp_path, capsys):
+    address = f"tcp://127.0.0.1:{port}"
+    # Before the fix, 99999 went on to the connection: an OverflowError and its traceback.
+    with pytest.raises(ParameterError, match=r"^scheduler must be .* with PORT in 1\.\.65535"):
+        _sweep(address, tmp_path / "cache")
+    assert not (tmp_path / "cache").exists()
+    out, report = tmp_path / "t.csv", tmp_path / "report"
+    written = [out, tmp_path / "t.csv.cache", report]
+    sweep = ["sweep", "--kind", "mf", "--density", "0.2", "--out", str(out), "--no-progress"]
+    line = _one_line_exit_2([*sweep, "--scheduler", address], capsys, written)
+    assert line == ("nasch sweep: error: --scheduler must be an address tcp://HOST:PORT with "
+                    f"PORT in 1..65535, got '{address}'")  # fmt: skip
+    argv = ["reproduce", "--out", str(report), "--tiny", "--no-progress", "--scheduler", address]
+    line = _one_line_exit_2(argv, capsys, written)
+    assert line.startswith("nasch reproduce: error: --scheduler must be") and "1..65535" in line
+
+
+# --- faults during a sweep: real scheduler and worker processes, killed by the test ---------
+
+SRC = Path(nasch.__file__).resolve().parents[1]
+HERE = Path(__file__).resolve().parent  # test_sweeps.py: the point functions of the workers
+PATH = os.pathsep.join([str(SRC), str(HERE), os.environ.get("PYTHONPATH", "")])
+ENV = {**os.environ, "PYTHONPATH": PATH}
+
+# Ten simulation points of about 0.2 s each on an idle core (a few times that under load):
+# long enough to kill a process between two of them.
+SLOW_SWEEP = ["sweep", "--kind", "simulate", "--vmax", "2", "--p", "0.5", "--density",
+              "0.05:0.95:0.1", "--length", "8000", "--steps", "6000", "--warmup", "500",
+              "--replicas", "2", "--no-progress"]  # fmt: skip
+
+
+def _wait_until(condition, what: str, proc=None) -> None:
+    """Poll ``condition`` for at most ``GUARD_S`` seconds; fail if ``proc`` ends first."""
+    deadline = time.monotonic() + GUARD_S
+    while not condition():
+        assert proc is None or proc.poll() is None, f"ended before {what}"
+        assert time.monotonic() < deadline, f"no {what} after {GUARD_S:g} s"
+        time.sleep(0.02)
+
+
+def _stop(proc) -> None:
+    proc.kill()
+    proc.wait(timeout=GUARD_S)
+
+
+def _start_worker(address: str, log: Path):
+    """A ``dask worker`` (no nanny: killing it kills the worker) that has joined ``address``."""
+    with open(log, "w") as err:
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "dask", "worker", address, "--no-nanny", "--nthreads", "1",
+             "--host", "127.0.0.1"],
+            stdout=subprocess.DEVNULL, stderr=err, env=ENV,
+        )  # fmt: skip
+    try:
+        _wait_until(lambda: "Registered to" in log.read_text(), "worker joining", worker)
+    except BaseException:
+        _stop(worker)
+        raise
+    return worker
+
+
+@contextlib.contextmanager
+def dask_processes(tmp_path: Path):
+    """A ``dask scheduler`` process on 127.0.0.1 and one worker process that has joined it:
+    ``(address, scheduler, worker)``; both are killed at the end (if the test did not)."""
+    info = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
+         "--no-dashboard", "--scheduler-file", str(info)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV,
+    )  # fmt: skip
+    worker = None
+    try:
+        _wait_until(lambda: info.exists() and info.read_text().strip(), "scheduler", scheduler)
+        address = json.loads(info.read_text())["address"]
+        worker = _start_worker(address, tmp_path / "worker.log")
+        yield address, scheduler, worker
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None:
+                _stop(proc)
+
+
+def _nasch(argv, **kw):
+    return subprocess.Popen([sys.executable, "-m", "nasch.cli", *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=ENV, **kw)  # fmt: skip
+
+
+@pytest.mark.parametrize("killed", ["scheduler", "worker"])
+def test_a_cluster_lost_mid_sweep_is_one_line_and_the_next_run_resumes(killed, tmp_path, capsys):
+    """Before the fix: a killed scheduler gave a FutureCancelledError traceback, a killed
+    only worker a sweep that waited without a word for as long as one let it."""
+    out, cache = tmp_path / "t.csv", tmp_path / "t.csv.cache"
+    argv = [*SLOW_SWEEP, "--out", str(out)]
+    with dask_processes(tmp_path) as (address, scheduler, worker):
+        proc = _nasch([*argv, "--scheduler", address, "--worker-timeout", "2"])
+        try:
+            _wait_until(lambda: len(list(cache.glob("*.json"))) >= 2, "point cached", proc)
+            _stop(scheduler if killed == "scheduler" else worker)
+            stopped = time.monotonic()
+            stdout, stderr = proc.communicate(timeout=GUARD_S)
+            elapsed = time.monotonic() - stopped
+        finally:
+            _stop(proc)
+    kept = len(list(cache.glob("*.json")))
+    assert proc.returncode == 1, stderr
+    if killed == "scheduler":
+        cause = f"lost the Dask scheduler {address}"
+    else:  # the worker timeout (2 s) and a check a second: 2 to 3 s, and start-up margin
+        cause = f"no Dask worker alive at {address} for 2 s (the worker timeout): gave up"
+        assert elapsed >= 2.0
+    assert stderr == (f"nasch sweep: error: {cause} after {kept} of 10 points; the {kept} are "
+                      "cached: run the same command again to resume\n")  # fmt: skip
+    assert stdout == "" and 2 <= kept < 10 and not out.exists()
+    capsys.readouterr()
+    assert main([*argv, "--serial"]) == 0
+    assert f"10 points ({kept} cached, {10 - kept} computed)" in capsys.readouterr().err
+
+
+def test_reproduce_stops_at_the_sweep_that_lost_its_cluster(tmp_path, capsys, monkeypatch):
+    """Every later sweep would fail the same way: the report stops, naming the sweep, instead
+    of going on with each sweep missing."""
+    lost = ("lost the Dask scheduler tcp://127.0.0.1:1 after 3 of 9 points; the 3 are cached: "
+            "run the same command again to resume")  # fmt: skip
+    calls = []
+
+    def run_sweep(points, **kw):
+        calls.append(kw["name"])
+        raise ClusterLost(lost)
+
+    monkeypatch.setattr("nasch.report._stages.run_sweep", run_sweep)
+    out = tmp_path / "report"
+    code = main(["reproduce", "--out", str(out), "--tiny", "--serial", "--no-progress"])
+    captured = capsys.readouterr()
+    assert code == 1 and len(calls) == 1, captured.err
+    assert captured.err == f"nasch reproduce: error: sweep {calls[0]}: {lost}\n"
+    assert not (out / "index.html").exists()
+
+
+def test_without_a_live_worker_a_sweep_waits_with_a_notice_and_goes_on(
+    tmp_path, monkeypatch, caplog
+):
+    """No ``worker_timeout``: one notice, after NO_WORKER_NOTICE seconds (0.5 here, 30 by
+    default) without a live worker, then the sweep goes on on a worker started later."""
+    monkeypatch.setattr("nasch.sweeps._run.NO_WORKER_NOTICE", 0.5)
+    counter = tmp_path / "counter"
+    points = grid("noisy", 1, 0.5, [i / 10 for i in range(1, 9)], counter=str(counter), sleep=0.3)
+    caplog.set_level(logging.WARNING, logger="nasch.sweeps")
+    cache = tmp_path / "cache"
+    with dask_processes(tmp_path) as (address, _, worker), open_client(scheduler=address) as h:
+        thread, outcome = _in_thread(lambda: run_sweep(
+            points, func=counting_point, client=h, cache_dir=cache, progress=False))  # fmt: skip
+        _wait_until(lambda: len(list(cache.glob("*.json"))) >= 2, "point cached")
+        _stop(worker)
+        _wait_until(lambda: caplog.records, "notice")
+        assert len(list(cache.glob("*.json"))) < 8 and thread.is_alive()
+        worker = _start_worker(address, tmp_path / "worker2.log")
+        try:
+            thread.join(GUARD_S)
+        finally:
+            _stop(worker)
+    assert outcome, f"no table after {GUARD_S:g} s with a new worker"
+    table, exc = outcome[0]
+    assert exc is None, repr(exc)
+    assert len(table) == 8 and table["flow"].notna().all()
+    assert len(list(cache.glob("*.json"))) == 8
+    (record,) = caplog.records
+    assert record.getMessage() == (
+        f"no Dask worker alive at {address} for 0.5 s; waiting (--worker-timeout S "
+        "(worker_timeout in Python) gives up after S s)"
+    )
+
+
+def test_ctrl_c_on_a_local_cluster_is_one_line_and_leaves_no_worker(tmp_path):
+    """Ctrl-C in a terminal sends SIGINT to the whole foreground process group: the command
+    and its LocalCluster's worker processes. Before the fix each worker printed a
+    KeyboardInterrupt traceback (79 lines for two)."""
+    psutil = pytest.importorskip("psutil")  # installed with distributed
+    cache = tmp_path / "t.csv.cache"
+
+    def own_group_default_sigint():
+        # A group of its own, as a terminal's foreground job; SIGINT not ignored (a shell
+        # starts background jobs with it ignored, and children would inherit that).
+        os.setpgrp()
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    proc = _nasch([*SLOW_SWEEP, "--out", str(tmp_path / "t.csv"), "--workers", "2"],
+                  preexec_fn=own_group_default_sigint)  # fmt: skip
+    children = []
+    try:
+        _wait_until(lambda: list(cache.glob("*.json")), "point cached", proc)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert children, "no worker process"
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=GUARD_S)
+    finally:
+        _stop(proc)
+        _, alive = psutil.wait_procs(children, timeout=10)
+        for child in alive:
+            child.kill()
+    assert proc.returncode == 130, stderr
+    assert stderr == "nasch sweep: interrupted; finished work is kept\n" and stdout == ""
+    assert not alive, f"worker processes left: {alive}"

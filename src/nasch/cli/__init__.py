@@ -15,7 +15,7 @@ filesystem, stdout on a full device) is one line naming the file and the errno a
 ``ParameterError``, exit code 2. The library's log messages (the notice before a long
 simulation, the one while numba compiles on a first run, a sweep's while no Dask worker is
 alive) are printed on stderr, one line each, prefixed with the command; ``--quiet`` on any
-sub-command turns them off.
+sub-command turns them off, and with them the progress bars and summary lines.
 """
 
 from __future__ import annotations
@@ -157,8 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
         command.add_argument(
             "--quiet",
             action="store_true",
-            help="no notices on stderr (compiling on a first run, a long run ahead); "
-            "errors are still printed",
+            help="nothing on stderr but errors: no notices (compiling on a first run, a "
+            "long run ahead), no progress bars, no summary line",
         )
     return parser
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import check_output_dir, nonnegative_int, positive_int
+from ._common import check_output_dir, nonnegative_int, positive_int, positive_seconds
 
 
 def register(subparsers) -> None:
@@ -38,6 +38,14 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--workers", type=positive_int, help="local worker processes (default: all cores)"
     )
+    parser.add_argument(
+        "--worker-timeout",
+        type=positive_seconds,
+        metavar="SECONDS",
+        help="on Dask: give up (exit code 1, finished points kept) when no worker has been "
+        "alive for SECONDS; default: wait, with a notice after 30 s (and at the start, a "
+        "--scheduler without workers fails after 10 s)",
+    )
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (default 0)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=run, size="full")
@@ -45,7 +53,9 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..report import reproduce
+    from .sweep import check_dask_arguments
 
+    check_dask_arguments(args)
     # Before the run: an empty --out would be the current directory, a file cannot hold it.
     out = check_output_dir("--out", args.out)
     result = reproduce(
@@ -55,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
         client="serial" if args.serial else None,
         scheduler=args.scheduler,
         workers=args.workers,
-        progress=not args.no_progress,
+        worker_timeout=args.worker_timeout,
+        progress=not (args.no_progress or args.quiet),
     )
     verdicts: dict[str, int] = {}
     for claim in result.claims:

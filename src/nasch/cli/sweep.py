@@ -17,6 +17,7 @@ from ._common import (
     nonnegative_int,
     parse_densities,
     positive_int,
+    positive_seconds,
 )
 
 
@@ -63,6 +64,14 @@ def register(subparsers) -> None:
     where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
     parser.add_argument(
         "--workers", type=positive_int, help="local worker processes (default: all cores)"
+    )
+    parser.add_argument(
+        "--worker-timeout",
+        type=positive_seconds,
+        metavar="SECONDS",
+        help="on Dask: give up (exit code 1, finished points kept) when no worker has been "
+        "alive for SECONDS; default: wait, with a notice after 30 s (and at the start, a "
+        "--scheduler without workers fails after 10 s)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -174,16 +183,31 @@ def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> l
     return points
 
 
+def check_dask_arguments(args: argparse.Namespace) -> None:
+    """``--scheduler`` and ``--worker-timeout``, checked before anything starts."""
+    from ..sweeps._run import check_scheduler_address
+
+    if args.scheduler is not None:
+        check_scheduler_address("--scheduler", args.scheduler)
+    if args.serial and args.worker_timeout is not None:
+        raise ParameterError("--worker-timeout applies to runs on Dask, not with --serial")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..sweeps import run_sweep
+    from ..sweeps._kinds import check_kind
 
+    check_dask_arguments(args)
     # Every path is checked before anything is computed or written.
     out = check_output_file("--out", args.out, (".csv", ".parquet", ".pq"))
+    if out.suffix.lower() != ".csv":
+        # pandas writes Parquet through pyarrow, after the sweep: a missing one fails now.
+        import pyarrow  # noqa: F401
     if args.cache_dir is not None:
         cache_dir = check_output_dir("--cache-dir", args.cache_dir)
     else:
         cache_dir = check_output_dir("--cache-dir", str(out.with_name(out.name + ".cache")))
-    kinds = _names("kind", args.kind)
+    kinds = [check_kind(kind) for kind in _names("kind", args.kind)]
     options = options_from_args(args)
     vmax, p, density = (
         _int_list("vmax", args.vmax),
@@ -197,15 +221,17 @@ def run(args: argparse.Namespace) -> int:
         client="serial" if args.serial else None,
         scheduler=args.scheduler,
         workers=args.workers,
+        worker_timeout=args.worker_timeout,
         cache_dir=cache_dir,
-        progress=not args.no_progress,
+        progress=not (args.no_progress or args.quiet),
         name="nasch sweep",
     )
     write_table(table, out)
     info = table.attrs["sweep"]
-    print(
-        f"{out}: {info['points']} points ({info['cached']} cached, {info['computed']} computed) "
-        f"in {info['seconds']:.1f} s",
-        file=sys.stderr,
-    )
+    if not args.quiet:
+        print(
+            f"{out}: {info['points']} points ({info['cached']} cached, "
+            f"{info['computed']} computed) in {info['seconds']:.1f} s",
+            file=sys.stderr,
+        )
     return 0

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from .._extras import require
 from ..sweeps import open_client
 from ._claims import Claim
 from ._stages import (
@@ -45,6 +46,7 @@ def reproduce(
     workers: int | None = None,
     progress: bool = True,
     timeout: float = 3.0,
+    worker_timeout: float | None = None,
 ) -> ReportResult:
     """Regenerate the paper's figures and claims and write ``out/index.html``.
 
@@ -60,18 +62,25 @@ def reproduce(
         Monte Carlo effort (:data:`nasch.report.SIZES`).
     seed : int
         Base seed of every sweep.
-    client, scheduler, workers, timeout
+    client, scheduler, workers, timeout, worker_timeout
         Where the sweeps run (:func:`nasch.sweeps.run_sweep`); an unreachable ``scheduler``
-        raises :class:`~nasch.sweeps.SchedulerUnreachable` before anything is written.
+        raises :class:`~nasch.sweeps.SchedulerUnreachable` before anything is written, a
+        scheduler lost during the sweeps (or no worker alive for ``worker_timeout`` seconds)
+        :class:`~nasch.sweeps.ClusterLost`, with the finished points cached.
 
     Returns
     -------
     ReportResult
     """
     start = time.perf_counter()
+    # The page's template engine is imported only at the end, after minutes of sweeps, and
+    # tqdm (every sweep's bar, shown or not) at the first sweep that is not cached: a missing
+    # one fails here instead.
+    require("nasch.report.reproduce", "jinja2", "tqdm")
     plan = stage_plan(out, size=size, seed=seed)
     # The client is opened first: an unreachable scheduler fails before anything is written.
-    with open_client(client, scheduler=scheduler, workers=workers, timeout=timeout) as handle:
+    with open_client(client, scheduler=scheduler, workers=workers, timeout=timeout,
+                     worker_timeout=worker_timeout) as handle:  # fmt: skip
         plan.out.mkdir(parents=True, exist_ok=True)
         runs = stage_sweeps(plan, handle, progress=progress)
         executor = handle.description

@@ -5,17 +5,20 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import logging
+import math
 import os
 import re
+import socket
 import sys
 import time
-from collections.abc import Callable, Iterable
-from contextlib import closing
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import closing, contextmanager
 from typing import Any
 
 import pandas as pd
 
 from .. import __version__
+from .._extras import needs_extra
 from .._limits import max_workers
 from ..params import ParameterError, check_int
 from ._cache import PointCache, stored_form
@@ -25,6 +28,7 @@ from ._points import Point, point_seed
 
 __all__ = [
     "ClientHandle",
+    "ClusterLost",
     "SchedulerUnreachable",
     "compute_point",
     "compute_task",
@@ -40,10 +44,33 @@ PointFunction = Callable[[Point, int], dict[str, Any]]
 #: or two, and a sweep on a scheduler that has none would wait forever.
 WORKER_TIMEOUT = 10.0
 
+#: Seconds without a live worker, during a sweep on Dask, before a one-line notice. The
+#: sweep goes on waiting (a worker may be restarted) unless ``worker_timeout`` is given.
+NO_WORKER_NOTICE = 30.0
+
+#: How often a sweep on Dask asks the scheduler for its workers, in seconds.
+_CHECK_S = 1.0
+
+#: How long the loop over finished points sleeps when none is ready, in seconds.
+_POLL_S = 0.05
+
+# The notices of a sweep (no worker alive); the CLI prints them, one line each.
+_log = logging.getLogger("nasch.sweeps")
+
 
 class SchedulerUnreachable(ParameterError):
     """No Dask scheduler answered at the given address within the timeout, or it has no
     workers."""
+
+
+class ClusterLost(RuntimeError):
+    """A sweep on Dask stopped before its end: the connection to the scheduler was lost, or
+    no worker was alive for ``worker_timeout`` seconds. The message says how many points
+    were finished and whether they are cached (``nasch``: one line, exit code 1)."""
+
+
+class _Fault(Exception):
+    """Why :func:`_execute` stopped (a phrase); :func:`run_sweep` adds what was kept."""
 
 
 class ClientHandle:
@@ -53,8 +80,10 @@ class ClientHandle:
     Connecting to an address happens in the constructor, so an unreachable scheduler, a
     server that does not answer as a Dask scheduler within ``timeout`` seconds and a scheduler
     without workers for ``worker_timeout`` seconds (default :data:`WORKER_TIMEOUT`) fail
-    before anything is computed or written. Several sweeps can share one handle (one local
-    cluster for a whole report); use it as a context manager.
+    before anything is computed or written. ``worker_timeout`` is also how long a sweep on
+    this handle waits when no worker is alive any more (default: no limit, with a notice
+    after :data:`NO_WORKER_NOTICE` seconds; see :func:`run_sweep`). Several sweeps can share
+    one handle (one local cluster for a whole report); use it as a context manager.
     """
 
     def __init__(
@@ -75,12 +104,14 @@ class ClientHandle:
         self.workers = (
             None if workers is None else check_int("workers", workers, low=1, high=max_workers())
         )
+        self.worker_timeout = check_worker_timeout(worker_timeout)
+        self.timeout = timeout
         self._client = None if self.serial else client
         self._cluster = None
         self._own = False
         self.description = "serial" if self.serial else f"dask client {_address(client)}"
         if scheduler is not None and client is None:
-            wait = WORKER_TIMEOUT if worker_timeout is None else worker_timeout
+            wait = WORKER_TIMEOUT if worker_timeout is None else self.worker_timeout
             self._client = _connect(scheduler, timeout, wait)
             self._own = True
             self.description = f"dask scheduler {scheduler}"
@@ -93,7 +124,8 @@ class ClientHandle:
         if self.serial:
             return None
         if self._client is None:
-            from distributed import Client, LocalCluster
+            with needs_extra("nasch.sweeps on Dask"):
+                from distributed import Client, LocalCluster
 
             self._cluster = LocalCluster(
                 n_workers=self.workers or os.cpu_count() or 1,
@@ -103,16 +135,22 @@ class ClientHandle:
                 silence_logs=logging.ERROR,
                 # One process per core: numba's own thread pool would oversubscribe.
                 env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+                # The worker processes leave Ctrl-C to this one (nasch.sweeps._worker).
+                preload=["nasch.sweeps._worker"],
             )
             self._client = Client(self._cluster, set_as_default=False)
             self._own = True
         return self._client
 
     def close(self) -> None:
-        if self._own and self._client is not None:
-            self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        """Close the client and the local cluster that this handle started (not a given
+        client), quietly: what distributed logs while closing (a reconnection to a lost
+        scheduler given up, workers stopped mid-task) is no news after the sweep's own line."""
+        with _quiet_distributed():
+            if self._own and self._client is not None:
+                self._client.close(timeout=max(self.timeout, 1.0) * 2)
+            if self._cluster is not None:
+                self._cluster.close()
         self._client = self._cluster = None
         self._own = False
 
@@ -123,6 +161,22 @@ class ClientHandle:
         self.close()
 
 
+@contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """distributed's loggers silenced within the block, then as they were."""
+    names = ["distributed"]
+    names += [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
 def _address(client: Any) -> str:
     try:
         return str(client.scheduler.address)
@@ -130,15 +184,38 @@ def _address(client: Any) -> str:
         return ""
 
 
-_ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:]+\]|[^:/\s]+):\d{1,5}$")
+def check_worker_timeout(value: object) -> float | None:
+    """``None`` (the defaults: see :class:`ClientHandle`) or a number of seconds > 0."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise ParameterError(f"worker_timeout must be seconds > 0 (or None), got {value!r}")
+    if not math.isfinite(value):
+        raise ParameterError(f"worker_timeout must be finite (None: no limit), got {value!r}")
+    return float(value)
+
+
+_ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:]+\]|[^:/\s]+):(\d{1,5})$")
+
+
+def check_scheduler_address(name: str, address: object) -> str:
+    """``address`` if it is ``tcp://HOST:PORT`` (or another of distributed's schemes) with
+    PORT in 1..65535, else a :class:`ParameterError` naming ``name``."""
+    # A malformed address would make distributed fail slowly and noisily (a port above
+    # 65535: an OverflowError deep in asyncio): reject it here.
+    match = _ADDRESS.match(address) if isinstance(address, str) else None
+    if match is None or not 1 <= int(match.group(4)) <= 65535:
+        raise ParameterError(
+            f"{name} must be an address tcp://HOST:PORT with PORT in 1..65535, got {address!r}"
+        )
+    return address
 
 
 def _connect(address: str, timeout: float, worker_timeout: float = WORKER_TIMEOUT):
-    from distributed import Client
+    check_scheduler_address("scheduler", address)
+    with needs_extra("nasch.sweeps on Dask"):
+        from distributed import Client
 
-    # A malformed address would make distributed fail slowly and noisily: reject it here.
-    if not isinstance(address, str) or not _ADDRESS.match(address):
-        raise ParameterError(f"scheduler must be an address tcp://HOST:PORT, got {address!r}")
     # distributed bounds the TCP connect by ``timeout`` but not the handshake that follows:
     # a server that accepts and says nothing would hang the Client forever. Ask first.
     _check_scheduler(address, timeout)
@@ -161,12 +238,13 @@ def _connect(address: str, timeout: float, worker_timeout: float = WORKER_TIMEOU
 
 def _check_scheduler(address: str, timeout: float) -> None:
     """Raise :class:`SchedulerUnreachable` unless a Dask scheduler answers at ``address``
-    (connect, handshake and one ``identity`` call) within ``timeout`` seconds."""
+    (a TCP connection, then the ``identity`` call of distributed's ``rpc``) within
+    ``timeout`` seconds each."""
     from concurrent.futures import ThreadPoolExecutor
 
     # A thread of its own with its own event loop: the caller may be running one (Jupyter).
     with ThreadPoolExecutor(1, thread_name_prefix="nasch-scheduler-check") as pool:
-        outcome = pool.submit(asyncio.run, _identity(address, timeout)).result()
+        outcome = pool.submit(_identity, address, timeout).result()
     if isinstance(outcome, str):
         raise SchedulerUnreachable(f"scheduler {address!r} {outcome}")
     if not isinstance(outcome, dict) or outcome.get("type") != "Scheduler":
@@ -175,40 +253,36 @@ def _check_scheduler(address: str, timeout: float) -> None:
         raise SchedulerUnreachable(f"scheduler {address!r} is {kind}, not a Dask scheduler")
 
 
-async def _identity(address: str, timeout: float) -> dict | str:
+def _identity(address: str, timeout: float) -> dict | str:
     """The server's ``identity`` reply, or why there is none (a phrase for the message).
 
-    Two stages of ``timeout`` seconds each: a TCP connection (refusals retried, as
-    distributed does, so a scheduler that is still starting is found), then the Dask
+    Two stages of ``timeout`` seconds each: a plain TCP connection (refusals retried, as
+    distributed does, so a scheduler that is still starting is found), then distributed's
     handshake and the reply, so a silent server is told apart from an absent one.
     """
-    from distributed.comm import connect
-    from distributed.security import Security
-
     match = _ADDRESS.match(address)
     if match.group(2) != "ucx":  # every other scheme runs over TCP
-        host, port = match.group(3).strip("[]"), int(address.rsplit(":", 1)[1])
-        loop = asyncio.get_running_loop()
-        deadline = loop.time() + timeout
+        host, port = match.group(3).strip("[]"), int(match.group(4))
+        deadline = time.monotonic() + timeout
         while True:
             try:
-                _, writer = await asyncio.wait_for(
-                    asyncio.open_connection(host, port), max(deadline - loop.time(), 0.01)
-                )
-                writer.close()
+                left = max(deadline - time.monotonic(), 0.01)
+                socket.create_connection((host, port), timeout=left).close()
                 break
             except OSError as exc:  # TimeoutError included
-                if loop.time() >= deadline - 0.05:
+                if time.monotonic() >= deadline - 0.05:
                     return f"is not reachable within {timeout:g} s ({type(exc).__name__})"
-                await asyncio.sleep(0.1)
+                time.sleep(0.1)
+    return asyncio.run(_ask_identity(address, timeout))
+
+
+async def _ask_identity(address: str, timeout: float) -> dict | str:
+    from distributed import Security, rpc
 
     async def ask():
-        comm = await connect(address, timeout=timeout, **Security().get_connection_args("client"))
-        try:
-            await comm.write({"op": "identity", "reply": True})
-            return await comm.read()
-        finally:
-            comm.abort()
+        args = Security().get_connection_args("client")
+        async with rpc(address, timeout=timeout, connection_args=args) as server:
+            return await server.identity()
 
     try:
         return await asyncio.wait_for(ask(), timeout)
@@ -277,6 +351,7 @@ def run_sweep(
     progress: bool = True,
     retries: int = 2,
     timeout: float = 3.0,
+    worker_timeout: float | None = None,
     name: str = "sweep",
 ) -> pd.DataFrame:
     """Compute every point and return a tidy table, one row per distinct point.
@@ -298,20 +373,32 @@ def run_sweep(
         ``None``: a ``LocalCluster`` with ``workers`` processes (default: all cores), started
         only if some point is not cached, and closed at the end.
     scheduler : str, optional
-        ``tcp://HOST:PORT`` of a running scheduler; unreachable or not answering as a Dask
-        scheduler within ``timeout`` seconds, or without a worker for :data:`WORKER_TIMEOUT`
-        seconds, raises :class:`SchedulerUnreachable` before anything is written.
+        ``tcp://HOST:PORT`` of a running scheduler (PORT in 1..65535, else a
+        :class:`ParameterError`); unreachable or not answering as a Dask scheduler within
+        ``timeout`` seconds, or without a worker for ``worker_timeout`` seconds (default
+        :data:`WORKER_TIMEOUT`), raises :class:`SchedulerUnreachable` before anything is
+        written. A scheduler lost during the sweep raises :class:`ClusterLost` at once.
     cache_dir : path, optional
         Finished points are stored there (one atomic file each) as they complete; points
         found there are not recomputed. The key includes the package version. Rows whose
         ``"error"`` entry is set (see :func:`safe_evaluate`) are returned but not stored.
         A damaged cache file (unreadable, not a row, or another point's) is moved aside
-        with one warning line on stderr and its point computed again.
+        with one warning line on stderr and its point computed again. Temporary files of
+        a killed run are removed (:meth:`PointCache.remove_stale`).
     progress : bool
         A tqdm bar on stderr with points done / total and the estimated time left.
     retries : int
         Extra attempts for a point whose function raised (Dask only). Points on a worker
         that died are rescheduled by Dask regardless.
+    timeout : float
+        Seconds to connect to ``scheduler`` (and for each question asked of it later).
+    worker_timeout : float, optional
+        On Dask, seconds without any live worker after which the sweep gives up with
+        :class:`ClusterLost` (the finished points stay cached); also the wait for a first
+        worker of ``scheduler``. Default: the handle's when ``client`` is a
+        :class:`ClientHandle`, else no limit during the sweep, with one notice (logger
+        ``nasch.sweeps``) after :data:`NO_WORKER_NOTICE` seconds, and
+        :data:`WORKER_TIMEOUT` for a first worker.
 
     Returns
     -------
@@ -330,23 +417,30 @@ def run_sweep(
         unique.setdefault(pt.key, pt)
     # The cache first: a cache_dir that cannot be one fails before a cluster is started.
     cache = PointCache(cache_dir, __version__) if cache_dir is not None else None
-    handle = open_client(client, scheduler=scheduler, workers=workers, timeout=timeout)
+    worker_timeout = check_worker_timeout(worker_timeout)
+    handle = open_client(client, scheduler=scheduler, workers=workers, timeout=timeout,
+                         worker_timeout=worker_timeout)  # fmt: skip
     own_handle = handle is not client
+    if worker_timeout is None:
+        worker_timeout = handle.worker_timeout
     start = time.perf_counter()
     rows: dict[str, dict[str, Any]] = {}
     if cache is not None:
+        cache.remove_stale()  # the temporary files of a run that was killed outright
         for key, pt in unique.items():
             row = cache.load(pt, seed)
             if row is not None:
                 rows[key] = row
     todo = [pt for key, pt in unique.items() if key not in rows]
-    cached = len(rows)
+    cached = kept = len(rows)
     try:
         if todo:
+            _compile_first(todo)
             bar = _progress_bar(len(unique), cached, name, progress)
             # closing(): a failure here (e.g. a full disk) must still cancel the futures.
             try:
-                with closing(_execute(handle, todo, func, seed, retries)) as results:
+                results = _execute(handle, todo, func, seed, retries, worker_timeout)
+                with closing(results):
                     for pt, row in results:
                         # The row as the cache gives it back (a point's tuple options as
                         # lists), so a resumed table is identical to a fresh one.
@@ -355,8 +449,13 @@ def run_sweep(
                         # next run tries that point again.
                         if cache is not None and row.get("error") is None:
                             cache.store(pt, seed, row)
+                            kept += 1
                         rows[pt.key] = row
                         bar.update(1)
+            except _Fault as fault:
+                done = f"after {len(rows)} of {len(unique)} points"
+                what = _kept(len(rows), kept if cache is not None else None)
+                raise ClusterLost(f"{fault} {done}; {what}") from None
             finally:
                 bar.close()
     finally:
@@ -374,16 +473,59 @@ def run_sweep(
     return table
 
 
+def _kept(done: int, kept: int | None) -> str:
+    """What of ``done`` finished points a run again would not compute (``kept``; ``None``:
+    no cache)."""
+    if kept is None:
+        return "they are not kept (no cache_dir)"
+    if done == 0:
+        return "none was finished: run the same command again"
+    if kept == done:
+        which = "it is" if done == 1 else f"the {done} are"
+    else:
+        which = f"{kept} of them are (failed points are not)"
+    return f"{which} cached: run the same command again to resume"
+
+
+def _compile_first(todo: list[Point]) -> None:
+    """Compile the kernels that the points run, here and before the progress bar starts.
+
+    Otherwise the first points would carry the compilation (tens of seconds on a cold
+    cache, in every worker at once), and the bar's rate and time left with them. Workers
+    then load the kernels from numba's disk cache. The kernels are those of the point kinds
+    of the default point function (:func:`nasch._warmup.kernels_for_point`); other kinds
+    compile where they run.
+    """
+    from .._warmup import kernels_for_point, warmup
+
+    names = {k for pt in todo for k in kernels_for_point(pt.kind, pt.vmax, pt.p, dict(pt.options))}
+    if names:
+        warmup(sorted(names), jobs=1)
+
+
 def _progress_bar(total: int, initial: int, name: str, enabled: bool):
-    from tqdm.auto import tqdm
+    # Imported even when disabled: the bar's calls are the same either way.
+    with needs_extra("nasch.sweeps.run_sweep"):
+        from tqdm.auto import tqdm
 
     return tqdm(
         total=total, initial=initial, desc=name, unit="pt", disable=not enabled, file=sys.stderr
     )
 
 
-def _execute(handle: ClientHandle, todo: list[Point], func: PointFunction, seed: int, retries: int):
-    """Yield ``(point, row)`` as tasks finish, in completion order."""
+def _execute(
+    handle: ClientHandle,
+    todo: list[Point],
+    func: PointFunction,
+    seed: int,
+    retries: int,
+    worker_timeout: float | None = None,
+):
+    """Yield ``(point, row)`` as tasks finish, in completion order.
+
+    On Dask, a lost scheduler or ``worker_timeout`` seconds without a live worker raise
+    :class:`_Fault` (see :class:`_Watch`).
+    """
     tasks = group_curves(todo)
     client = handle.get()
     if client is None:
@@ -399,18 +541,98 @@ def _execute(handle: ClientHandle, todo: list[Point], func: PointFunction, seed:
         compute_task, tasks, [func] * n, [seed] * n, key=keys, retries=retries, pure=False
     )
     by_key = dict(zip(keys, tasks, strict=True))
+    watch = _Watch(client, worker_timeout, handle.timeout)
     try:
-        for future in as_completed(futures, loop=client.loop):
-            task = by_key[future.key]
-            try:
-                rows = future.result()
-            except Exception as exc:
-                exc.add_note(f"in sweep point {_describe(task)}")
-                raise
-            yield from zip(task, rows, strict=True)
+        finished = as_completed(futures, loop=client.loop)
+        while not finished.is_empty():
+            # Not a blocking iteration: with no worker left nothing would ever finish, and
+            # the sweep would wait without a word.
+            batch = finished.next_batch(block=False)
+            if not batch:
+                watch.check()
+                time.sleep(_POLL_S)
+                continue
+            for future in batch:
+                task = by_key[future.key]
+                if future.cancelled():
+                    raise _Fault(watch.cancelled())
+                try:
+                    rows = future.result()
+                except Exception as exc:
+                    exc.add_note(f"in sweep point {_describe(task)}")
+                    raise
+                yield from zip(task, rows, strict=True)
+            watch.alive()  # a worker just finished a task
     finally:
-        # Ctrl-C or a failed point: stop the rest; what finished is already cached.
-        client.cancel([f for f in futures if not f.done()])
+        # Ctrl-C or a failed point: stop the rest; what finished is already cached. Not
+        # with the scheduler gone: the call would wait for it.
+        if client.status == "running":
+            client.cancel([f for f in futures if not f.done()])
+
+
+class _Watch:
+    """Whether the scheduler is still there and has a worker, asked every :data:`_CHECK_S`
+    seconds while a sweep waits: a notice after :data:`NO_WORKER_NOTICE` seconds without a
+    live worker, :class:`_Fault` after ``worker_timeout`` seconds or with the scheduler gone.
+    """
+
+    def __init__(self, client: Any, worker_timeout: float | None, timeout: float) -> None:
+        self.client = client
+        self.address = _address(client)
+        self.worker_timeout = worker_timeout
+        # Each question is bounded: a scheduler that hangs must not hang the sweep's loop.
+        self.timeout = max(timeout, _CHECK_S)
+        self.next_check = time.monotonic()
+        self.alive()
+
+    def alive(self) -> None:
+        self.alive_at = time.monotonic()
+        self.noticed = False
+
+    def lost(self) -> bool:
+        # "connecting" while distributed tries to reconnect, then "closed".
+        return self.client.status != "running"
+
+    def cancelled(self) -> str:
+        """Why a future was cancelled that this sweep did not cancel."""
+        if self.lost():
+            return f"lost the Dask scheduler {self.address}"
+        return f"a point was cancelled on the Dask scheduler {self.address} (by another client?)"
+
+    def check(self) -> None:
+        if time.monotonic() < self.next_check:
+            return
+        if self.lost():
+            raise _Fault(f"lost the Dask scheduler {self.address}")
+        try:
+            workers = len(self.client.nthreads(callback_timeout=self.timeout))
+        except Exception:  # no answer in time, or the connection went while asking
+            if self.lost():
+                raise _Fault(f"lost the Dask scheduler {self.address}") from None
+            workers = 0  # none known to be alive
+        now = time.monotonic()
+        self.next_check = now + _CHECK_S
+        if workers:
+            self.alive()
+            return
+        idle = now - self.alive_at
+        if self.worker_timeout is not None and idle >= self.worker_timeout:
+            raise _Fault(
+                f"no Dask worker alive at {self.address} for {self.worker_timeout:g} s "
+                "(the worker timeout): gave up"
+            )
+        if not self.noticed and idle >= NO_WORKER_NOTICE:
+            self.noticed = True
+            if self.worker_timeout is None:
+                then = "--worker-timeout S (worker_timeout in Python) gives up after S s"
+            else:
+                then = f"giving up after {self.worker_timeout:g} s"
+            _log.warning(
+                "no Dask worker alive at %s for %g s; waiting (%s)",
+                self.address,
+                NO_WORKER_NOTICE,
+                then,
+            )
 
 
 def _task_key(task: tuple[Point, ...], seed: int) -> str:

@@ -94,3 +94,20 @@ def test_a_braking_law_on_an_open_road(capsys):
     assert main(["simulate", *road, "--p-by-velocity", "0.3,0.3", *run]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "p-by-velocity" in err
+
+
+@pytest.mark.parametrize("command", ["simulate", "exact"])
+def test_ring_only_options_are_options_of_the_parser_with_its_defaults(command, capsys):
+    """The open road's check reads each ring-only option's default from its declaration, so a
+    changed default cannot turn into a false refusal; an option left at its default, or given
+    as its default, is accepted on an open road."""
+    from nasch.cli import build_parser
+    from nasch.cli._open import RING_ONLY
+
+    # Nothing ring-only given: every one of them holds its declared default.
+    args = vars(build_parser().parse_args([command, "--vmax", "1", "--p", "0.5", "--length", "5"]))
+    assert set(RING_ONLY[command]) <= set(args)  # a renamed option fails here
+    assert args["ring_only_defaults"] == {d: args[d] for d in RING_ONLY[command]}
+    base = SIM if command == "simulate" else ["exact", *ROAD]
+    assert main([*base, "--ordering", "R1234", "--update", "parallel", "--json"]) == 0
+    capsys.readouterr()

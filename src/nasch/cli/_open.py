@@ -16,38 +16,35 @@ from ..params import ParameterError
 from ..road import BOUNDARIES
 from ._common import number, print_json
 
-__all__ = ["add_open_arguments", "check_boundary", "run_exact_open", "run_simulate_open"]
+__all__ = [
+    "RING_ONLY",
+    "add_open_arguments",
+    "check_boundary",
+    "run_exact_open",
+    "run_simulate_open",
+]
 
-#: Ring-only options of each sub-command and their defaults: (attribute, flag, default).
-_RING_ONLY = {
+#: The options of a ring that an open road does not take, by sub-command (argparse dests).
+RING_ONLY = {
     "simulate": (
-        ("density", "--density", None),
-        ("cars", "--cars", None),
-        ("init", "--init", "random"),
-        ("ordering", "--ordering", "R1234"),
-        ("observables", "--observables", None),
-        ("update", "--update", "parallel"),
-        ("correlation_range", "--correlation-range", 20),
-        ("cluster_size", "--cluster-size", 3),
+        "density", "cars", "init", "ordering", "observables", "update", "correlation_range",
+        "cluster_size",
     ),
-    "exact": (
-        ("cars", "--cars", None),
-        ("ordering", "--ordering", "R1234"),
-        ("initial", "--initial", None),
-        ("update", "--update", "parallel"),
-        ("closed_form", "--closed-form", False),
-        ("fraction", "--fraction", False),
-    ),
-}
+    "exact": ("cars", "ordering", "initial", "update", "closed_form", "fraction"),
+}  # fmt: skip
 
 
-def add_open_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--boundary``, ``--alpha`` and ``--beta``."""
+def add_open_arguments(parser: argparse.ArgumentParser, command: str) -> None:
+    """``--boundary``, ``--alpha`` and ``--beta``; call it after every other option of
+    ``command``: the ring-only options' defaults are read from ``parser`` here, so that
+    :func:`check_boundary` knows an option given from one left at its default."""
     parser.add_argument(
         "--boundary", default="ring", help="ring (default) or open (entrance and exit)"
     )
     parser.add_argument("--alpha", type=number, help="entrance probability (open road)")
     parser.add_argument("--beta", type=number, help="exit probability (open road)")
+    defaults = {dest: parser.get_default(dest) for dest in RING_ONLY[command]}
+    parser.set_defaults(ring_only_defaults=defaults)
 
 
 def check_boundary(args: argparse.Namespace, command: str) -> bool:
@@ -61,8 +58,9 @@ def check_boundary(args: argparse.Namespace, command: str) -> bool:
             if getattr(args, name) is not None:
                 raise ParameterError(f"{name} needs --boundary open (a ring has no {name})")
         return False
-    for attr, flag, default in _RING_ONLY[command]:
-        if getattr(args, attr) != default:
+    for attr in RING_ONLY[command]:
+        if getattr(args, attr) != args.ring_only_defaults[attr]:
+            flag = "--" + attr.replace("_", "-")
             raise ParameterError(
                 f"{attr} ({flag}) is an option of a ring, not of an open road (--boundary open)"
             )
@@ -81,7 +79,7 @@ def _values(values, limit: int = 12) -> str:
 
 def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
     """``nasch simulate --boundary open``: the Monte Carlo estimates of one road."""
-    from ..open_road import simulate_open_road
+    from ..open_road import simulate_open_road  # when it runs: see nasch.cli
 
     result = simulate_open_road(
         args.vmax,
@@ -120,6 +118,7 @@ def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
 
 def run_exact_open(args: argparse.Namespace, p: Any) -> int:
     """``nasch exact --boundary open``: the exact stationary state of a short road."""
+    # when it runs: see nasch.cli
     from ..exact.open_road import DEFAULT_MAX_ROAD_STATES, open_road_exact
 
     result = open_road_exact(

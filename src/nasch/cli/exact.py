@@ -44,7 +44,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--max-states", type=positive_int, help="largest state space to enumerate")
     parser.add_argument("--json", action="store_true", help="print JSON")
-    add_open_arguments(parser)
+    add_open_arguments(parser, "exact")
     parser.set_defaults(func=run)
 
 
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     if args.cars is None:
         raise ParameterError("cars must be given for a ring (--cars, an integer >= 1)")
     if args.closed_form:
-        from ..exact.ring_vmax1 import ring_vmax1
+        from ..exact.ring_vmax1 import ring_vmax1  # when it runs: see nasch.cli
 
         if args.vmax != 1:
             raise ParameterError(f"--closed-form needs vmax=1, got vmax={args.vmax}")
@@ -85,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
             p, length=args.length, cars=args.cars, fraction=args.fraction, ordering=args.ordering
         )
     else:
+        # when it runs: see nasch.cli
         from ..exact.enumerate import DEFAULT_MAX_STATES, exact_stationary
 
         if args.fraction:

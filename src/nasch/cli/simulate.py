@@ -72,7 +72,7 @@ def register(subparsers) -> None:
     parser.add_argument("--threads", type=positive_int, help="threads (default: all)")
     parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
     parser.add_argument("--json", action="store_true", help="print JSON")
-    add_open_arguments(parser)
+    add_open_arguments(parser, "simulate")
     parser.set_defaults(func=run)
 
 
@@ -98,7 +98,7 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..simulate import simulate
+    from ..simulate import simulate  # when it runs: see nasch.cli
 
     if check_boundary(args, "simulate"):
         return run_simulate_open(args, braking_law(args, args.vmax))

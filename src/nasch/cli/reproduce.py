@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import check_output_dir, nonnegative_int, positive_int, positive_seconds
+from ._common import check_output_dir, nonnegative_int
+from .sweep import add_dask_arguments, check_dask_arguments
 
 
 def register(subparsers) -> None:
@@ -32,28 +33,14 @@ def register(subparsers) -> None:
         "--full", dest="size", action="store_const", const="full",
         help="the full run (default; see docs/reproduce.md for its size and time)",
     )  # fmt: skip
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
-    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
-    parser.add_argument(
-        "--workers", type=positive_int, help="local worker processes (default: all cores)"
-    )
-    parser.add_argument(
-        "--worker-timeout",
-        type=positive_seconds,
-        metavar="SECONDS",
-        help="on Dask: give up (exit code 1, finished points kept) when no worker has been "
-        "alive for SECONDS; default: wait, with a notice after 30 s (and at the start, a "
-        "--scheduler without workers fails after 10 s)",
-    )
+    add_dask_arguments(parser)
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (default 0)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=run, size="full")
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import reproduce
-    from .sweep import check_dask_arguments
+    from ..report import reproduce  # when it runs: see nasch.cli
 
     check_dask_arguments(args)
     # Before the run: an empty --out would be the current directory, a file cannot hold it.

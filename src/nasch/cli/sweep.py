@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..params import ParameterError
+from .._io import atomic_write
+from ..params import ParameterError, check_braking
 from ._common import (
     add_braking_arguments,
     braking_law,
@@ -59,20 +60,7 @@ def register(subparsers) -> None:
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="base seed (default 0)")
     parser.add_argument("--out", required=True, help="output table, .csv or .parquet")
     parser.add_argument("--cache-dir", help="cache of finished points (default: OUT.cache/)")
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
-    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
-    parser.add_argument(
-        "--workers", type=positive_int, help="local worker processes (default: all cores)"
-    )
-    parser.add_argument(
-        "--worker-timeout",
-        type=positive_seconds,
-        metavar="SECONDS",
-        help="on Dask: give up (exit code 1, finished points kept) when no worker has been "
-        "alive for SECONDS; default: wait, with a notice after 30 s (and at the start, a "
-        "--scheduler without workers fails after 10 s)",
-    )
+    add_dask_arguments(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -144,8 +132,6 @@ def options_for(kind: str, options: dict[str, Any]) -> dict[str, Any]:
 
 def write_table(table, out: Path) -> Path:
     """Write ``table`` to ``out`` (.csv or .parquet) atomically."""
-    from .._io import atomic_write
-
     suffix = out.suffix.lower()
     if suffix == ".csv":
         return atomic_write(out, table.to_csv(index=False))
@@ -160,8 +146,7 @@ def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> l
     """The grid's points once the law options are applied: a constant law is its number
     (today's points and keys), a velocity-dependent one goes into the point's option
     ``braking`` with its :func:`~nasch.sweeps.law_label` in the column ``p``."""
-    from ..params import check_braking
-    from ..sweeps import Point, grid, law_label
+    from ..sweeps import Point, grid, law_label  # when it runs: see nasch.cli
 
     if args.p_by_velocity is None and args.p0 is None and not args.cruise_control:
         return [pt for kind in kinds for pt in grid(kind, vmax, p, density,
@@ -183,9 +168,28 @@ def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> l
     return points
 
 
+def add_dask_arguments(parser: argparse.ArgumentParser) -> None:
+    """Where a run's points are computed: ``--scheduler`` or ``--serial``, ``--workers`` and
+    ``--worker-timeout`` (checked by :func:`check_dask_arguments`)."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
+    where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+    parser.add_argument(
+        "--workers", type=positive_int, help="local worker processes (default: all cores)"
+    )
+    parser.add_argument(
+        "--worker-timeout",
+        type=positive_seconds,
+        metavar="SECONDS",
+        help="on Dask: give up (exit code 1, finished points kept) when no worker has been "
+        "alive for SECONDS; default: wait, with a notice after 30 s (and at the start, a "
+        "--scheduler without workers fails after 10 s)",
+    )
+
+
 def check_dask_arguments(args: argparse.Namespace) -> None:
     """``--scheduler`` and ``--worker-timeout``, checked before anything starts."""
-    from ..sweeps._run import check_scheduler_address
+    from ..sweeps._run import check_scheduler_address  # when it runs: see nasch.cli
 
     if args.scheduler is not None:
         check_scheduler_address("--scheduler", args.scheduler)
@@ -194,8 +198,8 @@ def check_dask_arguments(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps import run_sweep
-    from ..sweeps._kinds import check_kind
+    from ..sweeps import run_sweep  # when it runs: see nasch.cli
+    from ..sweeps._kinds import check_kind  # when it runs: see nasch.cli
 
     check_dask_arguments(args)
     # Every path is checked before anything is computed or written.

@@ -2,7 +2,9 @@
 
 The test tree mirrors the package (``tests/engine`` for ``nasch.engine``, ``tests/theory``
 for ``nasch.theory``, ...). This file's directory is put on ``sys.path`` by pytest, so every
-test can import the literal reference implementation as ``from reference import ...``.
+test can import the literal reference implementation as ``from reference import ...`` and
+the helpers of the kernel tests (starts, cells, the kernels' numbers, the invariants) as
+``from kernel_helpers import ...``.
 """
 
 from __future__ import annotations

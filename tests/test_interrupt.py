@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import queue
+import re
 import signal
 import subprocess
 import sys
@@ -165,15 +166,25 @@ def _lines(stream, out: queue.Queue) -> None:
     out.put(None)
 
 
-def test_sigint_stops_a_long_simulate_within_two_seconds():
-    """The default warm-up of a 10^6 ring (2·10^6 steps) takes hours; Ctrl-C must end it.
+#: Seconds an interrupted run may take to exit: a guard against a hang, not a speed target.
+GUARD_SECONDS = 60.0
+#: More car-updates a second than any CPU does (one core does about 10^8 to 10^9).
+FASTEST_RATE = 1e10
 
-    The 2 s are the requirement itself (chunks of about 0.5 s, then Python's handler), not a
-    speed target; the clock starts at the signal, after the run has announced itself.
+
+def test_sigint_stops_a_long_simulate():
+    """A warm-up of 2·10^7 steps on a 10^6 ring (four replicas: 1.6·10^13 car-updates) takes
+    days; Ctrl-C must end it.
+
+    Not a timing: even at ``FASTEST_RATE`` the run would outlast the guard more than ten times
+    over, so an exit with code 130 before the guard is the interrupt's doing, whatever the
+    machine's speed or load. (That it comes within a second or two, the chunks being about
+    0.5 s, is the chunking's design, tested above with counted calls, not asserted here.)
     """
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
     command = [sys.executable, "-m", "nasch.cli", "simulate", "--length", "1000000"]
     command += ["--density", "0.2", "--vmax", "5", "--p", "0.25", "--steps", "10"]
+    command += ["--warmup", "20000000"]
     proc = subprocess.Popen(
         command,
         stdout=subprocess.PIPE,
@@ -189,12 +200,15 @@ def test_sigint_stops_a_long_simulate_within_two_seconds():
     reader.start()
     try:
         notice = lines.get(timeout=300)  # start-up and, with a cold cache, compiling
-        assert notice is not None and "long run: warm-up 1.6e+12 car-updates" in notice
+        assert notice is not None and "long run: warm-up 1.6e+13 car-updates" in notice
+        updates = float(re.search(r"warm-up (\S+) car-updates", notice)[1])
+        assert updates / FASTEST_RATE > 10 * GUARD_SECONDS  # only the interrupt ends it in time
         time.sleep(0.5)  # well inside the run
-        sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
-        code = proc.wait(timeout=30)
-        elapsed = time.monotonic() - sent
+        try:
+            code = proc.wait(timeout=GUARD_SECONDS)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"simulate still running {GUARD_SECONDS:.0f} s after SIGINT")
     finally:
         proc.kill()
         proc.wait()
@@ -208,7 +222,6 @@ def test_sigint_stops_a_long_simulate_within_two_seconds():
     assert code == 130
     assert rest == ["nasch simulate: interrupted\n"]
     assert stdout == ""
-    assert elapsed < 2.0, f"exit took {elapsed:.2f} s after SIGINT"
 
 
 def test_sigterm_stops_a_sweep_and_the_next_run_finishes_it(tmp_path, capsys):

@@ -248,10 +248,16 @@ def test_sweep_command_writes_csv_and_parquet(tmp_path, capsys):
     assert not Path(tmp_path / "x.txt").exists()
 
 
-def test_damaged_cache_files_are_recomputed_with_the_same_claims(report, tmp_path, capsys):
+def test_damaged_cache_files_are_recomputed_with_the_same_claims(
+    report, tmp_path, capsys, monkeypatch
+):
     """Garbage in one cache file, another cut short, a third the copy of another point's:
     each is named on one warning line and set aside, its point is computed again, and the
-    claims are those of the undamaged report."""
+    claims are those of the undamaged report.
+
+    The second report draws no figures: they read no cache file, and drawing them is most of
+    a cached run's time (the shared ``report`` checks them)."""
+    monkeypatch.setattr("nasch.report._stages.FIGURES", [])
     out = tmp_path / "report"
     shutil.copytree(report, out)
     sims = [p for p in sorted((out / "cache").glob("*.json"))

@@ -8,11 +8,19 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from kernel_helpers import (
+    BRAKE_PROBABILITIES,
+    FILLS,
+    LENGTHS,
+    SEEDS,
+    assert_parallel_invariants,
+    random_start,
+    run_parallel_both,
+)
 from nasch._ordering import after_acceleration
 from nasch.engine.driver import DRIVERS
-from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.engine.rng import brake_threshold, seed_lanes
 from nasch.engine.update import (
-    BLOCK,
     MODE_RANDOM,
     PARALLEL,
     PARALLEL_BY_VELOCITY,
@@ -24,7 +32,6 @@ from nasch.engine.update import (
 )
 from nasch.params import Params
 from nasch.simulate import simulate, spacetime
-from reference import assert_valid_configuration, reference_step_by_velocity, ring_gaps
 
 #: Laws by kind: the select path (two thresholds, one on an interval of velocities) and the
 #: table path (three values, non-interval sets, an entry 1, which is 2**32).
@@ -35,53 +42,6 @@ THREE = (0.6, 0.25, 0.05, 0.4)
 ALTERNATING = (0.5, 0.1, 0.5, 0.1)
 WITH_ONE = (1.0, 0.2, 0.2, 0.2)
 WITH_ZERO = (0.0, 0.4, 0.4, 0.4)
-
-
-def _numbers(state: np.ndarray, cars: int) -> np.ndarray:
-    """The 32-bit numbers one parallel step draws, by car index: one generator step per
-    block of BLOCK cars (drawn with the buffered generator, not the kernel's loop)."""
-    chunks = []
-    for a in range(0, cars, BLOCK):
-        buf = np.empty(LANES, dtype=np.uint64)
-        fill_uint32(state, buf, LANES)
-        chunks.append(buf.view(np.uint32)[: min(BLOCK, cars - a)])
-    return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.uint32)
-
-
-def _cells(pos, vel, length):
-    cells = np.full(length, -1, dtype=np.int64)
-    cells[pos] = vel
-    return cells
-
-
-def _run_both(length, cars, vmax, law, steps, seed):
-    """Kernel and reference from one start, step by step, under the same numbers."""
-    rule = make_rule(Params(vmax=vmax, p=list(law), length=length, cars=cars))
-    assert rule.scheme == PARALLEL_BY_VELOCITY and rule.mode == MODE_RANDOM
-    thresholds = rule.thresholds
-    rng = np.random.default_rng(seed)
-    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
-    vel = rng.integers(0, vmax + 1, size=cars).astype(np.int32)
-    state = seed_lanes(np.random.SeedSequence(seed))
-    shadow = state.copy()
-    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
-    cells = _cells(pos, vel, length)
-    for _ in range(steps):
-        numbers = _numbers(shadow, cars)
-        order = np.argsort(pos, kind="stable")  # the reference numbers cars by cell
-        old_pos = pos.copy()
-        dst = np.empty_like(pos)
-        crossed, moved = advance_by_velocity(
-            pos, dst, vel, length, rule.vmax, thresholds, state, rbuf
-        )
-        cells, want = reference_step_by_velocity(cells, vmax, numbers[order], thresholds)
-        pos = dst
-        assert np.array_equal(_cells(pos, vel, length), cells)
-        assert np.array_equal(vel[order], want)
-        assert crossed == int(np.sum(old_pos + vel >= length))
-        assert moved == int(vel.sum())
-        assert np.array_equal(state, shadow)  # one generator step per block, as for NaSch
-        yield old_pos, pos, vel
 
 
 @pytest.mark.parametrize(
@@ -104,7 +64,7 @@ def _run_both(length, cars, vmax, law, steps, seed):
     ],
 )
 def test_kernel_equals_reference_step_for_step(length, cars, vmax, law):
-    for _ in _run_both(length, cars, vmax, law, steps=60, seed=length + cars):
+    for _ in run_parallel_both(length, cars, vmax, law, steps=60, seed=length + cars):
         pass
 
 
@@ -138,9 +98,7 @@ def test_make_rule_keeps_nasch_on_its_kernel():
 def test_step_dispatches_a_law_to_its_kernel():
     params = Params(vmax=3, p=list(VDR), length=90, cars=37)
     rule = make_rule(params)
-    rng = np.random.default_rng(3)
-    pos = np.sort(rng.choice(90, size=37, replace=False)).astype(np.int32)
-    vel = rng.integers(0, 4, size=37).astype(np.int32)
+    pos, vel = random_start(90, 37, 3, 3)
     state = seed_lanes(np.random.SeedSequence(3))
     x, v, s = pos.copy(), vel.copy(), state.copy()
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
@@ -155,18 +113,16 @@ def test_step_dispatches_a_law_to_its_kernel():
 
 @settings(max_examples=60, deadline=None)
 @given(
-    length=st.integers(1, 40),
-    fill=st.floats(0, 1),
-    law=st.lists(st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0]), min_size=4, max_size=4),
-    seed=st.integers(0, 2**32 - 1),
+    length=LENGTHS,
+    fill=FILLS,
+    law=st.lists(st.sampled_from(BRAKE_PROBABILITIES), min_size=4, max_size=4),
+    seed=SEEDS,
 )
 def test_one_update_invariants(length, fill, law, seed):
     cars = round(fill * length)
     assume(len(set(law)) > 1)  # a constant law is NaSch, run by the NaSch kernel
-    for old, pos, vel in _run_both(length, cars, 3, law, steps=3, seed=seed):
-        assert_valid_configuration(pos, vel, cars, 3)
-        if cars:
-            assert np.all(vel <= ring_gaps(old, length))
+    for old, _, pos, vel in run_parallel_both(length, cars, 3, law, steps=3, seed=seed):
+        assert_parallel_invariants(old, pos, vel, cars, 3, length, check_order=False)
 
 
 @settings(max_examples=20, deadline=None)

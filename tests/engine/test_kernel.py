@@ -11,6 +11,16 @@ from hypothesis import strategies as st
 from numba.core.registry import CPUDispatcher
 
 import nasch.engine as engine
+from kernel_helpers import (
+    BRAKE_PROBABILITIES,
+    FILLS,
+    LENGTHS,
+    SEEDS,
+    VMAXES,
+    assert_parallel_invariants,
+    random_start,
+    run_parallel_both,
+)
 from nasch.engine import driver, measure, rng, update
 from nasch.engine.driver import DRIVERS
 from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
@@ -24,7 +34,6 @@ from nasch.engine.update import (
     random_buffer_words,
 )
 from nasch.params import Params
-from reference import assert_valid_configuration, reference_step, ring_gaps
 
 MASK = 2**64 - 1
 
@@ -68,62 +77,6 @@ def test_brake_threshold_realises_p():
     assert abs(frac - 0.3) < 4 * 1.3e-3
 
 
-def _kernel_randoms(state: np.ndarray, cars: int) -> np.ndarray:
-    """The uniform numbers :func:`advance` draws for one step (by car index).
-
-    One step of all lanes per block of ``BLOCK = 2 * LANES`` cars, the last block partly
-    used; drawn here with the buffered :func:`fill_uint32`, not the kernel's own loop.
-    """
-    from nasch.engine.update import BLOCK
-
-    chunks = []
-    for a in range(0, cars, BLOCK):
-        buf = np.empty(LANES, dtype=np.uint64)
-        fill_uint32(state, buf, LANES)
-        chunks.append(buf.view(np.uint32)[: min(BLOCK, cars - a)])
-    return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.uint32)
-
-
-def _cells(pos, vel, length):
-    cells = np.full(length, -1, dtype=np.int64)
-    cells[pos] = vel
-    return cells
-
-
-def _run_both(length, cars, vmax, p, steps, seed, velocities="random"):
-    rng = np.random.default_rng(seed)
-    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
-    vel = (
-        rng.integers(0, vmax + 1, size=cars) if velocities == "random" else np.zeros(cars)
-    ).astype(np.int32)
-    state = seed_lanes(np.random.SeedSequence(seed))
-    shadow = state.copy()
-    start = state.copy()
-    mode = brake_mode(p)
-    thr = brake_threshold(p) if mode == MODE_RANDOM else 0
-    rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
-    cells = _cells(pos, vel, length)
-    for _ in range(steps):
-        if mode == MODE_RANDOM:
-            u = _kernel_randoms(shadow, cars)
-            brake_by_car = u < thr
-        else:
-            brake_by_car = np.full(cars, mode == MODE_ALWAYS)
-        order = np.argsort(pos, kind="stable")  # reference numbers cars by cell
-        old_pos, old_vel = pos.copy(), vel.copy()
-        dst = np.empty_like(pos)
-        crossed, moved_sum = advance(pos, dst, vel, length, vmax, mode, thr, state, rbuf)
-        cells, moved = reference_step(cells, vmax, brake_by_car[order])
-        pos = dst
-        assert np.array_equal(_cells(pos, vel, length), cells)
-        assert np.array_equal(vel[order], moved)
-        assert crossed == int(np.sum(old_pos + vel >= length))
-        assert moved_sum == int(vel.sum())
-        yield old_pos, old_vel, pos, vel
-    # Same numbers drawn as the shadow generator; none at all for p = 0 and p = 1.
-    assert np.array_equal(state, shadow if mode == MODE_RANDOM else start)
-
-
 @pytest.mark.parametrize(
     ("length", "cars", "vmax", "p"),
     [
@@ -141,40 +94,26 @@ def _run_both(length, cars, vmax, p, steps, seed, velocities="random"):
     ],
 )
 def test_kernel_equals_reference_step_for_step(length, cars, vmax, p):
-    for _ in _run_both(length, cars, vmax, p, steps=60, seed=length + cars):
+    for _ in run_parallel_both(length, cars, vmax, p, steps=60, seed=length + cars):
         pass
 
 
 @settings(max_examples=60, deadline=None)
-@given(
-    length=st.integers(1, 40),
-    fill=st.floats(0, 1),
-    vmax=st.integers(1, 6),
-    p=st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0]),
-    seed=st.integers(0, 2**32 - 1),
-)
+@given(length=LENGTHS, fill=FILLS, vmax=VMAXES, p=st.sampled_from(BRAKE_PROBABILITIES), seed=SEEDS)
 def test_one_update_invariants(length, fill, vmax, p, seed):
     cars = round(fill * length)
-    for old_pos, _, pos, vel in _run_both(length, cars, vmax, p, steps=3, seed=seed):
-        assert_valid_configuration(pos, vel, cars, vmax)
-        if cars:
-            assert np.all(vel <= ring_gaps(old_pos, length))  # never farther than the headway
-            # No overtaking: the cyclic order of the cars by cell is unchanged.
-            before = np.argsort(old_pos, kind="stable")
-            after = np.argsort(pos, kind="stable")
-            k = int(np.flatnonzero(after == before[0])[0])
-            assert np.array_equal(np.roll(after, -k), before)
+    for old_pos, _, pos, vel in run_parallel_both(length, cars, vmax, p, steps=3, seed=seed):
+        assert_parallel_invariants(old_pos, pos, vel, cars, vmax, length)
 
 
 @settings(max_examples=20, deadline=None)
-@given(length=st.integers(2, 40), fill=st.floats(0, 1), vmax=st.integers(1, 5))
+@given(length=st.integers(2, 40), fill=FILLS, vmax=st.integers(1, 5))
 def test_p0_is_deterministic(length, fill, vmax):
     cars = round(fill * length)
-    first = [(x.copy(), v.copy()) for _, _, x, v in _run_both(length, cars, vmax, 0.0, 5, 1)]
+    run = run_parallel_both(length, cars, vmax, 0.0, 5, 1)
+    first = [(x.copy(), v.copy()) for _, _, x, v in run]
     # The same start with other generator states: identical trajectories.
-    rng = np.random.default_rng(1)
-    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
-    vel = rng.integers(0, vmax + 1, size=cars).astype(np.int32)
+    pos, vel = random_start(length, cars, vmax, 1)
     for seed in (2, 3):
         x, v = pos.copy(), vel.copy()
         state = seed_lanes(np.random.SeedSequence(seed))
@@ -190,9 +129,7 @@ def test_step_dispatches_the_rule_to_its_kernel():
     params = Params(vmax=3, p=0.4, length=90, cars=37)
     rule = make_rule(params)
     assert rule.thresholds.shape == (4,) and rule.thresholds[0] == brake_threshold(0.4)
-    rng = np.random.default_rng(3)
-    pos = np.sort(rng.choice(90, size=37, replace=False)).astype(np.int32)
-    vel = rng.integers(0, 4, size=37).astype(np.int32)
+    pos, vel = random_start(90, 37, 3, 3)
     state = seed_lanes(np.random.SeedSequence(3))
     x, v, s = pos.copy(), vel.copy(), state.copy()
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numba.core.registry import CPUDispatcher
 
+from kernel_helpers import FILLS, SEEDS, block_numbers, cells_of
 from nasch.engine import open_road
 from nasch.engine.open_road import (
     MODE_LAW,
@@ -21,26 +22,10 @@ from nasch.engine.open_road import (
     probability_threshold,
     run_open,
 )
-from nasch.engine.rng import LANES, fill_uint32, seed_lanes
-from nasch.engine.update import BLOCK, MODE_RANDOM, random_buffer_words
+from nasch.engine.rng import seed_lanes
+from nasch.engine.update import MODE_RANDOM, random_buffer_words
 from nasch.road import RoadParams
 from reference import reference_open_step, reference_open_step_by_velocity
-
-
-def _numbers(state: np.ndarray, count: int) -> np.ndarray:
-    """``count`` 32-bit numbers as the kernel draws them: whole generator steps of BLOCK."""
-    chunks = []
-    for _ in range(max(1, -(-count // BLOCK))):
-        buf = np.empty(LANES, dtype=np.uint64)
-        fill_uint32(state, buf, LANES)
-        chunks.append(buf.view(np.uint32).copy())
-    return np.concatenate(chunks)[:count]
-
-
-def _cells(pos, vel, n, length):
-    cells = np.full(length, -1, dtype=np.int64)
-    cells[pos[:n]] = vel[:n]
-    return cells
 
 
 def _run_both(length, vmax, p, alpha, beta, steps, seed, fill=0.0):
@@ -55,28 +40,28 @@ def _run_both(length, vmax, p, alpha, beta, steps, seed, fill=0.0):
     state = seed_lanes(np.random.SeedSequence(seed))
     shadow = state.copy()
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
-    cells = _cells(pos, vel, n, length)
+    cells = cells_of(pos[:n], vel[:n], length)
     dst, vdst = np.empty_like(pos), np.empty_like(vel)
     for _ in range(steps):
-        u_enter, u_leave = (int(x) for x in _numbers(shadow, 2))
+        u_enter, u_leave = (int(x) for x in block_numbers(shadow, 2))
         enter, leave = u_enter < rule.enter, u_leave < rule.leave
         old = (pos[:n].copy(), vel[:n].copy())
         if rule.mode == MODE_LAW:
-            numbers = _numbers(shadow, n) if n else np.zeros(0, dtype=np.uint32)
+            numbers = block_numbers(shadow, n) if n else np.zeros(0, dtype=np.uint32)
             n_new, exited, entered, _ = advance_open(pos, dst, vel, vdst, n, rule, state, rbuf)
             cells, ex, en = reference_open_step_by_velocity(
                 cells, vmax, numbers, rule.thresholds, enter, leave
             )
         else:
             if rule.mode == MODE_RANDOM and n:
-                brake = _numbers(shadow, n) < rule.threshold
+                brake = block_numbers(shadow, n) < rule.threshold
             else:
                 brake = np.full(n, p == 1.0)
             n_new, exited, entered, _ = advance_open(pos, dst, vel, vdst, n, rule, state, rbuf)
             cells, ex, en = reference_open_step(cells, vmax, brake, enter, leave)
         pos, dst, vel, vdst = dst, pos, vdst, vel
         assert (exited, entered) == (ex, en)
-        assert np.array_equal(_cells(pos, vel, n_new, length), cells)
+        assert np.array_equal(cells_of(pos[:n_new], vel[:n_new], length), cells)
         yield old, n, pos[:n_new].copy(), vel[:n_new].copy(), exited, entered
         n = n_new
     assert np.array_equal(state, shadow)  # the same numbers drawn
@@ -146,8 +131,8 @@ def test_a_constant_law_is_the_nasch_rule():
     p=st.sampled_from([0.0, 0.2, 0.5, 1.0]),
     alpha=st.sampled_from([0.0, 0.3, 1.0]),
     beta=st.sampled_from([0.0, 0.6, 1.0]),
-    fill=st.floats(0, 1),
-    seed=st.integers(0, 2**32 - 1),
+    fill=FILLS,
+    seed=SEEDS,
 )
 def test_one_update_invariants(vmax, extra, p, alpha, beta, fill, seed):
     length = vmax + extra

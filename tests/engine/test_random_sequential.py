@@ -7,6 +7,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from kernel_helpers import (
+    BRAKE_PROBABILITIES,
+    FILLS,
+    LENGTHS,
+    SEEDS,
+    VMAXES,
+    cells_of,
+    random_start,
+)
 from nasch.engine.driver import DRIVERS
 from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
 from nasch.engine.update import (
@@ -43,17 +52,8 @@ class _Stream:
         return int(self.buf.view(np.uint32)[self.k - 1])
 
 
-def _start(length, cars, vmax, seed):
-    rng = np.random.default_rng(seed)
-    pos = np.sort(rng.choice(length, size=cars, replace=False)).astype(np.int32)
-    # Start the labels anywhere on the ring: car 0 need not be the leftmost one.
-    pos = np.roll(pos, int(rng.integers(0, max(cars, 1)))).astype(np.int32)
-    vel = rng.integers(0, vmax + 1, size=cars).astype(np.int32)
-    return pos, vel
-
-
 def _run_both(length, cars, vmax, p, steps, seed, by_velocity=None):
-    pos, vel = _start(length, cars, vmax, seed)
+    pos, vel = random_start(length, cars, vmax, seed, roll=True)
     state = seed_lanes(np.random.SeedSequence(seed))
     shadow = state.copy()
     mode = brake_mode(p)
@@ -61,9 +61,7 @@ def _run_both(length, cars, vmax, p, steps, seed, by_velocity=None):
     if by_velocity is not None:  # a braking law p_v: the kernel reads thresholds[v]
         thresholds = np.array([brake_threshold(q) for q in by_velocity], dtype=np.int64)
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
-    cells = np.full(length, -1, dtype=np.int64)
-    labels = np.full(length, -1, dtype=np.int64)
-    cells[pos], labels[pos] = vel, np.arange(cars)
+    cells, labels = cells_of(pos, vel, length), cells_of(pos, np.arange(cars), length)
     for _ in range(steps):
         draw = _Stream(shadow)  # each step starts a fresh block
         log: list = []
@@ -129,7 +127,7 @@ def test_kernel_reads_the_threshold_of_the_velocity_before_r1(law):
 def test_p0_and_p1_draw_no_brake_numbers():
     # 20 cars need 20 car numbers per step (a rejection has probability 20 / 2**32): one
     # block of 32 numbers at p = 0 or 1, two blocks (20 car + 20 brake numbers) otherwise.
-    pos, vel = _start(40, 20, 2, 1)
+    pos, vel = random_start(40, 20, 2, 1, roll=True)
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     after = {}
     for p in (0.0, 1.0, 0.5):
@@ -147,13 +145,7 @@ def test_p0_and_p1_draw_no_brake_numbers():
 
 
 @settings(max_examples=50, deadline=None)
-@given(
-    length=st.integers(1, 40),
-    fill=st.floats(0, 1),
-    vmax=st.integers(1, 6),
-    p=st.sampled_from([0.0, 0.1, 0.5, 0.9, 1.0]),
-    seed=st.integers(0, 2**32 - 1),
-)
+@given(length=LENGTHS, fill=FILLS, vmax=VMAXES, p=st.sampled_from(BRAKE_PROBABILITIES), seed=SEEDS)
 def test_one_step_invariants(length, fill, vmax, p, seed):
     cars = round(fill * length)
     for _, pos, vel, log in _run_both(length, cars, vmax, p, steps=3, seed=seed):
@@ -172,7 +164,7 @@ def test_step_dispatches_random_sequential():
     params = Params(vmax=3, p=0.4, length=90, cars=37)
     rule = make_rule(params, "random-sequential")
     assert rule.scheme == RANDOM_SEQUENTIAL
-    pos, vel = _start(90, 37, 3, 3)
+    pos, vel = random_start(90, 37, 3, 3, roll=True)
     state = seed_lanes(np.random.SeedSequence(3))
     x, v, s = pos.copy(), vel.copy(), state.copy()
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)

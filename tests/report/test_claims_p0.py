@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from kernel_helpers import cells_of
 from nasch.lattice import parse_configuration
 from nasch.report._claims_p0 import c_p0_structures, p0_structures, structure_of_cars
 from nasch.report._compare import FAILS, HOLDS, PARTLY
@@ -14,10 +15,7 @@ from nasch.report._plan import SIZES
 
 
 def _cells(config: str) -> np.ndarray:
-    pos, vel = parse_configuration(config, vmax=2)
-    row = np.full(len(config), -1)
-    row[pos] = vel
-    return row
+    return cells_of(*parse_configuration(config, vmax=2), len(config))
 
 
 @pytest.mark.parametrize(

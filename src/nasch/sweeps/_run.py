@@ -557,7 +557,7 @@ def _execute(
                 if future.cancelled():
                     raise _Fault(watch.cancelled())
                 try:
-                    rows = future.result()
+                    rows = _gather(future, watch)
                 except Exception as exc:
                     exc.add_note(f"in sweep point {_describe(task)}")
                     raise
@@ -570,10 +570,29 @@ def _execute(
             client.cancel([f for f in futures if not f.done()])
 
 
+def _gather(future: Any, watch: _Watch) -> Any:
+    """Return the result of a finished ``future``, watching the cluster while it is fetched.
+
+    A finished task's result lives on the worker that computed it: if that worker is lost
+    before the result is fetched, the scheduler computes the task again, and a plain
+    ``result()`` would wait for a worker without end. So it waits :data:`_CHECK_S` seconds at
+    a time and asks :class:`_Watch` in between (which gives up after ``worker_timeout``).
+    """
+    while True:
+        if future.status == "error":  # the point's own exception: raised, never waited for
+            return future.result()
+        try:
+            return future.result(timeout=_CHECK_S)
+        except TimeoutError:
+            watch.check()
+
+
 class _Watch:
-    """Whether the scheduler is still there and has a worker, asked every :data:`_CHECK_S`
-    seconds while a sweep waits: a notice after :data:`NO_WORKER_NOTICE` seconds without a
-    live worker, :class:`_Fault` after ``worker_timeout`` seconds or with the scheduler gone.
+    """Whether the scheduler is still there and has a worker.
+
+    Asked every :data:`_CHECK_S` seconds while a sweep waits: a notice after
+    :data:`NO_WORKER_NOTICE` seconds without a live worker, :class:`_Fault` after
+    ``worker_timeout`` seconds or with the scheduler gone.
     """
 
     def __init__(self, client: Any, worker_timeout: float | None, timeout: float) -> None:

@@ -15,15 +15,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ._limits import check_memory
-from ._pacing import check_threads, numba_threads, paced
-from .engine import Config, make_rule, run_until_stop, seed_lanes
+from ._pacing import numba_threads, paced
+from ._run_options import RunOptions
+from .engine import make_rule, run_until_stop
 from .estimates import Estimate
-from .lattice import initial_configuration
-from .params import ParameterError, Params, check_int
-from .simulate import _seed_sequence, check_int32, check_update, make_params
+from .params import ParameterError, Params
+from .simulate import check_int32, check_update, make_params, ring_config
 
 __all__ = ["LifetimeResult", "free_flow_lifetime", "lifetime_estimate"]
 
@@ -35,21 +36,26 @@ class LifetimeResult:
     Attributes
     ----------
     params : Params
+        The ring and the model.
     steps : int
         Longest run of a replica: a replica with no car at rest by then is censored.
     replicas : int
+        Number of independent replicas.
     seed : int
         Root entropy of the replicas' streams.
     init, update : str
+        The initial condition and the update scheme.
     times : ndarray of int64, shape (replicas,)
         Steps after which the first car had velocity 0 (0: a car at rest at the start);
         ``steps`` for a censored replica.
     censored : ndarray of bool, shape (replicas,)
+        Whether a replica had no car at rest within ``steps``.
     mean : Estimate
         Mean lifetime in steps (method in :func:`lifetime_estimate`).
     median : float
         Kaplan-Meier median; NaN when at least half the replicas are censored.
     censored_fraction : float
+        Fraction of the replicas that are censored.
     restricted_mean : float
         Area under the Kaplan-Meier survival curve up to ``steps``: a lower bound of the mean.
     """
@@ -69,8 +75,10 @@ class LifetimeResult:
 
 
 def _kaplan_meier(times: np.ndarray, censored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Event times and the survival function just after each (censored ones at risk at their
-    time, the usual convention)."""
+    """Return the event times and the survival function just after each.
+
+    Censored replicas count as at risk at their time, the usual convention.
+    """
     events = np.unique(times[~censored])
     surv, s = [], 1.0
     for t in events:
@@ -104,6 +112,12 @@ def lifetime_estimate(times: Sequence[int], censored: Sequence[bool], *, horizon
         NaN when the survival never falls to 1/2), ``censored_fraction`` and
         ``restricted_mean`` (area under the Kaplan-Meier curve up to ``horizon``, a lower
         bound of the mean whatever the distribution).
+
+    Raises
+    ------
+    ParameterError
+        If ``times`` and ``censored`` are not two sequences of the same length ``>= 1``,
+        or a time lies outside ``[0, horizon]``.
 
     Examples
     --------
@@ -158,22 +172,26 @@ def free_flow_lifetime(
     update: str = "parallel",
     threads: int | None = None,
 ) -> LifetimeResult:
-    """Steps until the first car at rest, for independent replicas from one start.
+    """Count the steps until the first car at rest, for independent replicas from one start.
 
     Parameters
     ----------
-    vmax, p, length, density, cars, seed, update, threads
-        As for :func:`nasch.simulate.simulate` (``p`` a number or a braking law). Each
-        replica's streams are spawned from ``seed`` as ``simulate`` spawns them, so the
-        replicas run the same trajectories as ``simulate(..., warmup=0)`` from that seed.
+    vmax, p, length, density, cars
+        As for :func:`nasch.simulate.simulate` (``p`` a number or a braking law).
     steps : int
         Longest run per replica; a replica with no car at rest by then is censored.
     replicas : int
         Independent replicas (the error bar comes from them), ``>= 1``; their memory is
         checked against the machine's first.
+    seed
+        As for :func:`nasch.simulate.simulate`. Each replica's streams are spawned from
+        ``seed`` as ``simulate`` spawns them, so the replicas run the same trajectories as
+        ``simulate(..., warmup=0)`` from that seed.
     init : str
         A named initial condition (``"free-flow"``: evenly spaced cars at velocity
         ``min(vmax, gap)``).
+    update, threads
+        As for :func:`nasch.simulate.simulate`.
 
     Returns
     -------
@@ -208,22 +226,26 @@ def free_flow_lifetime(
             f"cars must be an integer in [1, {params.length}] for a lifetime (a ring without "
             f"cars has no car to stop), got {given}"
         )
-    steps = check_int("steps", steps, low=1)
-    replicas = check_int("replicas", replicas, low=1)
+    options = RunOptions(steps=steps, replicas=replicas, threads=threads, seed=seed)
+    return _free_flow_lifetime(params, options, init=init, update=update)
+
+
+def _free_flow_lifetime(
+    params: Params, options: RunOptions, *, init: str, update: str
+) -> LifetimeResult:
+    """Run :func:`free_flow_lifetime` on validated ``params`` and ``options``.
+
+    ``params`` has at least one car; of ``options`` it uses ``steps``, ``replicas``,
+    ``threads`` and ``seed``.
+    """
+    steps, replicas, threads = options.steps, options.replicas, options.threads
     update = check_update(update)
-    threads = check_threads(threads)
     check_int32(params, init)
     _check_memory(params, replicas, threads)
-    root = _seed_sequence(seed)
-    # The same spawning as simulate: one child for the start, one for the kernel's lanes.
-    children = [c.spawn(2) for c in root.spawn(replicas)]
+    # The same streams and start as simulate's replicas.
+    streams = options.streams()
+    config = ring_config(params, init, streams)
     n = params.cars
-    pos = np.empty((replicas, n), dtype=np.int32)
-    vel = np.empty((replicas, n), dtype=np.int32)
-    for r, (init_seq, _) in enumerate(children):
-        pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(init_seq))
-    states = np.stack([seed_lanes(k) for _, k in children])
-    config = Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
     first = np.full(replicas, -1, dtype=np.int64)
     rule = make_rule(params, update)
 
@@ -244,7 +266,7 @@ def free_flow_lifetime(
         params=params,
         steps=steps,
         replicas=replicas,
-        seed=root.entropy,
+        seed=streams.root.entropy,
         init=init,
         update=update,
         times=times,
@@ -261,8 +283,6 @@ def _check_memory(params: Params, replicas: int, threads: int | None) -> None:
     first) and the lifetime arrays and their estimate (a few int64 and floats); per thread
     the kernel's scratch (as for ``simulate``).
     """
-    import numba
-
     n, length = float(params.cars), float(params.length)
     per_replica = 1024.0 + 512.0 + 24.0 * n + 64.0
     scratch = (threads or numba.get_num_threads()) * (16.0 * n + 8.0 * length)

@@ -20,7 +20,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._limits import check_memory
-from ._pacing import check_threads, warm_then_measure
+from ._pacing import warm_then_measure
+from ._run_options import RunOptions
 from .engine.open_road import (
     OpenConfig,
     OpenPlan,
@@ -32,7 +33,7 @@ from .engine.rng import seed_lanes
 from .observables.open_road import OpenRoadResult
 from .params import check_int
 from .road import RoadParams
-from .simulate import HIST_MAX, MAX_VMAX, _seed_sequence
+from .simulate import HIST_MAX, MAX_VMAX
 
 __all__ = ["OpenRoadResult", "simulate_open_road"]
 
@@ -75,6 +76,13 @@ def simulate_open_road(
     Returns
     -------
     OpenRoadResult
+        The current, densities and profiles as estimates, with the run's parameters.
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters or options (``vmax`` above ``MAX_VMAX``, ``length <= vmax``, a
+        probability outside [0, 1], ...), or replicas beyond the machine's memory.
 
     References
     ----------
@@ -89,24 +97,34 @@ def simulate_open_road(
     0.2
     """
     params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
+    options = RunOptions(
+        steps=steps,
+        warmup=warmup,
+        replicas=replicas,
+        sample_every=sample_every,
+        blocks=blocks,
+        threads=threads,
+        seed=seed,
+        progress=progress,
+    )
+    return _simulate_open_road(params, options)
+
+
+def _simulate_open_road(params: RoadParams, options: RunOptions) -> OpenRoadResult:
+    """Run :func:`simulate_open_road` on validated ``params`` and ``options``."""
     check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
-    steps = check_int("steps", steps, low=1)
     L = params.length
-    warmup = max(10000, 4 * L) if warmup is None else check_int("warmup", warmup, low=0)
-    replicas = check_int("replicas", replicas, low=1)
-    sample_every = check_int("sample_every", sample_every, low=1)
-    if blocks is None:
-        blocks = min(2 if replicas >= 2 else 10, steps)
-    blocks = check_int("blocks", blocks, low=1, high=steps)
-    threads = check_threads(threads)
+    warmup = options.warmup_or(max(10000, 4 * L))
+    replicas, blocks, steps = options.replicas, options.blocks, options.steps
     # Per replica: two int32 buffers of the road, two int64 profiles per block (doubled for
     # the estimates) and the headway histogram; per thread four int32 scratch buffers.
     check_memory(
         f"replicas={replicas} of an open road of length={L}",
         replicas * (8.0 * L + 32.0 * blocks * (L + HIST_MAX) + 1024) + 16.0 * 16 * L,
     )
-    root = _seed_sequence(seed)
-    states = np.stack([seed_lanes(s) for s in root.spawn(replicas)])
+    # The road starts empty: no stream for a start, each replica's child seeds its lanes.
+    streams = options.streams(starts=False)
+    states = np.stack([seed_lanes(s) for s in streams.lanes])
     config = OpenConfig(
         np.zeros((replicas, L), dtype=np.int32),
         np.zeros((replicas, L), dtype=np.int32),
@@ -115,17 +133,17 @@ def simulate_open_road(
         np.full(replicas, -1, dtype=np.int64),
     )
     counters = allocate_open_counters(replicas, blocks, L, HIST_MAX)
-    plan = OpenPlan(steps=steps, every=sample_every)
+    plan = OpenPlan(steps=steps, every=options.sample_every)
     rule = make_open_rule(params.vmax, params.p, L, params.alpha, params.beta)
-    _run(config, rule, plan, counters, warmup, steps, threads, progress, L)
+    _run(config, rule, plan, counters, warmup, steps, options.threads, options.progress, L)
     return OpenRoadResult.from_counts(
         params,
         counters,
         steps=steps,
         warmup=warmup,
         replicas=replicas,
-        seed=root.entropy,
-        sample_every=sample_every,
+        seed=streams.root.entropy,
+        sample_every=options.sample_every,
         final_positions=[
             config.pos[r, : config.count[r]].astype(np.int64) for r in range(replicas)
         ],
@@ -133,7 +151,7 @@ def simulate_open_road(
 
 
 def _run(config, rule, plan, counters, warmup, steps, threads, progress, length) -> None:
-    """The warm-up, then the measurement, each in chunks (``paced``), as for the ring."""
+    """Run the warm-up, then the measurement, each in chunks (``paced``), as for the ring."""
     replicas = config.pos.shape[0]
     warm_then_measure(
         lambda n, t0, t1: run_open(config, rule, plan, counters, n, t0, t1),

@@ -24,13 +24,14 @@ long Ctrl-C waits. The chunks cut one sequence of steps and do not change any re
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Iterable, Sequence
 
+import numba
 import numpy as np
 
 from ._limits import check_memory
-from ._pacing import check_threads, paced, warm_then_measure
+from ._pacing import paced, warm_then_measure
+from ._run_options import RunOptions, Streams
 from .engine import SCHEMES, Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
@@ -61,6 +62,19 @@ def check_int32(params: Params, init: str) -> None:
     Only ``"random-velocities"`` starts cars at up to ``vmax``; every other start holds
     velocities below the length (a configuration string: digits), and after one step no
     velocity exceeds a gap.
+
+    Parameters
+    ----------
+    params : Params
+        The ring.
+    init : str
+        The start: a named initial condition or a configuration string.
+
+    Raises
+    ------
+    ParameterError
+        If ``length >= INT32_BOUND``, or ``vmax >= INT32_BOUND`` with
+        ``init="random-velocities"``.
     """
     if params.length >= INT32_BOUND:
         raise ParameterError(f"length must be < {INT32_BOUND}, got {params.length}")
@@ -80,7 +94,38 @@ def make_params(
     cars: int | None = None,
     init: str = "random",
 ) -> tuple[Params, np.ndarray | None, np.ndarray | None]:
-    """Validated parameters, and the configuration if ``init`` is a configuration string."""
+    """Return validated parameters, and the configuration if ``init`` is a configuration string.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float or sequence of float
+        Braking probability or braking law, as for :func:`simulate`.
+    length : int, optional
+        Ring length in cells; required unless ``init`` is a configuration string, which
+        fixes it (a given one must agree).
+    density, cars : float or int, optional
+        Exactly one of them, unless ``init`` is a configuration string (which fixes the
+        cars; a given value must agree). A density is rounded to a whole number of cars.
+    init : str
+        One of :data:`nasch.lattice.INITS`, or a configuration string such as
+        ``"..1..1.."``.
+
+    Returns
+    -------
+    params : Params
+        The validated ring.
+    positions, velocities : ndarray of int64 or None
+        The configuration of a configuration string ``init``; ``None`` for a named one.
+
+    Raises
+    ------
+    ParameterError
+        A bad parameter, an ``init`` that is neither a named start nor a configuration
+        string, a missing ``length``, not exactly one of ``density`` and ``cars``, or a
+        ``length``, ``cars`` or ``density`` that contradicts the configuration string.
+    """
     if isinstance(init, str) and init not in INITS:
         if init and not any(ch == "." or ch.isdigit() for ch in init):
             raise ParameterError(
@@ -119,7 +164,29 @@ def make_params(
 
 
 def check_update(update, ordering: str = "R1234") -> str:
-    """Validate the update scheme; random-sequential has no ordering R2341 (see docs)."""
+    """Validate the update scheme; random-sequential has no ordering R2341 (see docs).
+
+    R2341 observes all cars after a common acceleration, which only exists when all cars
+    are updated at once.
+
+    Parameters
+    ----------
+    update : str
+        One of :data:`UPDATES`.
+    ordering : str
+        The run's observation ordering, already normalised (``"R1234"`` or ``"R2341"``).
+
+    Returns
+    -------
+    str
+        ``update``.
+
+    Raises
+    ------
+    ParameterError
+        If ``update`` is not one of :data:`UPDATES`, or is not ``"parallel"`` with
+        ``ordering="R2341"``.
+    """
     if not isinstance(update, str) or update not in UPDATES:
         raise ParameterError(f"update must be one of {', '.join(UPDATES)}, got {update!r}")
     if update != "parallel" and ordering != "R1234":
@@ -132,14 +199,47 @@ def check_update(update, ordering: str = "R1234") -> str:
     return update
 
 
-def _seed_sequence(seed) -> np.random.SeedSequence:
-    if seed is None:
-        return np.random.SeedSequence()
-    if isinstance(seed, np.random.SeedSequence):
-        return seed
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ParameterError(f"seed must be a non-negative integer or None, got {seed!r}")
-    return np.random.SeedSequence(int(seed))
+def ring_config(
+    params: Params,
+    init: str,
+    streams: Streams,
+    configuration: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Config:
+    """Build the rings of all replicas at the start, with their kernel's generator lanes seeded.
+
+    Replica ``r`` starts from ``configuration`` (positions, velocities) where one is given,
+    else from ``init`` drawn with ``streams.starts[r]``; its lanes are seeded from
+    ``streams.lanes[r]``. :func:`simulate` and :func:`nasch.lifetime.free_flow_lifetime`
+    start alike, so the same seed runs the same trajectories in both.
+
+    Parameters
+    ----------
+    params : Params
+        The ring.
+    init : str
+        A named initial condition, drawn for each replica when no ``configuration`` is
+        given.
+    streams : Streams
+        The replicas' random streams (:meth:`nasch._run_options.RunOptions.streams`).
+    configuration : (positions, velocities), optional
+        One start for every replica.
+
+    Returns
+    -------
+    Config
+        Positions and velocities (int32, one row per replica), the generator states and
+        each replica's step of the last detector passage (``-1``: none yet).
+    """
+    replicas, n = len(streams.lanes), params.cars
+    pos = np.empty((replicas, n), dtype=np.int32)
+    vel = np.empty((replicas, n), dtype=np.int32)
+    for r, start in enumerate(streams.starts):
+        if configuration is not None:
+            pos[r], vel[r] = configuration
+        else:
+            pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(start))
+    states = np.stack([seed_lanes(k) for k in streams.lanes])
+    return Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
 
 
 def simulate(
@@ -235,6 +335,18 @@ def simulate(
     Returns
     -------
     SimulationResult
+        The chosen observables as estimates, with the run's parameters, seed, drift check
+        and final configurations.
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters or options (``vmax`` above ``MAX_VMAX``, not exactly one of
+        ``density`` and ``cars``, an unknown observable, ``correlation_range`` beyond
+        ``length // 2``, ``ordering="R2341"`` with random-sequential update, ...), or a run
+        beyond the machine's memory.
+    MissingExtraError
+        If ``progress`` is true and tqdm is not installed (before the first step).
 
     References
     ----------
@@ -249,11 +361,49 @@ def simulate(
     params, cfg_pos, cfg_vel = make_params(
         vmax, p, length=length, density=density, cars=cars, init=init
     )
+    options = RunOptions(
+        steps=steps,
+        warmup=warmup,
+        replicas=replicas,
+        sample_every=sample_every,
+        blocks=blocks,
+        threads=threads,
+        seed=seed,
+        progress=progress,
+    )
+    return _simulate(
+        params,
+        options,
+        init=init,
+        configuration=None if cfg_pos is None else (cfg_pos, cfg_vel),
+        ordering=ordering,
+        update=update,
+        observables=observables,
+        correlation_range=correlation_range,
+        cluster_size=cluster_size,
+    )
+
+
+def _simulate(
+    params: Params,
+    options: RunOptions,
+    *,
+    init: str,
+    configuration: tuple[np.ndarray, np.ndarray] | None,
+    ordering: str,
+    update: str,
+    observables: Iterable[str] | None,
+    correlation_range: int,
+    cluster_size: int,
+) -> SimulationResult:
+    """Run :func:`simulate` on validated ``params`` and ``options``.
+
+    The ring's own arguments (those of :func:`simulate`, ``configuration`` the start a
+    configuration string gives) are checked here.
+    """
     # The velocity-resolved arrays have vmax + 1 entries (times vmax + 1 for P_n(v)).
     check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
-    steps = check_int("steps", steps, low=1)
-    warmup = max(10000, 2 * params.length) if warmup is None else check_int("warmup", warmup, low=0)
-    replicas = check_int("replicas", replicas, low=1)
+    warmup = options.warmup_or(max(10000, 2 * params.length))
     ordering = check_ordering(ordering)
     update = check_update(update, ordering)
     chosen = check_observables(observables)
@@ -265,33 +415,19 @@ def simulate(
             f"{params.length} cells (longer distances wrap around), got {correlation_range}"
         )
     cluster_size = check_int("cluster_size", cluster_size, low=1, high=5)
-    sample_every = check_int("sample_every", sample_every, low=1)
-    if blocks is None:
-        blocks = min(2 if replicas >= 2 else 10, steps)
-    blocks = check_int("blocks", blocks, low=1, high=steps)
-    threads = check_threads(threads)
+    replicas, steps = options.replicas, options.steps
     check_int32(params, init)
-    _check_memory(params, replicas, blocks, threads, chosen, correlation_range, cluster_size)
-    root = _seed_sequence(seed)
-
-    # Per replica: one child for the initial condition, one for the kernel's lanes.
-    children = [c.spawn(2) for c in root.spawn(replicas)]
-    n = params.cars
-    pos = np.empty((replicas, n), dtype=np.int32)
-    vel = np.empty((replicas, n), dtype=np.int32)
-    for r, (init_seq, _) in enumerate(children):
-        if cfg_pos is not None:
-            pos[r], vel[r] = cfg_pos, cfg_vel
-        else:
-            pos[r], vel[r] = initial_configuration(params, init, np.random.default_rng(init_seq))
-    states = np.stack([seed_lanes(k) for _, k in children])
-
+    _check_memory(
+        params, replicas, options.blocks, options.threads, chosen, correlation_range, cluster_size
+    )
+    streams = options.streams()
+    config = ring_config(params, init, streams, configuration)
     counts = Counts.allocate(
         params,
         replicas=replicas,
-        blocks=blocks,
+        blocks=options.blocks,
         steps=steps,
-        every=sample_every,
+        every=options.sample_every,
         hist_max=HIST_MAX,
         headway="headway" in chosen,
         jams="jams" in chosen,
@@ -299,21 +435,20 @@ def simulate(
         cluster_size=cluster_size if "clusters" in chosen else 0,
         ordering=ordering,
     )
-    config = Config(pos, vel, states, np.full(replicas, -1, dtype=np.int64))
-    _run(params, config, counts, warmup, steps, threads, progress, update)
+    _run(params, config, counts, warmup, steps, options.threads, options.progress, update)
     return SimulationResult.from_counts(
         params,
         counts,
         steps=steps,
         warmup=warmup,
         replicas=replicas,
-        seed=root.entropy,
+        seed=streams.root.entropy,
         init=init,
         ordering=ordering,
         observables=tuple(o for o in OBSERVABLES if o in chosen),
-        sample_every=sample_every,
-        final_positions=pos.astype(np.int64),
-        final_velocities=vel.astype(np.int64),
+        sample_every=options.sample_every,
+        final_positions=config.pos.astype(np.int64),
+        final_velocities=config.vel.astype(np.int64),
         update=update,
     )  # fmt: skip
 
@@ -326,8 +461,6 @@ def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, 
     estimates made from them); per thread the kernel's scratch arrays; once the initial
     configuration's draw over the ring.
     """
-    import numba
-
     n, length, vmax = float(params.cars), float(params.length), params.vmax
     hist = (vmax + 1.0) * (min(length - n, HIST_MAX) + 1) if "headway" in chosen else 1.0
     jams = min(n, HIST_MAX) + min(length, HIST_MAX) + 2 if "jams" in chosen else 2.0
@@ -371,17 +504,44 @@ def spacetime(
     init: str = "random",
     update: str = "parallel",
 ) -> np.ndarray:
-    """The space-time diagram of one ring.
+    """Record the space-time diagram of one ring.
 
     ``update`` is the update scheme and ``p`` the braking probability or law, as for
     :func:`simulate` (under random-sequential update a row is the state after each whole
     step of ``N`` elementary updates).
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float or sequence of float
+        Braking probability or braking law, as for :func:`simulate`.
+    length : int, optional
+        Ring length in cells (fixed by ``init`` when that is a configuration string).
+    density, cars : float or int, optional
+        Exactly one of them, as for :func:`simulate`.
+    steps : int
+        Rows of the diagram, ``>= 1``.
+    warmup : int
+        Steps run before row 0, ``>= 0``.
+    seed : int or numpy.random.SeedSequence, optional
+        Seeds the ring as :func:`simulate` seeds its first replica; ``None``: fresh
+        entropy.
+    init : str
+        A named initial condition or a configuration string, as for :func:`simulate`.
+    update : {"parallel", "random-sequential"}
+        The update scheme, as for :func:`simulate`.
 
     Returns
     -------
     ndarray of int8 (int32 where a velocity above 127 can occur), shape (steps, length)
         ``out[t, x]``: the velocity of the car in cell ``x`` at time ``t`` (after the move,
         R1234), or -1 for an empty cell. Row 0 is the state after ``warmup`` steps.
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters (as for :func:`simulate`), or a diagram beyond the machine's memory.
 
     Examples
     --------
@@ -399,13 +559,16 @@ def spacetime(
     check_memory(
         f"spacetime of steps={steps} x length={params.length}", 5.0 * steps * params.length
     )
-    init_seq, kernel_seq = _seed_sequence(seed).spawn(1)[0].spawn(2)
+    # The ring is seeded as simulate's first replica.
+    streams = RunOptions(replicas=1, seed=seed).streams()
     if cfg_pos is None:
-        cfg_pos, cfg_vel = initial_configuration(params, init, np.random.default_rng(init_seq))
+        cfg_pos, cfg_vel = initial_configuration(
+            params, init, np.random.default_rng(streams.starts[0])
+        )
     config = Config(
         cfg_pos.astype(np.int32)[None],
         cfg_vel.astype(np.int32)[None],
-        seed_lanes(kernel_seq)[None],
+        seed_lanes(streams.lanes[0])[None],
         np.full(1, -1, dtype=np.int64),
     )
     out = np.empty((steps, params.length), dtype=np.int32)

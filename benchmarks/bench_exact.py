@@ -13,6 +13,7 @@ from nasch.exact.ring_vmax1 import ring_vmax1
 
 
 def bench_enumeration(vmax: int, p: float, length: int, cars: int) -> None:
+    """Time the exact enumeration of one ring and print its size, residual and flow."""
     r = exact_stationary(vmax, p, length=length, cars=cars)
     print(
         f"enumeration vmax={vmax} p={p} L={length} N={cars}: {r.seconds:.2f} s, "
@@ -23,6 +24,7 @@ def bench_enumeration(vmax: int, p: float, length: int, cars: int) -> None:
 
 
 def bench_closed_form(p: float, length: int, cars: int, fraction: bool) -> None:
+    """Time the vmax=1 closed form of one ring (floats or exact fractions) and print it."""
     start = time.perf_counter()
     r = ring_vmax1(p, length=length, cars=cars, fraction=fraction)
     seconds = time.perf_counter() - start
@@ -34,6 +36,7 @@ def bench_closed_form(p: float, length: int, cars: int, fraction: bool) -> None:
 
 
 def main() -> None:
+    """Print the figures of the benchmark."""
     bench_enumeration(2, 0.5, 14, 7)  # target: < 30 s
     bench_closed_form(0.5, 10_000, 5_000, fraction=False)  # target: < 1 s
     bench_closed_form(0.5, 10_000, 5_000, fraction=True)

@@ -69,8 +69,10 @@ def _start(cars: int, replicas: int, seed: int = 1):
 
 
 def bare(cars: int, steps: int, threads: int, update: str = "parallel", p=P) -> np.ndarray:
-    """Car-updates/s of warm-up steps (the update alone), one replica per thread; ``p`` a
-    braking probability or law."""
+    """Measure car-updates/s of warm-up steps (the update alone), one replica per thread.
+
+    ``p`` is a braking probability or law.
+    """
     numba.set_num_threads(threads)
     pos, vel, states = _start(cars, threads)
     config = Config(pos, vel, states, np.full(threads, -1, dtype=np.int64))
@@ -85,14 +87,14 @@ def bare(cars: int, steps: int, threads: int, update: str = "parallel", p=P) -> 
 
 
 def with_observables(cars: int, steps: int, threads: int) -> np.ndarray:
-    """Car-updates/s of ``simulate`` with its default observables, measured steps only."""
+    """Measure car-updates/s of ``simulate`` with its default observables, measured steps only."""
     kw = dict(length=LENGTH, cars=cars, warmup=0, replicas=threads, threads=threads, seed=1)
     simulate(VMAX, P, steps=2, **kw)
     return cars * steps * threads / _best(lambda: simulate(VMAX, P, steps=steps, **kw), threads)
 
 
 def numpy_baseline(cars: int, steps: int) -> np.ndarray:
-    """A straightforward vectorised NumPy implementation of R1-R4 on car arrays."""
+    """Measure a straightforward vectorised NumPy implementation of R1-R4 on car arrays."""
     rng = np.random.default_rng(1)
     pos = np.sort(rng.choice(LENGTH, size=cars, replace=False))
     vel = np.zeros(cars, dtype=np.int64)
@@ -147,6 +149,7 @@ def open_versus_ring(steps: int) -> None:
 
 
 def main() -> None:
+    """Print the figures of the benchmark."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1000, help="timed steps per figure")
     parser.add_argument("--repeat", type=int, default=3, help="timings per figure (best kept)")

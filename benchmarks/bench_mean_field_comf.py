@@ -17,6 +17,7 @@ DENSITIES = np.linspace(0.02, 0.98, 50)
 
 
 def bench(name, func, vmax: int, p: float, target: float | None = None) -> None:
+    """Time one theory over a density grid and print its wall time and residual."""
     start = time.perf_counter()
     results = func(vmax, p, DENSITIES)
     seconds = time.perf_counter() - start
@@ -30,6 +31,7 @@ def bench(name, func, vmax: int, p: float, target: float | None = None) -> None:
 
 
 def main() -> None:
+    """Print the figures of the benchmark."""
     for vmax in (1, 2, 5):
         bench("mf", mean_field, vmax, 0.5, target=1.0)
     bench("exact", exact_vmax1, 1, 0.5)

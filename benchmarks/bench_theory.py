@@ -30,6 +30,7 @@ CASES += [(3, 4, None)]
 
 
 def bench_cluster(vmax: int, n: int, p: float) -> dict[str, float]:
+    """Time the n-cluster approximation over a density grid; return its figures."""
     _windows.transition_entries.cache_clear()
     cluster_system.cache_clear()
     t0 = time.perf_counter()
@@ -53,6 +54,7 @@ def bench_cluster(vmax: int, n: int, p: float) -> dict[str, float]:
 
 
 def bench_other(name: str, vmax: int, p: float) -> str:
+    """Time one other theory over a density grid; return its line of figures."""
     try:
         module = importlib.import_module("nasch.theory")
         method = getattr(module, name)
@@ -67,9 +69,11 @@ def bench_other(name: str, vmax: int, p: float) -> str:
 
 
 def bench_law(p: float, p0: float) -> None:
-    """VDR (p_0 = p0, the others p) against NaSch at p: MF and n = 3, 5 at vmax = 2 (R2341).
+    """Time VDR (p_0 = p0, the others p) against NaSch at p: MF and n = 3, 5 at vmax = 2.
 
-    The law's W is weighted from its own per-state counts (built once, not timed here)."""
+    Ordering R2341. The law's W is weighted from its own per-state counts (built once, not
+    timed here).
+    """
     from nasch.theory import mean_field
 
     vdr = (p0, p, p)
@@ -124,6 +128,7 @@ def bench_comf() -> None:
 
 
 def main() -> None:
+    """Print the figures of the benchmark."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--p", type=float, default=0.5)
     parser.add_argument("--quick", action="store_true", help="only the cases with a budget")

@@ -57,6 +57,12 @@ def compile_notice(what: str, seconds: float) -> Iterator[None]:
     pair of lines; the closing line comes when the burst is over (or at the end of the
     block). Compilation may happen in a worker thread of
     :func:`nasch.engine.driver.for_replicas`; the listener is shared by all threads.
+
+    Yields
+    ------
+    None
+        Control to the block, which runs with the listener installed (or silently, when
+        the notice is off, the block is inside another one, or the logger drops warnings).
     """
     off = os.environ.get(NOTICE_ENV, "1").strip() == "0"
     if off or getattr(_inside, "active", False) or not _log.isEnabledFor(logging.WARNING):
@@ -114,7 +120,7 @@ class _Announcer(event.Listener):
             self._start = None
 
     def close(self) -> None:
-        """The closing line now if it is still due (the block ended inside the gap)."""
+        """Print the closing line now if it is still due (the block ended inside the gap)."""
         with self._lock:
             timer = self._timer
         if timer is not None:

@@ -44,7 +44,17 @@ def _what(mode: int) -> str:
 
 
 def open_regular(path: str | os.PathLike) -> BinaryIO:
-    """``path`` opened for reading (binary) if it is a plain file.
+    """Open ``path`` for reading (binary) if it is a plain file.
+
+    Parameters
+    ----------
+    path : path
+        The cache file to read.
+
+    Returns
+    -------
+    BinaryIO
+        The file, opened for reading in binary mode.
 
     Raises
     ------

@@ -33,12 +33,18 @@ _PLACEHOLDER = re.compile(r"^([ \t]*)\{\{(\w+(?:[ \t]*,[ \t]*\w+)*)\}\}[ \t]*$",
 
 
 def fill_doc(**extra: str) -> Callable[[F], F]:
-    """Decorator: replace ``{{name}}`` lines of the docstring by shared descriptions.
+    """Return a decorator replacing ``{{name}}`` lines of a docstring by shared descriptions.
 
     Parameters
     ----------
     **extra : str
         Descriptions for this function only, or replacing an entry of :data:`PARAMETERS`.
+
+    Returns
+    -------
+    callable
+        The decorator: it fills the placeholders of the function's docstring in place and
+        returns the function itself.
 
     Raises
     ------

@@ -52,7 +52,19 @@ class MissingExtraError(ModuleNotFoundError):
 
 
 def missing_message(what: str, module: str) -> str:
-    """The one line for ``what`` (a command or function) that needs the missing ``module``.
+    """Return the one line for ``what`` (a command or function) that needs the missing ``module``.
+
+    Parameters
+    ----------
+    what : str
+        The command or function that needs the module, as the user called it.
+    module : str
+        The missing top-level module, a key of :data:`OPTIONAL`.
+
+    Returns
+    -------
+    str
+        The message: what needs which module, and the ``pip install`` line of its extra.
 
     Examples
     --------
@@ -63,10 +75,21 @@ def missing_message(what: str, module: str) -> str:
 
 
 def optional_module(exc: BaseException) -> str | None:
-    """The optional dependency whose absence raised ``exc``, or ``None`` for anything else.
+    """Return the optional dependency whose absence raised ``exc``, or ``None`` for anything else.
 
     Only the top-level module itself counts (``exc.name == "pandas"``): a missing submodule
     of an installed package (``pandas.nope``) is a bug, not a missing extra.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The error to classify.
+
+    Returns
+    -------
+    str or None
+        The missing module, a key of :data:`OPTIONAL`, if ``exc`` is a
+        :class:`ModuleNotFoundError` for one; ``None`` otherwise.
     """
     if isinstance(exc, ModuleNotFoundError) and exc.name in OPTIONAL:
         return exc.name
@@ -83,6 +106,17 @@ def needs_extra(what: str) -> Iterator[None]:
         What needs it, as the user called it (``"nasch.sweeps"``,
         ``"nasch.sweeps.run_sweep"``); the outermost block names it, so a package that
         imports another package that needs an extra reports itself.
+
+    Yields
+    ------
+    None
+        Control to the block.
+
+    Raises
+    ------
+    MissingExtraError
+        If the block raised a :class:`ModuleNotFoundError` for a module of
+        :data:`OPTIONAL`; any other missing module keeps its own error and traceback.
 
     Examples
     --------
@@ -104,7 +138,19 @@ def require(what: str, *modules: str) -> None:
     """Import ``modules`` now, so that a missing one fails before any work is done.
 
     For dependencies that a long run would only import at its end (the report's template
-    engine, a progress bar); raises :class:`MissingExtraError` naming the first missing one.
+    engine, a progress bar).
+
+    Parameters
+    ----------
+    what : str
+        What needs the modules, as the user called it (named in the message).
+    *modules : str
+        The top-level modules to import.
+
+    Raises
+    ------
+    MissingExtraError
+        Naming the first missing one.
     """
     with needs_extra(what):
         for module in modules:

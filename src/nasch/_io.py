@@ -47,8 +47,11 @@ STALE_SECONDS = 30 * 60
 
 
 class FileError(OSError):
-    """A file of ours could not be read or written: ``errno`` and ``strerror`` are the
-    fault's, ``filename`` the file. :attr:`action` says which (``"read"`` or ``"write"``)."""
+    """A file of ours could not be read or written.
+
+    ``errno`` and ``strerror`` are the fault's, ``filename`` the file. :attr:`action` says
+    which (``"read"`` or ``"write"``).
+    """
 
     action = "use"
 
@@ -66,7 +69,13 @@ class ReadError(FileError):
 
 
 def default_file_mode() -> int:
-    """``0o666`` less the process umask: the mode ``open(path, "w")`` gives a new file."""
+    """Return ``0o666`` less the process umask: the mode ``open(path, "w")`` gives a new file.
+
+    Returns
+    -------
+    int
+        The permission bits of a new file.
+    """
     # os.umask can only be read by setting it; set it back at once.
     mask = os.umask(0o022)
     os.umask(mask)
@@ -82,6 +91,7 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
         The file; missing parent directories are created. A symlink is followed: the file
         it names is replaced and the link kept, as the shell's ``>`` would.
     data : str or bytes
+        The content; text is written as UTF-8.
 
     Returns
     -------
@@ -121,8 +131,11 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
 
 
 def _followed(link: Path) -> Path:
-    """The file ``link`` names; a dangling link or a loop is a :class:`WriteError`, not a
-    file made elsewhere (see :func:`check_output_file`)."""
+    """Return the file ``link`` names.
+
+    A dangling link or a loop is a :class:`WriteError`, not a file made elsewhere (see
+    :func:`check_output_file`).
+    """
     try:
         return Path(os.path.realpath(link, strict=True))
     except OSError as exc:
@@ -131,7 +144,7 @@ def _followed(link: Path) -> Path:
 
 
 def _writer() -> str:
-    """This process, as temporary names record it: ``<pid>-<hash of the host name>``."""
+    """Name this process as temporary names record it: ``<pid>-<hash of the host name>``."""
     host = hashlib.sha256(socket.gethostname().encode()).hexdigest()[:8]
     return f"{os.getpid()}-{host}"
 
@@ -162,9 +175,10 @@ def _alive(pid: int) -> bool:
 def remove_stale_temporaries(
     directory: str | os.PathLike, names: str = "*", max_age: float = STALE_SECONDS
 ) -> list[Path]:
-    """Remove the temporary files of :func:`atomic_write` in ``directory`` that no live
-    writer will rename: those of a process of this host that has ended, and any older than
-    ``max_age`` seconds.
+    """Remove the temporary files of :func:`atomic_write` that no live writer will rename.
+
+    Those are the temporary files in ``directory`` of a process of this host that has ended,
+    and any older than ``max_age`` seconds.
 
     Parameters
     ----------
@@ -215,11 +229,31 @@ def remove_stale_temporaries(
 
 
 def check_output_file(option: str, text: str, suffixes: tuple[str, ...] | None = None) -> Path:
-    """The file ``text`` given for ``option``, if it can be written; else a ParameterError.
+    """Return the file ``text`` given for ``option``, if it can be written.
 
-    ``suffixes`` (lower case, with the dot): the file name must end in one of them. The
-    file's directory may be missing (the writer creates it). A symlink to a file is written
-    through; a dangling symlink or a loop, at the path or at a missing parent, is refused.
+    The file's directory may be missing (the writer creates it). A symlink to a file is
+    written through; a dangling symlink or a loop, at the path or at a missing parent, is
+    refused.
+
+    Parameters
+    ----------
+    option : str
+        The option or argument the path was given for, named in the error message.
+    text : str
+        The path as given.
+    suffixes : tuple of str, optional
+        Lower case, with the dot: the file name must end in one of them. ``None`` allows any.
+
+    Returns
+    -------
+    pathlib.Path
+        The path ``text`` (a symlink not resolved).
+
+    Raises
+    ------
+    ParameterError
+        If the path is empty, has none of ``suffixes``, is a directory, is or passes a
+        dangling symlink or a loop, or the file cannot be created in its directory.
     """
     path = _given(option, text)
     if suffixes is not None and path.suffix.lower() not in suffixes:
@@ -234,8 +268,28 @@ def check_output_file(option: str, text: str, suffixes: tuple[str, ...] | None =
 
 
 def check_output_dir(option: str, text: str) -> Path:
-    """The directory ``text`` given for ``option``, if it is one or can be created (a
-    dangling symlink or a loop, at the path or at a missing parent, is refused)."""
+    """Return the directory ``text`` given for ``option``, if it is one or can be created.
+
+    A dangling symlink or a loop, at the path or at a missing parent, is refused.
+
+    Parameters
+    ----------
+    option : str
+        The option or argument the path was given for, named in the error message.
+    text : str
+        The path as given.
+
+    Returns
+    -------
+    pathlib.Path
+        The path ``text``.
+
+    Raises
+    ------
+    ParameterError
+        If the path is empty, is a file, is or passes a dangling symlink or a loop, or the
+        directory can neither be written nor created.
+    """
     path = _given(option, text)
     _check_links(option, text, path)
     if path.exists() and not path.is_dir():
@@ -252,8 +306,19 @@ def _given(option: str, text: str) -> Path:
 
 
 def broken_link(path: str | os.PathLike) -> str | None:
-    """Why ``path`` cannot be reached through a symlink, or ``None``: the path or its nearest
-    missing parent is a dangling symlink or a loop (a phrase naming the link)."""
+    """Say why ``path`` cannot be reached through a symlink, or return ``None``.
+
+    Parameters
+    ----------
+    path : path-like
+        The path to check.
+
+    Returns
+    -------
+    str or None
+        A phrase naming the link, if the path or its nearest missing parent is a dangling
+        symlink or a loop; ``None`` otherwise.
+    """
     # os.path, not Path: Path.exists raises on a parent without search permission.
     here = os.path.abspath(path)
     while not os.path.exists(here):

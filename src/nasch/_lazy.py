@@ -16,7 +16,7 @@ __all__ = ["lazy_getattr"]
 
 
 def lazy_getattr(package: str, names: Mapping[str, str]) -> Callable[[str], Any]:
-    """A module ``__getattr__`` for ``package`` that resolves ``names`` on first use.
+    """Return a module ``__getattr__`` for ``package`` that resolves ``names`` on first use.
 
     Parameters
     ----------
@@ -25,6 +25,13 @@ def lazy_getattr(package: str, names: Mapping[str, str]) -> Callable[[str], Any]
     names : mapping of str to str
         Public attribute -> submodule (relative to ``package``) that defines it. A value equal
         to its key names a subpackage or submodule itself, which is returned whole.
+
+    Returns
+    -------
+    callable
+        The ``__getattr__(name)``: it imports the submodule of ``name`` and returns the
+        attribute (or the submodule), and raises :class:`AttributeError` for a name not in
+        ``names``.
     """
 
     def __getattr__(name: str) -> Any:

@@ -42,10 +42,15 @@ WORKERS_PER_CORE = 4
 
 
 def machine_memory() -> int:
-    """Physical memory of this machine in bytes (the limit of :func:`check_memory`).
+    """Return the physical memory of this machine in bytes (the limit of :func:`check_memory`).
 
     Total, not currently free, memory: the check must give the same answer for the same
     input on the same machine whatever else runs.
+
+    Returns
+    -------
+    int
+        Bytes of physical memory; ``2**40`` where the system cannot tell (not POSIX).
     """
     try:
         return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
@@ -54,7 +59,19 @@ def machine_memory() -> int:
 
 
 def format_bytes(size: float) -> str:
-    """``1.5 GiB``, ``12 MiB``: the unit that gives a number of at most four digits."""
+    """Format a size in bytes in the unit that gives a number of at most four digits.
+
+    Parameters
+    ----------
+    size : float
+        Bytes.
+
+    Returns
+    -------
+    str
+        The size with three significant digits and its unit: ``1.5 GiB``, ``12 MiB``
+        (``PiB`` for anything larger).
+    """
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
         if size < 1024 or unit == "PiB":
             return f"{size:.3g} {unit}"
@@ -71,6 +88,11 @@ def check_memory(what: str, needed: float) -> None:
         The input that needs it, with its sizes (``"replicas=1000000000 of 500 cars"``).
     needed : float
         Estimated bytes (a float: estimates of absurd sizes overflow no integer type).
+
+    Raises
+    ------
+    ParameterError
+        If ``needed`` exceeds :func:`machine_memory`; the message gives both sizes.
     """
     limit = machine_memory()
     if needed > limit:
@@ -81,7 +103,26 @@ def check_memory(what: str, needed: float) -> None:
 
 
 def check_count(name: str, value: int, limit: int, hint: str = "", *, unit: str = "values") -> None:
-    """Raise if a count ``value`` (of ``unit``) exceeds its stated ``limit``."""
+    """Raise if a count ``value`` (of ``unit``) exceeds its stated ``limit``.
+
+    Parameters
+    ----------
+    name : str
+        The input that has the count, named in the message.
+    value : int
+        The count.
+    limit : int
+        The largest count allowed.
+    hint : str
+        Appended to the message after a semicolon, if not empty (what to do instead).
+    unit : str
+        What is counted, for the message.
+
+    Raises
+    ------
+    ParameterError
+        If ``value > limit``.
+    """
     if value > limit:
         raise ParameterError(
             f"{name} has {value} {unit}, more than the limit of {limit}{hint and '; ' + hint}"
@@ -89,10 +130,27 @@ def check_count(name: str, value: int, limit: int, hint: str = "", *, unit: str 
 
 
 def int_dtype(top: int, what: str) -> np.dtype:
-    """The narrowest of int8, int16, int32, int64 that holds every value in ``[-top, top]``.
+    """Return the narrowest of int8, int16, int32, int64 holding every value in ``[-top, top]``.
 
     For arrays whose values are bounded by the sizes that made them: the bound is checked
-    once here, so a value cannot wrap; ``what`` names the values for the error beyond int64.
+    once here, so a value cannot wrap.
+
+    Parameters
+    ----------
+    top : int
+        The largest magnitude the values can reach.
+    what : str
+        Names the values for the error beyond int64.
+
+    Returns
+    -------
+    numpy.dtype
+        The signed integer dtype.
+
+    Raises
+    ------
+    ParameterError
+        If ``top`` exceeds what int64 holds.
     """
     for dtype in (np.int8, np.int16, np.int32, np.int64):
         if top <= np.iinfo(dtype).max:
@@ -101,5 +159,11 @@ def int_dtype(top: int, what: str) -> np.dtype:
 
 
 def max_workers() -> int:
-    """Most local worker processes: :data:`WORKERS_PER_CORE` times the cores."""
+    """Return the most local worker processes: :data:`WORKERS_PER_CORE` times the cores.
+
+    Returns
+    -------
+    int
+        The limit (one core where the count is unknown).
+    """
     return WORKERS_PER_CORE * (os.cpu_count() or 1)

@@ -1,5 +1,7 @@
-"""The two observation orderings of one update: R1234 (after the move) and R2341 (after the
-next acceleration R1). A neutral module: the theories and the observables both use it.
+"""The two observation orderings of one update: R1234 and R2341.
+
+R1234 observes after the move, R2341 after the next acceleration R1. A neutral module: the
+theories and the observables both use it.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ __all__ = ["after_acceleration"]
 
 
 def after_acceleration(dist: np.ndarray, axis: int = -1) -> np.ndarray:
-    """Velocity distribution (or counts) after the move -> after the next acceleration.
+    """Map a velocity distribution (or counts) after the move to after the next acceleration.
 
     R1 maps a velocity ``v`` to ``min(v + 1, vmax)``, so the weight of ``v`` moves to
     ``v + 1`` and that of ``vmax - 1`` and ``vmax`` meets at ``vmax``; velocity 0 is empty.

@@ -14,8 +14,11 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
+import numba
+
 from ._compiling import compile_notice
 from ._extras import require
+from .params import check_int
 
 __all__ = [
     "CHUNK_SECONDS",
@@ -50,23 +53,45 @@ _log = logging.getLogger("nasch.simulate")
 
 
 def check_threads(threads: object) -> int | None:
-    """``threads`` as given (``None``: numba's current count), else an int in 1..the
-    threads numba was started with (``NUMBA_NUM_THREADS``)."""
+    """Return ``threads`` as given, checked.
+
+    Parameters
+    ----------
+    threads : int or None
+        The thread count; ``None`` means numba's current count.
+
+    Returns
+    -------
+    int or None
+        ``None``, or an int in 1..the threads numba was started with
+        (``NUMBA_NUM_THREADS``).
+
+    Raises
+    ------
+    ParameterError
+        If ``threads`` is not such an int (nor ``None``).
+    """
     if threads is None:
         return None
-    import numba
-
-    from .params import check_int
-
     return check_int("threads", threads, low=1, high=numba.config.NUMBA_NUM_THREADS)
 
 
 @contextmanager
 def numba_threads(threads: int | None) -> Iterator[None]:
-    """numba's thread count set to ``threads`` (``None``: left as it is) inside the block,
-    and restored after it, also on an interrupt."""
-    import numba
+    """Set numba's thread count to ``threads`` inside the block, and restore it after.
 
+    The count is restored also on an interrupt.
+
+    Parameters
+    ----------
+    threads : int or None
+        The thread count inside the block; ``None`` leaves it as it is.
+
+    Yields
+    ------
+    None
+        Control to the block.
+    """
     old = numba.get_num_threads()
     try:
         if threads is not None:
@@ -87,11 +112,27 @@ def warm_then_measure(
     progress: bool = False,
     kernels: tuple[str, float] = SIMULATION_KERNELS,
 ) -> None:
-    """A driver's warm-up, then its measurement, each :func:`paced`, on ``threads`` threads.
+    """Run a driver's warm-up, then its measurement, each :func:`paced`, on ``threads`` threads.
 
-    ``run(n, t0, t1)`` is the driver's call: ``n`` unmeasured steps, or (``n = 0``) the
-    measured steps ``t0 .. t1 - 1``; ``updates``, ``work`` and ``kernels`` are those of
-    :func:`paced`.
+    Parameters
+    ----------
+    run : callable
+        ``run(n, t0, t1)`` is the driver's call: ``n`` unmeasured steps, or (``n = 0``) the
+        measured steps ``t0 .. t1 - 1``.
+    warmup : int
+        Unmeasured steps, run first.
+    steps : int
+        Measured steps.
+    threads : int or None
+        The thread count of numba for the run (:func:`numba_threads`); ``None`` leaves it.
+    updates : int
+        As for :func:`paced`.
+    work : int
+        As for :func:`paced`.
+    progress : bool
+        As for :func:`paced`.
+    kernels : tuple of (str, float)
+        As for :func:`paced`.
     """
     with numba_threads(threads):
         paced(
@@ -132,6 +173,26 @@ def paced(
     announced (:func:`nasch._compiling.compile_notice` with ``kernels``, what is compiled
     and its expected seconds); it happens in the first call, so neither the rate nor the
     progress bar count it.
+
+    Parameters
+    ----------
+    phases : sequence of (str, int, callable)
+        The phases in turn: a name (for the notice), a number of steps, and
+        ``call(t, n)``.
+    updates : int
+        Car-updates per step, for the long-run notice.
+    work : int
+        Car and cell updates per step, which sizes the first call.
+    progress : bool
+        Show a progress bar (needs tqdm, checked before the first step) once the run has
+        shown itself to be long.
+    kernels : tuple of (str, float)
+        What a cache miss compiles and its expected CPU seconds, for the compile notice.
+
+    Raises
+    ------
+    MissingExtraError
+        If ``progress`` is true and tqdm is not installed.
     """
     if progress:
         # Checked before the first step: the bar starts only once a run has shown itself to
@@ -165,6 +226,8 @@ def paced(
                         if (total - done) / rate > LONG_RUN_SECONDS:
                             _announce(phases, updates, rate)
                         if progress:
+                            # Optional (the `all` extra): only a run with a progress bar
+                            # needs it, and require() checked for it at the start.
                             from tqdm import tqdm
 
                             bar = tqdm(total=total, initial=done, unit="step", leave=False)
@@ -174,7 +237,7 @@ def paced(
 
 
 def _announce(phases, updates: int, rate: float) -> None:
-    """One line: the car-updates of each phase, the time they take, the options that set them."""
+    """Log one line: each phase's car-updates, the time they take, the options that set them."""
     parts = [
         f"{name} {steps * updates:.3g} car-updates ({steps} steps x {updates})"
         for name, steps, _ in phases

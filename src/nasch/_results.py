@@ -132,8 +132,18 @@ _NAMES = frozenset(_BY_NAME)
 
 
 def column(name: str) -> str:
-    """The sweep-table column stem of the shared quantity ``name`` (``"headway"`` for
-    ``"headway_distribution"``: columns ``headway_0``, ``headway_1``, ...).
+    """Return the sweep-table column stem of the shared quantity ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`QUANTITIES`.
+
+    Returns
+    -------
+    str
+        The stem: ``"headway"`` for ``"headway_distribution"`` (columns ``headway_0``,
+        ``headway_1``, ...).
 
     Raises
     ------
@@ -157,7 +167,17 @@ class StationaryResult:
     __slots__ = ()
 
     def quantity(self, name: str) -> Any:
-        """The value of the shared quantity ``name``, or ``None`` when this result lacks it.
+        """Return the value of the shared quantity ``name``, or ``None`` if this result lacks it.
+
+        Parameters
+        ----------
+        name : str
+            A name of :data:`QUANTITIES`.
+
+        Returns
+        -------
+        object or None
+            The attribute ``name`` of this result, ``None`` when it lacks it.
 
         Raises
         ------
@@ -168,11 +188,28 @@ class StationaryResult:
         return getattr(self, name, None)
 
     def quantities(self) -> dict[str, Any]:
-        """Every shared quantity this result carries, in the order of :data:`QUANTITIES`."""
+        """Return every shared quantity this result carries, in the order of :data:`QUANTITIES`.
+
+        Returns
+        -------
+        dict of str to object
+            Name -> value, for the quantities whose value is not ``None``.
+        """
         out = {q.name: getattr(self, q.name, None) for q in QUANTITIES}
         return {k: v for k, v in out.items() if v is not None}
 
 
 def plain_list(values: Any) -> list[float]:
-    """A distribution as a JSON list of floats."""
+    """Return a distribution as a JSON list of floats.
+
+    Parameters
+    ----------
+    values : iterable of number
+        The distribution (an array, a list).
+
+    Returns
+    -------
+    list of float
+        The values as Python floats.
+    """
     return [float(x) for x in values]

@@ -17,8 +17,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from multiprocessing import get_context
 
+from numba.core import event
+
 from ._compiling import compile_notice
-from .params import ParameterError
+from .params import ParameterError, Params
 
 __all__ = ["KERNELS", "WarmupResult", "kernels_for_point", "warmup"]
 
@@ -30,8 +32,11 @@ _CELL_OBSERVABLES = ("correlation", "clusters")
 _LAW = (0.5, 0.1, 0.1)
 
 
+# Each tiny run imports the function it runs when it runs: every `nasch` command imports
+# this module (for KERNELS), and the engine and the theories' compiled windows would
+# otherwise be loaded by commands that compile nothing.
 def _simulate(update: str, p, cells: bool = False) -> None:
-    from .simulate import simulate
+    from .simulate import simulate  # deferred: see above
 
     observables = _ALL_OBSERVABLES if cells else None
     simulate(2, p, length=24, density=0.3, steps=4, warmup=1, replicas=2, seed=0,
@@ -40,26 +45,26 @@ def _simulate(update: str, p, cells: bool = False) -> None:
 
 
 def _spacetime(update: str, p) -> None:
-    from .simulate import spacetime
+    from .simulate import spacetime  # deferred: see above
 
     spacetime(2, p, length=24, density=0.3, steps=3, seed=0, update=update)
 
 
 def _lifetime(update: str, p) -> None:
-    from .lifetime import free_flow_lifetime
+    from .lifetime import free_flow_lifetime  # deferred: see above
 
     free_flow_lifetime(2, p, length=24, density=0.3, steps=3, replicas=2, seed=0, update=update)
 
 
 def _open_road() -> None:
-    from .open_road import simulate_open_road
+    from .open_road import simulate_open_road  # deferred: see above
 
     simulate_open_road(2, 0.25, alpha=0.5, beta=0.5, length=20, steps=4, warmup=1, replicas=2,
                        seed=0)  # fmt: skip
 
 
 def _cluster() -> None:
-    from .theory._windows import warm_kernels
+    from .theory._windows import warm_kernels  # deferred: see above
 
     warm_kernels()
 
@@ -106,8 +111,6 @@ class WarmupResult:
 
 def _one(name: str) -> WarmupResult:
     """Run the tiny run of ``name`` and report whether numba compiled (a cache miss)."""
-    from numba.core import event
-
     recorder = event.RecordingListener()
     tic = time.perf_counter()
     with event.install_listener("numba:compile", recorder):
@@ -143,6 +146,11 @@ def warmup(
     -------
     list of WarmupResult
         In the order of ``names``.
+
+    Raises
+    ------
+    ParameterError
+        If a name is not a key of :data:`KERNELS`, or ``jobs`` is not an integer in 1..64.
 
     Examples
     --------
@@ -182,15 +190,32 @@ def warmup(
 
 
 def kernels_for_point(kind: str, vmax: int, p, options: dict) -> Sequence[str]:
-    """The groups of :data:`KERNELS` that a sweep point of ``kind`` runs (none: ``()``)."""
+    """Return the groups of :data:`KERNELS` that a sweep point of ``kind`` runs.
+
+    Parameters
+    ----------
+    kind : str
+        The sweep point's kind (``"simulate"``, ``"lifetime"``, ``"open"``, ``"cluster"``,
+        or a kind that runs no kernel).
+    vmax : int
+        The point's maximum velocity.
+    p : float or sequence of float
+        The point's braking probability or law (``options["braking"]`` takes precedence).
+    options : dict
+        The point's options (``braking``, ``update``, ``observables``).
+
+    Returns
+    -------
+    sequence of str
+        The keys of :data:`KERNELS`; none, ``()``, for a kind without kernels or a bad
+        braking law (the point itself reports it).
+    """
     if kind == "open":
         return ("open-road",)
     if kind == "cluster":
         return ("cluster",)
     if kind not in ("simulate", "lifetime"):
         return ()
-    from .params import Params
-
     law = options.get("braking", p)
     try:
         dependent = Params(vmax=vmax, p=law, length=vmax + 2, cars=1).velocity_dependent

@@ -24,6 +24,7 @@ class Estimate:
     Attributes
     ----------
     value : float or ndarray
+        The estimated value.
     stderr : float or ndarray
         Same shape as ``value``; NaN where it cannot be estimated (a single replica).
     """
@@ -32,6 +33,13 @@ class Estimate:
     stderr: float | np.ndarray
 
     def __post_init__(self) -> None:
+        """Check that ``value`` and ``stderr`` have the same shape.
+
+        Raises
+        ------
+        ParameterError
+            If their shapes differ.
+        """
         if np.shape(self.value) != np.shape(self.stderr):
             raise ParameterError(
                 f"value and stderr must have the same shape, got {np.shape(self.value)} "
@@ -40,7 +48,7 @@ class Estimate:
 
     @classmethod
     def from_samples(cls, samples: np.ndarray, axis: int = 0) -> Estimate:
-        """Mean and standard error of the mean over independent samples along ``axis``.
+        """Estimate the mean and standard error of the mean over samples along ``axis``.
 
         The samples must be statistically independent (replicas, or blocks longer than the
         autocorrelation time); ``stderr = std(ddof=1) / sqrt(n)``.
@@ -50,6 +58,19 @@ class Estimate:
         samples : array_like of float
             At least one sample along ``axis``.
         axis : int, default 0
+            The axis of the samples.
+
+        Returns
+        -------
+        Estimate
+            The mean, and its standard error (NaN from a single sample); plain floats when
+            the mean is a scalar, arrays of the remaining shape otherwise.
+
+        Raises
+        ------
+        ParameterError
+            If ``samples`` is not an array of numbers, ``axis`` is not an integer axis of
+            it, or there is no sample along ``axis``.
 
         Examples
         --------
@@ -80,11 +101,29 @@ class Estimate:
         return cls(value, stderr)
 
     def deviation(self, exact: float | np.ndarray) -> float | np.ndarray:
-        """``(value - exact) / stderr``: the distance from an exact value in standard errors."""
+        """Return the distance from an exact value in standard errors.
+
+        Parameters
+        ----------
+        exact : float or ndarray
+            The exact value, broadcast against ``value``.
+
+        Returns
+        -------
+        float or ndarray
+            ``(value - exact) / stderr``.
+        """
         return (np.asarray(self.value) - exact) / np.asarray(self.stderr)
 
     def to_json(self) -> dict | list:
-        """``{"value": ..., "stderr": ...}``, or a list of such for an array estimate."""
+        """Return the estimate as JSON-ready values.
+
+        Returns
+        -------
+        dict or list of dict
+            ``{"value": ..., "stderr": ...}``, or a list of such for an array estimate
+            (flattened); a NaN is ``None``.
+        """
         if np.ndim(self.value) == 0:
             return {"value": _num(self.value), "stderr": _num(self.stderr)}
         return [
@@ -93,6 +132,7 @@ class Estimate:
         ]
 
     def __getitem__(self, index) -> Estimate:
+        """Return the estimate of the entries ``index`` of an array estimate."""
         return Estimate(np.asarray(self.value)[index], np.asarray(self.stderr)[index])
 
 

@@ -1,4 +1,4 @@
-"""Garden-of-Eden test: does a configuration have a predecessor under one parallel update?
+"""Garden-of-Eden test: whether a configuration has a predecessor under one parallel update.
 
 Configurations are observed in the ordering R1-R2-R3-R4, so a car's velocity is the number of
 cells it moved in the last step. Car ``i`` came from ``y_i = x_i - v_i``; the gap it had then is
@@ -163,15 +163,31 @@ def _predecessor_exists(
 
 
 def gap_cap(vmax: int, steps: int) -> int:
-    """Gap from which the k-step condition of a pair of cars no longer depends on it:
-    ``(steps + 1) * vmax`` (every earlier gap is then at least ``vmax``)."""
+    """Return the gap from which the k-step condition of a pair of cars no longer depends on it.
+
+    From this gap on every earlier gap is at least ``vmax``.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity.
+    steps : int
+        Number of updates looked back.
+
+    Returns
+    -------
+    int
+        ``(steps + 1) * vmax``.
+    """
     return (steps + 1) * vmax
 
 
 @functools.lru_cache(maxsize=64)
 def _pair_table(vmax: int, steps: int, p_class: float) -> np.ndarray:
-    """``ok[h, d, h2]``: histories ``h`` (car) and ``h2`` (car ahead) are compatible at gap
-    ``d`` (``0..gap_cap``, the last meaning ``>= gap_cap``). Histories are indexed by
+    """Tabulate ``ok[h, d, h2]``: whether two histories are compatible at gap ``d``.
+
+    ``h`` is the car's history, ``h2`` that of the car ahead, and ``d`` in ``0..gap_cap``,
+    the last meaning ``>= gap_cap``. Histories are indexed by
     ``itertools.product(range(vmax + 1), repeat=steps + 1)``.
 
     The table has ``(vmax + 1)^(2 steps + 2) (gap_cap + 1)`` entries, a few temporaries of
@@ -203,8 +219,11 @@ def _pair_table(vmax: int, steps: int, p_class: float) -> np.ndarray:
 
 @functools.lru_cache(maxsize=64)
 def _extendable(vmax: int, steps: int, p_class: float) -> tuple[np.ndarray, np.ndarray]:
-    """Histories a car can have with an infinite road behind it (left) or ahead (right):
-    the greatest fixed points of "has a compatible neighbour that is itself extendable"."""
+    """Return the histories a car can have with an infinite road behind it or ahead.
+
+    Behind (left) and ahead (right): the greatest fixed points of "has a compatible
+    neighbour that is itself extendable".
+    """
     ok = _pair_table(vmax, steps, p_class).any(axis=1)  # some gap
     left = np.ones(ok.shape[0], dtype=bool)
     right = left.copy()
@@ -218,9 +237,12 @@ def _extendable(vmax: int, steps: int, p_class: float) -> tuple[np.ndarray, np.n
 
 @functools.lru_cache(maxsize=64)
 def _ends(vmax: int, steps: int, p_class: float) -> tuple[np.ndarray, np.ndarray]:
-    """Histories the first and last car of a window may have, by the empty cells between
-    them and the window's end (``[e, h]``): some extendable car lies at least ``e`` cells
-    behind the first (ahead of the last) and is compatible with it."""
+    """Return the histories the first and last car of a window may have.
+
+    They are indexed by the empty cells between the car and the window's end (``[e, h]``):
+    some extendable car lies at least ``e`` cells behind the first (ahead of the last) and
+    is compatible with it.
+    """
     ok = _pair_table(vmax, steps, p_class)
     left, right = _extendable(vmax, steps, p_class)
     behind = ok[left].any(axis=0)  # [d, h]: an extendable car at gap exactly d behind h
@@ -270,14 +292,17 @@ def _k_step_exists(
 
 
 def forbidden_pairs(vmax: int, *, steps: int = 1, p: float = 0.5) -> np.ndarray:
-    """The pair patterns that ``steps`` updates exclude: ``bad[a, d, v]`` is ``True`` where
-    a car of velocity ``v`` at ``d`` empty cells in front of a car of velocity ``a`` occurs
-    in no configuration with a ``steps``-step predecessor.
+    """Return the pair patterns that ``steps`` updates exclude.
+
+    ``bad[a, d, v]`` is ``True`` where a car of velocity ``v`` at ``d`` empty cells in front
+    of a car of velocity ``a`` occurs in no configuration with a ``steps``-step predecessor.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity.
     steps : int, default 1
+        Number of updates looked back, at most :data:`MAX_STEPS`.
     p : float, default 0.5
         Only whether ``p`` is 0, 1 or in between matters.
 
@@ -285,6 +310,12 @@ def forbidden_pairs(vmax: int, *, steps: int = 1, p: float = 0.5) -> np.ndarray:
     -------
     ndarray of bool, shape (vmax + 1, gap_cap(vmax, steps), vmax + 1)
         From ``gap_cap`` empty cells on no pair is excluded.
+
+    Raises
+    ------
+    ParameterError
+        A bad ``vmax``, ``steps`` or ``p``, or history tables too large for this machine's
+        memory.
 
     Examples
     --------
@@ -303,8 +334,17 @@ def forbidden_pairs(vmax: int, *, steps: int = 1, p: float = 0.5) -> np.ndarray:
 
 
 def recurrent_pairs(vmax: int, p: float = 0.5) -> tuple[np.ndarray, int]:
-    """The pair patterns of states that cannot recur: :func:`forbidden_pairs` for
-    ``steps = 1, 2, ...`` until one more step excludes no further pair.
+    """Return the pair patterns of states that cannot recur.
+
+    These are :func:`forbidden_pairs` for ``steps = 1, 2, ...`` until one more step excludes
+    no further pair.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity.
+    p : float, default 0.5
+        Only whether ``p`` is 0, 1 or in between matters.
 
     Returns
     -------
@@ -316,7 +356,8 @@ def recurrent_pairs(vmax: int, p: float = 0.5) -> tuple[np.ndarray, int]:
     Raises
     ------
     ParameterError
-        If the set still grows at ``MAX_STEPS`` (the history tables would be too large).
+        If the set still grows at ``MAX_STEPS`` (the history tables would be too large), or
+        for a bad ``vmax`` or ``p``.
     """
     vmax, p = check_vmax(vmax), check_p(p)
     previous = forbidden_pairs(vmax, steps=1, p=p)

@@ -36,8 +36,16 @@ def parse_configuration(text: str, *, vmax: int | None = None) -> tuple[np.ndarr
 
     Returns
     -------
-    positions, velocities : ndarray of int64, shape (cars,)
-        The ring length is ``len(text)``.
+    positions : ndarray of int64, shape (cars,)
+        The cells of the cars, increasing; the ring length is ``len(text)``.
+    velocities : ndarray of int64, shape (cars,)
+        Their velocities.
+
+    Raises
+    ------
+    ParameterError
+        If ``text`` is not a non-empty string, holds a character other than ``.`` and the
+        digits, or a velocity above ``vmax``, or ``vmax`` itself is bad.
 
     Examples
     --------
@@ -73,7 +81,7 @@ def parse_configuration(text: str, *, vmax: int | None = None) -> tuple[np.ndarr
 def check_configuration(
     positions: object, velocities: object, length: object, *, vmax: int | None = None
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Validate a configuration given as arrays; returns them as int64 and ``length`` as int.
+    """Validate a configuration given as arrays.
 
     Parameters
     ----------
@@ -84,6 +92,14 @@ def check_configuration(
     length : int
         Ring length, ``>= 1``.
     vmax : int, optional
+        If given, the largest velocity allowed.
+
+    Returns
+    -------
+    positions, velocities : ndarray of int64, shape (cars,)
+        The arrays as int64.
+    length : int
+        ``length`` as a plain int.
 
     Raises
     ------
@@ -108,7 +124,24 @@ def check_configuration(
 
 
 def format_configuration(positions: np.ndarray, velocities: np.ndarray, length: int) -> str:
-    """Inverse of :func:`parse_configuration` (velocities above 9 are written as ``*``).
+    """Write a configuration as a string: the inverse of :func:`parse_configuration`.
+
+    Velocities above 9 are written as ``*``.
+
+    Parameters
+    ----------
+    positions : array_like of int, shape (cars,)
+        Cells of the cars, strictly increasing, in ``[0, length)``.
+    velocities : array_like of int, shape (cars,)
+        Velocities ``>= 0``.
+    length : int
+        Ring length, ``>= 1``.
+
+    Returns
+    -------
+    str
+        One character per cell: ``.`` an empty cell, a digit (or ``*``) the velocity of the
+        car in it.
 
     Raises
     ------
@@ -129,17 +162,24 @@ def format_configuration(positions: np.ndarray, velocities: np.ndarray, length: 
 
 
 def gaps(positions: np.ndarray, length: int) -> np.ndarray:
-    """Number of empty cells in front of each car (the headway ``d_j`` of rule R2).
+    """Count the empty cells in front of each car (the headway ``d_j`` of rule R2).
 
     Parameters
     ----------
     positions : array_like of int, shape (cars,)
         Strictly increasing cells in ``[0, length)``.
     length : int
+        Ring length, ``>= 1``.
 
     Returns
     -------
     ndarray of int64, shape (cars,)
+        The gap of each car to the car ahead (cyclically; a single car's is ``length - 1``).
+
+    Raises
+    ------
+    ParameterError
+        If the positions are not those of a ring of ``length`` cells.
 
     Examples
     --------
@@ -167,6 +207,7 @@ def initial_configuration(
     Parameters
     ----------
     params : Params
+        The ring: ``cars``, ``length`` and ``vmax``.
     init : {"random", "random-velocities", "homogeneous", "megajam", "free-flow"}
         ``random``: uniformly random distinct cells, velocities 0. ``random-velocities``: the
         same with velocities uniform in ``0..vmax``. ``homogeneous``: cars as evenly spaced as
@@ -175,10 +216,20 @@ def initial_configuration(
         velocity ``min(vmax, gap)`` (the upper, metastable branch of models with a
         slow-to-start rule: evenly spaced cars at rest would start at random times and jam).
     rng : numpy.random.Generator
+        Draws the random placements and velocities.
 
     Returns
     -------
-    positions, velocities : ndarray of int64, shape (cars,)
+    positions : ndarray of int64, shape (cars,)
+        The cells of the cars, sorted.
+    velocities : ndarray of int64, shape (cars,)
+        Their velocities.
+
+    Raises
+    ------
+    ParameterError
+        If ``params`` is not a :class:`Params`, ``rng`` not a generator, or ``init`` not
+        one of :data:`INITS`.
     """
     if not isinstance(params, Params):
         raise ParameterError(f"params must be a Params, got {type(params).__name__}")

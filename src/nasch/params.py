@@ -49,7 +49,27 @@ class ParameterError(ValueError):
 
 
 def check_int(name: str, value: object, *, low: int | None = None, high: int | None = None) -> int:
-    """Return ``value`` as ``int`` if it is an integer in ``[low, high]``, else raise."""
+    """Return ``value`` as ``int`` if it is an integer in ``[low, high]``, else raise.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, named in the message.
+    value : object
+        The value given; an integral float (``3.0``) counts as an integer, a bool does not.
+    low, high : int, optional
+        The bounds, inclusive; ``None``: unbounded on that side.
+
+    Returns
+    -------
+    int
+        ``value`` as a plain ``int``.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not an integer or lies outside ``[low, high]``.
+    """
     rng = f" {_range_text(low, high)}".rstrip()
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, float) and value.is_integer():
@@ -63,14 +83,52 @@ def check_int(name: str, value: object, *, low: int | None = None, high: int | N
 
 
 def check_bool(name: str, value: object) -> bool:
-    """``value`` must be ``True`` or ``False`` (NumPy booleans too); 0, 1 and "no" are not."""
+    """Return ``value`` as a bool if it is ``True`` or ``False``, else raise.
+
+    NumPy booleans count; 0, 1 and "no" do not.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, named in the message.
+    value : object
+        The value given.
+
+    Returns
+    -------
+    bool
+        ``value`` as a plain ``bool``.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not a (NumPy) boolean.
+    """
     if not isinstance(value, bool | np.bool_):
         raise ParameterError(f"{name} must be True or False, got {value!r}")
     return bool(value)
 
 
 def check_int_array(name: str, values: object) -> np.ndarray:
-    """``values`` as a 1-d int64 array, or a ParameterError naming ``name``."""
+    """Return ``values`` as a 1-d int64 array, or raise a ParameterError naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, named in the message.
+    values : array_like of int
+        The values given; an empty sequence is an empty array whatever its dtype.
+
+    Returns
+    -------
+    ndarray of int64, shape (n,)
+        The values (not copied if they already are one).
+
+    Raises
+    ------
+    ParameterError
+        If ``values`` is not a 1-d array of integers.
+    """
     arr = np.asarray(values)
     if arr.ndim == 1 and arr.size == 0:
         return np.zeros(0, dtype=np.int64)  # [] is float64 for NumPy; no car is no car
@@ -82,12 +140,31 @@ def check_int_array(name: str, values: object) -> np.ndarray:
 
 
 def check_vmax(vmax: object) -> int:
-    """``vmax`` must be a positive integer."""
+    """Check that ``vmax`` is a positive integer.
+
+    Parameters
+    ----------
+    vmax : object
+        The maximum velocity given.
+
+    Returns
+    -------
+    int
+        ``vmax`` as a plain ``int``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vmax`` is not an integer ``>= 1``.
+    """
     return check_int("vmax", vmax, low=1)
 
 
 def _check_unit(name: str, value: object) -> float:
-    """``value`` as a float in [0, 1], or a ParameterError naming ``name`` (NaN is rejected)."""
+    """Return ``value`` as a float in [0, 1], or raise a ParameterError naming ``name``.
+
+    NaN is rejected.
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(f"{name} must be a number in [0, 1], got {value!r}")
     value = float(value)
@@ -109,12 +186,30 @@ def _is_law(p: object) -> bool:
 
 
 def check_braking(p: object, vmax: int | None = None) -> Braking:
-    """A braking law: ``p`` as one number, or ``p_v`` for ``v = 0..vmax`` as a sequence.
+    """Check a braking law: ``p`` as one number, or ``p_v`` for ``v = 0..vmax`` as a sequence.
 
     ``p_v`` is the probability that a car brakes in R3 when its velocity at the start of the
     step (before R1) is ``v``. A sequence must have ``vmax + 1`` entries (any length when
     ``vmax`` is None), each in [0, 1]. A constant sequence is the NaSch model and is returned
     as its one number, so it runs exactly as that number does.
+
+    Parameters
+    ----------
+    p : float or sequence of float
+        The braking probability, or the law ``p_0..p_vmax``.
+    vmax : int, optional
+        Maximum velocity, which fixes the law's length; ``None``: any length ``>= 1``.
+
+    Returns
+    -------
+    Braking
+        A float for one number or a constant law, a tuple of ``vmax + 1`` floats otherwise.
+
+    Raises
+    ------
+    ParameterError
+        If a number is not in [0, 1] (NaN included), or the law is empty or does not have
+        ``vmax + 1`` entries.
 
     Examples
     --------
@@ -138,11 +233,29 @@ def check_braking(p: object, vmax: int | None = None) -> Braking:
 
 
 def check_p(p: object, *, vmax: int | None = None, what: str | None = None) -> float:
-    """``p`` must be a real number in [0, 1] (NaN is rejected).
+    """Check that ``p`` is a real number in [0, 1] (NaN is rejected).
 
     A braking law given as a constant sequence (the NaSch model) is its one number. A law
-    that depends on the velocity is refused: ``what`` (the method, for the message) has only
-    the constant one. ``vmax``, where known, checks the law's length.
+    that depends on the velocity is refused: ``what`` has only the constant one.
+
+    Parameters
+    ----------
+    p : float or sequence of float
+        The braking probability, or a constant braking law.
+    vmax : int, optional
+        Where known, checks the law's length.
+    what : str, optional
+        The method, for the message; ``None``: "this method".
+
+    Returns
+    -------
+    float
+        The braking probability.
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` is not in [0, 1], is a law of the wrong length, or depends on the velocity.
     """
     law = check_braking(p, vmax)
     if isinstance(law, tuple):
@@ -154,12 +267,47 @@ def check_p(p: object, *, vmax: int | None = None, what: str | None = None) -> f
 
 
 def check_density(density: object, *, name: str = "density") -> float:
-    """A density must be a real number in [0, 1]."""
+    """Check that a density is a real number in [0, 1].
+
+    Parameters
+    ----------
+    density : object
+        The density given.
+    name : str
+        The parameter, named in the message.
+
+    Returns
+    -------
+    float
+        The density as a float.
+
+    Raises
+    ------
+    ParameterError
+        If it is not a real number in [0, 1] (NaN included).
+    """
     return _check_unit(name, density)
 
 
 def check_ordering(ordering: object) -> str:
-    """Normalise an observation ordering to ``"R1234"`` or ``"R2341"``."""
+    """Normalise an observation ordering to ``"R1234"`` or ``"R2341"``.
+
+    Parameters
+    ----------
+    ordering : object
+        ``"R1234"``, ``"R2341"`` or an alias (``"R1-R2-R3-R4"``, ``"after_move"``,
+        ``"R2-R3-R4-R1"``, ``"after_acceleration"``), in any case.
+
+    Returns
+    -------
+    str
+        One of :data:`ORDERINGS`.
+
+    Raises
+    ------
+    ParameterError
+        If ``ordering`` is none of these.
+    """
     key = str(ordering).strip().lower()
     if key not in _ORDERING_ALIASES:
         raise ParameterError(
@@ -214,6 +362,13 @@ class Params:
     cars: int
 
     def __post_init__(self) -> None:
+        """Validate the fields and normalise them to plain Python types.
+
+        Raises
+        ------
+        ParameterError
+            A bad ``vmax``, braking law, ``length`` or number of ``cars``.
+        """
         # Normalise numpy scalars and integral floats to plain Python types once.
         object.__setattr__(self, "vmax", check_vmax(self.vmax))
         object.__setattr__(self, "p", check_braking(self.p, self.vmax))
@@ -224,7 +379,31 @@ class Params:
     def from_density(
         cls, *, vmax: int, p: Braking | Sequence[float], length: int, density: float
     ) -> Params:
-        """Round ``density * length`` to the nearest whole number of cars."""
+        """Make the parameters of a ring of the given density.
+
+        ``density * length`` is rounded to the nearest whole number of cars.
+
+        Parameters
+        ----------
+        vmax : int
+            Maximum velocity, ``>= 1``.
+        p : float or sequence of float
+            Braking probability or braking law, as for :class:`Params`.
+        length : int
+            Number of cells of the ring, ``>= 1``.
+        density : float
+            Car density in [0, 1].
+
+        Returns
+        -------
+        Params
+            The ring with ``round(density * length)`` cars.
+
+        Raises
+        ------
+        ParameterError
+            A bad ``vmax``, ``p``, ``length`` or ``density``.
+        """
         length = check_int("length", length, low=1)
         density = check_density(density)
         return cls(vmax=vmax, p=p, length=length, cars=round(density * length))
@@ -247,9 +426,13 @@ class Params:
         return isinstance(self.p, tuple)
 
     def to_dict(self) -> dict[str, float | int | list[float]]:
-        """The parameters as plain JSON-ready values (the names the CLI and JSON use).
+        """Return the parameters as plain JSON-ready values (the names the CLI and JSON use).
 
-        ``p`` is a number for a constant law and the list ``p_0..p_vmax`` otherwise.
+        Returns
+        -------
+        dict
+            ``vmax``, ``p``, ``length``, ``cars`` and ``density``; ``p`` is a number for a
+            constant law and the list ``p_0..p_vmax`` otherwise.
         """
         return {
             "vmax": self.vmax,

@@ -50,6 +50,14 @@ class RoadParams:
     beta: float
 
     def __post_init__(self) -> None:
+        """Validate the fields and normalise them to plain Python types.
+
+        Raises
+        ------
+        ParameterError
+            A bad ``vmax``, braking law, ``alpha`` or ``beta``, or a ``length`` below
+            ``vmax + 1`` or not below ``2**31 - 64``.
+        """
         object.__setattr__(self, "vmax", check_vmax(self.vmax))
         object.__setattr__(self, "p", check_braking(self.p, self.vmax))
         object.__setattr__(self, "alpha", check_density(self.alpha, name="alpha"))
@@ -76,9 +84,13 @@ class RoadParams:
         return isinstance(self.p, tuple)
 
     def to_dict(self) -> dict[str, float | int | str | list[float]]:
-        """The parameters as plain JSON-ready values (the names of the CLI and the JSON).
+        """Return the parameters as plain JSON-ready values (the names of the CLI and the JSON).
 
-        ``p`` is a number for a constant law and the list ``p_0..p_vmax`` otherwise.
+        Returns
+        -------
+        dict
+            ``boundary`` (``"open"``), ``vmax``, ``p``, ``length``, ``alpha`` and ``beta``;
+            ``p`` is a number for a constant law and the list ``p_0..p_vmax`` otherwise.
         """
         return {
             "boundary": "open",
@@ -91,9 +103,19 @@ class RoadParams:
 
 
 def bulk_slice(length: int) -> slice:
-    """The cells of the bulk density: the middle half ``[length // 4, length - length // 4)``.
+    """Return the cells of the bulk density: the middle half of the road.
 
     Away from both boundary layers (whose width does not grow with the road outside the
     maximal-current phase); at least the middle cell or two of a short road.
+
+    Parameters
+    ----------
+    length : int
+        Cells of the road.
+
+    Returns
+    -------
+    slice
+        ``[length // 4, length - length // 4)``.
     """
     return slice(length // 4, length - length // 4)

@@ -16,8 +16,9 @@ from nasch.report._claims_beyond import (
     vdr_deviations,
 )
 from nasch.report._data import ReportData
-from nasch.report._plan import CURVE_DENSITIES, check_size
+from nasch.report._plan import check_size
 from nasch.report._plan_beyond import BEYOND_THEORIES, CC_LAW, PS_LAW, vdr2_law
+from nasch.report._spec import CURVE_DENSITIES
 
 DENS = (0.2, 0.4, 0.6)
 

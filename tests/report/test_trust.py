@@ -13,8 +13,9 @@ from nasch.figures._style import UNRELAXED_LABEL
 from nasch.report import SIZES, Claim, ReportData, evaluate_claims, sweep_plan
 from nasch.report._claims_fd import c_pmf_improves, c_sim_vs_exact_vmax1, c_symmetry
 from nasch.report._compare import NOT_RESOLVED, unresolved
-from nasch.report._plan import CURVE_DENSITIES, UPDATE_THEORY
+from nasch.report._plan import UPDATE_THEORY
 from nasch.report._relaxed import claims_view, guard_relaxation
+from nasch.report._spec import CURVE_DENSITIES
 
 #: The sweeps whose figures draw theories against density.
 CURVE_SWEEPS = ("vmax1_p0.5", "vmax2_p0.5", "vmax2_p0.1", "vmax2_p0.01", "vmax2_p0.75", "p0", "p1")

@@ -16,6 +16,11 @@ filesystem, stdout on a full device) is one line naming the file and the errno a
 simulation, the one while numba compiles on a first run, a sweep's while no Dask worker is
 alive) are printed on stderr, one line each, prefixed with the command; ``--quiet`` on any
 sub-command turns them off, and with them the progress bars and summary lines.
+
+Every start imports every sub-command's module (to build the parser), so a sub-command
+imports the part of the library it runs (the engine, the sweeps with pandas, the figures
+with matplotlib, the report, the exact enumeration, the theories) in the function that
+runs it: ``nasch --help`` and the other sub-commands do not load it.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
+from .. import __version__
 from .._io import FileError, WriteError
 from ..params import ParameterError
 
@@ -49,8 +55,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 class Terminated(KeyboardInterrupt):
-    """``SIGTERM`` while a command runs: a ``KeyboardInterrupt``, so that every cleanup of
-    Ctrl-C runs (temporary files removed, Dask futures cancelled, the cluster closed)."""
+    """``SIGTERM`` while a command runs.
+
+    A ``KeyboardInterrupt``, so that every cleanup of Ctrl-C runs (temporary files removed,
+    Dask futures cancelled, the cluster closed).
+    """
 
 
 def _on_sigterm(signum: int, frame: object) -> None:
@@ -62,9 +71,11 @@ def _on_sigterm(signum: int, frame: object) -> None:
 
 @contextmanager
 def _sigterm_raises() -> Iterator[None]:
-    """``SIGTERM`` raises :class:`Terminated` within this block (main thread only: a signal
-    handler can only be set there), then the previous handler is back. A SIGTERM that the
-    caller ignores stays ignored."""
+    """Make ``SIGTERM`` raise :class:`Terminated` within this block.
+
+    Main thread only: a signal handler can only be set there. After the block the previous
+    handler is back. A SIGTERM that the caller ignores stays ignored.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -85,9 +96,12 @@ class _StdoutError(WriteError):
 
 
 class _Stdout:
-    """``sys.stdout`` while a command runs: a write that fails (stdout on a full disk or on
-    /dev/full) raises a :class:`~nasch._io.WriteError` that names it. A closed pipe
-    stays a ``BrokenPipeError``."""
+    """``sys.stdout`` while a command runs.
+
+    A write that fails (stdout on a full disk or on /dev/full) raises a
+    :class:`~nasch._io.WriteError` that names it. A closed pipe stays a
+    ``BrokenPipeError``.
+    """
 
     def __init__(self, stream) -> None:
         self.stream = stream
@@ -116,8 +130,11 @@ class _Stdout:
 
 
 def _quiet_stdout() -> None:
-    """Point stdout at /dev/null, so that the interpreter's final flush of what could not
-    be written does not fail again (a second message, exit code 120)."""
+    """Point stdout at /dev/null.
+
+    Then the interpreter's final flush of what could not be written does not fail again (a
+    second message, exit code 120).
+    """
     try:
         fd = sys.stdout.fileno()
     except (OSError, ValueError):
@@ -128,7 +145,7 @@ def _quiet_stdout() -> None:
 
 
 def _os_error_line(exc: OSError) -> str:
-    """``cannot write PATH: No space left on device (ENOSPC)``, or as near as ``exc`` says."""
+    """Say ``cannot write PATH: No space left on device (ENOSPC)``, or as near as ``exc`` says."""
     name = errno.errorcode.get(exc.errno)
     reason = f"{exc.strerror or exc}" + (f" ({name})" if name else "")
     if isinstance(exc, FileError):
@@ -139,9 +156,13 @@ def _os_error_line(exc: OSError) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every sub-command module of this package registered."""
-    from .. import __version__
+    """Build the top-level parser with every sub-command module of this package registered.
 
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``nasch`` parser; every sub-command also takes ``--quiet``.
+    """
     parser = _Parser(
         prog="nasch",
         description="Nagel-Schreckenberg model: simulation, theories and the paper's figures.",
@@ -164,7 +185,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (2 for bad input)."""
+    """Run the command line and return its exit code.
+
+    Errors are caught here and become one line on stderr and an exit code (module
+    docstring).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name; ``None``: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code: the sub-command's (0 for success), 2 for bad input or a missing
+        optional dependency, 1 for a solver that did not converge, a lost cluster or a
+        file that could not be read or written, 130 on Ctrl-C, 143 on ``SIGTERM``, 141 on
+        a closed pipe.
+
+    Raises
+    ------
+    SystemExit
+        From argparse: ``--help`` and ``--version`` (code 0), bad arguments (code 2, one
+        line on stderr).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     # The library's notices (logging, e.g. "long run: ...") as one line each on stderr.
@@ -188,7 +232,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except ModuleNotFoundError as exc:
         # An optional dependency that is not installed: one line naming the extra. Any other
-        # missing module is a bug or a broken installation and keeps its traceback.
+        # missing module is a bug or a broken installation and keeps its traceback. (Imported
+        # on this path only, so that `import nasch.cli` does not load the table of extras.)
         from .._extras import missing_message, optional_module
 
         module = optional_module(exc)

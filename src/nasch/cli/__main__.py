@@ -1,3 +1,5 @@
+"""``python -m nasch.cli``: the ``nasch`` command, as ``python -m nasch`` runs it."""
+
 import sys
 
 from . import main

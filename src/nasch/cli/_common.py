@@ -29,11 +29,27 @@ __all__ = [
 
 
 def parse_densities(text: str, name: str = "density") -> list[float]:
-    """``"0.2"``, a list ``"0.1,0.2,0.3"`` or a range ``"start:stop:step"`` (stop included).
+    """Parse ``"0.2"``, a list ``"0.1,0.2,0.3"`` or a range ``"start:stop:step"`` (stop included).
 
-    ``name`` is the option the text was given for (``--p`` takes the same forms), so the
-    messages name it. An empty item (``"0.1,,0.2"``; one trailing comma is allowed), an empty
-    or infinite range and a step that is not > 0 are errors.
+    Parameters
+    ----------
+    text : str
+        The option's value.
+    name : str
+        The option the text was given for (``--p`` takes the same forms), so the messages
+        name it.
+
+    Returns
+    -------
+    list of float
+        The values, in the given order; a range's values rounded to 12 decimals.
+
+    Raises
+    ------
+    ParameterError
+        An empty item (``"0.1,,0.2"``; one trailing comma is allowed), an empty or infinite
+        range, a step that is not > 0, text that is none of the three forms, or more than
+        :data:`~nasch._limits.MAX_DENSITIES` values.
     """
     if ":" not in text:
         if not text.replace(",", "").strip():
@@ -65,7 +81,7 @@ def _forms(name: str, text: str) -> str:
 
 
 def _real(name: str, item: str, text: str) -> float:
-    """One number of a list or range ``text`` given for ``name``."""
+    """Parse one number of a list or range ``text`` given for ``name``."""
     if not item.strip():
         # "0.1,,0.2": most likely a value lost in editing.
         raise ParameterError(f"{name} list has an empty item, got {text!r}")
@@ -88,6 +104,11 @@ def print_json(data: Any) -> None:
 
     Streamed as ``json.dump`` does, but in writes of a few thousand pieces: one write per
     piece cost 12 s for the 5·10^5 entries of ``nasch exact --vmax 65535``.
+
+    Parameters
+    ----------
+    data : object
+        JSON-ready data; NumPy arrays and scalars are converted, NaN is refused.
     """
     encoder = json.JSONEncoder(indent=2, default=_default, allow_nan=False)
     pieces: list[str] = []
@@ -100,7 +121,23 @@ def print_json(data: Any) -> None:
 
 
 def number(text: str) -> float:
-    """argparse type for a real number (its range is checked by the library)."""
+    """Convert an argument to a real number: an argparse type (the library checks its range).
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    float
+        The number.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not a number.
+    """
     try:
         return float(text)
     except ValueError:
@@ -108,7 +145,23 @@ def number(text: str) -> float:
 
 
 def positive_seconds(text: str) -> float:
-    """argparse type for a finite number of seconds ``> 0`` (a timeout)."""
+    """Convert an argument to a finite number of seconds ``> 0`` (a timeout): an argparse type.
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    float
+        The seconds.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not a finite number ``> 0``.
+    """
     try:
         value = float(text)
     except ValueError:
@@ -129,12 +182,46 @@ def _integer(text: str, low: int, what: str) -> int:
 
 
 def positive_int(text: str) -> int:
-    """argparse type for an integer ``>= 1`` (``"0"`` and negatives are rejected)."""
+    """Convert an argument to an integer ``>= 1``: an argparse type.
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    int
+        The integer.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not an integer ``>= 1`` (``"0"`` and negatives are rejected).
+    """
     return _integer(text, 1, "an integer >= 1")
 
 
 def nonnegative_int(text: str) -> int:
-    """argparse type for an integer ``>= 0`` (seeds, warm-up steps, ranges that may be 0)."""
+    """Convert an argument to an integer ``>= 0``: an argparse type.
+
+    For seeds, warm-up steps, ranges that may be 0.
+
+    Parameters
+    ----------
+    text : str
+        The argument.
+
+    Returns
+    -------
+    int
+        The integer.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If ``text`` is not an integer ``>= 0``.
+    """
     return _integer(text, 0, "an integer >= 0")
 
 
@@ -145,9 +232,22 @@ def add_braking_arguments(
     p_help: str = "braking probability",
     p_default: str | None = None,
 ) -> None:
-    """``--p`` or ``--p-by-velocity`` (one of them required unless ``p_default``), ``--p0``
-    and ``--cruise-control``: the braking law of the library's ``p`` (see
-    :func:`braking_law`)."""
+    """Add the options of the braking law of the library's ``p`` (see :func:`braking_law`).
+
+    They are ``--p`` or ``--p-by-velocity`` (one of them required unless ``p_default``),
+    ``--p0`` and ``--cruise-control``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
+    p_type : callable, optional
+        The argparse type of ``--p``; ``None``: a string (e.g. a list, parsed later).
+    p_help : str
+        The help of ``--p``.
+    p_default : str, optional
+        The default of ``--p``; ``None``: ``--p`` or ``--p-by-velocity`` is required.
+    """
     group = parser.add_mutually_exclusive_group(required=p_default is None)
     kwargs = {} if p_type is None else {"type": p_type}
     if p_default is not None:
@@ -172,7 +272,7 @@ def add_braking_arguments(
 
 
 def _probability(text: str) -> float:
-    """argparse type for ``--p0``: a number such as 0.5 or a fraction such as 1/3."""
+    """Convert ``--p0``, a number such as 0.5 or a fraction such as 1/3: an argparse type."""
     try:
         return float(Fraction(text.strip()))
     except (ValueError, ZeroDivisionError):
@@ -182,9 +282,30 @@ def _probability(text: str) -> float:
 
 
 def braking_law(args: argparse.Namespace, vmax: int, p: Any = None) -> Any:
-    """The ``p`` to pass to the library for ``vmax``: ``p`` (default ``args.p``) unchanged,
-    or the list ``p_0..p_vmax`` built from ``--p0``, ``--cruise-control`` or
-    ``--p-by-velocity`` and validated, naming the option.
+    """Return the ``p`` to pass to the library for ``vmax``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_braking_arguments`.
+    vmax : int
+        Maximum velocity: the law has ``vmax + 1`` entries.
+    p : object, optional
+        The braking probability to build on; ``None``: ``args.p``.
+
+    Returns
+    -------
+    object
+        ``p`` (default ``args.p``) unchanged, or the list ``p_0..p_vmax`` built from
+        ``--p0``, ``--cruise-control`` or ``--p-by-velocity`` and validated, naming the
+        option.
+
+    Raises
+    ------
+    ParameterError
+        ``--p0`` or ``--cruise-control`` together with ``--p-by-velocity``, a
+        ``--p-by-velocity`` without ``vmax + 1`` numbers in [0, 1], a bad ``--p0`` or ``p``,
+        or a law beyond the machine's memory.
     """
     p = args.p if p is None else p
     if args.p_by_velocity is not None:

@@ -35,9 +35,19 @@ RING_ONLY = {
 
 
 def add_open_arguments(parser: argparse.ArgumentParser, command: str) -> None:
-    """``--boundary``, ``--alpha`` and ``--beta``; call it after every other option of
-    ``command``: the ring-only options' defaults are read from ``parser`` here, so that
-    :func:`check_boundary` knows an option given from one left at its default."""
+    """Add ``--boundary``, ``--alpha`` and ``--beta``.
+
+    Call it after every other option of ``command``: the ring-only options' defaults are
+    read from ``parser`` here, so that :func:`check_boundary` knows an option given from one
+    left at its default.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
+    command : str
+        The sub-command, a key of :data:`RING_ONLY`.
+    """
     parser.add_argument(
         "--boundary", default="ring", help="ring (default) or open (entrance and exit)"
     )
@@ -48,7 +58,26 @@ def add_open_arguments(parser: argparse.ArgumentParser, command: str) -> None:
 
 
 def check_boundary(args: argparse.Namespace, command: str) -> bool:
-    """Validate the boundary options; ``True`` for an open road."""
+    """Validate the boundary options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (with those of :func:`add_open_arguments`).
+    command : str
+        The sub-command, a key of :data:`RING_ONLY`.
+
+    Returns
+    -------
+    bool
+        ``True`` for an open road, ``False`` for a ring.
+
+    Raises
+    ------
+    ParameterError
+        An unknown boundary, ``--alpha`` or ``--beta`` for a ring, a ring-only option for an
+        open road, or an open road without ``--alpha``, ``--beta`` or ``--length``.
+    """
     if args.boundary not in BOUNDARIES:
         raise ParameterError(
             f"boundary must be one of {', '.join(BOUNDARIES)}, got {args.boundary!r}"
@@ -78,7 +107,20 @@ def _values(values, limit: int = 12) -> str:
 
 
 def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
-    """``nasch simulate --boundary open``: the Monte Carlo estimates of one road."""
+    """Run ``nasch simulate --boundary open``: the Monte Carlo estimates of one road.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``nasch simulate``.
+    p : object
+        The braking probability or law (:func:`~nasch.cli._common.braking_law`).
+
+    Returns
+    -------
+    int
+        The exit code, 0; warnings go to stderr, the estimates (or ``--json``) to stdout.
+    """
     from ..open_road import simulate_open_road  # when it runs: see nasch.cli
 
     result = simulate_open_road(
@@ -117,7 +159,20 @@ def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
 
 
 def run_exact_open(args: argparse.Namespace, p: Any) -> int:
-    """``nasch exact --boundary open``: the exact stationary state of a short road."""
+    """Run ``nasch exact --boundary open``: the exact stationary state of a short road.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``nasch exact``.
+    p : object
+        The braking probability or law (:func:`~nasch.cli._common.braking_law`).
+
+    Returns
+    -------
+    int
+        The exit code, 0; the result (or ``--json``) goes to stdout.
+    """
     # when it runs: see nasch.cli
     from ..exact.open_road import DEFAULT_MAX_ROAD_STATES, open_road_exact
 

@@ -11,6 +11,13 @@ from ._open import add_open_arguments, check_boundary, run_exact_open
 
 
 def register(subparsers) -> None:
+    """Add the ``exact`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "exact",
         help="exact stationary state of a finite ring (enumeration, or vmax=1 closed form)",
@@ -58,6 +65,18 @@ def _parse_p(text: str) -> Fraction:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``nasch exact`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0 (bad options raise a ``ParameterError``, exit code 2).
+    """
     p = None if args.p is None else _parse_p(args.p)
     law = braking_law(args, args.vmax, p)
     if isinstance(law, list) and args.closed_form:

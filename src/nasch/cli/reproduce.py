@@ -9,6 +9,13 @@ from .sweep import add_dask_arguments, check_dask_arguments
 
 
 def register(subparsers) -> None:
+    """Add the ``reproduce`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "reproduce",
         help="regenerate the paper's figures and claims into DIR/index.html",
@@ -40,6 +47,19 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``nasch reproduce`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; the report's path and a summary of the claims and figures go to
+        stdout.
+    """
     from ..report import reproduce  # when it runs: see nasch.cli
 
     check_dask_arguments(args)

@@ -23,8 +23,15 @@ T = TypeVar("T")
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options that fix one ring: vmax, the braking law, length, density or cars, init,
-    seed, update."""
+    """Add the options that fix one ring.
+
+    They are vmax, the braking law, length, density or cars, init, seed, update.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     parser.add_argument("--vmax", type=positive_int, required=True, help="maximum velocity")
     add_braking_arguments(parser, p_type=number)
     parser.add_argument("--length", type=positive_int, help="ring length in cells")
@@ -46,6 +53,13 @@ def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers) -> None:
+    """Add the ``simulate`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "simulate",
         help="Monte Carlo simulation with error bars",
@@ -81,6 +95,27 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
 
     The ring options are those of :func:`add_ring_arguments`. A named initial condition needs
     ``--length``; a configuration string brings its own.
+
+    Parameters
+    ----------
+    func : callable
+        The library function, :func:`nasch.simulate.simulate` or
+        :func:`~nasch.simulate.spacetime`.
+    args : argparse.Namespace
+        The parsed options.
+    **options
+        Further keyword arguments of ``func``.
+
+    Returns
+    -------
+    object
+        What ``func`` returns.
+
+    Raises
+    ------
+    ParameterError
+        If a named initial condition comes without ``--length`` (and whatever ``func``
+        raises for bad options).
     """
     if args.length is None and args.init in INITS:
         raise ParameterError("length must be given (--length, an integer >= 1)")
@@ -98,6 +133,18 @@ def call_with_ring(func: Callable[..., T], args: argparse.Namespace, **options: 
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``nasch simulate`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; warnings go to stderr, the table (or ``--json``) to stdout.
+    """
     from ..simulate import simulate  # when it runs: see nasch.cli
 
     if check_boundary(args, "simulate"):

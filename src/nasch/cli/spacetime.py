@@ -8,12 +8,20 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_write
 from ..params import ParameterError
 from ._common import check_output_file, nonnegative_int, positive_int
 from .simulate import add_ring_arguments, call_with_ring
 
 
 def register(subparsers) -> None:
+    """Add the ``spacetime`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "spacetime",
         help="space-time diagram (text, or an image with --out)",
@@ -30,7 +38,19 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..simulate import spacetime
+    """Run ``nasch spacetime`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; the diagram goes to stdout as text, or to ``--out`` as an image.
+    """
+    from ..simulate import spacetime  # when it runs: see nasch.cli
 
     # The image's path and format are checked before the run, which may be long.
     fmt = None if args.out is None else _image_format(args.out)
@@ -44,8 +64,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _image_format(out: str) -> str:
-    """The format for ``--out`` by its suffix (none: png), once the path is known writable."""
-    from ..figures import image_formats
+    """Return the format for ``--out`` by its suffix (none: png), once it is known writable."""
+    from ..figures import image_formats  # when it runs: see nasch.cli
 
     formats = image_formats()
     fmt = Path(out).suffix.lstrip(".").lower() or "png"
@@ -58,8 +78,7 @@ def _image_format(out: str) -> str:
 
 def _save_image(diagram: np.ndarray, vmax: int, out: str, fmt: str) -> None:
     """Draw through :mod:`nasch.figures` and write the file atomically in format ``fmt``."""
-    from .._io import atomic_write
-    from ..figures import spacetime_figure
+    from ..figures import spacetime_figure  # when it runs: see nasch.cli
 
     figure = spacetime_figure(diagram, vmax=vmax)
     buffer = io.BytesIO()

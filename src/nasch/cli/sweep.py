@@ -23,6 +23,13 @@ from ._common import (
 
 
 def register(subparsers) -> None:
+    """Add the ``sweep`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "sweep",
         help="run a grid of simulation/theory points (Dask, cached) and save a table",
@@ -66,9 +73,11 @@ def register(subparsers) -> None:
 
 
 def _items(text: str) -> list[str] | None:
-    """The comma-separated items of ``text``, or ``None`` if one is empty ("", "1,,2"): a
-    value lost in editing would give a smaller grid or none. One trailing comma is allowed,
-    as for densities."""
+    """Split ``text`` at commas; ``None`` if an item is empty ("", "1,,2").
+
+    A value lost in editing would give a smaller grid or none. One trailing comma is
+    allowed, as for densities.
+    """
     items = [x.strip() for x in text.split(",")]
     if len(items) > 1 and not items[-1]:
         items.pop()
@@ -102,7 +111,25 @@ def _value(text: str) -> Any:
 
 
 def options_from_args(args: argparse.Namespace) -> dict[str, Any]:
-    """The point options given on the command line (only those set)."""
+    """Collect the point options given on the command line (only those set).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``nasch sweep``.
+
+    Returns
+    -------
+    dict of str to object
+        ``--n``, ``--ordering``, ``--length``, ``--steps``, ``--warmup``, ``--replicas``
+        and ``--init`` where given, then each ``--option NAME=VALUE`` (a value that reads
+        as an int, a float, ``true`` or ``false`` converted, else the string).
+
+    Raises
+    ------
+    ParameterError
+        If an ``--option`` is not ``NAME=VALUE``.
+    """
     options: dict[str, Any] = {}
     for name in ("n", "ordering", "length", "steps", "warmup", "replicas", "init"):
         value = getattr(args, name)
@@ -122,8 +149,23 @@ _CLUSTER_ONLY = ("n",)
 
 
 def options_for(kind: str, options: dict[str, Any]) -> dict[str, Any]:
-    """The options that apply to ``kind`` (so ``--kind simulate,cluster --n 3 --length 1000``
-    gives each kind its own)."""
+    """Select the options that apply to ``kind``.
+
+    So ``--kind simulate,cluster --n 3 --length 1000`` gives each kind its own.
+
+    Parameters
+    ----------
+    kind : str
+        The sweep kind.
+    options : dict of str to object
+        Every point option (:func:`options_from_args`).
+
+    Returns
+    -------
+    dict of str to object
+        ``options`` without the simulation-only ones for a theory, without the cluster-only
+        ones for a simulation, and without both for any other kind.
+    """
     drop = _CLUSTER_ONLY if kind == "simulate" else _SIM_ONLY
     if kind not in ("simulate", "cluster"):
         drop = (*_SIM_ONLY, *_CLUSTER_ONLY)
@@ -131,7 +173,25 @@ def options_for(kind: str, options: dict[str, Any]) -> dict[str, Any]:
 
 
 def write_table(table, out: Path) -> Path:
-    """Write ``table`` to ``out`` (.csv or .parquet) atomically."""
+    """Write ``table`` to ``out`` (.csv or .parquet) atomically.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep's table.
+    out : pathlib.Path
+        The file; its suffix (``.csv``, ``.parquet`` or ``.pq``) picks the format.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (:func:`nasch._io.atomic_write`).
+
+    Raises
+    ------
+    ParameterError
+        If ``out`` has another suffix.
+    """
     suffix = out.suffix.lower()
     if suffix == ".csv":
         return atomic_write(out, table.to_csv(index=False))
@@ -143,9 +203,12 @@ def write_table(table, out: Path) -> Path:
 
 
 def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> list:
-    """The grid's points once the law options are applied: a constant law is its number
-    (today's points and keys), a velocity-dependent one goes into the point's option
-    ``braking`` with its :func:`~nasch.sweeps.law_label` in the column ``p``."""
+    """Return the grid's points once the law options are applied.
+
+    A constant law is its number (today's points and keys), a velocity-dependent one goes
+    into the point's option ``braking`` with its :func:`~nasch.sweeps.law_label` in the
+    column ``p``.
+    """
     from ..sweeps import Point, grid, law_label  # when it runs: see nasch.cli
 
     if args.p_by_velocity is None and args.p0 is None and not args.cruise_control:
@@ -169,8 +232,16 @@ def _law_points(args: argparse.Namespace, kinds, vmax, p, density, options) -> l
 
 
 def add_dask_arguments(parser: argparse.ArgumentParser) -> None:
-    """Where a run's points are computed: ``--scheduler`` or ``--serial``, ``--workers`` and
-    ``--worker-timeout`` (checked by :func:`check_dask_arguments`)."""
+    """Add the options of where a run's points are computed.
+
+    They are ``--scheduler`` or ``--serial``, ``--workers`` and ``--worker-timeout``
+    (checked by :func:`check_dask_arguments`).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", help="address tcp://HOST:PORT of a running Dask scheduler")
     where.add_argument("--serial", action="store_true", help="run in this process, no Dask")
@@ -188,7 +259,19 @@ def add_dask_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def check_dask_arguments(args: argparse.Namespace) -> None:
-    """``--scheduler`` and ``--worker-timeout``, checked before anything starts."""
+    """Check ``--scheduler`` and ``--worker-timeout`` before anything starts.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_dask_arguments`.
+
+    Raises
+    ------
+    ParameterError
+        A scheduler address that is not ``tcp://HOST:PORT`` (or another scheme of
+        distributed's) with PORT in 1..65535, or ``--worker-timeout`` with ``--serial``.
+    """
     from ..sweeps._run import check_scheduler_address  # when it runs: see nasch.cli
 
     if args.scheduler is not None:
@@ -198,6 +281,18 @@ def check_dask_arguments(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``nasch sweep`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; the table goes to ``--out``, a summary line to stderr.
+    """
     from ..sweeps import run_sweep  # when it runs: see nasch.cli
     from ..sweeps._kinds import check_kind  # when it runs: see nasch.cli
 

@@ -24,6 +24,13 @@ CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
 
 
 def register(subparsers) -> None:
+    """Add the ``theory`` sub-command to ``subparsers``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "theory",
         help="analytical theories: mean field, pMF, n-cluster, COMF, exact vmax=1",
@@ -60,7 +67,19 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..theory import get_method
+    """Run ``nasch theory METHOD`` with the parsed ``args``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; the table (or ``--json``) goes to stdout.
+    """
+    from ..theory import get_method  # when it runs: see nasch.cli
 
     densities = parse_densities(args.density)
     if not densities:
@@ -120,13 +139,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _correlations(p: float, density: float, reach: int) -> dict:
-    """``correlation_length`` and ``correlation`` (C(r), r = 0..reach) of the exact vmax=1
-    measure, under the names the simulation's JSON uses.
+    """Return the correlations of the exact vmax=1 measure, as the simulation's JSON names them.
+
+    The keys are ``correlation_length`` and ``correlation`` (C(r), r = 0..reach).
 
     ``correlation_length`` is ``None`` (JSON null) where it is infinite: at p = 0, c = 1/2
     the measure alternates car and gap, so ``C(r) = (-1)^r / 4`` never decays.
     """
-    from ..theory import correlation_function, correlation_length
+    from ..theory import correlation_function, correlation_length  # when it runs: see nasch.cli
 
     connected = correlation_function(p, density, np.arange(reach + 1)) - density * density
     xi = float(correlation_length(p, density))

@@ -6,12 +6,18 @@ import argparse
 import sys
 import time
 
+from .._warmup import KERNELS, warmup
 from ._common import positive_int
 
 
 def register(subparsers) -> None:
-    from .._warmup import KERNELS
+    """Add the ``warmup`` sub-command to ``subparsers``.
 
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The sub-command table of the ``nasch`` parser.
+    """
     parser = subparsers.add_parser(
         "warmup",
         help="compile every kernel into numba's cache (once per installation)",
@@ -33,8 +39,19 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._warmup import warmup
+    """Run ``nasch warmup`` with the parsed ``args``.
 
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit code, 0; a progress line per group goes to stderr (not with ``--quiet``),
+        the summary to stdout.
+    """
     names = None if args.kernels is None else [k.strip() for k in args.kernels.split(",")]
 
     def report(result, done, total) -> None:

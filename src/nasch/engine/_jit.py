@@ -35,7 +35,13 @@ _HERE = Path(__file__).resolve().parent
 
 @functools.lru_cache(maxsize=1)
 def engine_stamp() -> str:
-    """SHA-256 of the names and contents of every ``*.py`` file of the engine package."""
+    """Hash the names and contents of every ``*.py`` file of the engine package.
+
+    Returns
+    -------
+    str
+        The SHA-256 hex digest (computed once per process).
+    """
     digest = hashlib.sha256()
     for path in sorted(_HERE.glob("*.py")):
         digest.update(path.name.encode())
@@ -44,26 +50,69 @@ def engine_stamp() -> str:
 
 
 class EngineLocator(_CacheLocator):
-    """numba's own locator for an engine function, with :func:`engine_stamp` as its stamp."""
+    """numba's own locator for an engine function, with :func:`engine_stamp` as its stamp.
+
+    Parameters
+    ----------
+    inner : numba.core.caching._CacheLocator
+        The locator numba would have chosen; it keeps the cache where it would be.
+    """
 
     def __init__(self, inner: _CacheLocator) -> None:
+        """Wrap ``inner``, the locator numba would have chosen."""
         self._inner = inner
 
     def ensure_cache_path(self) -> None:
+        """Make sure the inner locator's cache directory exists and is writable."""
         self._inner.ensure_cache_path()
 
     def get_cache_path(self) -> str:
+        """Return the inner locator's cache directory.
+
+        Returns
+        -------
+        str
+            Where the cache entries go: where numba would put them.
+        """
         return self._inner.get_cache_path()
 
     def get_source_stamp(self) -> str:
+        """Return the stamp of the cache entries: the whole engine's :func:`engine_stamp`.
+
+        Returns
+        -------
+        str
+            The engine's hash.
+        """
         return engine_stamp()
 
     def get_disambiguator(self) -> str:
+        """Return the inner locator's disambiguator of the cache file names.
+
+        Returns
+        -------
+        str
+            The inner locator's disambiguator.
+        """
         return self._inner.get_disambiguator()
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        """A locator for functions defined in this directory; ``None`` for all others."""
+        """Return a locator for functions defined in this directory; ``None`` for all others.
+
+        Parameters
+        ----------
+        py_func : function
+            The Python function being compiled.
+        py_file : str
+            The file that defines it.
+
+        Returns
+        -------
+        EngineLocator or None
+            The locator numba would have chosen, wrapped; ``None`` for a function defined
+            elsewhere, or where no other locator answers.
+        """
         if Path(py_file).resolve().parent != _HERE:
             return None
         for other in CacheImpl._locator_classes:
@@ -79,9 +128,19 @@ if EngineLocator not in CacheImpl._locator_classes:
 
 
 def jit(**options):
-    """``numba.njit(cache=True, **options)``, cached under :func:`engine_stamp`.
+    """Return ``numba.njit(cache=True, **options)``, cached under :func:`engine_stamp`.
 
     Importing this module has registered :class:`EngineLocator`, so every function decorated
     here is stamped with the whole engine's source.
+
+    Parameters
+    ----------
+    **options
+        Options of ``numba.njit`` (``inline="always"``, ``nogil=True``).
+
+    Returns
+    -------
+    callable
+        The decorator.
     """
     return njit(cache=True, **options)

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from ._jit import jit
@@ -48,12 +49,22 @@ __all__ = [
 
 @jit()
 def private_buffer(words):
-    """A buffer of ``words`` uint64 with a cache line of padding on each side.
+    """Return a buffer of ``words`` uint64 with a cache line of padding on each side.
 
     Small buffers of two threads can share a cache line (adjacent allocations, or adjacent
     rows of one array). The generator state and its output buffer are rewritten every 32
     cars, so sharing a line made two threads slower than one (false sharing, measured 0.75x).
     The padding keeps each thread's words on lines of its own.
+
+    Parameters
+    ----------
+    words : int
+        Length of the buffer.
+
+    Returns
+    -------
+    ndarray of uint64, shape (words,)
+        Uninitialised; a view into an allocation 8 words longer on each side.
     """
     return np.empty(words + 16, dtype=np.uint64)[8 : 8 + words]
 
@@ -87,7 +98,7 @@ def _store(config, r, src, v, state):
 
 @jit(inline="always")
 def _no_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size, base):
-    """The cell pass of a run that measures no correlations and no clusters: nothing."""
+    """Do nothing: the cell pass of a run that measures no correlations and no clusters."""
 
 
 @jit(inline="always")
@@ -191,7 +202,7 @@ def _spacetime(step, config, rule, warmup, out):
 
 @jit(inline="always")
 def _until_stop(step, config, rule, r, t0, t1, first):
-    """Steps ``t0 <= t < t1`` of replica ``r`` while it has had no car at rest.
+    """Run steps ``t0 <= t < t1`` of replica ``r`` while it has had no car at rest.
 
     ``first`` (int64, replicas): the number of steps after which a car first had velocity 0
     (0: already in the initial configuration, checked at ``t0 == 0``), -1 while none has.
@@ -311,14 +322,24 @@ DRIVERS: dict[int, Drivers] = {
 
 
 def for_replicas(call: Callable[[int], None], replicas: int) -> None:
-    """``call(r)`` for every replica ``r``, on numba's current number of threads.
+    """Run ``call(r)`` for every replica ``r``, on numba's current number of threads.
 
     ``call`` is a compiled entry point that releases the GIL, so the threads run in
     parallel. Replicas are independent, so the order in which threads take them does not
     change any result.
-    """
-    import numba
 
+    Parameters
+    ----------
+    call : callable
+        ``call(r)`` advances replica ``r``.
+    replicas : int
+        Number of replicas; at most this many threads run.
+
+    Raises
+    ------
+    Exception
+        The first exception any replica's call raised, re-raised here.
+    """
     threads = min(numba.get_num_threads(), replicas)
     if threads <= 1:
         for r in range(replicas):
@@ -333,6 +354,24 @@ def run_replicas(config, rule, plan, counters, warmup, t0, t1) -> None:
     """Advance every replica ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
     Arguments as for :func:`_measure` (one call covers all replicas of ``config``).
+
+    Parameters
+    ----------
+    config : Config
+        ``pos``/``vel`` (replicas, cars) hold the configurations and receive the new ones;
+        ``states`` advance in place; ``last`` (replicas,) carries the step of the last
+        detector passage (-1: none yet) from one segment to the next.
+    rule : Rule
+        The update kernel and its parameters (:func:`.update.make_rule`).
+    plan : Plan
+        What to measure; ``plan.steps`` is the length of the whole measurement (it fixes
+        the blocks), so a run can be made in segments.
+    counters : Counters
+        Accumulators, added to.
+    warmup : int
+        Unmeasured steps before the measured ones.
+    t0, t1 : int
+        The measured steps ``t0 <= t < t1`` of the whole measurement.
     """
     drivers = DRIVERS[rule.scheme]
     measure = drivers.measure_cells if plan.do_cells else drivers.measure
@@ -346,15 +385,35 @@ def run_spacetime(config, rule, warmup, out) -> None:
 
     ``out[t, x]`` (int32) = velocity or -1 (empty). Row 0 is the configuration after the
     warm-up; each later row one step of ``rule`` on. ``config`` receives the final state.
+
+    Parameters
+    ----------
+    config : Config
+        Replica 0 is the ring recorded.
+    rule : Rule
+        The update kernel and its parameters.
+    warmup : int
+        Steps run before row 0.
+    out : ndarray of int32, shape (steps, length)
+        Receives the diagram.
     """
     DRIVERS[rule.scheme].spacetime(config, rule, warmup, out)
 
 
 def run_until_stop(config, rule, t0, t1, first) -> None:
-    """Steps ``t0 <= t < t1`` of every replica that has had no car at rest so far.
+    """Run steps ``t0 <= t < t1`` of every replica that has had no car at rest so far.
 
-    ``first`` (int64, replicas): the number of steps after which a car first had velocity 0
-    (0: already in the initial configuration, checked at ``t0 == 0``), -1 while none has.
+    Parameters
+    ----------
+    config : Config
+        The replicas' rings, advanced in place.
+    rule : Rule
+        The update kernel and its parameters.
+    t0, t1 : int
+        The steps to run, of the whole run (a run can be made in segments).
+    first : ndarray of int64, shape (replicas,)
+        The number of steps after which a car first had velocity 0 (0: already in the
+        initial configuration, checked at ``t0 == 0``), -1 while none has; set here.
     """
     until_stop = DRIVERS[rule.scheme].until_stop
     for_replicas(lambda r: until_stop(config, rule, r, t0, t1, first), config.pos.shape[0])

@@ -77,12 +77,26 @@ class Counts:
 
     The estimators read a counter or a plan entry by its name (``counts.moved``,
     ``counts.do_jams``), whichever of the two holds it.
+
+    Parameters
+    ----------
+    counters : Counters
+        The driver's accumulators.
+    plan : Plan
+        What they were measured with.
     """
 
     counters: Counters
     plan: Plan
 
     def __getattr__(self, name: str):
+        """Return the counter or plan entry ``name``.
+
+        Raises
+        ------
+        AttributeError
+            If neither the counters nor the plan has an entry ``name``.
+        """
         # Only called for names that are not attributes of Counts itself; reads __dict__ so
         # that a half-built instance (copy, pickle) cannot recurse.
         for part in (self.__dict__.get("counters"), self.__dict__.get("plan")):
@@ -106,7 +120,44 @@ class Counts:
         cluster_size: int,
         ordering: str,
     ) -> Counts:
-        """Zeroed counters and their plan; ``correlation_range < 0`` / ``cluster_size = 0``: off."""
+        """Allocate zeroed counters and their plan.
+
+        Parameters
+        ----------
+        params : Params
+            The ring: ``vmax``, ``length`` and ``cars`` fix the histograms' lengths.
+        replicas, blocks : int
+            The leading shape ``(replicas, blocks)`` of every counter.
+        steps : int
+            Length of the whole measurement; step ``t`` belongs to block
+            ``t * blocks // steps``.
+        every : int
+            Steps between two samples of the sampled observables.
+        hist_max : int
+            Largest value the gap, jam and time-headway histograms keep (their last bin
+            counts larger ones too).
+        headway : bool
+            Histogram the gaps (else the histogram has one gap bin).
+        jams : bool
+            Measure the jam sizes and distances.
+        correlation_range : int
+            Largest distance of the density correlation; ``< 0``: off.
+        cluster_size : int
+            Cells per n-cell cluster; ``0``: off.
+        ordering : str
+            ``"R2341"`` codes the n-cell cluster states after acceleration, ``"R1234"``
+            after the move.
+
+        Returns
+        -------
+        Counts
+            The zeroed counters (int64) and the plan they are measured with.
+
+        Raises
+        ------
+        ParameterError
+            If the n-cell clusters need more than ``2**22`` states.
+        """
         n, L = params.cars, params.length
         shift = ordering == "R2341"
         base = params.vmax + (1 if shift else 2)
@@ -146,10 +197,20 @@ class Counts:
 
 
 def no_observables(replicas: int) -> Counts:
-    """Counters of the smallest shapes and a plan that measures nothing: for warm-up only.
+    """Return counters of the smallest shapes and a plan that measures nothing.
 
-    The arrays have the dimensions of :meth:`Counts.allocate`'s, so the driver compiled for
-    a measurement serves a warm-up too.
+    For warm-up only. The arrays have the dimensions of :meth:`Counts.allocate`'s, so the
+    driver compiled for a measurement serves a warm-up too.
+
+    Parameters
+    ----------
+    replicas : int
+        Number of replicas the warm-up runs.
+
+    Returns
+    -------
+    Counts
+        One block per replica, every observable off.
     """
     return Counts.allocate(
         Params(vmax=1, p=0.0, length=1, cars=0),

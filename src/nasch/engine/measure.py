@@ -17,7 +17,17 @@ __all__ = ["compute_gaps", "measure_cars", "measure_cells", "measure_jams"]
 
 @jit()
 def compute_gaps(pos, length, gaps):
-    """``gaps[i]``: empty cells in front of car ``i`` (``length - 1`` for a single car)."""
+    """Write into ``gaps[i]`` the empty cells in front of car ``i``.
+
+    Parameters
+    ----------
+    pos : ndarray of int32, shape (cars,)
+        Positions, car ``i + 1`` (cyclically) ahead of car ``i``.
+    length : int
+        Ring length.
+    gaps : ndarray of int32, shape (cars,)
+        Receives the gaps (``length - 1`` for a single car).
+    """
     n = pos.shape[0]
     if n == 0:
         return
@@ -33,11 +43,12 @@ def compute_gaps(pos, length, gaps):
 
 @jit()
 def measure_cars(gaps, vel, hist):
-    """Joint counts of (velocity, gap) and the number of consecutive zero-gap pairs.
+    """Count (velocity, gap) pairs and the consecutive zero-gap pairs.
 
     Parameters
     ----------
     gaps, vel : ndarray of int32, shape (cars,)
+        Gaps (:func:`compute_gaps`) and velocities of the cars.
     hist : ndarray of int64, shape (vmax + 1, H)
         ``hist[v, min(gap, H - 1)] += 1`` for every car. Its marginals are the velocity
         distribution (R1234: velocity = distance moved) and the headway distribution.
@@ -83,7 +94,7 @@ def _spread(sub, values, k, length, cap):
 
 @jit()
 def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist, idx, sub):
-    """Compact jams (runs of consecutive occupied cells) and distances between stopped cars.
+    """Count compact jams (runs of consecutive occupied cells) and stopped-car distances.
 
     ``jam_hist[min(n, last)] += 1`` for every run of ``n`` occupied cells bounded by empty
     cells (a full ring counts as one run of ``length``). ``dist_hist[min(d, last)] += 1`` for
@@ -94,6 +105,23 @@ def measure_jams(gaps, pos, vel, length, jam_hist, dist_hist, idx, sub):
     lengths), zero) are scratch. The runs end at the cars with a non-empty gap, so a jam's
     size is the difference of the indices of two consecutive such cars; both scans first
     compact the cars of interest (branch-free), then histogram the differences.
+
+    Parameters
+    ----------
+    gaps : ndarray of int32, shape (cars,)
+        Gaps of the cars (:func:`compute_gaps`).
+    pos, vel : ndarray of int32, shape (cars,)
+        Positions and velocities of the cars.
+    length : int
+        Ring length.
+    jam_hist : ndarray of int64
+        Jam sizes, added to; the last bin counts larger jams too.
+    dist_hist : ndarray of int64
+        Distances between stopped cars, added to; the last bin counts larger ones too.
+    idx : ndarray of int32, shape (cars,)
+        Scratch.
+    sub : ndarray of int64, shape (4, >= both histogram lengths)
+        Scratch, zero on entry and left zero.
     """
     n = pos.shape[0]
     if n == 0:
@@ -128,10 +156,18 @@ def _fold(sub, hist):
 
 @jit()
 def measure_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size, base):
-    """Cell-based observables: density correlations and n-cluster state counts.
+    """Count the cell-based observables: density correlations and n-cluster states.
 
     Parameters
     ----------
+    pos, vel : ndarray of int32, shape (cars,)
+        Positions and velocities of the cars.
+    length : int
+        Ring length.
+    shift_acc : bool
+        Code the cluster states after acceleration (R2341).
+    vmax : int
+        Maximum velocity (caps ``v + 1`` in the R2341 states).
     cells : ndarray of int64, shape (length + pad,)
         Scratch; ``pad`` is at least ``max(len(corr) - 1, size - 1)``.
     corr : ndarray of int64, shape (R + 1,)
@@ -141,6 +177,10 @@ def measure_cells(pos, vel, length, shift_acc, vmax, cells, corr, clusters, size
         number with the leftmost cell most significant. A cell state is 0 for an empty cell,
         else ``v + 1`` (R1234, ``base = vmax + 2``) or ``min(v + 1, vmax)`` (R2341, the state
         after acceleration, ``base = vmax + 1``; ``shift_acc`` true).
+    size : int
+        Cells per cluster; ``0``: no cluster counts.
+    base : int
+        States per cell in the cluster code.
     """
     n = pos.shape[0]
     pad = cells.shape[0] - length

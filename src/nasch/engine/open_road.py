@@ -112,7 +112,19 @@ class OpenCounters(NamedTuple):
 
 
 def probability_threshold(prob: float) -> int:
-    """``u < threshold`` for a uniform 32-bit ``u`` has probability ``prob`` (0, 1 exact)."""
+    """Return the threshold below which a uniform 32-bit ``u`` has probability ``prob``.
+
+    Parameters
+    ----------
+    prob : float
+        A probability in [0, 1].
+
+    Returns
+    -------
+    int
+        ``threshold`` with ``u < threshold`` of probability ``prob``; 0 and 1 are exact
+        (``0`` never, ``2**32`` always).
+    """
     if prob >= 1.0:
         return 2**32
     return int(min(max(round(prob * 2.0**32), 0), 2**32 - 1))
@@ -121,12 +133,34 @@ def probability_threshold(prob: float) -> int:
 def make_open_rule(
     vmax: int, p: float | tuple[float, ...], length: int, alpha: float, beta: float
 ) -> OpenRule:
-    """The rule of one open road for the compiled kernels.
+    """Make the rule of one open road for the compiled kernels.
 
     ``p`` is one number (NaSch: :data:`.update.MODE_NEVER`, :data:`.update.MODE_ALWAYS` or
     :data:`.update.MODE_RANDOM`, exactly the kernel of a constant law) or a braking law
     ``p_0..p_vmax`` that depends on the velocity (:data:`MODE_LAW`: ``thresholds[v]`` from
     ``p_v``, 0 and ``2**32`` exact, and one random number per car as in MODE_RANDOM).
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity.
+    p : float or tuple of float
+        Braking probability, or a braking law of ``vmax + 1`` values (a constant one runs
+        as its one number).
+    length : int
+        Cells of the road.
+    alpha, beta : float
+        Entrance and exit probabilities per step.
+
+    Returns
+    -------
+    OpenRule
+        The mode and thresholds of the braking, and the entrance and exit thresholds.
+
+    Raises
+    ------
+    ValueError
+        If a law that depends on the velocity does not have ``vmax + 1`` values.
     """
     if isinstance(p, tuple | list | np.ndarray) and len(set(p)) > 1:
         if len(p) != vmax + 1:
@@ -150,7 +184,22 @@ def make_open_rule(
 
 
 def allocate_open_counters(replicas: int, blocks: int, length: int, hist_max: int) -> OpenCounters:
-    """Zeroed counters for :func:`run_open`."""
+    """Allocate zeroed counters for :func:`run_open`.
+
+    Parameters
+    ----------
+    replicas, blocks : int
+        The leading shape ``(replicas, blocks)`` of every counter.
+    length : int
+        Cells of the road: the length of the profiles.
+    hist_max : int
+        Largest time headway kept; the last bin counts longer ones too.
+
+    Returns
+    -------
+    OpenCounters
+        int64 counters, all zero.
+    """
 
     def z(*shape):
         return np.zeros((replicas, blocks, *shape), dtype=np.int64)
@@ -214,9 +263,11 @@ def _bulk_law(src, dst, vsrc, vdst, r32, a, hi, off, vmax, thresholds):
 
 @jit(inline="always")
 def _bulk_interval(src, dst, vsrc, vdst, r32, a, hi, off, vmax, two):
-    """:func:`_bulk_law` for a law of two thresholds, one on an interval of velocities
-    (``two`` of :func:`.update.two_thresholds`: VDR, cruise control): a select, not a
-    gather, as the ring's ``_interval_range``."""
+    """:func:`_bulk_law` for a law of two thresholds, one on an interval of velocities.
+
+    ``two`` is that of :func:`.update.two_thresholds` (VDR, cruise control): a select, not
+    a gather, as the ring's ``_interval_range``.
+    """
     moved = 0
     one = np.uint64(1)
     ua = np.uint64(a)
@@ -238,8 +289,11 @@ def _bulk_interval(src, dst, vsrc, vdst, r32, a, hi, off, vmax, two):
 
 @jit()
 def _bulk_by_velocity(src, dst, vsrc, vdst, n, off, rule, state, rbuf):
-    """Cars ``0 .. n - 2`` under a braking law, block by block as MODE_RANDOM draws; returns
-    the cells they moved and whether the front car brakes (its number, its ``p_v``)."""
+    """Update cars ``0 .. n - 2`` under a braking law, block by block as MODE_RANDOM draws.
+
+    Returns the cells they moved and whether the front car brakes (its number, its
+    ``p_v``).
+    """
     r32 = rbuf.view(np.uint32)
     vmax = rule.vmax
     thresholds = rule.thresholds
@@ -284,7 +338,7 @@ def _bulk_fixed(src, dst, vsrc, vdst, hi, off, vmax, always):
 
 @jit()
 def advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf):
-    """One parallel step of an open road: ``src``/``vsrc[:n]`` -> ``dst``/``vdst[:n_new]``.
+    """Run one parallel step of an open road: ``src``/``vsrc[:n]`` -> ``dst``/``vdst[:n_new]``.
 
     Parameters
     ----------
@@ -297,6 +351,7 @@ def advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf):
     n : int
         Cars on the road at the start of the step.
     rule : OpenRule
+        The road's update (:func:`make_open_rule`).
     state : ndarray of uint64, shape (4, LANES)
         Generator state, advanced in place.
     rbuf : ndarray of uint64, shape (random_buffer_words(),)
@@ -361,6 +416,23 @@ def run_open(config, rule, plan, counters, warmup, t0, t1) -> None:
     their velocities in every cell (after the move). Replicas run on threads
     (:func:`.driver.for_replicas`) without any reduction across them, so the counts do not
     depend on the number of threads.
+
+    Parameters
+    ----------
+    config : OpenConfig
+        The roads, advanced in place; ``last`` carries the step of the last exit (-1: none
+        yet) from one segment to the next.
+    rule : OpenRule
+        The road's update (:func:`make_open_rule`).
+    plan : OpenPlan
+        ``steps`` (the length of the whole measurement, which fixes the blocks) and
+        ``every``.
+    counters : OpenCounters
+        Accumulators, added to.
+    warmup : int
+        Unmeasured steps before the measured ones.
+    t0, t1 : int
+        The measured steps ``t0 <= t < t1`` of the whole measurement.
     """
     for_replicas(
         lambda r: _run_one(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]

@@ -29,7 +29,19 @@ LANES = 16
 
 
 def seed_lanes(seq: np.random.SeedSequence) -> np.ndarray:
-    """The ``(4, LANES)`` uint64 state of one replica, drawn from ``seq``."""
+    """Draw the ``(4, LANES)`` uint64 state of one replica from ``seq``.
+
+    Parameters
+    ----------
+    seq : numpy.random.SeedSequence
+        The replica's lane stream.
+
+    Returns
+    -------
+    ndarray of uint64, shape (4, LANES)
+        One xoshiro256++ state per column; a lane drawn all-zero (xoshiro's only forbidden
+        state, probability 2**-256) is replaced.
+    """
     state = seq.generate_state(4 * LANES, dtype=np.uint64).reshape(4, LANES)
     # xoshiro's only forbidden state is all-zero; replace such a lane (probability 2**-256).
     dead = ~state.any(axis=0)
@@ -38,10 +50,21 @@ def seed_lanes(seq: np.random.SeedSequence) -> np.ndarray:
 
 
 def brake_threshold(p: float) -> int:
-    """``round(p * 2**32)`` clipped to ``[0, 2**32 - 1]``: ``u < threshold`` has probability p.
+    """Return the threshold below which a uniform 32-bit ``u`` has probability ``p``.
 
     Only used for ``0 < p < 1``; the kernels treat ``p = 0`` and ``p = 1`` exactly and draw
     no random numbers there.
+
+    Parameters
+    ----------
+    p : float
+        Braking probability.
+
+    Returns
+    -------
+    int
+        ``round(p * 2**32)`` clipped to ``[0, 2**32 - 1]``: ``u < threshold`` has
+        probability p.
     """
     return int(min(max(round(p * 2.0**32), 0), 2**32 - 1))
 
@@ -53,7 +76,17 @@ def _rotl(x, k):
 
 @jit(inline="always")
 def step_lanes(state, out64, at):
-    """Advance every lane once; lane ``l`` writes its output to ``out64[at + l]``."""
+    """Advance every lane once; lane ``l`` writes its output to ``out64[at + l]``.
+
+    Parameters
+    ----------
+    state : ndarray of uint64, shape (4, LANES)
+        The replica's generator state, advanced in place.
+    out64 : ndarray of uint64
+        Receives the ``LANES`` 64-bit outputs.
+    at : int
+        Index of lane 0's output in ``out64``.
+    """
     s0 = state[0]
     s1 = state[1]
     s2 = state[2]
@@ -83,6 +116,15 @@ def fill_uint32(state: np.ndarray, out64: np.ndarray, words: int) -> None:
 
     ``out64.view(np.uint32)`` then holds ``2 * words`` uniform 32-bit numbers. Lane ``l``
     writes the positions ``l, l + LANES, ...``, so the result depends only on the state.
+
+    Parameters
+    ----------
+    state : ndarray of uint64, shape (4, LANES)
+        The replica's generator state, advanced in place (``words / LANES`` steps).
+    out64 : ndarray of uint64, shape (>= words,)
+        Receives the outputs.
+    words : int
+        Number of 64-bit outputs, a multiple of ``LANES``.
     """
     for b in range(0, words, LANES):
         step_lanes(state, out64, b)

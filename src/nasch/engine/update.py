@@ -58,7 +58,19 @@ MODE_NEVER, MODE_ALWAYS, MODE_RANDOM = 0, 1, 2
 
 
 def brake_mode(p: float) -> int:
-    """Kernel mode for braking probability ``p``: exact limits draw no random numbers."""
+    """Return the kernel mode for braking probability ``p``: exact limits draw no numbers.
+
+    Parameters
+    ----------
+    p : float
+        Braking probability in [0, 1].
+
+    Returns
+    -------
+    int
+        :data:`MODE_NEVER` for ``p = 0``, :data:`MODE_ALWAYS` for ``p = 1``, else
+        :data:`MODE_RANDOM`.
+    """
     if p == 0.0:
         return MODE_NEVER
     if p == 1.0:
@@ -68,7 +80,13 @@ def brake_mode(p: float) -> int:
 
 @jit()
 def random_buffer_words() -> int:
-    """Length of the uint64 scratch buffer that holds one block's random numbers."""
+    """Return the length of the uint64 scratch buffer that holds one block's random numbers.
+
+    Returns
+    -------
+    int
+        :data:`~.rng.LANES` words: :data:`BLOCK` 32-bit numbers.
+    """
     return LANES
 
 
@@ -148,10 +166,13 @@ def _law_range(src, dst, vel, r32, a, hi, length, vmax, thresholds):
 
 @jit(inline="always")
 def _interval_range(src, dst, vel, r32, a, hi, length, vmax, two):
-    """:func:`_law_range` for a law with two thresholds, ``t_in`` on the velocities
-    ``lo..lo + width`` and ``t_out`` elsewhere (``two = (lo, width, t_in, t_out)``, both
-    below 2**32): a comparison and a select instead of a table look-up, which the compiler
-    makes a gather (measured 3x slower than NaSch; this loop is within 10 %)."""
+    """:func:`_law_range` for a law with two thresholds.
+
+    ``t_in`` applies on the velocities ``lo..lo + width`` and ``t_out`` elsewhere
+    (``two = (lo, width, t_in, t_out)``, both below 2**32): a comparison and a select
+    instead of a table look-up, which the compiler makes a gather (measured 3x slower than
+    NaSch; this loop is within 10 %).
+    """
     crossed = 0
     moved = 0
     one = np.uint64(1)
@@ -174,9 +195,23 @@ def _interval_range(src, dst, vel, r32, a, hi, length, vmax, two):
 
 @jit()
 def two_thresholds(thresholds):
-    """``(lo, width, t_in, t_out)`` if the law has at most two thresholds, both below 2**32,
-    one of them on the velocities ``lo..lo + width`` only (VDR: ``lo = width = 0``; cruise
-    control: ``lo = vmax``); ``width = -1`` otherwise (the law needs the table)."""
+    """Return ``(lo, width, t_in, t_out)`` for a law of at most two thresholds.
+
+    The law qualifies if it has at most two thresholds, both below 2**32, one of them on
+    the velocities ``lo..lo + width`` only (VDR: ``lo = width = 0``; cruise control:
+    ``lo = vmax``).
+
+    Parameters
+    ----------
+    thresholds : ndarray of int64, shape (vmax + 1,)
+        The law's thresholds by velocity (:func:`make_rule`).
+
+    Returns
+    -------
+    tuple of int
+        ``(lo, width, t_in, t_out)``: ``t_in`` on the velocities ``lo..lo + width``,
+        ``t_out`` elsewhere; ``width = -1`` otherwise (the law needs the table).
+    """
     vmax = thresholds.shape[0] - 1
     t_out = thresholds[0]
     changes = 0
@@ -203,7 +238,7 @@ def two_thresholds(thresholds):
 
 @jit()
 def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
-    """One parallel update R1-R4 of all cars: ``src`` positions -> ``dst``; ``vel`` in place.
+    """Apply one parallel update R1-R4 to all cars: ``src`` positions -> ``dst``; ``vel`` in place.
 
     Parameters
     ----------
@@ -212,6 +247,7 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     vel : ndarray of int32, shape (cars,)
         Velocities, replaced by the new ones (= the distance each car moved).
     length, vmax : int
+        Ring length and maximum velocity.
     mode : int
         :data:`MODE_NEVER` (p = 0), :data:`MODE_ALWAYS` (p = 1) or :data:`MODE_RANDOM`.
     threshold : int
@@ -263,18 +299,40 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
 
 @jit()
 def advance_by_velocity(src, dst, vel, length, vmax, thresholds, state, rbuf):
-    """:func:`advance` under a braking law: car ``i`` brakes with probability ``p_v[vel[i]]``.
+    """Run :func:`advance` under a braking law: car ``i`` brakes with probability ``p_v[vel[i]]``.
 
     The same parallel R1-R4 and the same random numbers as :func:`advance` in
     :data:`MODE_RANDOM` (one 32-bit number per car and step, block by block), but car ``i``
     brakes when its number is below ``thresholds[v]``, ``v`` its velocity at the start of the
-    step (read before R1 overwrites it). ``thresholds`` (int64, ``vmax + 1``) holds 0 for
-    ``p_v = 0`` and ``2**32`` for ``p_v = 1``, so those entries are exact. A law with one
-    value is run by :func:`advance`, which draws no numbers at p = 0 and p = 1.
+    step (read before R1 overwrites it). A law with one value is run by :func:`advance`,
+    which draws no numbers at p = 0 and p = 1.
 
     Laws with two thresholds below 2**32, one on an interval of velocities (VDR, cruise
     control) take a select per car (:func:`two_thresholds`, a scan of the law per step);
     every other law reads its table.
+
+    Parameters
+    ----------
+    src, dst : ndarray of int32, shape (cars,)
+        Old and new positions (distinct arrays).
+    vel : ndarray of int32, shape (cars,)
+        Velocities, replaced by the new ones (= the distance each car moved).
+    length, vmax : int
+        Ring length and maximum velocity.
+    thresholds : ndarray of int64, shape (vmax + 1,)
+        Per velocity at the start of the step; 0 for ``p_v = 0`` and ``2**32`` for
+        ``p_v = 1``, so those entries are exact.
+    state : ndarray of uint64, shape (4, LANES)
+        Generator state of this replica, advanced in place.
+    rbuf : ndarray of uint64, shape (random_buffer_words(),)
+        Scratch space.
+
+    Returns
+    -------
+    crossed : int
+        Cars that crossed the detector bond between cell ``length - 1`` and cell 0 (0 or 1).
+    moved : int
+        Sum of the new velocities: the cells travelled by all cars in this step.
     """
     n = src.shape[0]
     if n == 0:
@@ -319,7 +377,7 @@ def advance_by_velocity(src, dst, vel, length, vmax, thresholds, state, rbuf):
 
 @jit()
 def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, state, rbuf):
-    """One random-sequential time step: ``N`` single-car updates, each of a car drawn at random.
+    """Run one random-sequential time step: ``N`` updates, each of a car drawn at random.
 
     ``dst`` receives a copy of ``src``; then ``N`` times a car ``i`` is drawn uniformly (with
     replacement) and R1-R4 are applied to it alone against the current positions in ``dst``:
@@ -338,6 +396,31 @@ def advance_random_sequential(src, dst, vel, length, vmax, mode, thresholds, sta
     per velocity before R1) and ``crossed``, which can exceed 1: the cars that crossed the
     bond ``length - 1 -> 0`` during the step. ``moved`` is the total number of cells moved
     in the step, so the flow is ``moved / (length * steps)`` as for the parallel update.
+
+    Parameters
+    ----------
+    src, dst : ndarray of int32, shape (cars,)
+        Old and new positions (distinct arrays); ``dst`` starts as a copy of ``src``.
+    vel : ndarray of int32, shape (cars,)
+        Velocities, each replaced by the distance of its car's last elementary update.
+    length, vmax : int
+        Ring length and maximum velocity.
+    mode : int
+        :data:`MODE_NEVER` (p = 0), :data:`MODE_ALWAYS` (p = 1) or :data:`MODE_RANDOM`.
+    thresholds : ndarray of int64, shape (vmax + 1,)
+        A car brakes when its brake number is below the threshold of its velocity before
+        R1.
+    state : ndarray of uint64, shape (4, LANES)
+        Generator state of this replica, advanced in place.
+    rbuf : ndarray of uint64, shape (random_buffer_words(),)
+        Scratch space.
+
+    Returns
+    -------
+    crossed : int
+        Cars that crossed the bond ``length - 1 -> 0`` during the step (can exceed 1).
+    moved : int
+        Total number of cells moved in the step.
     """
     n = src.shape[0]
     for j in range(n):  # a loop: a slice assignment allocates a temporary copy
@@ -409,8 +492,22 @@ PARALLEL_BY_VELOCITY = 1
 # compiles only the kernel of its rule.
 @jit()
 def step_parallel(rule, src, dst, vel, state, rbuf):
-    """:func:`advance` with the parameters of ``rule`` (NaSch: entry 0 of the thresholds,
-    all entries being equal)."""
+    """Run :func:`advance` with the parameters of ``rule``.
+
+    NaSch: the threshold is entry 0 of the thresholds, all entries being equal.
+
+    Parameters
+    ----------
+    rule : Rule
+        ``length``, ``vmax``, ``mode`` and ``thresholds``.
+    src, dst, vel, state, rbuf : ndarray
+        As for :func:`advance`.
+
+    Returns
+    -------
+    crossed, moved : int
+        As for :func:`advance`.
+    """
     return advance(
         src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
     )
@@ -418,28 +515,71 @@ def step_parallel(rule, src, dst, vel, state, rbuf):
 
 @jit()
 def step_by_velocity(rule, src, dst, vel, state, rbuf):
-    """:func:`advance_by_velocity` with the parameters of ``rule``."""
+    """Run :func:`advance_by_velocity` with the parameters of ``rule``.
+
+    Parameters
+    ----------
+    rule : Rule
+        ``length``, ``vmax`` and ``thresholds``.
+    src, dst, vel, state, rbuf : ndarray
+        As for :func:`advance_by_velocity`.
+
+    Returns
+    -------
+    crossed, moved : int
+        As for :func:`advance_by_velocity`.
+    """
     return advance_by_velocity(src, dst, vel, rule.length, rule.vmax, rule.thresholds, state, rbuf)
 
 
 @jit()
 def step_random_sequential(rule, src, dst, vel, state, rbuf):
-    """:func:`advance_random_sequential` with the parameters of ``rule``."""
+    """Run :func:`advance_random_sequential` with the parameters of ``rule``.
+
+    Parameters
+    ----------
+    rule : Rule
+        ``length``, ``vmax``, ``mode`` and ``thresholds``.
+    src, dst, vel, state, rbuf : ndarray
+        As for :func:`advance_random_sequential`.
+
+    Returns
+    -------
+    crossed, moved : int
+        As for :func:`advance_random_sequential`.
+    """
     return advance_random_sequential(
         src, dst, vel, rule.length, rule.vmax, rule.mode, rule.thresholds, state, rbuf
     )
 
 
 def make_rule(params: Params, scheme: str = "parallel") -> Rule:
-    """The rule of ``params`` for the compiled kernels.
+    """Make the rule of ``params`` for the compiled kernels.
 
     For a constant braking law (NaSch) the thresholds are ``brake_threshold(p)`` for every
     velocity (unused, 0, for the exact limits p = 0 and p = 1, which draw no random numbers).
     A law that depends on the velocity gets ``thresholds[v]`` from ``p_v`` (0 for
     ``p_v = 0``, ``2**32`` for ``p_v = 1``: exact), :data:`MODE_RANDOM`, and under the
     parallel update its own kernel, :func:`advance_by_velocity`; its thresholds cover
-    ``0..params.vmax`` (a start may hold any of those velocities). ``scheme`` is a key of
-    :data:`SCHEMES`.
+    ``0..params.vmax`` (a start may hold any of those velocities).
+
+    Parameters
+    ----------
+    params : Params
+        The ring and its braking law.
+    scheme : str
+        A key of :data:`SCHEMES`.
+
+    Returns
+    -------
+    Rule
+        The kernel id (which picks the driver), the length, the velocity cap, the mode and
+        the thresholds.
+
+    Raises
+    ------
+    ValueError
+        If ``scheme`` is not a key of :data:`SCHEMES`.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")

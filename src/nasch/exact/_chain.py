@@ -31,7 +31,7 @@ __all__ = ["closed_classes", "successors", "successors_random_sequential", "tran
 
 
 def _brake_probability(v: np.ndarray, vmax: int, p: float | tuple[float, ...]) -> np.ndarray:
-    """The braking probability of each car, by its velocity ``v`` before R1."""
+    """Return the braking probability of each car, by its velocity ``v`` before R1."""
     if not isinstance(p, tuple):
         return np.full(v.shape, float(p))  # no table of vmax + 1 entries: vmax may be huge
     return np.asarray(p, dtype=np.float64)[v]
@@ -40,13 +40,14 @@ def _brake_probability(v: np.ndarray, vmax: int, p: float | tuple[float, ...]) -
 def successors(
     rows: np.ndarray, vmax: int, p: float | tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All one-step successors of the given states.
+    """Return all one-step successors of the given states.
 
     Parameters
     ----------
     rows : ndarray, shape (n, N)
         Symbol rows (any rotation) of the states.
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float or tuple of float
         Braking probability, or the braking law ``p_0..p_vmax`` (module docstring).
 
@@ -103,11 +104,26 @@ def successors(
 def successors_random_sequential(
     rows: np.ndarray, vmax: int, p: float | tuple[float, ...]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """All successors of one elementary random-sequential update (car ``i`` w.p. ``1/N``).
+    """Return all successors of one elementary random-sequential update (car ``i`` w.p. ``1/N``).
 
-    Returns ``source``, ``target`` and ``prob`` as :func:`successors` does, and ``moved``
-    (int64, shape (k,)): the cells the chosen car moves. Per state and car two outcomes
-    (no brake, brake; one for p in {0, 1}), a car with ``u_i = 0`` giving the same twice.
+    Per state and car two outcomes (no brake, brake; one for p in {0, 1}), a car with
+    ``u_i = 0`` giving the same twice.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (n, N)
+        Symbol rows (any rotation) of the states.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float or tuple of float
+        Braking probability, or the braking law ``p_0..p_vmax`` (module docstring).
+
+    Returns
+    -------
+    source, target, prob : ndarray
+        As :func:`successors` returns them; ``prob`` includes the chosen car's ``1/N``.
+    moved : ndarray of int64, shape (k,)
+        The cells the chosen car moves.
     """
     rows = np.asarray(rows)
     d, v = decode(rows, vmax)
@@ -150,13 +166,33 @@ def transition_matrix(
     budget: int = 500_000,
     update: str = "parallel",
 ) -> sp.csr_matrix:
-    """Row-stochastic sparse matrix ``T[i, j]`` = probability of state ``j`` after ``i``.
+    """Return the row-stochastic sparse matrix ``T[i, j]`` = probability of state ``j`` after ``i``.
 
-    ``states`` are sorted canonical rows closed under the update (every successor is among
-    them); a missing successor is a programming error and raises ``RuntimeError``. States
-    are processed in chunks of at most about ``budget`` successors (``2**N`` per state at
-    most), which bounds the temporary arrays. ``update="random-sequential"``: the matrix of
-    one elementary update (:func:`successors_random_sequential`).
+    Parameters
+    ----------
+    states : ndarray, shape (n, N)
+        Sorted canonical rows closed under the update (every successor is among them).
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float or tuple of float
+        Braking probability, or the braking law ``p_0..p_vmax`` (module docstring).
+    budget : int
+        States are processed in chunks of at most about ``budget`` successors (``2**N`` per
+        state at most), which bounds the temporary arrays.
+    update : {"parallel", "random-sequential"}
+        ``"random-sequential"``: the matrix of one elementary update
+        (:func:`successors_random_sequential`).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        ``T``, shape (n, n); the probabilities of patterns that lead to the same necklace are
+        summed.
+
+    Raises
+    ------
+    RuntimeError
+        If a successor is missing from ``states`` (a programming error).
     """
     keys = row_keys(states)
     n = len(states)
@@ -186,7 +222,12 @@ def transition_matrix(
 
 
 def closed_classes(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
-    """Strongly connected components that no transition leaves (the recurrent classes).
+    """Return the strongly connected components that no transition leaves (recurrent classes).
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix
+        The transition matrix (only its nonzero pattern matters).
 
     Returns
     -------

@@ -29,6 +29,7 @@ class ExactResult(StationaryResult):
     Attributes
     ----------
     params : Params
+        The ring: ``vmax``, ``p`` (or the braking law), ``length`` ``L`` and ``cars`` ``N``.
     ordering : str
         ``"R1234"`` or ``"R2341"``: the observation time of ``velocity_distribution`` and
         ``headway_by_velocity`` (all other quantities are the same in both).
@@ -85,7 +86,14 @@ class ExactResult(StationaryResult):
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        """A JSON-ready dict; the keys of the simulator's JSON where the quantity is the same."""
+        """Return a JSON-ready dict, keyed as the simulator's JSON where the quantity is the same.
+
+        Returns
+        -------
+        dict
+            Plain numbers and lists (NaN of ``headway_by_velocity`` as ``None``), the
+            parameters' own keys, and the entries of ``extra`` that are numbers or strings.
+        """
         return {
             "method": "exact",
             **self.params.to_dict(),
@@ -110,7 +118,19 @@ class ExactResult(StationaryResult):
 
 
 def occupations(d: np.ndarray) -> np.ndarray:
-    """Occupation numbers ``(n, L)`` of the rings with gaps ``d`` (car 0 in cell 0)."""
+    """Return the occupation numbers of the rings with gaps ``d`` (car 0 in cell 0).
+
+    Parameters
+    ----------
+    d : numpy.ndarray, shape (n, N)
+        The gap in front of each car, one ring per row; every row has the same length
+        ``L = N + sum(d[0])``.
+
+    Returns
+    -------
+    numpy.ndarray of int8, shape (n, L)
+        1 where a cell holds a car, else 0.
+    """
     n, n_cars = d.shape
     length = n_cars + int(d[0].sum())
     pos = np.zeros((n, n_cars), dtype=np.int64)
@@ -128,7 +148,7 @@ def observables(
     *,
     top: int | None = None,
 ) -> dict[str, Any]:
-    """Stationary averages of the quantities of :class:`ExactResult` over weighted states.
+    """Return stationary averages of the quantities of :class:`ExactResult` over weighted states.
 
     Parameters
     ----------
@@ -138,10 +158,24 @@ def observables(
         Probability of every state (of its whole translation orbit); sums to 1.
     params : Params
         The parameters of the chain that produced ``rows``.
+    ordering : {"R1234", "R2341"}
+        The observation time of ``velocity_distribution`` and ``headway_by_velocity``.
     top : int, optional
         Largest velocity of the velocity-resolved arrays (default ``params.vmax``); a larger
         one pads them (with 0, and NaN in ``headway_by_velocity``), a smaller one must still
         hold every velocity of the states.
+
+    Returns
+    -------
+    dict
+        The fields ``flow``, ``mean_velocity``, ``g``, ``velocity_distribution``,
+        ``headway_distribution``, ``headway_by_velocity``, ``cluster3_occupation`` and
+        ``jam_sizes`` of :class:`ExactResult`.
+
+    Raises
+    ------
+    RuntimeError
+        If a velocity of the states is above ``top``.
     """
     vmax, length, n_cars = params.vmax, params.length, params.cars
     top = vmax if top is None else top

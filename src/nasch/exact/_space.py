@@ -40,13 +40,32 @@ SYMBOL_TYPES = (np.dtype(">u2"), np.dtype(">u4"), np.dtype(">u8"))
 
 
 def symbol_dtype(length: int, cars: int, vmax: int) -> np.dtype:
-    """The narrowest of :data:`SYMBOL_TYPES` that holds every symbol of the ring.
+    """Return the narrowest of :data:`SYMBOL_TYPES` that holds every symbol of the ring.
 
     A gap is at most ``L - N`` and a velocity at most ``vmax``, so the largest symbol is
     ``(L - N) (vmax + 1) + vmax``. Symbols are computed in int64 first, so one that needs
     64 bits is refused rather than wrapped (``vmax`` is capped by the caller, see
     :func:`nasch.exact.enumerate.exact_stationary`; only a start velocity near ``2**63``
     gets here).
+
+    Parameters
+    ----------
+    length : int
+        Ring length ``L``.
+    cars : int
+        Number of cars ``N``.
+    vmax : int
+        Largest velocity a symbol holds.
+
+    Returns
+    -------
+    numpy.dtype
+        ``>u2``, ``>u4`` or ``>u8``.
+
+    Raises
+    ------
+    ParameterError
+        If the largest symbol needs 64 bits.
     """
     top = (length - cars) * (vmax + 1) + vmax
     for dtype in SYMBOL_TYPES:
@@ -59,10 +78,27 @@ def symbol_dtype(length: int, cars: int, vmax: int) -> np.dtype:
 
 
 def pack(d: np.ndarray, v: np.ndarray, vmax: int, dtype: np.dtype) -> np.ndarray:
-    """Symbols ``d (vmax + 1) + v`` as ``dtype``; raise instead of wrapping out of its range.
+    """Return the symbols ``d (vmax + 1) + v`` as ``dtype``; raise instead of wrapping.
 
-    ``d`` and ``v`` are int64 with ``0 <= v <= vmax``; ``dtype`` comes from
-    :func:`symbol_dtype` for the same ring, so a failure here is a programming error.
+    Parameters
+    ----------
+    d, v : numpy.ndarray
+        Gaps and velocities, int64 with ``0 <= v <= vmax``, of one shape.
+    vmax : int
+        The radix of the symbols is ``vmax + 1``.
+    dtype : numpy.dtype
+        From :func:`symbol_dtype` for the same ring; the result is its big-endian form.
+
+    Returns
+    -------
+    numpy.ndarray
+        The symbols, the shape of ``d``.
+
+    Raises
+    ------
+    RuntimeError
+        If a symbol is out of the range of ``dtype``: ``dtype`` comes from
+        :func:`symbol_dtype` for the same ring, so a failure here is a programming error.
     """
     sym = np.asarray(d, dtype=np.int64) * (vmax + 1) + np.asarray(v, dtype=np.int64)
     dtype = np.dtype(dtype).newbyteorder(">")
@@ -76,7 +112,7 @@ def pack(d: np.ndarray, v: np.ndarray, vmax: int, dtype: np.dtype) -> np.ndarray
 def count_sequences(
     length: int, cars: int, vmax: int, *, image: bool, weight2: bool = False
 ) -> int:
-    """Number of (gap, velocity) sequences with car 0 marked, computed without enumerating.
+    """Count the (gap, velocity) sequences with car 0 marked, without enumerating them.
 
     The count is the coefficient of ``x^M`` (``M = L - N``) in ``W(x)^N``, where
     ``W(x) = sum_d w(d) x^d`` is the number of choices a gap of ``d`` cells leaves.
@@ -89,6 +125,24 @@ def count_sequences(
     that one update has to enumerate: ``W -> 2 W - w(0)``. Expanding these powers by the
     binomial theorem gives short exact sums. :func:`count_sequences_slow` is the direct
     convolution they are tested against.
+
+    Parameters
+    ----------
+    length : int
+        Ring length ``L``.
+    cars : int
+        Number of cars ``N``, ``0 <= N <= L``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    image : bool
+        Count only the sequences with a predecessor for ``0 < p < 1``.
+    weight2 : bool
+        Weight every sequence by ``2**(number of non-zero gaps)``.
+
+    Returns
+    -------
+    int
+        The exact count (1 for ``N = 0``).
     """
     m, n = length - cars, cars
     if n == 0:
@@ -120,7 +174,22 @@ def _image_power(k: int, m: int, vmax: int) -> int:
 def count_sequences_slow(
     length: int, cars: int, vmax: int, *, image: bool, weight2: bool = False
 ) -> int:
-    """The same count by repeated truncated convolution, ``O(N M^2)`` (a test reference)."""
+    """Count as :func:`count_sequences` does, by repeated truncated convolution.
+
+    It costs ``O(N M^2)``: a test reference.
+
+    Parameters
+    ----------
+    length, cars, vmax : int
+        The ring and its maximum velocity, as for :func:`count_sequences`.
+    image, weight2 : bool
+        As for :func:`count_sequences`.
+
+    Returns
+    -------
+    int
+        The same count as :func:`count_sequences`.
+    """
     m = length - cars
     if cars == 0:
         return 1
@@ -135,7 +204,18 @@ def count_sequences_slow(
 
 
 def canonical(rows: np.ndarray) -> np.ndarray:
-    """Lexicographically smallest rotation of every row, shape and symbol type kept."""
+    """Return the lexicographically smallest rotation of every row.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray, shape (n, N)
+        Symbol rows.
+
+    Returns
+    -------
+    numpy.ndarray
+        The canonical rows, shape and symbol type kept.
+    """
     rows = np.asarray(rows)
     best = rows.copy()
     n_cars = best.shape[1]
@@ -152,10 +232,23 @@ def canonical(rows: np.ndarray) -> np.ndarray:
 
 
 def row_keys(rows: np.ndarray) -> np.ndarray:
-    """One ``void`` item per row, ordered like the rows (lexicographically).
+    """Return one ``void`` item per row, ordered like the rows (lexicographically).
 
-    ``rows`` holds symbols of an unsigned type (NumPy's concatenation may have turned a
-    big-endian one native); their big-endian bytes compare like the values.
+    Parameters
+    ----------
+    rows : numpy.ndarray, shape (n, N)
+        Symbols of an unsigned type (NumPy's concatenation may have turned a big-endian one
+        native); their big-endian bytes compare like the values.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The keys, for sorting and binary search on whole rows.
+
+    Raises
+    ------
+    TypeError
+        If ``rows`` does not hold unsigned symbols.
     """
     rows = np.asarray(rows)
     if rows.dtype.kind != "u":
@@ -165,13 +258,26 @@ def row_keys(rows: np.ndarray) -> np.ndarray:
 
 
 def decode(rows: np.ndarray, vmax: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gaps and velocities, ``int64`` arrays of shape ``(n, N)``, from symbol rows."""
+    """Return the gaps and velocities of symbol rows.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray, shape (n, N)
+        Symbol rows.
+    vmax : int
+        The radix of the symbols is ``vmax + 1``.
+
+    Returns
+    -------
+    d, v : numpy.ndarray
+        Gaps and velocities, ``int64`` arrays of shape ``(n, N)``.
+    """
     sym = np.asarray(rows).astype(np.int64)
     return sym // (vmax + 1), sym % (vmax + 1)
 
 
 def _compositions(total: int, parts: int) -> np.ndarray:
-    """All ways to write ``total`` as an ordered sum of ``parts`` non-negative integers."""
+    """Return all ways to write ``total`` as an ordered sum of ``parts`` non-negative integers."""
     if parts == 1:
         return np.array([[total]], dtype=np.int64)
     bars = np.array(
@@ -186,12 +292,32 @@ def _compositions(total: int, parts: int) -> np.ndarray:
 def enumerate_necklaces(
     length: int, cars: int, vmax: int, *, image: bool, chunk: int = 1_000_000
 ) -> np.ndarray:
-    """Canonical symbol rows of every state, sorted; shape ``(n_states, cars)``.
+    """Return the canonical symbol rows of every state, sorted.
 
-    ``image=True`` keeps only states with a predecessor for ``0 < p < 1``: these contain
-    every recurrent state at every ``p`` and are closed under the update. Sequences are
-    generated about ``chunk`` at a time, so memory follows the number of necklaces, not the
-    ``N`` times larger number of sequences. The symbol type is :func:`symbol_dtype`'s.
+    Parameters
+    ----------
+    length : int
+        Ring length ``L``.
+    cars : int
+        Number of cars ``N``, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    image : bool
+        Keep only states with a predecessor for ``0 < p < 1``: these contain every recurrent
+        state at every ``p`` and are closed under the update.
+    chunk : int
+        Sequences are generated about ``chunk`` at a time, so memory follows the number of
+        necklaces, not the ``N`` times larger number of sequences.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_states, cars)
+        The rows, sorted by :func:`row_keys`; the symbol type is :func:`symbol_dtype`'s.
+
+    Raises
+    ------
+    ParameterError
+        If ``cars`` is 0, or the symbols need 64 bits (:func:`symbol_dtype`).
     """
     if cars == 0:
         raise ParameterError("cars must be >= 1 for the exact enumeration, got 0")

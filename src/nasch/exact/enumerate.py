@@ -60,7 +60,7 @@ from .._limits import check_memory
 from .._pacing import LONG_RUN_SECONDS, _duration
 from ..lattice import check_configuration, gaps, parse_configuration
 from ..params import ParameterError, Params, check_bool, check_int, check_ordering
-from ._chain import closed_classes, successors_random_sequential, transition_matrix
+from ._chain import closed_classes, successors, successors_random_sequential, transition_matrix
 from ._result import ExactResult, observables
 from ._space import (
     canonical,
@@ -103,9 +103,21 @@ _log = logging.getLogger("nasch.exact")
 
 
 def chain_vmax(vmax: int, length: int, cars: int, start: int = 0) -> int:
-    """The vmax of the chain that is exact for ``vmax`` (module docstring, "Any vmax").
+    """Return the vmax of the chain that is exact for ``vmax`` (module docstring, "Any vmax").
 
-    ``min(vmax, max(L - N + 1, start))``, ``start`` the fastest car of a start configuration.
+    Parameters
+    ----------
+    vmax : int
+        The maximum velocity asked for.
+    length, cars : int
+        Ring size ``L`` and number of cars ``N``.
+    start : int
+        The fastest car of a start configuration (0 without one).
+
+    Returns
+    -------
+    int
+        ``min(vmax, max(L - N + 1, start))``.
     """
     return min(vmax, max(length - cars + 1, start))
 
@@ -122,10 +134,21 @@ def _chain_params(params: Params, start: int = 0) -> Params:
 def estimate_states(
     vmax: int, p: float, *, length: int, cars: int, include_garden_of_eden: bool = False
 ) -> tuple[int, int]:
-    """Number of states and of transitions to enumerate, computed without allocating.
+    """Estimate the number of states and of transitions to enumerate, without allocating.
 
     The counts are those of the chain :func:`exact_stationary` enumerates: vmax capped at
     ``L - N + 1`` (module docstring, "Any vmax").
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    p : float or sequence of float
+        Braking probability in [0, 1], or a braking law ``p_v`` (see :class:`Params`).
+    length, cars : int
+        Ring size ``L`` and number of cars ``N``.
+    include_garden_of_eden : bool
+        Count all states, not only those with a predecessor.
 
     Returns
     -------
@@ -134,6 +157,11 @@ def estimate_states(
         rotational symmetry, which make the true count slightly larger).
     transitions : int
         (state, random-decision pattern) pairs of one update, estimated the same way.
+
+    Raises
+    ------
+    ParameterError
+        Invalid parameters (see :class:`Params`) or a non-bool ``include_garden_of_eden``.
     """
     params = _chain_params(Params(vmax=vmax, p=p, length=length, cars=cars))
     n_cars = max(params.cars, 1)
@@ -161,7 +189,7 @@ def exact_stationary(
     return_distribution: bool = False,
     update: str = "parallel",
 ) -> ExactResult:
-    """Exact stationary state of a ring of ``length`` cells with ``cars`` cars.
+    """Compute the exact stationary state of a ring of ``length`` cells with ``cars`` cars.
 
     Parameters
     ----------
@@ -194,6 +222,7 @@ def exact_stationary(
     Returns
     -------
     ExactResult
+        The stationary averages of the recurrent class taken (see the module docstring).
 
     Raises
     ------
@@ -348,7 +377,7 @@ def _memory_estimate(
 
 
 def _orbit_sizes(rows: np.ndarray, length: int) -> np.ndarray:
-    """Configurations per necklace: ``L * k / N`` for a necklace of period ``k`` in cars."""
+    """Count the configurations per necklace: ``L * k / N`` for a period of ``k`` cars."""
     n_cars = rows.shape[1]
     period = np.full(len(rows), n_cars)
     for k in range(n_cars - 1, 0, -1):
@@ -359,7 +388,7 @@ def _orbit_sizes(rows: np.ndarray, length: int) -> np.ndarray:
 
 
 def _choose_class(rows, matrix, labels, closed, params: Params, chain: Params, initial) -> int:
-    """The label of the recurrent class to take (see the module docstring).
+    """Return the label of the recurrent class to take (see the module docstring).
 
     ``params`` are the parameters asked for (the start is checked against them), ``chain``
     those of the enumerated chain (:func:`_chain_params`), whose symbols ``rows`` hold.
@@ -378,8 +407,6 @@ def _choose_class(rows, matrix, labels, closed, params: Params, chain: Params, i
     if start is None:
         # A Garden-of-Eden start lies outside the enumerated space (only the parallel
         # update enumerates a part of the states): take one update first.
-        from ._chain import successors
-
         _, targets, prob = successors(sym[None, :], chain.vmax, chain.p)
         keys = row_keys(rows)
         starts = np.searchsorted(keys, row_keys(targets[prob > 0]))
@@ -419,7 +446,7 @@ def _initial_arrays(params: Params, initial) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _symbols(pos: np.ndarray, vel: np.ndarray, chain: Params, dtype: np.dtype) -> np.ndarray:
-    """The symbol row of a configuration, in the chain's radix (``vel <= chain.vmax``)."""
+    """Return the symbol row of a configuration, in the chain's radix (``vel <= chain.vmax``)."""
     return pack(gaps(pos, chain.length), vel, chain.vmax, dtype)
 
 

@@ -34,7 +34,21 @@ MAX_LENGTH = 12
 
 @dataclass(frozen=True)
 class GoECount:
-    """Number of configurations and of Garden-of-Eden ones on one ring."""
+    """Number of configurations and of Garden-of-Eden ones on one ring.
+
+    Attributes
+    ----------
+    length : int
+        Ring length ``L``.
+    cars : int
+        Number of cars ``N``.
+    vmax : int
+        Maximum velocity.
+    configurations : int
+        Configurations of ``N`` cars on the ring (ordering R1234).
+    garden_of_eden : int
+        Those of them without a predecessor.
+    """
 
     length: int
     cars: int
@@ -44,13 +58,25 @@ class GoECount:
 
 
 def all_configurations(length: int, vmax: int) -> np.ndarray:
-    """Every configuration of a ring as cell codes (0 empty, ``1 + v`` a car), ``(n, L)``.
+    """Return every configuration of a ring as cell codes (0 empty, ``1 + v`` a car).
 
     Parameters
     ----------
     length : int
         Ring length, ``1 <= length <= 12`` (there are ``(vmax + 2) ** length`` rows).
     vmax : int
+        Maximum velocity, ``>= 1``.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (n, L)
+        One configuration per row, ``n = (vmax + 2) ** length``, in the order of the
+        base-``(vmax + 2)`` number the cells spell (cell 0 most significant).
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``length`` or ``vmax``, or rows that would not fit in memory.
     """
     length, vmax = check_int("length", length, low=1, high=MAX_LENGTH), check_vmax(vmax)
     _check_configurations(length, vmax)
@@ -64,9 +90,11 @@ def all_configurations(length: int, vmax: int) -> np.ndarray:
 
 
 def _check_configurations(length: int, vmax: int) -> None:
-    """The memory of :func:`all_configurations` and its callers' arrays over the rows (the
-    codes, the int64 cells, masks and temporaries), checked before anything is allocated;
-    the loops over ring lengths check their longest ring first."""
+    """Check the memory of :func:`all_configurations` and its callers' arrays over the rows.
+
+    These are the codes, the int64 cells, masks and temporaries, checked before anything is
+    allocated; the loops over ring lengths check their longest ring first.
+    """
     base = vmax + 2
     check_memory(
         f"the {base}^{length} configurations of length={length}, vmax={vmax}",
@@ -84,19 +112,27 @@ def _has_predecessor_rows(cells: np.ndarray, vmax: int, p: float) -> np.ndarray:
 
 
 def goe_counts(vmax: int, p: float = 0.5, *, max_length: int) -> list[GoECount]:
-    """GoE counts for every ring ``1 <= L <= max_length`` and ``0 <= N <= L``.
+    """Count the GoE states of every ring ``1 <= L <= max_length`` and ``0 <= N <= L``.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float, default 0.5
         Only whether ``p`` is 0, 1 or in between matters.
     max_length : int
-        ``(vmax + 2) ** max_length`` configurations are tested, one by one.
+        ``(vmax + 2) ** max_length`` configurations are tested, one by one;
+        ``1 <= max_length <= 12``.
 
     Returns
     -------
     list of GoECount
+        One per ``(L, N)``, by increasing ``L``, then ``N``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax``, ``p`` or ``max_length``, or rows that would not fit in memory.
     """
     vmax, p = check_vmax(vmax), check_p(p)
     max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)
@@ -113,7 +149,7 @@ def goe_counts(vmax: int, p: float = 0.5, *, max_length: int) -> list[GoECount]:
 
 
 def _allowed(window: str, vmax: int, p: float, extra: int) -> bool:
-    """Does ``window`` occur in a ring configuration that has a predecessor?
+    """Tell whether ``window`` occurs in a ring configuration that has a predecessor.
 
     The window is closed into rings of ``len(window) + k`` cells, ``k = 0..extra``, with
     every filling of the ``k`` extra cells, emptier fillings first (they succeed soonest).
@@ -140,7 +176,7 @@ def forbidden_patterns(
     extra: int | None = None,
     steps: int = 1,
 ) -> list[str]:
-    """Minimal forbidden windows, found by exhaustive search over ring configurations.
+    """Find the minimal forbidden windows by exhaustive search over ring configurations.
 
     A window of consecutive cells is forbidden if it occurs in no configuration with a
     predecessor on any ring of up to ``len(window) + extra`` cells; it is minimal if no
@@ -152,7 +188,10 @@ def forbidden_patterns(
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``1 <= vmax <= 9`` (a window is a string of one character per
+        cell: velocities are single digits).
     p : float, default 0.5
+        Braking probability in [0, 1]; only whether it is 0, 1 or in between matters.
     max_window : int, default vmax + 2
         Longest window considered (a GoE condition of :mod:`nasch.goe` spans a car, at most
         ``vmax`` empty cells and the car ahead, ``vmax + 2`` cells).
@@ -169,6 +208,12 @@ def forbidden_patterns(
     -------
     list of str
         Sorted by length, then in the order ``.``, ``0``, ``1``, ...
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` (also above 9), ``p``, ``max_window``, ``extra`` (``0..8``) or
+        ``steps`` (``1..MAX_STEPS`` of :mod:`nasch.goe`).
     """
     vmax, p = check_vmax(vmax), check_p(p)
     if vmax > 9:
@@ -212,18 +257,31 @@ def _check_patterns(patterns: object, vmax: int) -> list[str]:
 def pattern_counts(
     patterns: list[str], vmax: int, *, max_length: int
 ) -> dict[tuple[int, int], int]:
-    """Configurations per ``(L, N)`` that contain none of ``patterns`` (read cyclically).
+    """Count the configurations per ``(L, N)`` that contain none of ``patterns``.
 
-    Comparing with ``configurations - garden_of_eden`` of :func:`goe_counts` tells whether
-    the patterns describe the GoE states of these rings completely.
+    The patterns are read cyclically. Comparing with ``configurations - garden_of_eden`` of
+    :func:`goe_counts` tells whether the patterns describe the GoE states of these rings
+    completely.
 
     Parameters
     ----------
     patterns : list of str
         Windows of ``.`` and digits ``0..vmax``.
     vmax : int
+        Maximum velocity, ``>= 1``.
     max_length : int
         Longest ring, ``1 <= max_length <= 12``.
+
+    Returns
+    -------
+    dict of (int, int) to int
+        The count for every ``(L, N)``, ``1 <= L <= max_length``, ``0 <= N <= L``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` or ``max_length``, ``patterns`` not a list of non-empty strings of
+        ``.`` and digits, or rows that would not fit in memory.
     """
     vmax = check_vmax(vmax)
     max_length = check_int("max_length", max_length, low=1, high=MAX_LENGTH)

@@ -86,6 +86,7 @@ class OpenRoadExact:
     Attributes
     ----------
     params : RoadParams
+        The road: ``vmax``, ``p`` (or the braking law), ``length``, ``alpha`` and ``beta``.
     current : float
         Cars leaving per step.
     entry_current : float
@@ -119,7 +120,14 @@ class OpenRoadExact:
     residual: float
 
     def to_json(self) -> dict:
-        """The JSON of ``nasch exact --boundary open``."""
+        """Return the JSON of ``nasch exact --boundary open``.
+
+        Returns
+        -------
+        dict
+            The parameters' own keys and every field, as plain numbers and lists (NaN of
+            ``velocity_profile`` as ``None``).
+        """
         return {
             **self.params.to_dict(),
             "current": self.current,
@@ -145,11 +153,12 @@ def open_road_exact(
     max_states: int = DEFAULT_MAX_ROAD_STATES,
     max_transitions: int = DEFAULT_MAX_ROAD_TRANSITIONS,
 ) -> OpenRoadExact:
-    """Exact stationary state of an open road of ``length`` cells.
+    """Compute the exact stationary state of an open road of ``length`` cells.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float or sequence of float
         Braking probability, in [0, 1], or a braking law ``p_0..p_vmax``
         (:func:`nasch.params.check_braking`).
@@ -170,6 +179,14 @@ def open_road_exact(
     Returns
     -------
     OpenRoadExact
+        The stationary state of the one recurrent class reachable from the empty road.
+
+    Raises
+    ------
+    ParameterError
+        Invalid parameters (see :class:`nasch.road.RoadParams`), ``velocities=False`` with
+        ``vmax > 1`` or a velocity-dependent law, a chain above the limits or the machine's
+        memory, or several recurrent classes reachable from the empty road.
 
     Examples
     --------
@@ -233,12 +250,12 @@ def _recurrent_class(matrix: sp.csr_matrix) -> np.ndarray:
 
 
 def _branches(prob: float) -> list[tuple[bool, float]]:
-    """The outcomes of one event of probability ``prob`` that have a nonzero weight."""
+    """Return the outcomes of one event of probability ``prob`` that have a nonzero weight."""
     return [(f, w) for f, w in ((True, prob), (False, 1.0 - prob)) if w > 0.0]
 
 
 def _occupation_chain(params: RoadParams, max_transitions: int):
-    """The vmax = 1 chain on the ``2**L`` occupations (bit ``x``: cell ``x``).
+    """Build the vmax = 1 chain on the ``2**L`` occupations (bit ``x``: cell ``x``).
 
     Returns the matrix, the occupation ``(2**L, L)``, the exit and entry rates per state and
     the rate of the event that fills each cell (the flow into it), ``(2**L, L)``.
@@ -338,7 +355,7 @@ def _outcomes(prob: float) -> int:
 
 
 def _count_cell_states(params: RoadParams, cap: float) -> tuple[float, float]:
-    """A bound on the states of :func:`_cells_chain` and their transitions, before any search.
+    """Bound the states of :func:`_cells_chain` and their transitions, before any search.
 
     A state reached after the move satisfies: the rearmost car moved at most the cells behind
     it (a car in cell 0 has velocity 0, or ``vmax`` if it just entered), every other car at
@@ -486,7 +503,7 @@ def _moves(cells: tuple[int, ...], params: RoadParams):
 
 
 def _cells_chain(params: RoadParams, max_states: int):
-    """The chain on cell states reachable from the empty road, by breadth-first search."""
+    """Build the chain on cell states reachable from the empty road, by breadth-first search."""
     L = params.length
     start = (-1,) * L
     index = {start: 0}

@@ -52,7 +52,10 @@ class OpenLimit:
     phase : str
         One of :data:`PHASES`.
     current : float
+        Cars passing a bond per step.
     bulk_density : float
+        Cars per cell far from both ends (0.5 in the maximal-current phase at ``p < 1`` and
+        on the coexistence line).
     critical_rate : float
         ``alpha_c = beta_c = 1 - sqrt(p)``: the boundary of the maximal-current phase.
     """
@@ -64,7 +67,23 @@ class OpenLimit:
 
 
 def critical_rate(p: float) -> float:
-    """``1 - sqrt(p)``: entrance (and exit) probability above which the current is maximal."""
+    """Return ``1 - sqrt(p)``: entrance (and exit) probability above which the current is maximal.
+
+    Parameters
+    ----------
+    p : float
+        Braking probability in [0, 1].
+
+    Returns
+    -------
+    float
+        ``alpha_c = beta_c = 1 - sqrt(p)``.
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` is not a number in [0, 1].
+    """
     return 1.0 - math.sqrt(check_p(p))
 
 
@@ -73,13 +92,13 @@ def _boundary_current(rate: float, q: float) -> float:
 
 
 def _low_density(current: float, q: float) -> float:
-    """The low root of ``c (1 - c) = J (1 - J) / q``."""
+    """Return the low root of ``c (1 - c) = J (1 - J) / q``."""
     disc = max(1.0 - 4.0 * current * (1.0 - current) / q, 0.0)
     return (1.0 - math.sqrt(disc)) / 2.0
 
 
 def open_vmax1_limit(p: float, alpha: float, beta: float) -> OpenLimit:
-    """Phase, current and bulk density of the exact vmax = 1 solution for a long road.
+    """Return the phase, current and bulk density of the exact vmax = 1 solution, long road.
 
     Parameters
     ----------
@@ -91,6 +110,12 @@ def open_vmax1_limit(p: float, alpha: float, beta: float) -> OpenLimit:
     Returns
     -------
     OpenLimit
+        The phase of ``(alpha, beta)`` and its current and bulk density.
+
+    Raises
+    ------
+    ParameterError
+        If ``p``, ``alpha`` or ``beta`` is not a number in [0, 1].
 
     Notes
     -----

@@ -1,4 +1,4 @@
-"""vmax = 1 on a finite ring of any size, exactly.
+r"""vmax = 1 on a finite ring of any size, exactly.
 
 The stationary measure
 ----------------------
@@ -8,8 +8,8 @@ Let gap ``d_i`` lie in front of car ``i`` and ``v_{i+1}`` be the velocity of the
 that gap. On a ring of ``L`` cells with ``N`` cars the stationary probability of a
 configuration is the product over gaps
 
-.. math::  P(d, v) \\propto \\prod_{i=1}^N \\varphi(d_i, v_{i+1}),\\qquad
-           \\varphi(d, 0) = p,\\quad \\varphi(0, 1) = 0,\\quad \\varphi(d \\ge 1, 1) = q .
+.. math::  P(d, v) \propto \prod_{i=1}^N \varphi(d_i, v_{i+1}),\qquad
+           \varphi(d, 0) = p,\quad \varphi(0, 1) = 0,\quad \varphi(d \ge 1, 1) = q .
 
 So given the gaps, the car ahead of a non-zero gap has moved with probability ``q``
 independently of everything else, the car ahead of a zero gap has not (the Garden-of-Eden
@@ -20,8 +20,8 @@ the tests check it against the enumeration on every small ring tried. The canoni
 constraint makes the gaps dependent: on a finite ring the gap distribution is not the
 geometric law of Eq. (gapdist) but
 
-.. math::  P_n = h(n)\\, Z_{N-1}(M - n) / Z_N(M),\\qquad
-           Z_K(m) = [x^m] \\Big(\\frac{p + q x}{1 - x}\\Big)^K ,\\quad M = L - N,
+.. math::  P_n = h(n)\, Z_{N-1}(M - n) / Z_N(M),\qquad
+           Z_K(m) = [x^m] \Big(\frac{p + q x}{1 - x}\Big)^K ,\quad M = L - N,
 
 and the flow is ``f = q (N / L) (1 - P_0)``. The coefficients follow from
 ``(p + q x)(1 - x) G' = K G`` (``G`` the generating function): a three-term recurrence,
@@ -54,6 +54,7 @@ from ..params import (
     check_density,
     check_int,
     check_int_array,
+    check_ordering,
     check_p,
 )
 
@@ -82,7 +83,9 @@ class RingVmax1Result(StationaryResult):
     Attributes
     ----------
     params : Params
+        The ring: ``vmax = 1``, ``p``, ``length`` ``L`` and ``cars`` ``N``.
     flow : float or Fraction
+        Cars passing a bond per step, ``q (N / L) (1 - P_0)``.
     mean_velocity : float or Fraction
         ``g[1] = flow / density``.
     g : list, length 2
@@ -93,7 +96,9 @@ class RingVmax1Result(StationaryResult):
         ``P_n``, the probability that a car has ``n`` empty cells in front; ``None`` for a
         ring with more than ``MAX_HEADWAYS`` (10^6) possible headways.
     ordering : str
+        ``"R1234"`` or ``"R2341"``: the observation time of ``velocity_distribution``.
     seconds : float
+        Wall time.
     """
 
     params: Params
@@ -106,7 +111,13 @@ class RingVmax1Result(StationaryResult):
     seconds: float
 
     def to_json(self) -> dict[str, Any]:
-        """JSON-ready dict (simulator key names); a Fraction is written as ``"a/b"``."""
+        """Return a JSON-ready dict (simulator key names); a Fraction is written as ``"a/b"``.
+
+        Returns
+        -------
+        dict
+            The parameters' own keys and every field, numbers as floats or ``"a/b"`` strings.
+        """
 
         def num(x):
             return str(x) if isinstance(x, Fraction) else float(x)
@@ -127,7 +138,7 @@ class RingVmax1Result(StationaryResult):
 
 
 def _as_fraction(p: object) -> Fraction:
-    """``p`` as an exact rational in (0, 1); a float is read as the decimal it prints as."""
+    """Return ``p`` as an exact rational in (0, 1); a float is read as the decimal it prints as."""
     if isinstance(p, bool) or not isinstance(p, Real):
         raise ParameterError(f"p must be a number in (0, 1) for the vmax=1 closed form, got {p!r}")
     frac = Fraction(p) if isinstance(p, Rational) else Fraction(repr(float(p)))
@@ -140,18 +151,25 @@ def _as_fraction(p: object) -> Fraction:
 
 
 def stationary_weight(gaps: np.ndarray, velocities: np.ndarray, p: float | Fraction):
-    """Unnormalised stationary weight ``prod_i phi(d_i, v_{i+1})`` of one configuration.
+    """Return the unnormalised stationary weight ``prod_i phi(d_i, v_{i+1})`` of one configuration.
 
     Parameters
     ----------
     gaps, velocities : array of int, shape (N,)
         Gap in front of car ``i`` and its velocity (ordering R1234), cars in road order.
     p : float or Fraction
+        Braking probability in [0, 1].
 
     Returns
     -------
     float or Fraction
         Of the same type as ``p``; 0 for a Garden-of-Eden configuration.
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` is not in [0, 1], ``gaps`` and ``velocities`` are not integer arrays of one
+        length, a gap is negative or a velocity is not 0 or 1.
 
     Examples
     --------
@@ -181,7 +199,7 @@ def stationary_weight(gaps: np.ndarray, velocities: np.ndarray, p: float | Fract
 
 
 def _coefficients(k: int, m_max: int, a: int, b: int) -> list[int]:
-    """``c_m = [x^m] (a + c x)^k (1 - x)^(-k)`` for ``m = 0..m_max`` (``c = b - a``).
+    """Return ``c_m = [x^m] (a + c x)^k (1 - x)^(-k)`` for ``m = 0..m_max`` (``c = b - a``).
 
     From ``(a + c x)(1 - x) G' = k b G``:
     ``a (m + 1) c_{m+1} = (k b - (c - a) m) c_m + c (m - 1) c_{m-1}``; the division is exact.
@@ -206,7 +224,7 @@ def ring_vmax1(
     fraction: bool = False,
     ordering: str = "R1234",
 ) -> RingVmax1Result:
-    """Exact flow and headway distribution of a ``vmax = 1`` ring of any size.
+    """Compute the exact flow and headway distribution of a ``vmax = 1`` ring of any size.
 
     Parameters
     ----------
@@ -219,10 +237,20 @@ def ring_vmax1(
     fraction : bool, default False
         Return ``fractions.Fraction`` values instead of floats.
     ordering : {"R1234", "R2341"}
+        Observation time of ``velocity_distribution`` (R2341: every car has velocity 1).
 
     Returns
     -------
     RingVmax1Result
+        The closed form, as floats or (``fraction=True``) exact rationals.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``p`` (also 0 or 1: the stationary state then depends on the start),
+        ``length``, ``cars`` (also 0), ``fraction`` or ``ordering``; with ``fraction=True``
+        more headways than the exact rationals allow, else a ring whose arrays do not fit
+        in memory.
 
     References
     ----------
@@ -233,8 +261,6 @@ def ring_vmax1(
     >>> ring_vmax1(0.5, length=4, cars=2, fraction=True).flow
     Fraction(3, 16)
     """
-    from ..params import check_ordering
-
     start = time.perf_counter()
     pf = _as_fraction(p)
     fraction = check_bool("fraction", fraction)
@@ -287,7 +313,7 @@ def _headway_exact(n: int, m: int, p: Fraction) -> list[Fraction]:
 
 
 def _headway_float(n: int, m: int, p: float) -> np.ndarray:
-    """The same in floating point, without huge numbers, for any ``p`` in (0, 1).
+    """Compute the same in floating point, without huge numbers, for any ``p`` in (0, 1).
 
     With a tilt ``t`` in (0, 1), ``t^m Z_K(m)`` is proportional to ``P(X + Y = m)`` for
     independent ``X ~ Binomial(K, s)``, ``s = q t / (p + q t)``, and ``Y ~ NegBin(K, t)``
@@ -366,7 +392,7 @@ def _log_sum(k: int, r: int, m: int, p: float, chunk: int = 2**20) -> float:
 
 
 def _unnormalised(log_ratio: np.ndarray) -> np.ndarray:
-    """A mass function up to a constant from ``log(f[i + 1] / f[i])``, 1 at its mode.
+    """Return a mass function up to a constant from ``log(f[i + 1] / f[i])``, 1 at its mode.
 
     The logarithms are summed outward from the mode, so the large terms carry only the
     rounding of a few short sums (summing from one end would add ``eps * |log f|``).
@@ -379,7 +405,7 @@ def _unnormalised(log_ratio: np.ndarray) -> np.ndarray:
 
 
 def flow_infinite(p: float, density: float) -> float:
-    """Flow of the infinite ring, ``(1 - sqrt(1 - 4 q c (1 - c))) / 2``: Eq. (v1flow).
+    """Return the flow of the infinite ring, ``(1 - sqrt(1 - 4 q c (1 - c))) / 2``: Eq. (v1flow).
 
     Parameters
     ----------
@@ -387,6 +413,16 @@ def flow_infinite(p: float, density: float) -> float:
         Braking probability in [0, 1].
     density : float
         In [0, 1].
+
+    Returns
+    -------
+    float
+        Cars passing a bond per step.
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` or ``density`` is not a number in [0, 1].
 
     Examples
     --------
@@ -399,17 +435,26 @@ def flow_infinite(p: float, density: float) -> float:
 
 
 def finite_size_deviation(p: float, density: float, lengths) -> np.ndarray:
-    """``f(L) - f(infinity)`` at the density ``N / L`` actually realised, ``N = round(c L)``.
+    """Return ``f(L) - f(infinity)`` at the density ``N / L`` actually realised, ``N = round(c L)``.
 
     Parameters
     ----------
     p : float
+        Braking probability in (0, 1) (the finite ring's closed form, :func:`ring_vmax1`).
     density : float
+        Car density ``c`` in [0, 1]; each ring holds ``N = max(1, round(c L))`` cars.
     lengths : sequence of int
+        Ring lengths ``L >= 1``.
 
     Returns
     -------
     ndarray of float64, shape (len(lengths),)
+        The flow of each finite ring minus :func:`flow_infinite` at its own ``N / L``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``p`` or ``density``, or ``lengths`` not a sequence of integers ``>= 1``.
     """
     p, density = check_p(p), check_density(density)
     if isinstance(lengths, str) or not hasattr(lengths, "__iter__"):

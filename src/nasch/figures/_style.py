@@ -42,22 +42,66 @@ CLUSTER_COLORS = ["tab:orange", "tab:blue", "tab:cyan", "tab:olive", "tab:brown"
 
 
 def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 5.0, height: float = 3.8):
-    """A :class:`~matplotlib.figure.Figure` (no pyplot global state) and its axes array."""
+    """Make a :class:`~matplotlib.figure.Figure` (no pyplot global state) and its axes array.
+
+    Parameters
+    ----------
+    ncols, nrows : int
+        Panels per row and rows of panels.
+    width, height : float
+        Size of one panel in inches; the figure is ``width * ncols`` by ``height * nrows``,
+        with the constrained layout.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The figure, not attached to pyplot.
+    axes : ndarray of matplotlib.axes.Axes, shape (nrows, ncols)
+        Always two-dimensional, even for one panel.
+    """
     fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes
 
 
 def label(kind: str, n: float | None = None) -> str:
-    """Legend text of a sweep kind (``"cluster"`` with ``n`` -> ``"3-cluster"``)."""
+    """Return the legend text of a sweep kind (``"cluster"`` with ``n`` -> ``"3-cluster"``).
+
+    Parameters
+    ----------
+    kind : str
+        A sweep kind (``"simulate"``, ``"mf"``, ``"pmf"``, ``"comf"``, ``"cluster"``, ...).
+    n : float, optional
+        The cluster size of a ``"cluster"`` row; ``None`` or NaN: just ``"cluster"``.
+
+    Returns
+    -------
+    str
+        ``"simulation"``, ``"MF"``, ``"pMF"``, ``"COMF"``, ``"<n>-cluster"``, or ``kind``
+        itself for any other kind.
+    """
     if kind == "cluster":
         return f"{int(n)}-cluster" if n is not None and np.isfinite(n) else "cluster"
     return {"simulate": "simulation", "mf": "MF", "pmf": "pMF", "comf": "COMF"}.get(kind, kind)
 
 
 def select(table: pd.DataFrame, **where) -> pd.DataFrame:
-    """Rows of ``table`` whose columns equal the given values (floats compared to 1e-12),
-    sorted by density."""
+    """Return the rows of ``table`` whose columns equal the given values, sorted by density.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table.
+    **where
+        Column name and value; numbers are compared to within 1e-12 (absolute), other
+        values (strings, bools) exactly.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The matching rows, sorted by ``density`` where the table has that column; no rows
+        when a named column is missing.
+    """
     mask = np.ones(len(table), dtype=bool)
     for col, value in where.items():
         if col not in table.columns:
@@ -72,9 +116,22 @@ def select(table: pd.DataFrame, **where) -> pd.DataFrame:
 
 
 def unrelaxed_mask(rows: pd.DataFrame) -> np.ndarray:
-    """Which simulation rows failed the drift check: their flow drifts between the halves
-    of the measurement by more than ``DRIFT_LIMIT`` standard errors (column
-    ``drift_flow``; NaN, a check that could not be made, is no failure)."""
+    """Tell which simulation rows failed the drift check.
+
+    A row fails when its flow drifts between the halves of the measurement by more than
+    ``DRIFT_LIMIT`` standard errors (column ``drift_flow``; NaN, a check that could not be
+    made, is no failure).
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        Simulation rows of a sweep table.
+
+    Returns
+    -------
+    ndarray of bool, shape (len(rows),)
+        True where the row failed; all false without a ``drift_flow`` column.
+    """
     if "drift_flow" not in rows.columns:
         return np.zeros(len(rows), dtype=bool)
     drift = pd.to_numeric(rows["drift_flow"], errors="coerce").abs().to_numpy(float)
@@ -82,8 +139,19 @@ def unrelaxed_mask(rows: pd.DataFrame) -> np.ndarray:
 
 
 def mark_unrelaxed(ax, x, y, mask) -> None:
-    """A red ring around each point of ``(x, y)`` where ``mask`` is true, with the legend
-    entry :data:`UNRELAXED_LABEL` once per axes."""
+    """Draw a red ring around each point of ``(x, y)`` where ``mask`` is true.
+
+    The rings have the legend entry :data:`UNRELAXED_LABEL`, once per axes.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes drawn on.
+    x, y : array_like of float
+        The points' coordinates.
+    mask : array_like of bool
+        Which points get a ring (:func:`unrelaxed_mask`); none: nothing is drawn.
+    """
     mask = np.asarray(mask, dtype=bool)
     if not mask.any():
         return
@@ -94,10 +162,23 @@ def mark_unrelaxed(ax, x, y, mask) -> None:
 
 
 def sim_errorbar(ax, x, y, err, *, unrelaxed=None, **kw) -> None:
-    """Simulation points as bullets with error bars (standard errors; none when NaN).
+    """Draw simulation points as bullets with error bars (standard errors; none when NaN).
 
-    ``unrelaxed``: a boolean per point (:func:`unrelaxed_mask`), or a bool for all of them;
-    those points get a red ring (:func:`mark_unrelaxed`)."""
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes drawn on.
+    x, y : array_like of float
+        The points.
+    err : array_like of float or None
+        Standard errors of ``y``; ``None`` or all NaN: no error bars.
+    unrelaxed : array_like of bool or bool, optional
+        A boolean per point (:func:`unrelaxed_mask`), or a bool for all of them; those
+        points get a red ring (:func:`mark_unrelaxed`).
+    **kw
+        Passed to :meth:`~matplotlib.axes.Axes.errorbar`; the defaults are black bullets
+        (``fmt="o"``, ``ms=3.5``, ``capsize=1.5``) labelled ``"simulation"``.
+    """
     if unrelaxed is not None:
         mark_unrelaxed(ax, x, y, np.broadcast_to(np.asarray(unrelaxed, bool), np.shape(x)))
     err = None if err is None or not np.isfinite(np.asarray(err, float)).any() else err
@@ -110,7 +191,23 @@ def sim_errorbar(ax, x, y, err, *, unrelaxed=None, **kw) -> None:
 
 
 def theory_line(ax, rows: pd.DataFrame, y: str, *, index: int = 0, **kw) -> None:
-    """One theory curve ``y`` vs density from sweep rows of a single method."""
+    """Draw one theory curve ``y`` vs density from sweep rows of a single method.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes drawn on.
+    rows : pandas.DataFrame
+        Rows of one method (and one ``n`` for ``cluster``), sorted by density; no rows, or
+        no column ``y``: nothing is drawn.
+    y : str
+        The column drawn.
+    index : int
+        Which of the cluster colours a ``cluster`` curve takes.
+    **kw
+        Passed to :meth:`~matplotlib.axes.Axes.plot`, over the method's style
+        (:data:`STYLES`) and its legend text (:func:`label`).
+    """
     if rows.empty or y not in rows.columns:
         return
     kind = rows["kind"].iloc[0]
@@ -124,7 +221,27 @@ def theory_line(ax, rows: pd.DataFrame, y: str, *, index: int = 0, **kw) -> None
 
 
 def save_figure(fig: Figure, stem: str | os.PathLike) -> list[Path]:
-    """Write ``stem.png`` and ``stem.svg`` atomically; returns both paths."""
+    """Write ``stem.png`` and ``stem.svg`` atomically.
+
+    The layout is solved once, for the PNG, so both files show the same arrangement.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (saved at 120 dpi; its layout engine is restored afterwards).
+    stem : path
+        The files' path without the suffix; missing directories are created.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNG and the SVG file.
+
+    Raises
+    ------
+    nasch._io.WriteError
+        A file (or its directory) could not be written.
+    """
     stem = Path(stem)
     paths = []
     engine = fig.get_layout_engine()

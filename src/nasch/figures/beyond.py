@@ -1,5 +1,8 @@
-"""Beyond the paper: the VDR theories at vmax = 2, time headways and distances between
-stopped cars in the phase-separated VDR state, and cruise control against NaSch."""
+"""Beyond the paper: the VDR theories, the phase-separated VDR state and cruise control.
+
+The VDR theories at vmax = 2, time headways and distances between stopped cars in the
+phase-separated VDR state, and cruise control against NaSch.
+"""
 
 from __future__ import annotations
 
@@ -24,10 +27,18 @@ def _law_title(law: tuple[float, ...] | None, p: float) -> str:
 
 
 def fig_vdr_theories(table: pd.DataFrame) -> Figure:
-    """VDR fundamental diagrams (one panel per p) with the theories drawn with the law.
+    """Draw VDR fundamental diagrams (one panel per p) with the theories drawn with the law.
 
-    ``table`` is the sweep ``vdr_vmax2``: simulations and theory rows (``mf``, ``pmf``,
-    ``comf`` where present, ``cluster`` with ``n``), every row with option ``braking``.
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep ``vdr_vmax2``: simulations and theory rows (``mf``, ``pmf``, ``comf``
+        where present, ``cluster`` with ``n``), every row with option ``braking``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per ``p`` of the simulations with a law.
     """
     ps = sorted(set(vdr_rows(table, "simulate", law=True)["p"].astype(float)))
     fig, axes = new_figure(max(len(ps), 1), width=4.8)
@@ -70,12 +81,26 @@ def _distribution(ax, rows: pd.DataFrame, stem: str, xmax: int) -> None:
 
 
 def fig_vdr_distributions(table: pd.DataFrame, *, tmax: int = 40, dmax: int = 60) -> Figure:
-    """Time headway P(t) (left) and distance between stopped cars P(d) (right), log scale:
-    the phase-separated VDR state against NaSch at the same density and p.
+    """Draw the time headway P(t) (left) and distance between stopped cars P(d) (right).
 
-    ``table`` is the sweep ``vdr_phase_separated``: two simulation rows (VDR with option
-    ``braking`` from ``init`` megajam, NaSch without), columns ``time_headway_t`` and
-    ``jam_distance_d`` with their ``_stderr``.
+    Both on a log scale: the phase-separated VDR state against NaSch at the same density
+    and p.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep ``vdr_phase_separated``: two simulation rows (VDR with option ``braking``
+        from ``init`` megajam, NaSch without), columns ``time_headway_t`` and
+        ``jam_distance_d`` with their ``_stderr``.
+    tmax : int
+        Largest time headway drawn, in steps.
+    dmax : int
+        Largest distance drawn, in cells.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels, VDR filled and NaSch open markers.
     """
     # VDR first (filled), then NaSch (open).
     rows = pd.concat([vdr_rows(table, "simulate", law=law) for law in (True, False)])
@@ -94,11 +119,21 @@ def fig_vdr_distributions(table: pd.DataFrame, *, tmax: int = 40, dmax: int = 60
 
 
 def fig_cruise_control(table: pd.DataFrame) -> Figure:
-    """Cruise control against NaSch: both fundamental diagrams with MF (left) and the flow
-    gain of cruise control over NaSch, simulated (±1 s.e.) and MF's (right).
+    """Draw cruise control against NaSch: fundamental diagrams and the flow gain.
 
-    ``table`` is the sweep ``cruise_control``: simulations and ``mf`` rows with (cruise
-    control) and without (NaSch) option ``braking``.
+    Both fundamental diagrams with MF (left) and the flow gain of cruise control over
+    NaSch, simulated (±1 s.e.) and MF's (right).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep ``cruise_control``: simulations and ``mf`` rows with (cruise control) and
+        without (NaSch) option ``braking``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels.
     """
     fig, axes = new_figure(2, width=5.0)
     ax, bx = axes[0]

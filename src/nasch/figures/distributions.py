@@ -1,5 +1,8 @@
-"""Distributions: headways (Fig. 7), g_alpha (Fig. 9), 3-cluster occupations (Figs. 10, 11)
-and jam sizes (Sec. 4.4). Inputs are sweep tables (see :mod:`nasch.figures.fundamental`)."""
+"""Distributions: headways, g_alpha, 3-cluster occupations and jam sizes.
+
+Headways (Fig. 7), g_alpha (Fig. 9), 3-cluster occupations (Figs. 10, 11) and jam sizes
+(Sec. 4.4). Inputs are sweep tables (see :mod:`nasch.figures.fundamental`).
+"""
 
 from __future__ import annotations
 
@@ -33,14 +36,28 @@ HEADWAY, JAM_SIZE, G, CLUSTER3 = (
 
 
 def array_columns(table: pd.DataFrame, stem: str) -> list[tuple[int, str]]:
-    """``[(i, "stem_i"), ...]`` of the array columns ``stem_i`` present, sorted by ``i``."""
+    """Return the array columns ``stem_i`` of ``table`` with their indices ``i``.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table.
+    stem : str
+        The array's column stem (``"headway"``, ``"jam_size"``, ...).
+
+    Returns
+    -------
+    list of (int, str)
+        ``[(i, "stem_i"), ...]`` of the columns present, sorted by ``i``; the ``_stderr``
+        columns are not among them.
+    """
     pattern = re.compile(rf"^{stem}_(\d+)$")
     found = [(int(m.group(1)), c) for c in table.columns if (m := pattern.match(c))]
     return sorted(found)
 
 
 def _array(row: pd.Series, stem: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(index, value, stderr) of one row's array ``stem``, NaN-padded columns dropped."""
+    """Return (index, value, stderr) of one row's array ``stem``, NaN-padded columns dropped."""
     cols = array_columns(row.to_frame().T, stem)
     idx = np.array([i for i, _ in cols], dtype=int)
     val = np.array([row[c] for _, c in cols], dtype=float)
@@ -88,10 +105,25 @@ def _headway_panel(ax, table: pd.DataFrame, theory: str, nmax: int, title: str) 
 
 
 def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) -> Figure:
-    """Fig. 7 (fig_COMF): headway distributions ``P_n`` for several densities.
+    """Draw Fig. 7 (fig_COMF): headway distributions ``P_n`` for several densities.
 
     Left: vmax=1, p=0.5, simulation and the exact (COMF) result. Right: vmax=5, p=0.5,
     simulation, COMF dashed where available.
+
+    Parameters
+    ----------
+    left : pandas.DataFrame
+        Sweep rows at vmax=1: simulations and ``comf`` rows (else ``exact`` rows) with the
+        columns ``headway_n``.
+    right : pandas.DataFrame
+        Sweep rows at vmax=5: simulations and ``comf`` rows.
+    nmax : int
+        Largest headway drawn, in empty cells.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels, one colour per density.
 
     References
     ----------
@@ -105,8 +137,22 @@ def fig6_headways(left: pd.DataFrame, right: pd.DataFrame, *, nmax: int = 20) ->
 
 
 def fig8_g(table: pd.DataFrame) -> Figure:
-    """Fig. 9 (fig_g1g2): ``g_alpha`` (fraction of cars moving alpha cells), vmax=2 p=0.1;
-    simulation (full) vs COMF (dotted), with ``g_0 = 1 - g_1 - g_2``."""
+    """Draw Fig. 9 (fig_g1g2): ``g_alpha``, the fraction of cars moving alpha cells.
+
+    At vmax=2 p=0.1; simulation (full, with a band of ±2 s.e.) vs COMF (dotted), with
+    ``g_0 = 1 - g_1 - g_2``.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows: simulations and ``comf`` rows with the columns ``g_0``, ``g_1``,
+        ``g_2`` (and ``_stderr`` for the simulations).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
+    """
     fig, axes = new_figure()
     ax = axes[0, 0]
     sim = select(table, kind="simulate")
@@ -137,8 +183,25 @@ def fig8_g(table: pd.DataFrame) -> Figure:
 
 
 def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 10") -> Figure:
-    """Figs. 10/11 (fig_P3, fig_P3_75): the six 3-cluster probabilities ``P(n_j, n_{j+1},
-    n_{j+2})`` vs density; simulation (full) vs 3-cluster approximation (dotted)."""
+    """Draw Figs. 10/11 (fig_P3, fig_P3_75): the six 3-cluster probabilities vs density.
+
+    The probabilities ``P(n_j, n_{j+1}, n_{j+2})`` (:data:`OCCUPATIONS`); simulation
+    (full) vs 3-cluster approximation (dotted), one curve per observation ordering the
+    table holds (``R1234`` dashed).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows: simulations and ``cluster`` rows with ``n == 3`` (and perhaps a column
+        ``ordering``), with the columns ``cluster3_<occupation>``.
+    title : str
+        The start of the figure's title (``"Fig. 10"``, ``"Fig. 11"``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Six panels, one per probability.
+    """
     fig, axes = new_figure(3, 2, width=3.6, height=2.8)
     sim = select(table, kind="simulate")
     # One curve per observation ordering the table holds (the cluster factorisation differs).
@@ -178,8 +241,23 @@ def fig9_p3(table: pd.DataFrame, *, title: str = "Fig. 10") -> Figure:
 
 
 def fig_jam_sizes(table: pd.DataFrame, *, nmax: int = 15) -> Figure:
-    """Sec. 4.4: jam-size distribution ``C_n`` (n consecutive occupied cells); simulation vs
-    COMF (purely exponential) vs cluster approximations, log scale.
+    """Draw Sec. 4.4: the jam-size distribution ``C_n`` (n consecutive occupied cells).
+
+    Simulation vs COMF (purely exponential) vs cluster approximations, log scale.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows at one vmax, p and density: a simulation, ``comf`` and ``cluster`` rows
+        (one per ``n``) with the columns ``jam_size_n``; the first row of each method is
+        drawn.
+    nmax : int
+        Largest jam size drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
 
     References
     ----------

@@ -16,8 +16,11 @@ __all__ = ["fig3_vmax1", "fig4_fund2", "fig5_goe", "fig7_smallp", "fig_p0"]
 
 
 def _panel(ax, table: pd.DataFrame, methods: list[tuple], title: str) -> None:
-    """Simulation and theory flows; a method is ``(kind, where)`` or ``(kind, where, style)``
-    (a ``where`` of ``None`` takes ``table`` as it is: rows chosen by the caller)."""
+    """Draw simulation and theory flows on ``ax``.
+
+    A method is ``(kind, where)`` or ``(kind, where, style)`` (a ``where`` of ``None``
+    takes ``table`` as it is: rows chosen by the caller).
+    """
     sim = select(table, kind="simulate")
     for i, (kind, where, *style) in enumerate(methods):
         rows = select(table, kind=kind, **where) if where is not None else table
@@ -40,7 +43,17 @@ def _params(table: pd.DataFrame) -> str:
 
 
 def fig3_vmax1(table: pd.DataFrame) -> Figure:
-    """Fig. 3 (fig_vmax1): vmax=1 fundamental diagram; simulation, exact solution, MF.
+    """Draw Fig. 3 (fig_vmax1): the vmax=1 fundamental diagram; simulation, exact solution, MF.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows at vmax=1: simulations, ``exact`` and ``mf`` rows.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
 
     References
     ----------
@@ -52,7 +65,20 @@ def fig3_vmax1(table: pd.DataFrame) -> Figure:
 
 
 def fig4_fund2(table: pd.DataFrame, clusters: tuple[int, ...] = (1, 2, 3, 4, 5)) -> Figure:
-    """Fig. 4 (fig_fund2): vmax=2, p=1/2; simulation and the n-cluster curves."""
+    """Draw Fig. 4 (fig_fund2): vmax=2, p=1/2; simulation and the n-cluster curves.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows: simulations and ``cluster`` rows with a column ``n``.
+    clusters : tuple of int
+        The cluster sizes ``n`` drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
+    """
     fig, axes = new_figure()
     methods = [("cluster", {"n": n}) for n in clusters]
     _panel(axes[0, 0], table, methods, f"Fig. 4: {_params(table)}")
@@ -64,11 +90,21 @@ PMF_NSTEP_STYLE = dict(color="tab:blue", ls=(0, (1, 1.5)), lw=2.0, label="pMF, n
 
 
 def fig5_goe(table: pd.DataFrame) -> Figure:
-    """Fig. 6 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field.
+    """Draw Fig. 6 (fig_GoE): vmax=2; simulation, mean-field and paradisical mean-field.
 
     pMF excludes the one-step Garden-of-Eden states (the paper's) and, where the table has
     rows with ``goe == "n-step"``, every state that cannot recur; then a second panel shows
     both pMF curves' distance to the simulation, with its 2 s.e. band.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows: simulations, ``mf`` and ``pmf`` rows (perhaps with a column ``goe``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel, or two (the second below) with n-step pMF rows.
     """
     pmf = select(table, kind="pmf")
     goe = pmf["goe"] if "goe" in pmf.columns else pd.Series("one-step", index=pmf.index)
@@ -107,7 +143,18 @@ def fig5_goe(table: pd.DataFrame) -> Figure:
 
 
 def fig7_smallp(table: pd.DataFrame) -> Figure:
-    """Fig. 8 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right)."""
+    """Draw Fig. 8 (fig_smallp): vmax=2, p=0.1; simulation vs 2-/3-cluster (left), COMF (right).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows: simulations, ``cluster`` rows with ``n`` 2 and 3, and ``comf`` rows.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels (the 2-cluster curve dotted, the 3-cluster full, as in the paper).
+    """
     fig, axes = new_figure(2)
     # The paper: 2-cluster dotted, 3-cluster full.
     left = [("cluster", {"n": 2}, {"ls": ":"}), ("cluster", {"n": 3})]
@@ -117,11 +164,20 @@ def fig7_smallp(table: pd.DataFrame) -> Figure:
 
 
 def fig_p0(table: pd.DataFrame) -> Figure:
-    """Sec. 5.1: the deterministic limit p=0 from random and homogeneous starts, with
-    ``f = min(vmax c, 1 - c)``.
+    """Draw Sec. 5.1: the deterministic limit p=0 from random and homogeneous starts.
 
-    ``table`` holds simulation rows with a column ``init`` (``"random"``,
-    ``"homogeneous"``) and theory rows ``kind == "deterministic"`` with ``flow``.
+    With the flow ``f = min(vmax c, 1 - c)``.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Simulation rows with a column ``init`` (``"random"``, ``"homogeneous"``) and
+        theory rows ``kind == "deterministic"`` with ``flow``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
     """
     fig, axes = new_figure()
     ax = axes[0, 0]

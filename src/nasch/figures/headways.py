@@ -41,11 +41,24 @@ def _panel(ax, table: pd.DataFrame, vmax: int, stem: str, xmax: int, theory_labe
 
 
 def fig_time_headways(table: pd.DataFrame, *, tmax: int = 40, dmax: int = 60) -> Figure:
-    """Time-headway distribution P(t) (top) and distance between jams (bottom), vmax=1
-    (left) and vmax=5 (right): simulation with error bars, theory dashed.
+    """Draw the time-headway distribution P(t) (top) and distance between jams (bottom).
 
-    ``table`` holds sweep rows (``kind == "simulate"``) and theory rows (any other kind)
-    with the columns ``time_headway_t`` and ``jam_distance_d``.
+    At vmax=1 (left) and vmax=5 (right): simulation with error bars, theory dashed.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Sweep rows (``kind == "simulate"``) and theory rows (any other kind) with the
+        columns ``time_headway_t`` and ``jam_distance_d``.
+    tmax : int
+        Largest time headway drawn, in steps.
+    dmax : int
+        Largest distance drawn, in cells.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Four panels, log scale, one colour per density.
 
     References
     ----------

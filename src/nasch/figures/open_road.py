@@ -11,7 +11,7 @@ __all__ = ["fig_open_phase", "fig_open_profile", "fig_open_vmax1"]
 
 
 def _grid(rows: pd.DataFrame, col: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cell edges of the rates and ``col`` as a (beta, alpha) array for pcolormesh."""
+    """Return the cell edges of the rates and ``col`` as a (beta, alpha) array for pcolormesh."""
     alphas = np.sort(rows["alpha"].unique())
     betas = np.sort(rows["beta"].unique())
     values = (
@@ -41,8 +41,11 @@ def _heatmap(fig, ax, rows: pd.DataFrame, col: str, title: str, cmap: str) -> No
 
 
 def _boundaries(ax, critical: float, label: bool) -> None:
-    """The exact vmax = 1 phase boundaries: alpha = beta < alpha_c (coexistence) and the
-    edges of the maximal-current square."""
+    """Draw the exact vmax = 1 phase boundaries and label the phases.
+
+    The boundaries are alpha = beta < alpha_c (coexistence) and the edges of the
+    maximal-current square.
+    """
     kw = dict(color="white", lw=2.0)
     coexistence = r"exact: $\alpha = \beta < \alpha_c$"
     ax.plot([0, critical], [0, critical], ls="--", **kw, label=coexistence if label else None)
@@ -54,12 +57,27 @@ def _boundaries(ax, critical: float, label: bool) -> None:
 
 
 def fig_open_vmax1(sim: pd.DataFrame, comparison: pd.DataFrame, *, p: float, critical: float):
-    """vmax = 1: simulated current and bulk density over (alpha, beta) with the exact phase
+    """Draw the vmax = 1 open road: simulated current and bulk density against the exact.
+
+    The simulated current and bulk density over (alpha, beta) with the exact phase
     boundaries, and the simulated current against the exact one.
 
-    ``sim``: rows of kind ``open`` (``alpha``, ``beta``, ``current``, ``bulk_density``);
-    ``comparison``: one row per point with ``phase``, ``limit``, ``correction``,
-    ``current`` and ``current_stderr`` (:func:`nasch.report._claims_open.open_vmax1_comparison`).
+    Parameters
+    ----------
+    sim : pandas.DataFrame
+        Rows of kind ``open`` (``alpha``, ``beta``, ``current``, ``bulk_density``).
+    comparison : pandas.DataFrame
+        One row per point with ``phase``, ``limit``, ``correction``, ``current`` and
+        ``current_stderr`` (:func:`nasch.report._claims_open.open_vmax1_comparison`).
+    p : float
+        The braking probability, for the titles.
+    critical : float
+        The critical rate ``alpha_c = beta_c = 1 - sqrt(p)`` of the phase boundaries.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: current, bulk density, and simulation minus exact current (±1 s.e.).
     """
     fig, axes = new_figure(3, 1, width=4.6, height=4.0)
     _heatmap(fig, axes[0, 0], sim, "current", "current J", "viridis")
@@ -84,8 +102,21 @@ def fig_open_vmax1(sim: pd.DataFrame, comparison: pd.DataFrame, *, p: float, cri
 
 
 def fig_open_phase(sim: pd.DataFrame, ps) -> object:
-    """Simulated current and bulk density over (alpha, beta), one row of panels per ``p``
-    (rows of kind ``open`` at one vmax)."""
+    """Draw the simulated current and bulk density over (alpha, beta), one row per ``p``.
+
+    Parameters
+    ----------
+    sim : pandas.DataFrame
+        Rows of kind ``open`` at one vmax (``p``, ``alpha``, ``beta``, ``current``,
+        ``bulk_density``).
+    ps : iterable of float
+        The braking probabilities, one row of panels each, top to bottom.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels per ``p``: current and bulk density.
+    """
     ps = list(ps)
     fig, axes = new_figure(2, len(ps), width=4.6, height=4.0)
     vmax = int(sim["vmax"].iloc[0])
@@ -99,10 +130,26 @@ def fig_open_phase(sim: pd.DataFrame, ps) -> object:
 
 
 def fig_open_profile(mean: np.ndarray, fit: dict, *, exponent: float = 2.0 / 3.0):
-    """The mean density profile (left) and its excess over the fitted bulk density against
-    the distance from the entrance on log scales (right), with the fit and ``x^-exponent``.
+    """Draw the mean density profile and its excess over the fitted bulk density.
 
-    ``fit``: ``rho_b``, ``amplitude``, ``exponent``, ``exponent_err``, ``x_min``, ``x_max``.
+    The profile (left) and its excess over the fitted bulk density against the distance
+    from the entrance on log scales (right), with the fit and ``x^-exponent``.
+
+    Parameters
+    ----------
+    mean : array_like of float
+        The mean density of each cell, from the entrance (``x = 1``) on.
+    fit : dict
+        ``rho_b``, ``amplitude``, ``exponent``, ``exponent_err``, ``x_min``, ``x_max``: the
+        fit ``rho(x) - rho_b = amplitude x^-exponent`` over ``x_min``..``x_max``.
+    exponent : float
+        The exponent of the reference line ``x^-exponent`` (labelled ``x^{-2/3}``), drawn
+        through the fit at ``x_min``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels; grey lines mark the fit range.
     """
     mean = np.asarray(mean, float)
     x = np.arange(1, len(mean) + 1, dtype=float)

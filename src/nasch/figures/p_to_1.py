@@ -16,13 +16,23 @@ _P_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "ta
 
 
 def fig_p_to_1(dev: pd.DataFrame) -> Figure:
-    """Relative deviation ``|f - f_sim| / f_sim`` vs cluster size ``n`` (left, one line per
-    p, COMF as an open marker right of the largest n, the simulation's resolution as a band
-    of the p's colour) and vs ``1 - p`` (right, one line per n, COMF dashed).
+    """Draw the relative deviation ``|f - f_sim| / f_sim`` vs cluster size ``n`` and vs ``1 - p``.
 
-    ``dev`` has the columns ``p``, ``method`` (``"cluster"`` or ``"comf"``), ``n`` (NaN for
-    COMF), ``rel_dev`` and ``resolution`` (``K`` standard errors over ``f_sim``: a deviation
-    inside the band is not resolved by the simulation), one row per p and method.
+    Left: vs ``n``, one line per p, COMF as an open marker right of the largest n, the
+    simulation's resolution as a band of the p's colour. Right: vs ``1 - p``, one line per
+    n, COMF dashed.
+
+    Parameters
+    ----------
+    dev : pandas.DataFrame
+        The columns ``p``, ``method`` (``"cluster"`` or ``"comf"``), ``n`` (NaN for COMF),
+        ``rel_dev`` and ``resolution`` (``K`` standard errors over ``f_sim``: a deviation
+        inside the band is not resolved by the simulation), one row per p and method.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels, log scales.
     """
     fig, axes = new_figure(2)
     left, right = axes[0]

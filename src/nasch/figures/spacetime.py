@@ -17,10 +17,21 @@ __all__ = ["draw_spacetime", "image_formats", "spacetime_colormap", "spacetime_f
 
 
 def spacetime_colormap(vmax: int) -> ListedColormap:
-    """White for an empty cell, then dark (velocity 0) to light grey (``vmax``).
+    """Return the colormap of a space-time diagram: white, then dark to light grey.
 
-    The colormap has ``vmax + 2`` entries and is meant for ``diagram + 1`` on the range
+    White for an empty cell, then dark (velocity 0) to light grey (``vmax``). The colormap
+    has ``vmax + 2`` entries and is meant for ``diagram + 1`` on the range
     ``[0, vmax + 1]`` (see :func:`draw_spacetime`).
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity.
+
+    Returns
+    -------
+    matplotlib.colors.ListedColormap
+        White, then ``vmax + 1`` greys from dark (velocity 0) to light (``vmax``).
     """
     greys = [(0.1 + 0.6 * v / max(vmax, 1),) * 3 for v in range(vmax + 1)]
     return ListedColormap(["white", *greys])
@@ -32,6 +43,7 @@ def draw_spacetime(ax, diagram: np.ndarray, *, vmax: int) -> None:
     Parameters
     ----------
     ax : matplotlib.axes.Axes
+        The axes drawn on.
     diagram : ndarray of int, shape (steps, length)
         ``-1`` for an empty cell, else the car's velocity (as from
         :func:`nasch.simulate.spacetime`); velocities above ``vmax`` are drawn as ``vmax``.
@@ -56,7 +68,7 @@ def draw_spacetime(ax, diagram: np.ndarray, *, vmax: int) -> None:
 
 
 def spacetime_figure(diagram: np.ndarray, *, vmax: int) -> Figure:
-    """A figure of one space-time diagram, sized to its cells and steps.
+    """Draw one space-time diagram as a figure, sized to its cells and steps.
 
     Parameters
     ----------
@@ -69,6 +81,11 @@ def spacetime_figure(diagram: np.ndarray, *, vmax: int) -> Figure:
     -------
     matplotlib.figure.Figure
         Not attached to pyplot; save it with ``fig.savefig(path)``.
+
+    Raises
+    ------
+    ParameterError
+        A bad ``vmax``, or a ``diagram`` that is not a non-empty 2-d array.
 
     Examples
     --------
@@ -95,7 +112,14 @@ def spacetime_figure(diagram: np.ndarray, *, vmax: int) -> Figure:
 
 
 def image_formats() -> list[str]:
-    """File suffixes (without the dot) that a figure can be saved as, e.g. ``png``, ``svg``."""
+    """Return the file suffixes (without the dot) that a figure can be saved as.
+
+    Returns
+    -------
+    list of str
+        The suffixes matplotlib's canvases write, e.g. ``png``, ``svg``, sorted.
+    """
+    # matplotlib is optional (the `all` extra): its imports stay where they are.
     from matplotlib.backend_bases import FigureCanvasBase
 
     return sorted(FigureCanvasBase.get_supported_filetypes())

@@ -1,5 +1,8 @@
-"""Space-time diagrams, the p=1 metastable states, the correlation length and the
-Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 5)."""
+"""Space-time diagrams, p=1 metastable states, the correlation length, a Garden of Eden.
+
+Space-time diagrams, the p=1 metastable states, the correlation length and the
+Garden-of-Eden configuration (Secs. 3.4, 4.3, 5.1-5.2; Fig. 5).
+"""
 
 from __future__ import annotations
 
@@ -22,13 +25,22 @@ XI = column("correlation_length")
 
 
 def fig_spacetime(diagrams: Mapping[float, np.ndarray], *, vmax: int, density: float) -> Figure:
-    """Space-time diagrams, one panel per braking probability.
+    """Draw space-time diagrams, one panel per braking probability.
 
     Parameters
     ----------
     diagrams : mapping p -> ndarray of int, shape (time, cell)
         ``-1`` for an empty cell, else the car's velocity (as from
         :func:`nasch.simulate.spacetime`). Time runs downwards, cars move to the right.
+    vmax : int
+        Maximum velocity of the rings (the grey scale: dark stopped, light fast).
+    density : float
+        Car density of the rings, for the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per ``p``, in increasing order.
     """
     fig, axes = new_figure(len(diagrams), width=2.6, height=4.2)
     for k, (ax, (p, grid)) in enumerate(zip(axes.ravel(), sorted(diagrams.items()), strict=True)):
@@ -41,8 +53,9 @@ def fig_spacetime(diagrams: Mapping[float, np.ndarray], *, vmax: int, density: f
 
 
 def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
-    """Sec. 5.2, p=1: metastable states (left) and the stationary flow from random starts
-    (right).
+    """Draw Sec. 5.2, p=1: metastable states (left) and the stationary flow (right).
+
+    The stationary flow is that from random starts.
 
     Parameters
     ----------
@@ -52,6 +65,11 @@ def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
     table : sweep table
         Simulation rows at p=1 from random starts (``flow``), and optional rows
         ``kind == "deterministic"`` with the flow of the metastable branch.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels.
     """
     fig, axes = new_figure(2)
     ax = axes[0, 0]
@@ -85,13 +103,21 @@ def fig_p1(series: pd.DataFrame, table: pd.DataFrame) -> Figure:
 
 
 def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None) -> Figure:
-    """Sec. 4.3: correlation length ``xi(p)`` at ``c = 1/2``, vmax=1, log-log, with the
-    ``p^{-1/2}`` law drawn through the theory point of smallest ``p``.
+    """Draw Sec. 4.3: the correlation length ``xi(p)`` at ``c = 1/2``, vmax=1, log-log.
+
+    With the ``p^{-1/2}`` law drawn through the theory point of smallest ``p``.
 
     Parameters
     ----------
     theory : DataFrame with columns ``p``, ``correlation_length``
+        The exact 2-cluster correlation length, Eq. (corrlength).
     sim : DataFrame with columns ``p``, ``correlation_length``, ``correlation_length_stderr``
+        Simulated points, optional; those that failed the drift check get a red ring.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
     """
     fig, axes = new_figure()
     ax = axes[0, 0]
@@ -114,13 +140,24 @@ def fig_correlation_length(theory: pd.DataFrame, sim: pd.DataFrame | None = None
 
 
 def fig11_goe(config: str, *, vmax: int, has_predecessor: bool) -> Figure:
-    """Fig. 5 (fig_GoEconf): a configuration drawn as cells with the cars' velocities,
-    labelled with the result of the Garden-of-Eden test.
+    """Draw Fig. 5 (fig_GoEconf): a configuration as cells with the cars' velocities.
+
+    The figure is labelled with the result of the Garden-of-Eden test.
 
     Parameters
     ----------
     config : str
         ``"."`` empty, a digit the velocity of a car (as :func:`nasch.parse_configuration`).
+    vmax : int
+        Maximum velocity, for the title.
+    has_predecessor : bool
+        The test's result: whether the configuration on a ring has a predecessor (if not,
+        it is a Garden-of-Eden state).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One row of cells, sized to the configuration.
     """
     fig = Figure(figsize=(max(4.0, 0.45 * len(config)), 1.7), layout="constrained")
     ax = fig.add_subplot()

@@ -26,16 +26,27 @@ def _updates(sim: pd.DataFrame) -> pd.Series:
 
 
 def fig_update(table: pd.DataFrame, *, vmax: tuple[int, ...] = (1, 2)) -> Figure:
-    """Flow vs density under both updates, one panel per ``vmax``, with mean-field theory and,
-    at vmax = 1, the exact flows.
+    """Draw flow vs density under both updates, one panel per ``vmax``, with the theories.
 
-    ``table`` holds simulation rows (``kind == "simulate"``, ``flow``, ``flow_stderr`` and
-    ``update``: ``"random-sequential"`` or empty for parallel) and theory rows ``mf`` and, at
-    vmax = 1, ``exact`` (Eq. (v1flow), equal to pMF).
+    The theories are mean-field theory and, at vmax = 1, the exact flows.
 
     At vmax = 1 the MF flow ``(1 - p) c (1 - c)`` is also the exact random-sequential flow
     of the infinite ring (uniform stationary measure); the simulated ring's exact flow is
     larger by ``L/(L - 1)``, too little to show.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Simulation rows (``kind == "simulate"``, ``flow``, ``flow_stderr`` and ``update``:
+        ``"random-sequential"`` or empty for parallel) and theory rows ``mf`` and, at
+        vmax = 1, ``exact`` (Eq. (v1flow), equal to pMF).
+    vmax : tuple of int
+        The maximum velocities, one panel each.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per ``vmax``.
 
     References
     ----------

@@ -20,8 +20,20 @@ _BRANCHES = {
 
 
 def law_of(value) -> tuple[float, ...] | None:
-    """The braking law of a table cell: a list or tuple (in memory, from the cache) or its
-    text (from a CSV file); ``None`` for a point without one (NaSch)."""
+    """Return the braking law of a table cell.
+
+    Parameters
+    ----------
+    value : object
+        The cell of the column ``braking``: a list or tuple (in memory, from the cache) or
+        its text (from a CSV file), or anything else (NaN, ``None``) for a point without
+        one.
+
+    Returns
+    -------
+    tuple of float or None
+        The law ``p_0..p_vmax``; ``None`` for a point without one (NaSch).
+    """
     if isinstance(value, str) and value.strip().startswith("["):
         value = json.loads(value)
     return tuple(float(x) for x in value) if isinstance(value, list | tuple) else None
@@ -34,8 +46,25 @@ def _has_law(rows: pd.DataFrame) -> np.ndarray:
 
 
 def vdr_rows(table: pd.DataFrame, kind: str, *, law: bool, init: str | None = None):
-    """Rows of the hysteresis sweep: ``kind`` with (``law``) or without a braking law, from
-    the start ``init`` (``None``: any), sorted by density."""
+    """Return the rows of a VDR sweep of one kind, with or without a braking law.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table (the hysteresis sweep, or another with option ``braking``).
+    kind : str
+        The rows' kind.
+    law : bool
+        Rows with a braking law (true) or without one (false).
+    init : str, optional
+        Only the rows from the start ``init`` (``None``: any; none without a column
+        ``init``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows, sorted by density.
+    """
     rows = select(table, kind=kind)
     rows = rows[_has_law(rows) == law]
     if init is not None:
@@ -44,15 +73,24 @@ def vdr_rows(table: pd.DataFrame, kind: str, *, law: bool, init: str | None = No
 
 
 def fig_vdr_hysteresis(table: pd.DataFrame) -> Figure:
-    """Flow of both VDR branches with NaSch at the same p and the VDR theories (left),
-    free-flow lifetime (right).
+    """Draw the flow of both VDR branches (left) and the free-flow lifetime (right).
 
-    ``table`` is the sweep ``vdr_hysteresis``: simulations with option ``braking`` and
-    ``init`` ``free-flow`` or ``megajam``, NaSch simulations (no law), ``mf`` and ``comf``
-    rows with the law (drawn where present) and ``lifetime`` rows
-    (``lifetime``, ``lifetime_stderr``, ``lifetime_censored``, ``lifetime_steps``). A density
-    where every replica's free flow outlived the run is drawn as an open marker at the run
-    length: the lifetime is longer.
+    The flow of both branches is drawn with NaSch at the same p and the VDR theories. A
+    density where every replica's free flow outlived the run is drawn as an open marker at
+    the run length: the lifetime is longer.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep ``vdr_hysteresis``: simulations with option ``braking`` and ``init``
+        ``free-flow`` or ``megajam``, NaSch simulations (no law), ``mf`` and ``comf`` rows
+        with the law (drawn where present) and ``lifetime`` rows (``lifetime``,
+        ``lifetime_stderr``, ``lifetime_censored``, ``lifetime_steps``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two panels.
 
     References
     ----------

@@ -18,16 +18,26 @@ _MARKERS = {1: ("o", "k"), 2: ("s", "tab:blue"), 5: ("^", "tab:red")}
 
 
 def fig_xi_vmax(sim: pd.DataFrame, fits: pd.DataFrame, exact: pd.DataFrame) -> Figure:
-    """Simulated xi(p) at c = 1/(vmax+1) per vmax (markers with standard errors; open where
-    the drift check failed), the fitted power laws over their fit ranges (broken lines) and
-    the exact vmax = 1 curve (full), log-log.
+    """Draw the simulated xi(p) at c = 1/(vmax+1) per vmax, the fitted and the exact lines.
+
+    The simulated points are markers with standard errors (open where the drift check
+    failed), the fitted power laws broken lines over their fit ranges, and the exact
+    vmax = 1 curve full, log-log.
 
     Parameters
     ----------
     sim : DataFrame with columns ``vmax``, ``p``, ``xi``, ``xi_stderr``, ``relaxed``
-    fits : DataFrame with columns ``vmax``, ``slope``, ``stderr``, ``intercept``, ``p_min``,
-        ``p_max`` (the line is ``exp(intercept) p^slope``)
-    exact : DataFrame with columns ``p``, ``xi`` (vmax = 1, c = 1/2)
+        The simulated correlation lengths, one row per vmax and p.
+    fits : DataFrame
+        One fit per vmax, with the columns ``vmax``, ``slope``, ``stderr``, ``intercept``,
+        ``p_min``, ``p_max``: the line is ``exp(intercept) p^slope`` over ``p_min..p_max``.
+    exact : DataFrame with columns ``p``, ``xi``
+        The exact curve at vmax = 1, c = 1/2.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel.
     """
     fig, axes = new_figure()
     ax = axes[0, 0]

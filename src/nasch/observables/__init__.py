@@ -6,6 +6,7 @@ the counts into :class:`~nasch.estimates.Estimate` objects (:mod:`.estimators`).
 
 from __future__ import annotations
 
+from ..params import ParameterError
 from . import estimators
 
 # The estimators are re-exported under their own list (one list, kept in estimators.py).
@@ -39,9 +40,25 @@ DEFAULT_OBSERVABLES = ("flow", "detector", "headway", "jams")
 
 
 def check_observables(observables) -> frozenset[str]:
-    """Validate a collection of observable names (``None``: the defaults)."""
-    from ..params import ParameterError
+    """Validate a collection of observable names (``None``: the defaults).
 
+    Parameters
+    ----------
+    observables : iterable of str, str or None
+        Names among :data:`OBSERVABLES`; a string is split at commas and whitespace.
+        ``None``: :data:`DEFAULT_OBSERVABLES`.
+
+    Returns
+    -------
+    frozenset of str
+        The names, with ``flow`` and ``detector`` (always measured), and ``jams`` where
+        ``jam_spacing`` is chosen (it is counted by the jams pass).
+
+    Raises
+    ------
+    ParameterError
+        If a name is not among :data:`OBSERVABLES`.
+    """
     if observables is None:
         return frozenset(DEFAULT_OBSERVABLES)
     if isinstance(observables, str):

@@ -18,8 +18,11 @@ __all__ = ["envelope_correlation_length"]
 
 
 def _fit_envelope(corr: np.ndarray, stderr: np.ndarray, period: int) -> tuple[float, int]:
-    """``(xi, r_last)``: weighted fit of ``ln C(k period) = a - k period / xi`` over the leading
-    run of ``k >= 1`` with ``C > 3 se``; NaN and 0 with fewer than two such peaks."""
+    """Fit ``ln C(k period) = a - k period / xi``, weighted, and return ``(xi, r_last)``.
+
+    The fit runs over the leading run of ``k >= 1`` with ``C > 3 se``; NaN and 0 with fewer
+    than two such peaks.
+    """
     r = np.arange(period, corr.shape[0], period)
     ok = np.isfinite(corr[r]) & (corr[r] > 3.0 * stderr[r])
     stop = int(np.argmin(ok)) if not ok.all() else r.size
@@ -34,7 +37,9 @@ def _fit_envelope(corr: np.ndarray, stderr: np.ndarray, period: int) -> tuple[fl
 
 
 def envelope_correlation_length(corr_samples: np.ndarray, period: int) -> tuple[Estimate, int]:
-    """Decay length of the peaks of C(r) at multiples of ``period``, with its standard error.
+    """Estimate the decay length of the peaks of C(r) at multiples of ``period``.
+
+    The estimate comes with its standard error.
 
     Parameters
     ----------
@@ -53,6 +58,11 @@ def envelope_correlation_length(corr_samples: np.ndarray, period: int) -> tuple[
     r_last : int
         The largest distance in the fit (the fit range is ``period..r_last`` in steps of
         ``period``); 0 where no fit was possible.
+
+    Raises
+    ------
+    ValueError
+        If ``period < 1``.
 
     Examples
     --------

@@ -27,7 +27,22 @@ __all__ = [
 
 
 def samples(counts: np.ndarray, *, by_replica: bool) -> np.ndarray:
-    """``(replicas, blocks, ...)`` counts -> ``(samples, ...)`` float samples."""
+    """Turn ``(replicas, blocks, ...)`` counts into ``(samples, ...)`` float samples.
+
+    Parameters
+    ----------
+    counts : ndarray, shape (replicas, blocks, ...)
+        A counter of the kernel.
+    by_replica : bool
+        ``True`` (two or more replicas): the blocks of a replica are summed and the
+        replicas are the samples. ``False`` (a single replica): the blocks of replica 0 are
+        the samples.
+
+    Returns
+    -------
+    ndarray of float64, shape (samples, ...)
+        The samples.
+    """
     counts = np.asarray(counts, dtype=np.float64)
     if by_replica:
         return counts.sum(axis=1)
@@ -35,10 +50,20 @@ def samples(counts: np.ndarray, *, by_replica: bool) -> np.ndarray:
 
 
 def valid_mean(x: np.ndarray) -> Estimate:
-    """Mean and standard error over axis 0, leaving out NaN samples element by element.
+    """Estimate the mean and standard error over axis 0, leaving out NaN samples element-wise.
 
     A NaN sample is one in which a ratio had nothing to count (no stopped car, no car of some
     velocity); the estimate uses the other samples (NaN if none, NaN error if one).
+
+    Parameters
+    ----------
+    x : ndarray, shape (samples, ...)
+        The samples, NaN where undefined.
+
+    Returns
+    -------
+    Estimate
+        Plain floats for scalar samples, arrays of shape ``x.shape[1:]`` otherwise.
     """
     x = np.asarray(x, dtype=np.float64)
     ok = ~np.isnan(x)
@@ -55,10 +80,20 @@ def valid_mean(x: np.ndarray) -> Estimate:
 
 
 def ratio(numerator: np.ndarray, denominator: np.ndarray) -> Estimate:
-    """Mean and standard error over samples of ``numerator / denominator``.
+    """Estimate the mean and standard error over samples of ``numerator / denominator``.
 
-    ``denominator`` has shape ``(samples,)`` and broadcasts over the trailing axes of
-    ``numerator``; samples with a zero denominator are left out (:func:`valid_mean`).
+    Parameters
+    ----------
+    numerator : ndarray, shape (samples, ...)
+        Per-sample numerators.
+    denominator : ndarray, shape (samples,)
+        Broadcasts over the trailing axes of ``numerator``; samples with a zero denominator
+        are left out (:func:`valid_mean`).
+
+    Returns
+    -------
+    Estimate
+        The mean ratio and its standard error.
     """
     den = np.asarray(denominator, dtype=np.float64)
     den = den.reshape(den.shape + (1,) * (np.ndim(numerator) - den.ndim))
@@ -68,9 +103,21 @@ def ratio(numerator: np.ndarray, denominator: np.ndarray) -> Estimate:
 
 
 def normalised(counts: np.ndarray, axis: int = -1) -> Estimate:
-    """A distribution from ``(samples, ...)`` counts, normalised per sample along ``axis``.
+    """Estimate a distribution from ``(samples, ...)`` counts, normalised per sample along ``axis``.
 
     Samples whose total is zero are left out (:func:`valid_mean`).
+
+    Parameters
+    ----------
+    counts : ndarray, shape (samples, ...)
+        Histogram counts per sample.
+    axis : int
+        The axis of the histogram's bins.
+
+    Returns
+    -------
+    Estimate
+        The mean distribution and its standard error, of shape ``counts.shape[1:]``.
     """
     counts = np.asarray(counts, dtype=np.float64)
     total = counts.sum(axis=axis, keepdims=True)
@@ -80,7 +127,19 @@ def normalised(counts: np.ndarray, axis: int = -1) -> Estimate:
 
 
 def drift(first: Estimate, second: Estimate) -> float:
-    """``(second - first) / sqrt(se1^2 + se2^2)``: the change between two halves in errors."""
+    """Return the change between two halves of a run, in standard errors.
+
+    Parameters
+    ----------
+    first, second : Estimate
+        Scalar estimates of the first and the second half.
+
+    Returns
+    -------
+    float
+        ``(second - first) / sqrt(se1^2 + se2^2)``. Where that error is zero or not finite:
+        0 for equal values, NaN otherwise; +-inf for a subnormal error bar.
+    """
     se = np.hypot(first.stderr, second.stderr)
     if not np.isfinite(se) or se == 0.0:
         diff = float(second.value) - float(first.value)
@@ -116,12 +175,23 @@ def _fit_xi(corr: np.ndarray, stderr: np.ndarray) -> float:
 
 
 def correlation_length(corr_samples: np.ndarray) -> Estimate:
-    """Correlation length from ``(samples, R + 1)`` samples of ``<n_j n_{j+r}> - c^2``.
+    """Estimate the correlation length from samples of ``<n_j n_{j+r}> - c^2``.
 
     The value is the fit to the sample mean (``|C(r)| ~ exp(-r / xi)`` over the leading
     range where ``C`` is nonzero by more than three standard errors; unweighted where a
     standard error there is zero, as for identical deterministic replicas); the standard error
     is the jackknife over samples (NaN with fewer than three samples).
+
+    Parameters
+    ----------
+    corr_samples : ndarray, shape (samples, R + 1)
+        Independent samples of C(r), r = 0..R.
+
+    Returns
+    -------
+    Estimate
+        The correlation length ``xi`` in cells; NaN where no fit is possible (and a NaN
+        standard error where a leave-one-out fit fails).
 
     References
     ----------

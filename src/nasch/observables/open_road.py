@@ -32,6 +32,13 @@ class OpenRoadResult:
     Attributes
     ----------
     params : RoadParams
+        The road and the model.
+    steps, warmup, replicas, sample_every, blocks : int
+        The run's options, as resolved (``blocks`` per replica).
+    seed : int
+        Root entropy of the replicas' streams.
+    hist_max : int
+        Largest time headway of its own bin.
     current : Estimate
         Cars leaving the road per step (every step).
     entry_current : Estimate
@@ -54,6 +61,10 @@ class OpenRoadResult:
     drift : dict of str to float
         Current in the second half of the measurement minus the first, in standard errors.
     warnings : tuple of str
+        One line each: a drift beyond :data:`~nasch.observables.result.DRIFT_LIMIT`, or a
+        drift check that was impossible.
+    final_positions : list of ndarray of int64
+        The cars' cells at the end of each replica's run.
     """
 
     params: RoadParams
@@ -76,7 +87,14 @@ class OpenRoadResult:
     final_positions: list[np.ndarray]
 
     def to_json(self) -> dict:
-        """The JSON of ``nasch simulate --boundary open --json``."""
+        """Return the JSON of ``nasch simulate --boundary open --json``.
+
+        Returns
+        -------
+        dict
+            The parameters, the run's options, every estimate (the time headway trimmed
+            after its last nonzero bin), the drift (``None`` for NaN) and the warnings.
+        """
         return {
             **self.params.to_dict(),
             "steps": self.steps,
@@ -99,7 +117,23 @@ class OpenRoadResult:
 
     @classmethod
     def from_counts(cls, params: RoadParams, counters: OpenCounters, **meta) -> OpenRoadResult:
-        """Normalise the driver's counts into estimates (see the class docstring)."""
+        """Normalise the driver's counts into estimates (see the class docstring).
+
+        Parameters
+        ----------
+        params : RoadParams
+            The road that was run.
+        counters : OpenCounters
+            The driver's counts, ``(replicas, blocks, ...)``.
+        **meta
+            ``steps``, ``warmup``, ``replicas``, ``seed``, ``sample_every`` and
+            ``final_positions``, stored as they are.
+
+        Returns
+        -------
+        OpenRoadResult
+            The estimates, with the drift check of the current and its warnings.
+        """
         steps, replicas = meta["steps"], meta["replicas"]
         by_rep = replicas >= 2
         blocks = counters.exits.shape[1]
@@ -133,7 +167,7 @@ class OpenRoadResult:
 
 
 def _drift(exits: np.ndarray, steps_b: np.ndarray, by_rep: bool) -> tuple[float, tuple]:
-    """Current in the first vs the second half of the blocks, in standard errors."""
+    """Compare the current in the first and the second half of the blocks, in standard errors."""
     blocks = exits.shape[1]
     half = blocks // 2
     if (by_rep and blocks < 2) or (not by_rep and half < 2):

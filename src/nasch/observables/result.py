@@ -49,6 +49,18 @@ class SimulationResult(StationaryResult):
 
     Attributes
     ----------
+    params : Params
+        The ring and the model.
+    steps, warmup, replicas, sample_every, blocks, hist_max : int
+        The run's options, as resolved (``blocks`` per replica; ``hist_max`` the largest
+        value of the histograms' own bins).
+    seed : int
+        Root entropy of the replicas' streams.
+    init, ordering : str
+        The initial condition and the observation ordering.
+    observables : tuple of str
+        The observable groups measured, in the order of
+        :data:`nasch.observables.OBSERVABLES`.
     flow : Estimate
         Cars passing a bond per step, averaged over the ring: ``sum v / (length * steps)``.
     mean_velocity : Estimate
@@ -101,7 +113,10 @@ class SimulationResult(StationaryResult):
     drift : dict of str to float
         Second half minus first half of the measurement, in standard errors.
     warnings : tuple of str
+        One line each: a drift beyond :data:`DRIFT_LIMIT`, or a drift check that was
+        impossible.
     final_positions, final_velocities : ndarray of int64, shape (replicas, cars)
+        Every replica's configuration at the end of the run.
     update : str
         ``"parallel"`` or ``"random-sequential"``; in the JSON only when not parallel.
 
@@ -153,11 +168,29 @@ class SimulationResult(StationaryResult):
         return self.params.density
 
     def cluster_probabilities(self, n: int | None = None) -> dict[str, Estimate]:
-        """Cell-state cluster probabilities of ``n <= cluster_size`` cells, keyed by string.
+        """Return the cell-state cluster probabilities of ``n <= cluster_size`` cells.
 
         A key is written like a configuration: ``.`` an empty cell, a digit a car's velocity
         in the result's ordering (``"1.0"`` is a car of velocity 1, an empty cell, a stopped
         car). Smaller clusters are marginals of the measured one.
+
+        Parameters
+        ----------
+        n : int, optional
+            Cells per cluster, in ``[1, cluster_size]``; ``None``: ``cluster_size``.
+
+        Returns
+        -------
+        dict of str to Estimate
+            The probability of each cluster state, keyed by string. The standard errors of
+            a marginal sum the variances (covariances ignored): conservative only for
+            positive covariance, so use the measured cluster size when the error matters.
+
+        Raises
+        ------
+        ParameterError
+            If the run did not measure the observable ``clusters``, or ``n`` is outside
+            ``[1, cluster_size]``.
         """
         if self.clusters is None:
             raise ParameterError(
@@ -181,17 +214,30 @@ class SimulationResult(StationaryResult):
         return out
 
     def final_configurations(self) -> list[str]:
-        """The final configuration of every replica as a string (``"..1..0"``)."""
+        """Return the final configuration of every replica as a string (``"..1..0"``).
+
+        Returns
+        -------
+        list of str
+            One string per replica (:func:`nasch.lattice.format_configuration`).
+        """
         return [
             format_configuration(np.sort(x), v[np.argsort(x)], self.params.length)
             for x, v in zip(self.final_positions, self.final_velocities, strict=True)
         ]
 
     def to_json(self) -> dict:
-        """The JSON of ``nasch simulate --json``: parameters used, then every estimate.
+        """Return the JSON of ``nasch simulate --json``: parameters used, then every estimate.
 
         Distributions are lists of ``{value, stderr}`` without trailing bins that are zero
         in every sample.
+
+        Returns
+        -------
+        dict
+            The parameters and options of the run, the estimates of the default
+            observables, those of the opt-in ones that were measured, the drift (``None``
+            for NaN) and the warnings; ``update`` only when not parallel.
         """
         out: dict = {
             **self.params.to_dict(),
@@ -243,7 +289,25 @@ class SimulationResult(StationaryResult):
 
     @classmethod
     def from_counts(cls, params: Params, counts: Counts, **meta) -> SimulationResult:
-        """Normalise the kernel's counts into estimates (see the class docstring)."""
+        """Normalise the kernel's counts into estimates (see the class docstring).
+
+        Parameters
+        ----------
+        params : Params
+            The ring that was run.
+        counts : Counts
+            The kernel's counters and the plan they were measured with.
+        **meta
+            The run's ``steps``, ``warmup``, ``replicas``, ``seed``, ``init``, ``ordering``,
+            ``observables``, ``sample_every``, ``final_positions``, ``final_velocities``
+            and ``update``, stored as they are.
+
+        Returns
+        -------
+        SimulationResult
+            The estimates; the opt-in ones not chosen are ``None``, and so are the time
+            headways under an update that is not parallel.
+        """
         out = _estimates(params, counts, meta["steps"], meta["replicas"])
         chosen = meta.get("observables", ())
         if "time_headway" not in chosen:

@@ -13,9 +13,11 @@ from .._extras import needs_extra
 with needs_extra("nasch.report"):
     from ._build import ReportResult, reproduce
     from ._claims import CLAIMS, Claim, evaluate_claims
-    from ._data import ReportData, report_point
+    from ._data import ReportData
     from ._figures import FIGURES, FigureJob
-    from ._plan import SIZES, Size, SweepSpec, check_size, sweep_plan
+    from ._plan import SIZES, check_size, sweep_plan
+    from ._spec import Size, SweepSpec
+    from ._stages import report_point
 
 __all__ = [
     "CLAIMS",

@@ -71,6 +71,17 @@ def reproduce(
     Returns
     -------
     ReportResult
+        The page's path, the claims, each figure's status, the sweep rows and the run time.
+
+    Raises
+    ------
+    ParameterError
+        If ``size`` is unknown or ``out`` is not a usable directory (before anything runs).
+    SchedulerUnreachable
+        If ``scheduler`` cannot be reached (before anything is written).
+    ClusterLost
+        If the scheduler is lost during the sweeps or no worker is alive for
+        ``worker_timeout`` seconds (the finished points stay cached).
     """
     start = time.perf_counter()
     # The page's template engine is imported only at the end, after minutes of sweeps, and

@@ -124,12 +124,22 @@ def _evaluate(section: str, short: str, func: Callable[[ReportData], Claim], dat
 
 
 def evaluate_claims(data: ReportData) -> list[Claim]:
-    """Every claim of :data:`CLAIMS`; one whose data are missing or whose computation fails
-    becomes a row with verdict ``"not available: <reason>"``.
+    """Evaluate every claim of :data:`CLAIMS`, in order.
 
-    The claims read the theories at the simulation densities only (:func:`claims_view`),
-    and a row that rests on a simulation point that failed the drift check says
-    ``"not relaxed: ..."`` (:func:`guard_relaxation`).
+    A claim whose data are missing or whose computation fails becomes a row with verdict
+    ``"not available: <reason>"``. The claims read the theories at the simulation densities
+    only (:func:`claims_view`), and a row that rests on a simulation point that failed the
+    drift check says ``"not relaxed: ..."`` (:func:`guard_relaxation`).
+
+    Parameters
+    ----------
+    data : ReportData
+        The sweep tables and extra data of the report.
+
+    Returns
+    -------
+    list of Claim
+        One row per entry of :data:`CLAIMS`.
     """
     view = claims_view(data)
     return [

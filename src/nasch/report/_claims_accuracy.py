@@ -39,8 +39,25 @@ def _errors(data: ReportData, sweep: str):
 
 
 def between_in_accuracy(sim, err, flows) -> tuple[np.ndarray, np.ndarray]:
-    """Per density: COMF's error between the 2- and 3-cluster errors (each side allowed the
-    resolution ``K`` standard errors), and COMF's value between the two cluster values."""
+    """Test, per density, whether COMF lies between the 2- and 3-cluster approximations.
+
+    Parameters
+    ----------
+    sim : ndarray
+        Simulated flow per density.
+    err : ndarray
+        Its standard error (NaN counts as 0).
+    flows : dict of str to ndarray
+        Flow per density of ``"c2"``, ``"c3"`` and ``"comf"``.
+
+    Returns
+    -------
+    accuracy : ndarray of bool
+        COMF's error between the 2- and 3-cluster errors (each side allowed the resolution
+        ``K`` standard errors).
+    value : ndarray of bool
+        COMF's value between the two cluster values (within 1e-9).
+    """
     d = {n: np.abs(f - sim) for n, f in flows.items()}
     low, high = np.minimum(d["c2"], d["c3"]), np.maximum(d["c2"], d["c3"])
     tol = K * np.nan_to_num(err, nan=0.0)
@@ -52,6 +69,29 @@ def between_in_accuracy(sim, err, flows) -> tuple[np.ndarray, np.ndarray]:
 
 
 def c_comf_accuracy_between(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1: COMF's accuracy lies between the 2- and 3-cluster ones.
+
+    The quality of COMF depends strongly on p. Per density (vmax=2, every p of ``SWEEPS`` that
+    ran): |f_COMF - f_sim| between |f_2 - f_sim| and |f_3 - f_sim|
+    (:func:`between_in_accuracy`); criterion: at >= 2/3 of the densities of every p (partly: of
+    some p). The second number: f_COMF between f_2 and f_3.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the sweeps of ``SWEEPS``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If no sweep has the COMF, 2- and 3-cluster flows and the simulation
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     parts, fractions = [], []
     for sweep in SWEEPS:
         try:

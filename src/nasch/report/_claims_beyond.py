@@ -1,5 +1,7 @@
-"""Beyond the paper, second part: which theory fits VDR, the phase-separated VDR state
-against NaSch, and cruise control against NaSch (sections "Beyond: ...").
+"""Beyond the paper, second part: VDR's theories, phase separation, and cruise control.
+
+Which theory fits VDR, the phase-separated VDR state against NaSch, and cruise control
+against NaSch (sections "Beyond: ...").
 
 The sweeps are those of :mod:`nasch.report._plan_beyond`: ``vdr_vmax2``,
 ``vdr_phase_separated`` and ``cruise_control``.
@@ -47,9 +49,21 @@ def _methods(rows: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
 
 
 def vdr_deviations(table: pd.DataFrame) -> pd.DataFrame:
-    """Per p and method: the largest |f_theory - f_sim| over the simulated densities
-    (``dev``), where (``at``) and in standard errors (``z``); ``missing`` counts simulated
-    densities the theory lacks."""
+    """Return, per p and method, the largest |f_theory - f_sim| over the simulated densities.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``vdr_vmax2``.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``p``, ``method`` (``"mf"``, ``"pmf"``, ``"comf"``, ``"<n>-cluster"``),
+        ``dev`` (the largest deviation), ``at`` (its density), ``z`` (it in standard
+        errors) and ``missing`` (simulated densities the theory lacks); empty without a VDR
+        simulation.
+    """
     rows = []
     sims = vdr_rows(table, "simulate", law=True)
     for p in sorted(set(sims["p"].astype(float))):
@@ -66,6 +80,29 @@ def vdr_deviations(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def c_vdr_best_theory(data: ReportData) -> Claim:
+    """Evaluate Beyond: for VDR (vmax=2) the n-cluster result approaches the simulation.
+
+    p0=0.5: the n-cluster approximation approaches the simulation as n grows and its largest n
+    is the best theory, measured by :func:`vdr_deviations` over the theories with the law.
+    Criterion at each p: the deviation falls with every n and the largest n has the smallest of
+    all (partly: one of the two, or at some p only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_vmax2``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no VDR simulation
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table("vdr_vmax2")
     devs = vdr_deviations(table)
     if devs.empty:
@@ -108,6 +145,29 @@ def _entry(row: pd.Series, stem: str, i: int) -> tuple[float, float]:
 
 
 def c_vdr_distributions(data: ReportData) -> Claim:
+    """Evaluate Beyond: the phase-separated VDR state against NaSch.
+
+    Its time headway has a long tail and its stopped cars stand in one compact jam, unlike NaSch
+    at the same density and p. Criterion: VDR above NaSch by more than K s.e. in P(t>=3) and in
+    P(d=1) (partly: one of the two); the s.e. of P(t>=3) = 1 - P(1) - P(2) is bounded by
+    s.e.(P(1)) + s.e.(P(2)).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_phase_separated``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks the VDR or the NaSch simulation
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table("vdr_phase_separated")
     vdr, nasch = (vdr_rows(table, "simulate", law=law) for law in (True, False))
     if vdr.empty or nasch.empty:
@@ -164,6 +224,28 @@ def c_vdr_distributions(data: ReportData) -> Claim:
 
 
 def c_cruise_control(data: ReportData) -> Claim:
+    """Evaluate Beyond: cruise control raises the flow at low density only.
+
+    Free cars at vmax never brake; the gain vanishes at higher density. Criterion: the gain f_cc
+    - f_NaSch exceeds K s.e. at the lowest density and lies within K s.e. at every density from
+    some higher one on (partly: the gain does not vanish). MF's gain is given for comparison.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``cruise_control``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no common density of both simulations
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table("cruise_control")
     nasch, cc = (_by_density(vdr_rows(table, "simulate", law=law)) for law in (False, True))
     common = nasch.index.intersection(cc.index)

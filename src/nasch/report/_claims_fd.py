@@ -4,12 +4,34 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..exact.ring_vmax1 import ring_vmax1
 from ..figures import select
 from ._compare import FAILS, HOLDS, PARTLY, Claim, K, dev, fmt, nanmax, pair, unresolved, zscore
 from ._data import ReportData
 
 
 def c_exact_methods_vmax1(data: ReportData) -> Claim:
+    """Evaluate Sec. 3.2, 3.4, 4.1: for vmax=1 2-cluster, COMF and pMF are exact.
+
+    Higher clusters give the same result. Criterion: max over densities of |f_method - f_exact|
+    < 1e-8 at p=0.5 for the 2- and 3-cluster approximation, COMF and pMF (partly: a method not
+    available).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run (:func:`evaluate_claims` makes the row "not available").
+    """
     table = data.table("vmax1_p0.5")
     exact = select(table, kind="exact").set_index("density")["flow"]
     parts, worst = [], 0.0
@@ -40,6 +62,28 @@ def c_exact_methods_vmax1(data: ReportData) -> Claim:
 
 
 def c_sim_vs_exact_vmax1(data: ReportData) -> Claim:
+    """Evaluate Sec. 3.2 (Fig. 3): simulations agree with the exact vmax=1 diagram.
+
+    Criterion: max |f_sim - f_exact| <= K standard errors at p=0.5, against the exact flow of
+    the simulated ring (:func:`nasch.exact.ring_vmax1`) where the ring length is known, else
+    against the infinite ring (Eq. v1flow).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks the exact or simulated flow
+        (:func:`evaluate_claims` makes the row "not available").
+    """
     c, sim, err, exact = pair(data, "vmax1_p0.5", "exact")
     d_inf = np.abs(sim - exact)
     table = select(data.table("vmax1_p0.5"), kind="simulate")
@@ -49,8 +93,6 @@ def c_sim_vs_exact_vmax1(data: ReportData) -> Claim:
     z = nanmax(zscore(d_inf, err))
     computed = f"|f_sim - f_exact| (p=0.5, Eq. v1flow, infinite ring); criterion <= {K:g} s.e."
     try:
-        from ..exact.ring_vmax1 import ring_vmax1
-
         length = int(table["length"].iloc[0])
         finite = np.array([ring_vmax1(0.5, length=length, cars=round(x * length)).flow
                            for x in c])  # fmt: skip
@@ -61,13 +103,33 @@ def c_sim_vs_exact_vmax1(data: ReportData) -> Claim:
         computed = (f"|f_sim - f_exact| against the exact flow of the simulated ring "
                     f"(nasch.exact.ring_vmax1) and of the infinite ring; criterion (finite "
                     f"ring) <= {K:g} s.e.")  # fmt: skip
-    except (ImportError, AttributeError, KeyError, ValueError):
+    except (AttributeError, KeyError, ValueError):
         pass
     return Claim("3.2 (Fig. 3)", "Simulations agree with the exact vmax=1 fundamental diagram",
                  computed, numbers, HOLDS if z <= K else FAILS)  # fmt: skip
 
 
 def c_mf_underestimates(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1 (Fig. 3): MF considerably underestimates the flow (vmax=1).
+
+    Criterion: f_exact > f_MF at every density 0 < c < 1, p=0.5, and 'considerably': the largest
+    relative deficit is at least 10 % (partly: below at every density, by less).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run (:func:`evaluate_claims` makes the row "not available").
+    """
     table = data.table("vmax1_p0.5")
     ex = select(table, kind="exact").set_index("density")["flow"]
     mf = select(table, kind="mf").set_index("density")["flow"]
@@ -89,6 +151,27 @@ def c_mf_underestimates(data: ReportData) -> Claim:
 
 
 def c_particle_hole(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1: particle-hole attraction, P(1,0) > P(1)P(0) = c(1-c).
+
+    The simulated P(1,0) = P(1,0,0) + P(1,0,1) at vmax=1 and 2, p=0.5, 0.1 <= c <= 0.9.
+    Criterion: P(1,0) - c(1-c) > K standard errors everywhere (partly: positive everywhere).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweeps ``vmax1_p0.5`` and ``vmax2_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If a sweep it reads did not run (:func:`evaluate_claims` makes the row "not
+        available").
+    """
     parts, ok_all, positive = [], True, True
     for sweep in ("vmax1_p0.5", "vmax2_p0.5"):
         sim = select(data.table(sweep), kind="simulate")
@@ -112,6 +195,27 @@ def c_particle_hole(data: ReportData) -> Claim:
 
 
 def c_symmetry(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1: the vmax=1 fundamental diagram is symmetric about c=1/2.
+
+    Particle-hole symmetry. Criterion: |f(c) - f(1-c)| from simulation, p=0.5, <= K standard
+    errors at every simulated pair of densities.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no density pair c, 1-c (:func:`evaluate_claims`
+        makes the row "not available").
+    """
     sim = select(data.table("vmax1_p0.5"), kind="simulate").set_index("density")
     idx = sim.index.to_numpy()
     zs, ds = [], []
@@ -134,6 +238,27 @@ def c_symmetry(data: ReportData) -> Claim:
 
 
 def c_cluster_convergence(data: ReportData) -> Claim:
+    """Evaluate Sec. 3.2 (Fig. 4): the n-cluster results converge, n=4 very close.
+
+    vmax=2, p=1/2. Criterion: the max deviation |f_sim - f_n| falls with n and for n=4 is at
+    most K standard errors (partly: within 1 % of the peak flow).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, or the 4-cluster flow is missing or not computed at this
+        size (:func:`evaluate_claims` makes the row "not available").
+    """
     devs = {}
     for n in data.size.clusters:
         try:
@@ -165,6 +290,27 @@ def c_cluster_convergence(data: ReportData) -> Claim:
 
 
 def c_mf_worse_vmax2(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1: the MF error is larger for vmax=2 than for vmax=1.
+
+    Criterion: max |f_sim - f_MF| at p=0.5 larger for vmax=2, absolute and relative to the peak
+    flow (partly: absolute only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweeps ``vmax1_p0.5`` and ``vmax2_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If a sweep it reads did not run (:func:`evaluate_claims` makes the row "not
+        available").
+    """
     d1 = dev(data, "vmax1_p0.5", "mf")[0]
     d2 = dev(data, "vmax2_p0.5", "mf")[0]
     p1 = select(data.table("vmax1_p0.5"), kind="simulate")["flow"].max()
@@ -180,6 +326,29 @@ def c_mf_worse_vmax2(data: ReportData) -> Claim:
 
 
 def c_pmf_improves(data: ReportData) -> Claim:
+    """Evaluate Sec. 3.4 (Fig. 6): for vmax=2 pMF is not exact but improves MF much.
+
+    p=0.5; the paper's pMF (one-step GoE) where the table tells the two apart. Criterion:
+    'considerably': pMF's max error below half MF's; 'not exact': pMF off by more than K
+    standard errors (partly: one of the two). Where pMF improves but the simulation cannot
+    resolve its error, the verdict is "not resolved at this size" (:func:`unresolved`).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks the MF or pMF flow (:func:`evaluate_claims` makes
+        the row "not available").
+    """
     dm, _ = dev(data, "vmax2_p0.5", "mf")
     # The paper's pMF: one-step GoE (tables made before the n-step variant have no column).
     one = {"goe": "one-step"} if "goe" in data.table("vmax2_p0.5") else {}
@@ -201,6 +370,29 @@ def c_pmf_improves(data: ReportData) -> Claim:
 
 
 def c_comf_between(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.1: COMF's flow lies between the 2- and 3-cluster ones.
+
+    vmax=2 at p = 0.01, 0.1, 0.5, 0.75 (those that ran), clusters in ordering R2341, within
+    1e-9. Criterion: at every density of every p (partly: at least half of the densities on average
+    over the p).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweeps ``vmax2_p0.01``, ``vmax2_p0.1``, ``vmax2_p0.5`` and
+        ``vmax2_p0.75``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If no sweep has all three flows (:func:`evaluate_claims` makes the row "not
+        available").
+    """
     parts, fractions = [], []
     for sweep in ("vmax2_p0.01", "vmax2_p0.1", "vmax2_p0.5", "vmax2_p0.75"):
         try:

@@ -18,6 +18,7 @@ import pandas as pd
 from .._results import column
 from ..figures import array_columns, select
 from ..sweeps import MAX_ARRAY
+from ..theory import jam_distances, time_headway
 from ._compare import FAILS, HOLDS, PARTLY, Claim, fmt
 from ._data import ReportData
 from ._plan import HEADWAY_TIME
@@ -34,15 +35,25 @@ TIME_HEADWAY, JAM_DISTANCE = (column(q) for q in ("time_headway", "jam_distances
 
 @cache
 def _theory(vmax: int, p: float, density: float) -> tuple[np.ndarray, np.ndarray]:
-    from ..theory import jam_distances, time_headway
-
     headway, _ = time_headway(vmax, p, density, t_max=MAX_ARRAY)
     return headway, jam_distances(vmax, p, density, d_max=MAX_ARRAY)
 
 
 def theory_rows(p: float = 0.5) -> pd.DataFrame:
-    """One row per (vmax, density) of the sweep: COMF's time headway ``time_headway_t`` and
-    the distance between stopped cars ``jam_distance_d`` (exact at vmax=1, else COMF)."""
+    """Return the theory rows of the sweep ``headway_time``, one per (vmax, density).
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``kind`` (``"theory"``), ``vmax``, ``p``, ``density``, COMF's time headway
+        ``time_headway_t`` and the distance between stopped cars ``jam_distance_d`` (exact
+        at vmax=1, else COMF), for t, d = 1..``MAX_ARRAY``.
+    """
     rows = []
     for vmax, densities in HEADWAY_TIME.items():
         for c in densities:
@@ -55,8 +66,10 @@ def theory_rows(p: float = 0.5) -> pd.DataFrame:
 
 
 def _z(row: pd.Series, stem: str, theory: np.ndarray) -> tuple[float, float, int]:
-    """(max |sim - theory| / s.e., max |sim - theory|, entries) over t or d = 1..SHOWN with
-    a nonzero standard error (entries that never occur have none)."""
+    """Return (max |sim - theory| / s.e., max |sim - theory|, entries) over t or d = 1..SHOWN.
+
+    Only entries with a nonzero standard error count (entries that never occur have none).
+    """
     cols = [c for i, c in array_columns(row.to_frame().T, stem) if i <= SHOWN]
     value = row[cols].to_numpy(float)
     err = row[[f"{c}_stderr" for c in cols]].to_numpy(float)
@@ -80,12 +93,32 @@ def _rows(data: ReportData, vmax: int) -> list[tuple[float, pd.Series]]:
 
 @cache
 def _ring(p: float, density: float, length: int) -> np.ndarray:
-    from ..theory import jam_distances
-
     return jam_distances(1, p, density, d_max=SHOWN, length=length)
 
 
 def c_jam_distance_exact_vmax1(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.5: at vmax=1 the distance between jams follows from the exact measure.
+
+    The distance from a car with v=0 to the next car with v=0, d = 1..``SHOWN``, p=0.5, against
+    the exact one of a ring of the simulated size; criterion: |z| <= K at every d and density.
+    The infinite ring and COMF's construction at vmax=5 are given for comparison.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``headway_time``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no vmax=1 or vmax=5 simulation
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     parts, ok = [], []
     for c, row in _rows(data, 1):
         length = int(row["length"])
@@ -116,6 +149,28 @@ def c_jam_distance_exact_vmax1(data: ReportData) -> Claim:
 
 
 def c_time_headway_comf(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.5: COMF's time headway P(t) agrees at vmax=1, not at vmax=5.
+
+    P(t) of cars crossing one bond against COMF's first passage of the follower, t =
+    1..``SHOWN``, p=0.5; holds when every |z| <= K at vmax=1 and some |z| > K at vmax=5, at
+    every density (partly: at some).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``headway_time``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no vmax=1 or vmax=5 simulation
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     parts, ok = [], []
     for vmax in (1, 5):
         for c, row in _rows(data, vmax):

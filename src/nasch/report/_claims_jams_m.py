@@ -26,10 +26,23 @@ TAIL = 6
 
 
 def jam_shape(sizes: np.ndarray, m: int) -> tuple[int, bool, int]:
-    """``(argmax n, exponential for n >= m, first n from which the ratio is constant)``.
+    """Return where a jam-size distribution peaks and from which n it decays exponentially.
 
-    ``sizes[k]`` is C_(k+1). Ratios are taken where C_n > 1e-13 (below that the table's
-    values are round-off).
+    Ratios are taken where C_n > 1e-13 (below that the table's values are round-off); a
+    ratio counts as constant over ``TAIL`` ratios within the relative spread ``CONSTANT``.
+
+    Parameters
+    ----------
+    sizes : ndarray
+        ``sizes[k]`` is C_(k+1); non-finite entries are dropped.
+    m : int
+        The cluster size.
+
+    Returns
+    -------
+    tuple of (int, bool, int)
+        ``(argmax n, exponential for n >= m, first n from which the ratio is constant)``;
+        the last is 0 when it is constant from no n <= m.
     """
     c = np.asarray(sizes, float)
     c = c[np.isfinite(c)]
@@ -47,6 +60,29 @@ def jam_shape(sizes: np.ndarray, m: int) -> tuple[int, bool, int]:
 
 
 def c_mcluster_jams(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.4: m-cluster jam sizes peak at n <= m, decay exponentially beyond.
+
+    C_n of the 2- and 3-cluster approximations at vmax=2, p=0.75, every density 0 < c < 1
+    (:func:`jam_shape`); criterion for each m: the argmax lies in 1..m and C_(n+1)/C_n is
+    constant for n >= m at every density (relative spread <= ``CONSTANT``); holds if both m do,
+    partly if one does.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.75``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no 2- or 3-cluster jam sizes
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table(SWEEP)
     parts, checks = [], []
     for m in (2, 3):

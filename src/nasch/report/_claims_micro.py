@@ -1,5 +1,7 @@
-"""Claims about correlations, headways, jams, the deterministic limits and Garden-of-Eden
-states (Secs. 3.4, 4.2-4.4, 5.1-5.2)."""
+"""Claims about correlations, headways, jams, the deterministic limits and Garden-of-Eden states.
+
+Secs. 3.4, 4.2-4.4, 5.1-5.2.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +9,9 @@ import numpy as np
 import pandas as pd
 
 from .._results import column
+from ..exact.ring_vmax1 import ring_vmax1
 from ..figures import array_columns, select
+from ..theory import correlation_length
 from ._compare import FAILS, HOLDS, PARTLY, Claim, K, fmt, nanmax, zscore
 from ._data import ReportData
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM
@@ -19,6 +23,28 @@ XI, HEADWAY, JAM_SIZE = (
 
 
 def c_xi_law(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.3: ξ(c=1/2) ∝ p^(-1/2) for p→0 (vmax=1).
+
+    Criterion: the log-log slope of the exact ξ(p) at c=1/2 over p <= 1e-3 is within 0.01 of
+    -1/2. The slope of the simulated ξ and its distance to the exact ξ at each simulated p are
+    given as numbers (with at least two simulated p), not judged.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the extra data ``xi_theory`` and sweep ``xi_vmax1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     th = data.extra("xi_theory")
     small = th[th["p"] <= 1e-3]
     slope = float(np.polyfit(np.log(small["p"]), np.log(small[XI]), 1)[0])
@@ -28,8 +54,6 @@ def c_xi_law(data: ReportData) -> Claim:
     agree = ""
     if len(sim) >= 2:
         s_slope = float(np.polyfit(np.log(sim["p"]), np.log(sim[XI]), 1)[0])
-        from ..theory import correlation_length
-
         # The exact value at each simulated p (an interpolation of the 40-point theory
         # grid is off by up to 0.16 %, a sizeable part of the simulation's error).
         exact = np.array([correlation_length(float(q), 0.5) for q in sim["p"]])
@@ -48,8 +72,21 @@ def c_xi_law(data: ReportData) -> Claim:
 
 
 def c_xi_max_half(data: ReportData) -> Claim:
-    from ..theory import correlation_length
+    """Evaluate Sec. 4.3: for fixed p, ξ is maximal at c=1/2.
 
+    Computed, not read: the exact vmax=1 ξ(c) on c = 0.02, 0.04, ..., 0.98 at p = 0.1, 0.5, 0.9;
+    criterion: the argmax is c=1/2 at each p.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; not read (the signature of every claim).
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+    """
     cs = np.linspace(0.02, 0.98, 49)
     parts, ok = [], True
     for p in (0.1, 0.5, 0.9):
@@ -67,11 +104,13 @@ def c_xi_max_half(data: ReportData) -> Claim:
 
 
 def _maxima(n: np.ndarray, v: np.ndarray, e: np.ndarray) -> list[int]:
-    """Modes of a headway distribution that stand out of the noise: ``0`` if ``P_0`` exceeds
-    ``P_1`` by 2 s.e.; and, among the ``k >= 1`` whose ``P_k`` rises by 2 s.e. above the
-    smallest of ``P_0..P_(k-1)`` and carries at least 0.5 %, the one with the largest
-    ``P_k``. Robust to the flat, noisy top of a broad low-density peak, where
-    neighbour-by-neighbour tests find no maximum."""
+    """Return the modes of a headway distribution that stand out of the noise.
+
+    ``0`` if ``P_0`` exceeds ``P_1`` by 2 s.e.; and, among the ``k >= 1`` whose ``P_k``
+    rises by 2 s.e. above the smallest of ``P_0..P_(k-1)`` and carries at least 0.5 %, the
+    one with the largest ``P_k``. Robust to the flat, noisy top of a broad low-density peak, where
+    neighbour-by-neighbour tests find no maximum.
+    """
     e = np.where(np.isfinite(e), e, 0.0)
     out = []
     if len(v) > 1 and n[0] == 0 and v[0] > v[1] + 2 * e[0]:
@@ -97,6 +136,29 @@ def _headway_rows(table: pd.DataFrame, kind: str, densities) -> dict[float, list
 
 
 def c_headway_vmax1(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.2 (Fig. 7 left): the vmax=1 headway distribution has one maximum.
+
+    At n=1 for small and at n=0 for large densities. The modes of P_n that stand out of the
+    noise (``_maxima``) at the densities ``HEADWAY_V1``, p=0.5, for the exact and the simulated
+    distribution; criterion: each has one maximum at every density, at n=1 at the smallest and
+    n=0 at the largest density.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no headway distributions
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table("vmax1_p0.5")
     parts, ok = [], True
     for kind in ("exact", "simulate"):
@@ -114,13 +176,36 @@ def c_headway_vmax1(data: ReportData) -> Claim:
         "4.2 (Fig. 7 left)",
         "vmax=1: the headway distribution has one maximum, at n=1 "
         "for small and at n=0 for large densities",
-        "positions of the local maxima of P_n (simulation: exceeding neighbours by 2 s.e.), p=0.5",
+        "positions of the local maxima of P_n (simulation: 2 s.e. above every shorter "
+        "headway and at least 0.5 %), p=0.5",
         "; ".join(parts),
         HOLDS if ok else FAILS,
     )
 
 
 def c_headway_vmax5(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.2 (Fig. 7 right): the vmax=5 headway distribution's maxima.
+
+    Maximum at n=0 for high densities, at some n>0 for low densities, two local maxima (n=0 and
+    n>0) in between: the modes of the simulated P_n that stand out of the noise (``_maxima``) at
+    the densities ``HEADWAY_V5``, p=0.5; criterion: all three (partly: the two ends only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax5_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no headway distributions
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     maxima = _headway_rows(data.table("vmax5_p0.5"), "simulate", HEADWAY_V5)
     if not maxima:
         raise LookupError("no vmax=5 headway distributions")
@@ -133,7 +218,8 @@ def c_headway_vmax5(data: ReportData) -> Claim:
         "4.2 (Fig. 7 right)",
         "vmax=5: maximum at n=0 for high densities, at some "
         "n>0 for low densities, two local maxima (n=0 and n>0) in between",
-        "local maxima of the simulated P_n (exceeding neighbours by 2 s.e.), p=0.5",
+        "local maxima of the simulated P_n (2 s.e. above every shorter headway, at least "
+        "0.5 %), p=0.5",
         ", ".join(f"c={c:g}: {maxima[c]}" for c in cs)
         + (f"; two maxima at c = {', '.join(f'{c:g}' for c in two)}" if two else ""),
         verdict,
@@ -141,6 +227,29 @@ def c_headway_vmax5(data: ReportData) -> Claim:
 
 
 def c_jam_sizes(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.4: COMF's jam sizes are exponential, the 2-cluster ones decay.
+
+    C_n at vmax=2, p=0.75, c=0.2 (``JAM``). Criteria: COMF's C_(n+1)/C_n constant for n=1..5
+    (relative spread < 1e-9: C_n = (1-P_0) P_0^(n-1)), and the 2-cluster C_n not rising for n >=
+    2; holds if both, partly if one (or only one is available). The simulated C_1, C_2 and
+    argmax are given for comparison.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.75``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has neither COMF nor 2-cluster jam sizes
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = select(data.table("vmax2_p0.75"), density=JAM["density"])
     parts = []
 
@@ -181,6 +290,28 @@ def c_jam_sizes(data: ReportData) -> Claim:
 
 
 def c_p0(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.1: at p=0, f = vmax·c for c ≤ 1/(vmax+1), else 1-c.
+
+    Criterion: the simulated flow from random and from homogeneous starts minus min(vmax c, 1-c)
+    at the ring's actual density is at most 1e-9 at every density (the dynamics is
+    deterministic).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``p0``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     sim = select(data.table("p0"), kind="simulate")
     vmax = int(sim["vmax"].iloc[0])
     c = sim["density_used"] if "density_used" in sim else sim["density"]
@@ -206,6 +337,28 @@ def c_p0(data: ReportData) -> Claim:
 
 
 def c_p1_metastable(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.2: at p=1, vmax=2 the state ..1..1..1.. is metastable.
+
+    It is stationary with flow 1/3, and stopping one car destroys the flow. Criterion: the flow
+    from the metastable state is 1/3 at every step (within 1e-12) and the flow with one car
+    stopped is 0 at the last step (partly: one of the two).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the extra data ``p1_series``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     series = data.extra("p1_series")
     labels = list(dict.fromkeys(series["label"]))
     meta = series[series["label"] == labels[0]]["flow"].to_numpy()
@@ -225,6 +378,29 @@ def c_p1_metastable(data: ReportData) -> Claim:
 
 
 def c_p1_vanishing(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.2: at p=1, vmax=2 and c > 1/3 every stationary state has zero flow.
+
+    From random starts the metastable states have vanishing weight. Criterion: zero flow at
+    every c > 1/3 from random starts (random velocities) and, where the extra data
+    ``p1_exhaustive`` exist, from every configuration of the small rings.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``p1`` and, if present, the extra data
+        ``p1_exhaustive``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     sim = select(data.table("p1"), kind="simulate")
     c = sim["density_used"] if "density_used" in sim else sim["density"]
     above, below = sim[c > 1 / 3 + 1e-12], sim[c <= 1 / 3 + 1e-12]
@@ -250,6 +426,29 @@ def c_p1_vanishing(data: ReportData) -> Claim:
 
 
 def c_goe(data: ReportData) -> Claim:
+    """Evaluate Sec. 3.4 (Fig. 5): the Garden-of-Eden states.
+
+    ..0.2.. is a Garden-of-Eden state for vmax >= 2; for vmax=1 every state containing (0,1) or
+    (1,1) is one. Criterion: :func:`nasch.goe.has_predecessor` finds no predecessor of ..0.2..
+    at vmax=2..5 nor of ..01.. and ..11.. at vmax=1, and finds one of the controls ..10.. and
+    ...1...
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the extra data ``goe``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     table = data.extra("goe")
     fig11 = table[table["vmax"] >= 2]
     v1 = table[table["vmax"] == 1].set_index("configuration")["has_predecessor"]
@@ -271,9 +470,29 @@ def c_goe(data: ReportData) -> Claim:
 
 
 def c_headway_exact_vmax1(data: ReportData) -> Claim:
-    """Fig. 7 left: simulated P_n against the exact vmax=1 result (COMF is exact there)."""
-    from ..exact.ring_vmax1 import ring_vmax1
+    """Evaluate Sec. 4.2 (Fig. 7 left): the vmax=1 headway distribution is exact (Eq. gapdist).
 
+    Fig. 7 left: simulated P_n against the exact vmax=1 result (COMF is exact there). P_n for n
+    <= 20 at the densities ``HEADWAY_V1``, p=0.5, against the exact P_n of a ring of the
+    simulated size (:func:`nasch.exact.ring_vmax1`); criterion: at most K standard errors
+    everywhere.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax1_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no headway distributions
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table("vmax1_p0.5")
     sim = select(table, kind="simulate")
     sim = sim[np.isclose(sim["density"].to_numpy()[:, None], HEADWAY_V1).any(axis=1)]

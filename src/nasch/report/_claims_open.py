@@ -1,5 +1,7 @@
-"""Beyond the paper: open roads. The simulated phase diagrams against the exact vmax = 1
-solution, and the decay of the maximal-current density profile at vmax = 5.
+"""Beyond the paper: open roads.
+
+The simulated phase diagrams against the exact vmax = 1 solution, and the decay of the
+maximal-current density profile at vmax = 5.
 
 The vmax = 1 rows read the sweep ``open_vmax1``: Monte Carlo over an (alpha, beta) grid
 (kind ``open``), the exact long road at every point (``open-limit``) and, in the
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import curve_fit
 
 from ..observables.result import DRIFT_LIMIT
 from ._compare import FAILS, HOLDS, NOT_RELAXED, NOT_RESOLVED, PARTLY, Claim, K, fmt
@@ -57,9 +60,28 @@ def _key(frame: pd.DataFrame) -> pd.MultiIndex:
 
 
 def open_vmax1_comparison(table: pd.DataFrame) -> pd.DataFrame:
-    """Per simulated (alpha, beta): the exact phase, the long-road current, the finite-road
-    correction (maximal-current phase), the simulated current and its deviation in standard
-    errors, the bulk densities and the drift."""
+    """Compare every simulated (alpha, beta) of the vmax = 1 sweep with the exact solution.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``open_vmax1``.
+
+    Returns
+    -------
+    DataFrame
+        One row per simulated (alpha, beta): the exact ``phase``, the long-road current
+        ``limit``, the finite-road ``correction`` (maximal-current phase, else 0), the
+        simulated ``current`` and ``current_stderr``, its deviation ``z`` in standard errors
+        from ``limit + correction``, the bulk densities (``bulk_density``,
+        ``limit_density``), the ``drift`` and the road ``length``.
+
+    Raises
+    ------
+    LookupError
+        If there is no simulation or no exact limit, or a simulated point lacks its limit
+        or, in the maximal-current phase, its enumeration.
+    """
     sim = table[table["kind"] == "open"]
     lim = table[table["kind"] == "open-limit"]
     if sim.empty or lim.empty:
@@ -115,6 +137,29 @@ def _unrelaxed(cmp: pd.DataFrame) -> str | None:
 
 
 def c_open_vmax1_exact(data: ReportData) -> Claim:
+    """Evaluate Beyond: the simulated vmax=1 open-road current is the exact one.
+
+    In each phase (de Gier and Nienhuis; Evans, Rajewsky and Speer), at the points off the
+    coexistence line: (J_sim - J_exact)/s.e. with J_exact the long road's current plus the
+    finite-road excess in the maximal-current phase (:func:`open_vmax1_comparison`); criterion
+    max |z| <= K. The verdict is "not relaxed" where a point's drift exceeds the drift limit.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``open_vmax1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, lacks an exact point, or has no point off the coexistence
+        line (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     cmp = open_vmax1_comparison(data.table(SWEEP_V1))
     cmp = cmp[cmp["phase"].isin(_SHORT)]
     parts, worst = [], 0.0
@@ -151,9 +196,30 @@ def c_open_vmax1_exact(data: ReportData) -> Claim:
 
 
 def c_open_boundaries(data: ReportData) -> Claim:
-    """Each simulated point classified by its own numbers: maximal current where the current
-    is within K s.e. of the (finite-road) maximal current, else low or high density by its
-    bulk density against 1/2; the phase that the exact boundaries give, compared."""
+    """Evaluate Beyond: the exact vmax=1 phase boundaries separate the simulated phases.
+
+    The boundaries are alpha_c = beta_c = 1 - sqrt(p) and alpha = beta. Each simulated point is
+    classified by its own numbers: maximal current where the current is within K s.e. of the
+    (finite-road) maximal current, else low or high density by its bulk density against 1/2; the
+    phase that the exact boundaries give, compared. Holds when all agree, partly when at least
+    80 % do.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``open_vmax1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, lacks an exact point, or has no point off the coexistence
+        line (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     cmp = open_vmax1_comparison(data.table(SWEEP_V1))
     cmp = cmp[cmp["phase"].isin(_SHORT)].copy()
     if cmp.empty:
@@ -185,7 +251,23 @@ def c_open_boundaries(data: ReportData) -> Claim:
 
 
 def profile_matrix(table: pd.DataFrame) -> np.ndarray:
-    """Density profiles of the profile runs, one row per run, shape (runs, length)."""
+    """Return the density profiles of the profile runs, one row per run.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``open_profile``.
+
+    Returns
+    -------
+    ndarray, shape (runs, length)
+        The profiles, runs in the order of ``copy``.
+
+    Raises
+    ------
+    LookupError
+        If there are fewer than two runs.
+    """
     rows = table[table["kind"] == "open"].sort_values("copy")
     if len(rows) < 2:
         raise LookupError(f"fewer than two runs in sweep {SWEEP_PROFILE}")
@@ -199,10 +281,25 @@ def _model(x, rho_b, amp, a):
 
 
 def fit_decay(profile: np.ndarray, x_min: int = X_MIN, x_max: int | None = None) -> np.ndarray:
-    """``(rho_b, A, a)`` of ``rho(x) = rho_b + A x^(-a)`` over ``x_min <= x < x_max`` (default
-    ``L/4``), ``x`` = cell index + 1."""
-    from scipy.optimize import curve_fit
+    """Fit ``rho(x) = rho_b + A x^(-a)`` to a profile over ``x_min <= x < x_max``.
 
+    ``x`` = cell index + 1. Least squares, bounded: ``0 <= rho_b <= 1``, ``A >= 0`` and ``a``
+    within :data:`EXPONENT_BOUNDS`.
+
+    Parameters
+    ----------
+    profile : ndarray
+        Density per cell.
+    x_min : int, default X_MIN
+        First distance fitted.
+    x_max : int, optional
+        End of the fit range (excluded); default ``L/4``.
+
+    Returns
+    -------
+    ndarray
+        ``(rho_b, A, a)``.
+    """
     x_max = len(profile) // 4 if x_max is None else x_max
     x = np.arange(x_min, x_max, dtype=float)
     y = np.asarray(profile, float)[x_min - 1 : x_max - 1]
@@ -214,7 +311,25 @@ def fit_decay(profile: np.ndarray, x_min: int = X_MIN, x_max: int | None = None)
 
 
 def open_profile_fit(table: pd.DataFrame) -> dict:
-    """The fit of the mean profile and the jackknife errors over the runs."""
+    """Fit the mean profile and compute the jackknife errors over the runs.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``open_profile``.
+
+    Returns
+    -------
+    dict
+        ``rho_b``, ``amplitude``, ``exponent``, the errors ``rho_b_err`` and
+        ``exponent_err``, ``runs``, ``length``, the fit range ``x_min``, ``x_max`` and the
+        ``mean`` profile.
+
+    Raises
+    ------
+    LookupError
+        If there are fewer than two runs (:func:`profile_matrix`).
+    """
     profiles = profile_matrix(table)
     n = len(profiles)
     full = fit_decay(profiles.mean(axis=0))
@@ -229,6 +344,29 @@ def open_profile_fit(table: pd.DataFrame) -> dict:
 
 
 def c_open_exponent(data: ReportData) -> Claim:
+    """Evaluate Beyond: the vmax=5 maximal-current profile decays as x^(-a), a ≈ 2/3.
+
+    rho(x) - rho_bulk ~ x^(-a) from the entrance (Cheybani, Kertész and Schreckenberg), fitted
+    to the mean profile (:func:`open_profile_fit`); criterion |a - 2/3| <= K jackknife errors.
+    "not resolved at this size" where the error exceeds ``MAX_EXPONENT_ERROR`` or the fit ends
+    on a bound.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``open_profile``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has fewer than two runs
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table(SWEEP_PROFILE)
     fit = open_profile_fit(table)
     a, err = fit["exponent"], fit["exponent_err"]

@@ -15,9 +15,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..simulate import spacetime
 from ._compare import FAILS, HOLDS, PARTLY, Claim, fmt
 from ._data import ReportData
-from ._plan import Size
+from ._spec import Size
 
 __all__ = ["P0_STRUCTURE_DENSITIES", "c_p0_structures", "p0_structures", "structure_of_cars"]
 
@@ -38,6 +39,7 @@ def structure_of_cars(row: np.ndarray, vmax: int) -> tuple[np.ndarray, np.ndarra
     row : ndarray of int, shape (L,)
         Cells as :func:`nasch.simulate.spacetime` gives them (``-1`` empty, else velocity).
     vmax : int
+        Maximum velocity (the velocity of the free structure).
 
     Returns
     -------
@@ -66,13 +68,28 @@ def _histogram(gaps: np.ndarray) -> list[float]:
 
 
 def p0_structures(size: Size, seed: int) -> pd.DataFrame:
-    """One row per density of :data:`P0_STRUCTURE_DENSITIES` and per structure: the
-    fraction of cars in it and their headway histogram (``gap_0`` .. ``gap_3``, the last
-    bin ``>= 3``), from a relaxed snapshot at vmax = 2, p = 0 (random start, the report's
-    ring length and its slow warm-up). ``structure == "all"`` is the whole ring; ``relaxed``:
-    the step before has the same headways and structure counts."""
-    from ..simulate import spacetime
+    """Measure the structures of the p = 0 stationary state, per density and structure.
 
+    One snapshot at vmax = 2, p = 0 (random start, the report's ring length and its slow
+    warm-up) per density of :data:`P0_STRUCTURE_DENSITIES`.
+
+    Parameters
+    ----------
+    size : Size
+        Report size (its ``length`` and ``slow_warmup``).
+    seed : int
+        Base seed; the k-th density uses ``seed + k``.
+
+    Returns
+    -------
+    DataFrame
+        One row per density and structure (``"all"``: the whole ring, ``"jam"``,
+        ``"slow"``, ``"free"``, ``"transition"``): ``cars``, their ``fraction`` of all cars
+        and their headway histogram (``gap_0`` .. ``gap_3``, the last bin ``>= 3``);
+        ``relaxed``: the step before has the same headways and structure counts (the
+        snapshot is the stationary state); ``mean_run`` (transition rows only): the mean
+        length of the runs of consecutive transition cars.
+    """
     rows = []
     for k, c in enumerate(P0_STRUCTURE_DENSITIES):
         grid = np.asarray(
@@ -101,6 +118,29 @@ def p0_structures(size: Size, seed: int) -> pd.DataFrame:
 
 
 def c_p0_structures(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.4: at p=0, vmax=2 the three stable structures make up the state.
+
+    00000, .1.1.1. and ..2..2...2.. with small transition regions (:func:`p0_structures`).
+    Criterion: holds if at least 90 % of the cars are in structures at every density, does not
+    hold if fewer than half are at every density, partly otherwise; "not relaxed" where a
+    snapshot still changes from one step to the next.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the extra data ``p0_structures``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     table = data.extra("p0_structures")
     gap_cols = [f"gap_{n}" for n in range(GAP_BINS)]
     parts, shares_in = [], []

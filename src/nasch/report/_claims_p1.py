@@ -14,9 +14,11 @@ import itertools
 import numpy as np
 import pandas as pd
 
+from ..lattice import format_configuration
+from ..simulate import spacetime
 from ._compare import FAILS, HOLDS, Claim, fmt
 from ._data import ReportData
-from ._plan import Size
+from ._spec import Size
 
 __all__ = ["P1_VMAX1_MAX_LENGTH", "c_p1_vmax1_no_metastable", "p1_vmax1_exhaustive"]
 
@@ -29,12 +31,11 @@ P1_CONTRAST = ((6, 2), (7, 2))
 
 
 def _stationary_flows(vmax: int, length: int, cars: int) -> np.ndarray:
-    """The flow reached from every configuration of the ring at p = 1: after ``length``
-    steps (enough: the dynamics is deterministic and the flow only falls), over ``length``
-    steps."""
-    from ..lattice import format_configuration
-    from ..simulate import spacetime
+    """Return the flow reached from every configuration of the ring at p = 1.
 
+    Measured after ``length`` steps (enough: the dynamics is deterministic and the flow only
+    falls), over ``length`` steps.
+    """
     flows = []
     for cells in itertools.combinations(range(length), cars):
         for vel in itertools.product(range(vmax + 1), repeat=cars):
@@ -45,9 +46,15 @@ def _stationary_flows(vmax: int, length: int, cars: int) -> np.ndarray:
 
 
 def p1_vmax1_exhaustive(size: Size) -> pd.DataFrame:
-    """Stationary flows at p = 1 from every configuration of the rings ``L <= L_max``
-    (:data:`P1_VMAX1_MAX_LENGTH`, all ``N = 1..L``) at vmax = 1, and of the contrast rings
-    :data:`P1_CONTRAST` at vmax = 2.
+    """Compute the stationary flows at p = 1 from every configuration of small rings.
+
+    The rings ``L = 2..L_max`` (:data:`P1_VMAX1_MAX_LENGTH`, all ``N = 1..L``) at vmax = 1,
+    and the contrast rings :data:`P1_CONTRAST` at vmax = 2.
+
+    Parameters
+    ----------
+    size : Size
+        Report size; its name picks ``L_max`` (that of ``"quick"`` for a name not listed).
 
     Returns
     -------
@@ -71,6 +78,28 @@ def p1_vmax1_exhaustive(size: Size) -> pd.DataFrame:
 
 
 def c_p1_vmax1_no_metastable(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.2: at p=1 the metastable states do not exist for vmax=1.
+
+    The stationary flow does not depend on the start. Criterion: one stationary flow per ring
+    and per density at vmax=1 (a metastable branch is a second one), and more than one on every
+    vmax=2 contrast ring, where it must show.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads the extra data ``p1_vmax1_exhaustive``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     table = data.extra("p1_vmax1_exhaustive")
     v1, v2 = table[table["vmax"] == 1], table[table["vmax"] == 2]
     several = v1[v1["flows"].str.contains(";")]

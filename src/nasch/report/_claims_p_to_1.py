@@ -1,5 +1,6 @@
-"""Sec. 5.3, p -> 1: COMF is not exact, the n-cluster approximation does much better; does it
-become exact?
+"""Sec. 5.3, p -> 1: COMF is not exact, the n-cluster approximation does much better.
+
+Does it become exact?
 
 "For p -> 1 COMF is not exact while the cluster approximation does much better, but it is
 not clear yet whether it becomes exact or not." Read on the sweep ``vmax2_p_to_1`` (vmax = 2,
@@ -41,6 +42,21 @@ def deviations(table: pd.DataFrame) -> pd.DataFrame:
     |drift| of the p's simulations, in standard errors) and ``relaxed`` (all within the drift
     limit). Densities where the simulation did not relax are left out of the maxima unless
     all did not.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``vmax2_p_to_1``.
+
+    Returns
+    -------
+    DataFrame
+        One row per p, method and cluster size, with the columns above.
+
+    Raises
+    ------
+    LookupError
+        If no p has a simulation with COMF or cluster flows.
     """
     rows = []
     for p in sorted(set(table["p"].astype(float))):
@@ -77,8 +93,23 @@ def deviations(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def geometric_rate(n, dev) -> float:
-    """``exp`` of the least-squares slope of ``log dev`` against ``n`` (the factor per
-    cluster size); NaN with fewer than two positive values."""
+    """Return the factor per cluster size by which a deviation falls.
+
+    ``exp`` of the least-squares slope of ``log dev`` against ``n``, over the positive
+    values.
+
+    Parameters
+    ----------
+    n : array_like
+        Cluster sizes.
+    dev : array_like
+        Deviations, one per size.
+
+    Returns
+    -------
+    float
+        The factor; NaN with fewer than two positive values.
+    """
     n, dev = np.asarray(n, float), np.asarray(dev, float)
     good = dev > 0
     if good.sum() < 2:
@@ -87,8 +118,23 @@ def geometric_rate(n, dev) -> float:
 
 
 def power_in_1_minus_p(p, dev) -> float:
-    """Exponent ``a`` of ``dev ~ (1 - p)^a`` (least squares in log-log); ``a > 0``: the
-    deviation vanishes as p -> 1. NaN with fewer than two positive values."""
+    """Return the exponent ``a`` of ``dev ~ (1 - p)^a`` (least squares in log-log).
+
+    ``a > 0``: the deviation vanishes as p -> 1.
+
+    Parameters
+    ----------
+    p : array_like
+        Braking probabilities.
+    dev : array_like
+        Deviations, one per p.
+
+    Returns
+    -------
+    float
+        The exponent, over the points with ``dev > 0`` and ``p < 1``; NaN with fewer than
+        two such values.
+    """
     x, dev = 1 - np.asarray(p, float), np.asarray(dev, float)
     good = (dev > 0) & (x > 0)
     if good.sum() < 2:
@@ -97,7 +143,7 @@ def power_in_1_minus_p(p, dev) -> float:
 
 
 def _answer(cl: pd.DataFrame, n_top: int, top_p: float) -> str:
-    """The open question from the trend at the largest n common to every p."""
+    """Answer the open question from the trend at the largest n common to every p."""
     at = cl[cl["n"] == n_top].sort_values("p")
     a = power_in_1_minus_p(at["p"], at["rel_dev"])
     last = at[at["p"] == top_p].iloc[0]
@@ -117,6 +163,29 @@ def _answer(cl: pd.DataFrame, n_top: int, top_p: float) -> str:
 
 
 def c_p_to_1(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.3: for p → 1 COMF is not exact, the n-cluster result much better.
+
+    Does it become exact? (left open in the paper.) From :func:`deviations`; criterion at the
+    largest p: COMF off by more than K s.e. (its simulation relaxed) and the cluster deviation
+    at the largest n common to every p at least ``MUCH`` times smaller than COMF's (partly: one
+    of them). The open question is answered in the numbers from the trend in 1 - p.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p_to_1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, or no p has both cluster and COMF flows
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     dev = deviations(data.table(SWEEP))
     cl, comf = dev[dev["method"] == "cluster"], dev[dev["method"] == "comf"]
     if cl.empty or comf.empty:

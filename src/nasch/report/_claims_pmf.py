@@ -11,8 +11,30 @@ SWEEP = "vmax2_p0.5"
 
 
 def c_pmf_more_goe(data: ReportData) -> Claim:
-    """MF, pMF without the one-step GoE states, and pMF without every state that cannot
-    recur (``goe="n-step"``: here also ``0..2``), each against the simulation."""
+    """Evaluate Sec. 3.4: for vmax=2 pMF has to take into account more GoE states.
+
+    MF, pMF without the one-step GoE states, and pMF without every state that cannot recur
+    (``goe="n-step"``: here also ``0..2``), each against the simulation at vmax=2, p=0.5.
+    Criterion: the n-step pMF's max error is smaller than the one-step's by more than 2 s.e. and
+    it is closer at most densities (partly: smaller and closer at most densities, by less).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.5``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, lacks a flow, or the two pMF variants and MF have
+        different densities (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     c, sim, err, mf = pair(data, SWEEP, "mf")
     dev = {}
     for name, where in [("one-step", {"goe": "one-step"}), ("n-step", {"goe": "n-step"})]:

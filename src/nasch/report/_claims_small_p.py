@@ -1,5 +1,7 @@
-"""Claims about small and large braking probabilities: COMF, g_alpha and 3-cluster
-probabilities (Secs. 5.3, 5.4)."""
+"""Claims about small and large braking probabilities (Secs. 5.3, 5.4).
+
+They concern COMF, g_alpha and the 3-cluster probabilities.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +13,30 @@ from ._data import ReportData
 
 
 def c_small_p_exact(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.3 (Fig. 8): for p→0 COMF and 3-cluster become exact, 2-cluster not.
+
+    Excellent agreement already at p≈0.1. vmax=2, clusters in ordering R2341; criteria: (a) COMF
+    and 3-cluster within 1 % of the peak flow at p=0.1, (b) the 2-cluster error more than twice
+    theirs, (c) both errors shrink from p=0.1 to p=0.01; holds if all three, partly if one. The
+    verdict is "not resolved at this size" where the simulation cannot resolve the 2-cluster
+    deviation at p=0.1 (:func:`unresolved`).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweeps ``vmax2_p0.1`` and ``vmax2_p0.01``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If a sweep did not run or lacks one of the flows
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     res = {}
     for sweep in ("vmax2_p0.1", "vmax2_p0.01"):
         for name, kind, w in [
@@ -43,6 +69,28 @@ def c_small_p_exact(data: ReportData) -> Claim:
 
 
 def c_comf_g(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.3 (Fig. 9): COMF's g_1, g_2 deviate although its flow agrees.
+
+    vmax=2, p=0.1, max |sim - COMF| for f, g_1 and g_2; 'considerable': both g errors > 0.02 and
+    > 5 times the flow error (partly: > 2 times). The verdict is "not resolved at this size"
+    where the simulation cannot resolve a g_alpha deviation (:func:`unresolved`).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks COMF's f, g_1 or g_2
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     df, _ = dev(data, "vmax2_p0.1", "comf")
     dg = {a: dev(data, "vmax2_p0.1", "comf", f"g_{a}") for a in (1, 2)}
     big = min(dg[1][0], dg[2][0])
@@ -63,6 +111,29 @@ def c_comf_g(data: ReportData) -> Claim:
 
 
 def c_p3_small_p(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.3 (Fig. 10): 3-cluster probabilities agree at p=0.01.
+
+    Suggesting the 3-cluster approximation is exact for p→0. The cluster factorisation depends
+    on the observation ordering, so it is tested in each ordering the sweep computed (R2341,
+    R1234): max over the six P(n_j,n_j+1,n_j+2) and densities of |sim - 3-cluster| <= K standard
+    errors (partly: <= 0.01, or holds in one ordering only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.01``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no 3-cluster probabilities
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     # The cluster factorisation depends on the observation ordering, so the 3-cluster
     # approximation is a different approximation in R2341 (the paper's choice in Sec. 3.2)
     # and in R1234; the claim is tested for each that the sweep computed.
@@ -105,6 +176,28 @@ def c_p3_small_p(data: ReportData) -> Claim:
 
 
 def c_p75_clustering(data: ReportData) -> Claim:
+    """Evaluate Sec. 5.3 (Fig. 11): P(0,1,1), P(1,1,1) are enhanced at p=0.75.
+
+    At small densities, compared with p→0 (clustering): simulated P at p=0.75 minus p=0.01 at
+    the common densities c <= 0.3; criterion: more than K standard errors at each (partly:
+    positive at each).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweeps ``vmax2_p0.75`` and ``vmax2_p0.01``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If a sweep did not run (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     hi = select(data.table("vmax2_p0.75"), kind="simulate").set_index("density")
     lo = select(data.table("vmax2_p0.01"), kind="simulate").set_index("density")
     c = hi.index.intersection(lo.index)
@@ -134,7 +227,28 @@ def c_p75_clustering(data: ReportData) -> Claim:
 
 
 def c_comf_g1_overestimated(data: ReportData) -> Claim:
-    """Sec. 5.4: COMF treats headways as independent, so it overweights .1.1.1. (g_1)."""
+    """Evaluate Sec. 5.4: COMF overestimates the weight of .1.1.1., hence g_1 (vmax=2, small p).
+
+    COMF treats headways as independent, so it overweights the unstable structure .1.1.1. (g_1).
+    Criterion: g_1(COMF) - g_1(simulation) at p=0.1 exceeds K standard errors at every density
+    0.2 <= c <= 0.6 (partly: at some).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vmax2_p0.1``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks g_1 (:func:`~nasch.report.evaluate_claims` makes
+        the row "not available").
+    """
     c, sim, err, comf = pair(data, "vmax2_p0.1", "comf", "g_1")
     mid = (c >= 0.2) & (c <= 0.6)
     z = (comf[mid] - sim[mid]) / np.where(err[mid] > 0, err[mid], np.nan)

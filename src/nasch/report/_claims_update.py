@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..exact.ring_vmax1 import ring_vmax1
 from ..figures import select
 from ._compare import FAILS, HOLDS, NOT_RESOLVED, Claim, K, fmt, nanmax, unresolved, zscore
 from ._data import ReportData
@@ -28,15 +29,52 @@ PARALLEL, RANDOM_SEQUENTIAL = "parallel", "random-sequential"
 
 
 def ring_flow_random_sequential(p: float, length: int, cars) -> np.ndarray:
-    """Exact vmax = 1 flow per step (N elementary updates) on a ring, random-sequential
-    update: ``(1 - p) N (L - N) / (L (L - 1))`` (the stationary measure is uniform)."""
+    """Return the exact vmax = 1 flow per step (N elementary updates) of a random-sequential ring.
+
+    ``(1 - p) N (L - N) / (L (L - 1))``: the stationary measure is uniform.
+
+    Parameters
+    ----------
+    p : float
+        Braking probability.
+    length : int
+        Ring length L.
+    cars : int or array_like of int
+        Number of cars N.
+
+    Returns
+    -------
+    ndarray
+        The flow per number of cars.
+    """
     n = np.asarray(cars, float)
     return (1 - p) * n * (length - n) / (length * (length - 1))
 
 
 def sims(table: pd.DataFrame, vmax: int, update: str) -> pd.DataFrame:
-    """Simulation rows of one vmax and update, indexed by density (parallel rows have no
-    ``update`` value: it is the default, left out of their points)."""
+    """Return the simulation rows of one vmax and update, indexed by density.
+
+    Parallel rows have no ``update`` value: it is the default, left out of their points.
+
+    Parameters
+    ----------
+    table : DataFrame
+        The sweep ``update``.
+    vmax : int
+        Maximum velocity.
+    update : {"parallel", "random-sequential"}
+        The update scheme.
+
+    Returns
+    -------
+    DataFrame
+        The rows, indexed by density rounded to 9 decimals (index name ``c``).
+
+    Raises
+    ------
+    LookupError
+        If there is no such row.
+    """
     rows = select(table, kind="simulate", vmax=vmax)
     if "update" in rows.columns:
         scheme = rows["update"].fillna(PARALLEL)
@@ -65,12 +103,37 @@ def _ring(rows: pd.DataFrame) -> tuple[int, np.ndarray]:
 
 
 def _unresolved(d: np.ndarray, err, length: int) -> str | None:
-    """``None`` where resolved as different (beyond K s.e. and beyond 1/L at one density at
-    least), else the "not resolved at this size" verdict."""
+    """Return ``None`` where resolved as different, else the "not resolved at this size" verdict.
+
+    Resolved: beyond K s.e. and beyond 1/L at one density at least.
+    """
     return unresolved(d, np.asarray(err, float), floor=1.0 / length, floor_name="1/L")
 
 
 def c_update_vmax1(data: ReportData) -> Claim:
+    """Evaluate Secs. 3.1, 3.4, 4.1: vmax=1 MF is exact under random-sequential update.
+
+    And pMF under parallel update: the correlations come from the parallel update. Judged
+    against the exact flow of the simulated ring (module docstring); criterion: |f_sim -
+    f_exact| <= K standard errors under both updates, and MF off under parallel update (> K s.e.
+    and > 1/L at some density; else "not resolved at this size").
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``update``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks a simulation, MF or pMF flow
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table(SWEEP)
     p = float(table["p"].iloc[0])
     rs, par = sims(table, 1, RANDOM_SEQUENTIAL), sims(table, 1, PARALLEL)
@@ -80,8 +143,6 @@ def c_update_vmax1(data: ReportData) -> Claim:
     z_rs = nanmax(zscore(d_rs, rs["flow_stderr"]))
     d_rs_mf = np.abs(rs["flow"].to_numpy(float) - _theory(table, "mf", 1, rs.index))
     z_rs_mf = nanmax(zscore(d_rs_mf, rs["flow_stderr"]))
-
-    from ..exact.ring_vmax1 import ring_vmax1
 
     length_p, cars_p = _ring(par)
     f_par = par["flow"].to_numpy(float)
@@ -117,6 +178,27 @@ def c_update_vmax1(data: ReportData) -> Claim:
 
 
 def c_update_mf_vmax2(data: ReportData) -> Claim:
+    """Evaluate Secs. 3.1, 4.1: for vmax>1 MF is not exact under either update.
+
+    vmax=2: |f_sim - f_MF| under each update; criterion: > K standard errors and > 1/L at some
+    density, under both updates (else "not resolved at this size").
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``update``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks a simulation or MF flow
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     table = data.table(SWEEP)
     p = float(table["p"].iloc[0])
     parts, unres = [], []

@@ -33,9 +33,25 @@ EXPECTED = (0.08, 0.2)
 
 
 def branches(data: ReportData) -> pd.DataFrame:
-    """Both branches on their common densities: ``up``, ``down`` (flows), ``diff``, ``se``
-    (combined standard error), ``z`` and ``apart`` (the criterion of the module docstring),
-    indexed by density."""
+    """Return both branches on their common densities, indexed by density.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_hysteresis``.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``up``, ``down`` (flows), ``diff``, ``se`` (combined standard error), ``z``
+        and ``apart`` (the criterion of the module docstring); ``attrs["run"]`` is the
+        free-flow runs' ``(warmup, steps, length)``.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks the VDR simulations from either start.
+    """
     table = data.table(SWEEP)
     up, down = (vdr_rows(table, "simulate", law=True, init=i) for i in ("free-flow", "megajam"))
     if up.empty or down.empty:
@@ -61,6 +77,29 @@ def _run_text(br: pd.DataFrame) -> str:
 
 
 def c_vdr_branches_differ(data: ReportData) -> Claim:
+    """Evaluate Beyond: VDR has two branches on one interval of densities.
+
+    vmax=5, p0=0.5, p=0.01: from a free-flow start the flow stays above the flow from a megajam
+    on one interval of densities below c = 1/6. Criterion: the densities apart
+    (:func:`branches`) form one interval within ``EXPECTED`` (partly: not one interval or beyond
+    it; fails: none apart).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_hysteresis``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or lacks a branch (:func:`~nasch.report.evaluate_claims`
+        makes the row "not available").
+    """
     br = branches(data)
     apart = br.index[br["apart"].to_numpy()]
     where = np.nonzero(br["apart"].to_numpy())[0]
@@ -91,6 +130,27 @@ def c_vdr_branches_differ(data: ReportData) -> Claim:
 
 
 def c_vdr_branches_meet(data: ReportData) -> Claim:
+    """Evaluate Beyond: outside that interval the two VDR branches meet.
+
+    Criterion: |f_free - f_jam| <= max(K s.e., ``TOL``) at every density below and above the
+    interval where the branches are apart (partly: densities on one side only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_hysteresis``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, lacks a branch, or the branches are nowhere apart
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     br = branches(data)
     apart = br["apart"].to_numpy()
     if not apart.any():
@@ -121,6 +181,28 @@ def c_vdr_branches_meet(data: ReportData) -> Claim:
 
 
 def c_vdr_lifetime(data: ReportData) -> Claim:
+    """Evaluate Beyond: the VDR free-flow state lives the longer the lower the density.
+
+    Steps until the first car at rest from a free-flow start. Criterion: the censored fraction
+    does not rise with c, no mean rises by more than K s.e. between neighbours, and some mean
+    lies above a later one by more than K s.e. (partly: the last is not resolved).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``vdr_hysteresis``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no lifetime rows
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     life = vdr_rows(data.table(SWEEP), "lifetime", law=True)
     if life.empty:
         raise LookupError(f"no lifetime rows in sweep {SWEEP}")

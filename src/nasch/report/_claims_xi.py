@@ -1,11 +1,14 @@
-"""Sec. 4.3 from simulation: the p^(-1/2) law of the correlation length at c = 1/(vmax+1),
-with error bars on the fitted slope (vmax = 1 against the exact result; vmax = 2 and 5,
-where the paper asserts "the same behaviour")."""
+"""Sec. 4.3 from simulation: the p^(-1/2) law of the correlation length at c = 1/(vmax+1).
+
+With error bars on the fitted slope (vmax = 1 against the exact result; vmax = 2 and 5,
+where the paper asserts "the same behaviour").
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..theory import correlation_length
 from ._compare import FAILS, HOLDS, PARTLY, Claim, fmt
 from ._data import ReportData
 from ._xi import XI_FIT_PMAX, Slope, fit_rows, loglog_slope, weighted_slope, xi_rows
@@ -41,8 +44,30 @@ def _effort(data: ReportData, rows) -> str:
 
 
 def c_xi_sim_vmax1(data: ReportData) -> Claim:
-    from ..theory import correlation_length
+    """Evaluate Sec. 4.3 from simulation: ξ(c=1/2) ∝ p^(-1/2) for p→0 (vmax=1).
 
+    The weighted slope of ln ξ against ln p over the relaxed points with p <= ``XI_FIT_PMAX``
+    (:func:`loglog_slope`) against the same fit to the exact ξ at those p; criterion: |slope_sim
+    - slope_exact| < ``K_SLOPE`` standard errors and |slope_exact + 1/2| < 0.01 (partly: the
+    second only).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``xi_vmax``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, has no vmax=1 point, or fewer than two relaxed ones with p
+        <= ``XI_FIT_PMAX`` (:func:`~nasch.report.evaluate_claims` makes the row "not
+        available").
+    """
     rows = xi_rows(data, 1)
     fit = fit_rows(rows)
     if fit["p"].nunique() < 2:
@@ -73,6 +98,29 @@ def c_xi_sim_vmax1(data: ReportData) -> Claim:
 
 
 def c_xi_vmax(data: ReportData) -> Claim:
+    """Evaluate Sec. 4.3 for vmax = 2, 5: ξ ∝ p^(-1/2) at c = 1/(vmax+1) too.
+
+    ξ from the envelope of C(r), weighted slope over p <= ``XI_FIT_PMAX``; criterion per vmax:
+    |slope + 1/2| < ``K_SLOPE`` standard errors (partly: it is not, but the local slope between
+    the two smallest p is closer to -1/2 by more than ``K_SLOPE`` of its standard errors; a vmax
+    with fewer than two relaxed points fails). Holds if both vmax hold, fails if one fails.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; reads sweep ``xi_vmax``.
+
+    Returns
+    -------
+    Claim
+        The row: the statement, what was computed, the numbers and the verdict.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no point at vmax = 2 or 5
+        (:func:`~nasch.report.evaluate_claims` makes the row "not available").
+    """
     parts, verdicts, effort = [], [], ""
     for vmax in (2, 5):
         rows = xi_rows(data, vmax)

@@ -50,12 +50,51 @@ class Claim:
 
 
 def fmt(x: float) -> str:
+    """Format a number for a claim's text: three significant digits, or ``str`` if not finite.
+
+    Parameters
+    ----------
+    x : float
+        The number.
+
+    Returns
+    -------
+    str
+        ``f"{x:.3g}"``, or ``"nan"``, ``"inf"``, ``"-inf"`` for a value that is not finite.
+    """
     return f"{x:.3g}" if np.isfinite(x) else str(x)
 
 
 def pair(data: ReportData, sweep: str, kind: str, col: str = "flow", **where):
-    """Simulation and theory ``col`` on their common densities:
-    ``(density, sim, sim_stderr, theory)``."""
+    """Return the simulation and theory values of ``col`` on their common densities.
+
+    Densities are matched after rounding to 9 decimals.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data.
+    sweep : str
+        Name of the sweep table.
+    kind : str
+        Theory kind of the rows compared with the simulation (``"exact"``, ``"mf"``, ...).
+    col : str, default "flow"
+        Column compared.
+    **where
+        Further column values that select the theory rows (``n=3``, ``ordering="R2341"``).
+
+    Returns
+    -------
+    density, sim, sim_stderr, theory : ndarray
+        The common densities, the simulated values, their standard errors (NaN where the
+        table has no ``<col>_stderr`` column) and the theory values.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run, or it has no such theory rows, no simulation rows, or
+        either lacks ``col``.
+    """
     table = data.table(sweep)
     sim = select(table, kind="simulate")
     th = select(table, kind=kind, **where)
@@ -74,9 +113,22 @@ def pair(data: ReportData, sweep: str, kind: str, col: str = "flow", **where):
 
 
 def zscore(d, e) -> np.ndarray:
-    """``d / e`` in standard errors. A zero error means the value did not fluctuate in any
-    sample (e.g. a probability that stayed 0): its true error is unknown, so the ratio is
-    NaN (0 when ``d == 0``) and such points count only through ``|d|``."""
+    """Return the deviations ``d`` in units of their standard errors ``e``: ``d / e``.
+
+    A zero error means the value did not fluctuate in any sample (e.g. a probability that
+    stayed 0): its true error is unknown, so the ratio is NaN (0 when ``d == 0``) and such
+    points count only through ``|d|``. A NaN error gives NaN.
+
+    Parameters
+    ----------
+    d, e : array_like
+        Deviations and their standard errors, broadcast against each other.
+
+    Returns
+    -------
+    ndarray
+        The ratios, of the broadcast shape.
+    """
     d, e = np.broadcast_arrays(np.asarray(d, float), np.asarray(e, float))
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.where(e > 0, d / np.where(e > 0, e, 1.0), np.where(d == 0, 0.0, np.nan))
@@ -84,27 +136,77 @@ def zscore(d, e) -> np.ndarray:
 
 
 def nanmax(x) -> float:
+    """Return the largest value of ``x`` ignoring NaNs; NaN (no warning) if all are NaN.
+
+    Parameters
+    ----------
+    x : array_like
+        Values.
+
+    Returns
+    -------
+    float
+        The maximum over the values that are not NaN, or NaN when there are none.
+    """
     x = np.asarray(x, float)
     return float(np.nanmax(x)) if (~np.isnan(x)).any() else np.nan
 
 
 def dev(data, sweep, kind, col="flow", **where) -> tuple[float, float]:
-    """Max |sim - theory| and max |sim - theory| / stderr over densities."""
+    """Return the largest deviation of a theory from the simulation over the densities.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data.
+    sweep, kind, col, **where
+        As for :func:`pair`.
+
+    Returns
+    -------
+    dev : float
+        Max ``|sim - theory|`` over the common densities.
+    z : float
+        Max ``|sim - theory| / stderr`` over them (:func:`zscore`, :func:`nanmax`).
+
+    Raises
+    ------
+    LookupError
+        As :func:`pair`.
+    """
     _, s, e, t = pair(data, sweep, kind, col, **where)
     d = np.abs(s - t)
     return float(d.max()), nanmax(zscore(d, e))
 
 
 def unresolved(d, e, *, k: float = K, floor: float = 0.0, floor_name: str = "") -> str | None:
-    """The verdict for "the approximation is not exact" where the data cannot show it.
+    """Return the verdict for "the approximation is not exact" where the data cannot show it.
 
-    ``d`` are the differences approximation - simulation, ``e`` their standard errors (one
-    per point). The difference is resolved where ``|d| > max(k e, floor)`` at one point at
-    least (``floor``, named ``floor_name``, bounds systematic effects such as ``1/L``); then
+    The difference is resolved where ``|d| > max(k e, floor)`` at one point at least; then
     ``None``. Otherwise the simulation of this size cannot tell the approximation from
     exact, and the verdict says so at the point closest to being resolved:
     ``"not resolved at this size: |Δ| = 0.0012 < 4 s.e. = 0.0016"``. A point with a zero
     error (a value that never fluctuated) is resolved by any nonzero ``|d|`` above ``floor``.
+    Points where ``|d|`` or the bound is not finite are ignored; with none left the result
+    is ``None``.
+
+    Parameters
+    ----------
+    d : array_like
+        The differences approximation - simulation (their magnitude is used).
+    e : array_like
+        Their standard errors (one per point).
+    k : float, default K
+        Standard errors a resolved difference must exceed.
+    floor : float, default 0.0
+        A bound on systematic effects (such as ``1/L``) a resolved difference must exceed too.
+    floor_name : str, default ""
+        The name of ``floor`` in the verdict, used where it is the larger bound.
+
+    Returns
+    -------
+    str or None
+        ``None`` where resolved, else the ``"not resolved at this size: ..."`` verdict.
     """
     d, e = np.broadcast_arrays(np.abs(np.asarray(d, float)), np.asarray(e, float))
     bound = np.maximum(k * e, floor)

@@ -1,11 +1,14 @@
-"""Data of the report that are not sweep rows, and the report's point function.
+"""Data of the report that are not sweep rows, and :class:`ReportData`, which holds them.
 
-Physics is called, never implemented, here: simulations through :mod:`nasch.simulate`,
-theories through :mod:`nasch.theory`, the Garden-of-Eden test through :mod:`nasch.goe`.
+:class:`ReportData` holds them with the sweep tables. Physics is called, never implemented,
+here: simulations through :mod:`nasch.simulate`, theories through :mod:`nasch.theory`, the
+Garden-of-Eden test through :mod:`nasch.goe`. The report's point function, which makes the
+sweep rows, is :func:`nasch.report._stages.report_point`.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,15 +16,18 @@ import numpy as np
 import pandas as pd
 
 from .._results import column
-from ..sweeps import Point, safe_evaluate
-from ._plan import SPACETIME_DENSITY, SPACETIME_P, SPACETIME_VMAX, Size
+from ..goe import has_predecessor
+from ..lattice import format_configuration
+from ..simulate import spacetime
+from ..theory import correlation_length
+from ._plan import SPACETIME_DENSITY, SPACETIME_P, SPACETIME_VMAX
+from ._spec import Size
 
 __all__ = [
     "ReportData",
     "goe_table",
     "p1_exhaustive",
     "p1_series",
-    "report_point",
     "spacetime_data",
     "xi_theory",
 ]
@@ -40,8 +46,23 @@ class ReportData:
     curves: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
     def table(self, name: str) -> pd.DataFrame:
-        """Rows of sweep ``name`` that succeeded (error rows dropped); raises ``LookupError``
-        with the reason when the sweep did not run."""
+        """Return the rows of sweep ``name`` that succeeded (error rows dropped), as a copy.
+
+        Parameters
+        ----------
+        name : str
+            Name of the sweep.
+
+        Returns
+        -------
+        DataFrame
+            A copy of the sweep's table without its error rows.
+
+        Raises
+        ------
+        LookupError
+            With the reason (from ``missing``) when the sweep did not run.
+        """
         if name not in self.tables:
             raise LookupError(self.missing.get(name, f"sweep {name} did not run"))
         table = self.tables[name]
@@ -50,47 +71,46 @@ class ReportData:
         return table.copy()
 
     def extra(self, name: str) -> Any:
+        """Return the extra data ``name`` (not sweep rows: ``"goe"``, ``"p1_series"``, ...).
+
+        Parameters
+        ----------
+        name : str
+            Key of :attr:`extras`.
+
+        Returns
+        -------
+        object
+            The data, as computed (the object itself, not a copy).
+
+        Raises
+        ------
+        LookupError
+            With the reason (from ``missing``) when they were not computed.
+        """
         if name not in self.extras:
             raise LookupError(self.missing.get(name, f"{name} was not computed"))
         return self.extras[name]
 
 
-def _flow_of(result: Any) -> float:
-    return float(getattr(result, "flow", result))
-
-
-def report_point(point: Point, seed: int) -> dict[str, Any]:
-    """The report's point function: :func:`~nasch.sweeps.safe_evaluate`, plus the kind
-    ``"deterministic"`` (the flow of the p = 0 limit, Sec. 5.1, or of the p = 1 metastable
-    branch, Sec. 5.2), and the correlation-length groups of Sec. 4.3 (``_xi.py``). A failure
-    becomes an ``error`` row."""
-    from ._plan import XI_KIND
-
-    if point.kind == XI_KIND:
-        from ._xi import xi_point
-
-        try:
-            return xi_point(point, seed)
-        except Exception as exc:
-            return {"error": f"{type(exc).__name__}: {exc}"}
-    if point.kind != "deterministic":
-        return safe_evaluate(point, seed)
-    try:
-        from .. import theory
-
-        if point.p == 0.0:
-            return {"flow": _flow_of(theory.deterministic_flow(point.vmax, 0.0, point.density))}
-        if point.p == 1.0:
-            return {"flow": _flow_of(theory.p1_stationary_flow(point.vmax, point.density))}
-        return {"error": f"ParameterError: deterministic needs p = 0 or 1, got {point.p}"}
-    except Exception as exc:
-        return {"error": f"{type(exc).__name__}: {exc}"}
-
-
 def spacetime_data(size: Size, seed: int) -> dict[float, np.ndarray]:
-    """Space-time diagrams (time, cell) for the braking probabilities of the report."""
-    from ..simulate import spacetime
+    """Compute the space-time diagrams (time, cell) for the braking probabilities of the report.
 
+    One diagram per p of ``SPACETIME_P`` at ``SPACETIME_VMAX`` and ``SPACETIME_DENSITY``,
+    after a warm-up of twice the ring length.
+
+    Parameters
+    ----------
+    size : Size
+        Report size; its ``spacetime`` gives the cells and the steps shown.
+    seed : int
+        Base seed; the k-th braking probability uses ``seed + k``.
+
+    Returns
+    -------
+    dict of float to ndarray
+        Braking probability -> diagram of shape (steps, cells) (``-1`` empty, else velocity).
+    """
     cells, steps = size.spacetime
     out = {}
     for k, p in enumerate(SPACETIME_P):
@@ -115,9 +135,21 @@ PERTURBED = "..0" + "..1" * 9
 
 
 def p1_series(steps: int = 60) -> pd.DataFrame:
-    """Flow per step (cars moved / cells) from the metastable state and its perturbation."""
-    from ..simulate import spacetime
+    """Compute the flow per step (cars moved / cells) from the metastable state and its variant.
 
+    vmax = 2, p = 1, from :data:`METASTABLE` and from :data:`PERTURBED` (its perturbation:
+    one car stopped), without warm-up.
+
+    Parameters
+    ----------
+    steps : int, default 60
+        Steps run from each start.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``time``, ``label`` (the start) and ``flow``, one row per step and start.
+    """
     frames = []
     for label, config in [(f"{METASTABLE[:9]}...", METASTABLE), ("one car stopped", PERTURBED)]:
         grid = np.asarray(spacetime(2, 1.0, init=config, steps=steps, warmup=0, seed=0))
@@ -132,14 +164,23 @@ P1_RINGS = {"tiny": ((7, 3), (8, 3), (9, 3)), "default": ((7, 3), (8, 3), (9, 3)
 
 
 def p1_exhaustive(size: Size) -> pd.DataFrame:
-    """Sec. 5.2 by exhaustion: the flow reached from every configuration (all cells and all
-    velocities 0..2, Garden-of-Eden states included) of small rings at p = 1, vmax = 2, after
-    ``10 L`` steps, measured over ``3 L`` steps (the dynamics is deterministic)."""
-    import itertools
+    """Compute Sec. 5.2 by exhaustion: the flow reached from every configuration of small rings.
 
-    from ..lattice import format_configuration
-    from ..simulate import spacetime
+    Every configuration (all cells and all velocities 0..2, Garden-of-Eden states included)
+    of the rings of :data:`P1_RINGS` is run at p = 1, vmax = 2: after ``10 L`` steps, the flow
+    is measured over ``3 L`` steps (the dynamics is deterministic).
 
+    Parameters
+    ----------
+    size : Size
+        Report size; its name picks the rings (``"default"`` for a size not listed).
+
+    Returns
+    -------
+    DataFrame
+        One row per ring: ``length``, ``cars``, ``density``, ``configurations``,
+        ``max_flow`` and ``moving`` (configurations whose flow stays positive).
+    """
     rows = []
     for length, cars in P1_RINGS.get(size.name, P1_RINGS["default"]):
         flows = []
@@ -163,10 +204,17 @@ GOE_CONFIG = "..0.2.."
 
 
 def goe_table() -> pd.DataFrame:
-    """Garden-of-Eden test of Fig. 5's window for vmax = 2..5, and of the vmax = 1
-    patterns of Sec. 3.4, by :func:`nasch.goe.has_predecessor` (window of an open road)."""
-    from ..goe import has_predecessor
+    """Run the Garden-of-Eden test of Fig. 5's window for vmax = 2..5 and of Sec. 3.4's patterns.
 
+    The vmax = 1 patterns are ``01``, ``11``, ``10``, ``.1`` and ``00``, each inside
+    ``..<pattern>..``; the test is :func:`nasch.goe.has_predecessor` on the window of an
+    open road.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``configuration``, ``vmax`` and ``has_predecessor``, one row per test.
+    """
     rows = [
         {
             "configuration": GOE_CONFIG,
@@ -188,12 +236,18 @@ def goe_table() -> pd.DataFrame:
 
 
 def xi_theory(ps: np.ndarray | None = None) -> pd.DataFrame:
-    """Exact vmax = 1 correlation length at c = 1/2 (Sec. 4.3) over a range of p.
+    """Compute the exact vmax = 1 correlation length at c = 1/2 (Sec. 4.3) over a range of p.
 
-    Columns ``p`` and ``correlation_length``: the name the simulation's sweep rows use.
+    Parameters
+    ----------
+    ps : array_like, optional
+        Braking probabilities; by default 40 values geometrically spaced from 1e-4 to 0.9.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``p`` and ``correlation_length``: the name the simulation's sweep rows use.
     """
-    from ..theory import correlation_length
-
     ps = np.geomspace(1e-4, 0.9, 40) if ps is None else np.asarray(ps, float)
     xi = [correlation_length(float(p), 0.5) for p in ps]
     return pd.DataFrame({"p": ps, column("correlation_length"): xi})

@@ -11,10 +11,14 @@ import pandas as pd
 
 from .. import figures as F
 from .._results import column
+from ._claims_headway_time import theory_rows
+from ._claims_open import SWEEP_PROFILE, SWEEP_V1, SWEEP_V5, open_profile_fit, open_vmax1_comparison
 from ._claims_p_to_1 import SWEEP as P_TO_1_SWEEP
 from ._claims_p_to_1 import deviations as p_to_1_deviations
-from ._data import GOE_CONFIG, ReportData
+from ._data import GOE_CONFIG, ReportData, xi_theory
 from ._plan import HEADWAY_V1, HEADWAY_V5, JAM, SPACETIME_DENSITY, SPACETIME_VMAX, XI_VMAX
+from ._plan_open import OPEN_P_VMAX1, OPEN_P_VMAX5
+from ._xi import xi_fits, xi_rows
 
 if TYPE_CHECKING:
     # matplotlib is imported by nasch.figures only; here it is just a type name.
@@ -47,7 +51,7 @@ SWEEP_HEADWAY_TIME = "headway_time"
 
 
 def _csv(table: pd.DataFrame, *stems: str) -> pd.DataFrame:
-    """The base columns and every column named ``stem`` or ``stem_*``; all-NaN dropped."""
+    """Return the base columns and every column named ``stem`` or ``stem_*``; all-NaN dropped."""
     cols = [c for c in _BASE if c in table.columns]
     cols += [
         c
@@ -67,7 +71,26 @@ def _at(table: pd.DataFrame, densities) -> pd.DataFrame:
 
 
 def missing_note(d: ReportData, sweep: str, *kinds: str) -> str:
-    """Which of ``kinds`` have no successful row in ``sweep`` (and why), for the caption."""
+    """Return which of ``kinds`` have no successful row in ``sweep`` (and why), for the caption.
+
+    A kind counts when it has rows and every one is an error row.
+
+    Parameters
+    ----------
+    d : ReportData
+        The report's data.
+    sweep : str
+        Name of the sweep table.
+    *kinds : str
+        Point kinds to look at.
+
+    Returns
+    -------
+    str
+        ``"<kind> not available: <first error>"`` per such kind (the error cut to 160
+        characters), ``"; "``-separated; empty when the sweep is missing or has no error
+        column.
+    """
     table = d.tables.get(sweep)
     if table is None or "error" not in table.columns:
         return ""
@@ -91,6 +114,18 @@ class FigureJob:
     needs: tuple[str, tuple[str, ...]] | None = None
 
     def note(self, d: ReportData) -> str:
+        """Return the caption's note on missing data (:func:`missing_note` of :attr:`needs`).
+
+        Parameters
+        ----------
+        d : ReportData
+            The report's data.
+
+        Returns
+        -------
+        str
+            The note; empty when the figure names no ``needs``.
+        """
         return missing_note(d, self.needs[0], *self.needs[1]) if self.needs else ""
 
 
@@ -154,8 +189,6 @@ def _p1(d: ReportData):
 
 
 def _headway_time(d: ReportData):
-    from ._claims_headway_time import theory_rows
-
     t = _kinds(d.table(SWEEP_HEADWAY_TIME), "simulate")
     both = pd.concat([t, theory_rows()], ignore_index=True)
     return F.fig_time_headways(both), _csv(both, TIME_HEADWAY, JAM_DISTANCE)
@@ -180,9 +213,6 @@ def _xi(d: ReportData):
 
 
 def _xi_vmax(d: ReportData):
-    from ._data import xi_theory
-    from ._xi import xi_fits, xi_rows
-
     sim = pd.concat([xi_rows(d, v) for v in XI_VMAX], ignore_index=True)
     sim = sim[["kind", "vmax", "p", "density", "xi", "xi_stderr", "relaxed", "drift_flow"]]
     # The exact curve on its own fine grid (200 points), independent of the simulated p.
@@ -205,9 +235,6 @@ def _update(d: ReportData):
 
 
 def _open_vmax1(d: ReportData):
-    from ._claims_open import SWEEP_V1, open_vmax1_comparison
-    from ._plan_open import OPEN_P_VMAX1
-
     table = d.table(SWEEP_V1)
     sim = table[table["kind"] == "open"]
     cmp = open_vmax1_comparison(table)
@@ -216,9 +243,6 @@ def _open_vmax1(d: ReportData):
 
 
 def _open_vmax5(d: ReportData):
-    from ._claims_open import SWEEP_V5
-    from ._plan_open import OPEN_P_VMAX5
-
     sim = _kinds(d.table(SWEEP_V5), "open")
     cols = ["vmax", "p", "alpha", "beta", "length", "current", "current_stderr",
             "bulk_density", "bulk_density_stderr", "drift_current"]  # fmt: skip
@@ -226,8 +250,6 @@ def _open_vmax5(d: ReportData):
 
 
 def _open_profile(d: ReportData):
-    from ._claims_open import SWEEP_PROFILE, open_profile_fit
-
     fit = open_profile_fit(d.table(SWEEP_PROFILE))
     mean = fit.pop("mean")
     data = pd.DataFrame({"x": np.arange(1, len(mean) + 1), "density": mean})

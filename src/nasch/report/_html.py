@@ -89,7 +89,7 @@ def render_index(
     files: dict[str, str],
     misprints: list[Mapping[str, Any]] | None = None,
 ) -> str:
-    """The report's HTML text.
+    """Render the report's HTML text.
 
     Parameters
     ----------

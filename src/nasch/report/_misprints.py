@@ -1,7 +1,7 @@
-"""Where the paper's printed formulas are wrong: each printed formula, its correction and the
-independent check that tells them apart, evaluated when the report is built.
+"""Where the paper's printed formulas are wrong, evaluated when the report is built.
 
-Every row is a small function that evaluates the printed formula, the corrected one and a
+Each row holds a printed formula, its correction and the independent check that tells them
+apart. Every row is a small function that evaluates the printed formula, the corrected one and a
 reference computed by another route (an eigenvalue by NumPy, a sum over all ring
 configurations, a sum rule, the exact chain of a small ring) at one stated point. The verdict
 follows from the numbers: a misprint is a printed value off the reference by more than the
@@ -20,8 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exact import exact_stationary
-from ..theory import cluster, comf_finite, exact_vmax1, mean_field
-from ..theory._exact_vmax1 import pair_probabilities
+from ..theory import cluster, comf_finite, exact_vmax1, mean_field, pair_probabilities
 
 __all__ = ["MISPRINTS", "Misprint", "evaluate_misprints"]
 
@@ -30,8 +29,11 @@ MISPRINT, CORRECT, NOT_EXACT = "misprint", "correct as printed", "not exact"
 
 @dataclass(frozen=True)
 class Misprint:
-    """One row of the section: the formula as printed, the corrected one, the check and the
-    three values at ``point`` (``corrected`` is NaN where there is no corrected closed form)."""
+    """One row of the section: the printed and corrected formulas, the check, three values.
+
+    The three values are at ``point``; ``corrected_value`` is NaN where there is no corrected
+    closed form.
+    """
 
     section: str
     quantity: str
@@ -47,7 +49,10 @@ class Misprint:
 
     @property
     def numbers(self) -> str:
-        """The three values and the distances to the reference, as text."""
+        """The three values and the distances to the reference, as text.
+
+        Empty when the reference is not finite (a row that could not be computed).
+        """
         if not np.isfinite(self.reference):
             return ""
         parts = [f"printed {self.printed_value:.6g}"]
@@ -78,14 +83,27 @@ def _row(printed_value: float, corrected_value: float, reference: float, tol: fl
 
 
 def _transfer_matrix(p: float, c: float, z: float) -> tuple[np.ndarray, dict[str, float]]:
-    """The symmetric 2x2 transfer matrix P~ of Sec. 4.3 at fugacity ``z``, and the pairs."""
+    """Return the symmetric 2x2 transfer matrix P~ of Sec. 4.3 at fugacity ``z``, and the pairs."""
     pr = pair_probabilities(p, c)
     rz = np.sqrt(z)
     return np.array([[pr["00"], rz * pr["01"]], [rz * pr["10"], z * pr["11"]]]), pr
 
 
 def m_xi_sign(p: float = 0.5, c: float = 0.2) -> Misprint:
-    """ξ from the eigenvalue ratio of P~ against the decay of the occupation chain."""
+    """Check ξ from the eigenvalue ratio of P~ against the decay of the occupation chain.
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.2
+        Car density.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 4.3, tolerance 1e-10.
+    """
     z = (1 - c) / c  # the fugacity that gives density c (lambda_+ = 1 - c)
     t, pr = _transfer_matrix(p, c, z)
     lam = np.linalg.eigvalsh(t)
@@ -105,7 +123,20 @@ def m_xi_sign(p: float = 0.5, c: float = 0.2) -> Misprint:
 
 
 def m_trace_a(p: float = 0.5, c: float = 0.5) -> Misprint:
-    """λ₊ from the printed A against the largest eigenvalue of P~."""
+    """Check λ₊ from the printed A against the largest eigenvalue of P~.
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.5
+        Car density.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 4.3, tolerance 1e-12.
+    """
     z = (1 - c) / c
     t, pr = _transfer_matrix(p, c, z)
 
@@ -122,9 +153,12 @@ def m_trace_a(p: float = 0.5, c: float = 0.5) -> Misprint:
 
 
 def _ring_correlation(p: float, c: float, length: int, r: int) -> tuple[float, float, float]:
-    """⟨n₁nᵣ⟩ on a ring of ``length`` cells: printed trace formula, corrected trace formula
-    and the direct sum over all 2^length configurations, all at the fugacity that gives
-    density ``c`` in the direct sum (solved by bisection on ln z)."""
+    """Return ⟨n₁nᵣ⟩ on a ring of ``length`` cells by three routes.
+
+    They are the printed trace formula, the corrected trace formula and the direct sum over
+    all 2^length configurations, all at the fugacity that gives density ``c`` in the direct
+    sum (solved by bisection on ln z).
+    """
     pr = pair_probabilities(p, c)
     confs = np.array(list(itertools.product((0, 1), repeat=length)))
     nxt = np.roll(confs, -1, axis=1)
@@ -149,7 +183,24 @@ def _ring_correlation(p: float, c: float, length: int, r: int) -> tuple[float, f
 
 
 def m_trace_correlation(p: float = 0.5, c: float = 0.3, length: int = 8, r: int = 3) -> Misprint:
-    """The trace formula for ⟨n₁nᵣ⟩ against the direct sum over ring configurations."""
+    """Check the trace formula for ⟨n₁nᵣ⟩ against the direct sum over ring configurations.
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.3
+        Car density (that of the direct sum, by the fugacity).
+    length : int, default 8
+        Ring length L; the direct sum runs over its 2^L configurations.
+    r : int, default 3
+        The second cell of the correlation, ``2 <= r <= L``.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 4.3, tolerance 1e-10.
+    """
     printed, corrected, direct = _ring_correlation(p, c, length, r)
     return _row(printed, corrected, direct, 1e-10,
                 section="4.3", quantity="density correlation ⟨n₁nᵣ⟩ on a ring (vmax=1)",
@@ -161,12 +212,25 @@ def m_trace_correlation(p: float = 0.5, c: float = 0.3, length: int = 8, r: int 
 
 
 def _geometric_sum(ratio: float, power: int = 0) -> float:
-    """Σ_{n≥1} n^power ratio^(n-1) for power 0 or 1 (|ratio| < 1)."""
+    """Return Σ_{n≥1} n^power ratio^(n-1) for power 0 or 1 (|ratio| < 1)."""
     return 1 / (1 - ratio) if power == 0 else 1 / (1 - ratio) ** 2
 
 
 def m_jam_normalisation(p: float = 0.5, c: float = 0.3) -> Misprint:
-    """Σₙ Cₙ of the printed 2-cluster jam sizes (vmax=1) against 1."""
+    """Check Σₙ Cₙ of the printed 2-cluster jam sizes (vmax=1) against 1.
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.3
+        Car density.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 4.4, tolerance 1e-12.
+    """
     pr = pair_probabilities(p, c)
     a = pr["11"] / c  # P(1|1): the next cell of a car is a car
     n_j = pr["10"] / c  # the printed number of jams, Σ_v P(v|0) = P(1|0)
@@ -185,9 +249,12 @@ def m_jam_normalisation(p: float = 0.5, c: float = 0.3) -> Misprint:
 
 
 def _jam_means(pairs: np.ndarray) -> tuple[float, float]:
-    """Mean jam length of the 2-cluster chain with pair probabilities ``pairs[a, b]`` (cell
-    states 0 = empty, v >= 1 a car): the printed Cₙ (every car of the jam in state 1) and the
-    full chain sum over the car states, each normalised by its own sum."""
+    """Return the mean jam length of the 2-cluster chain, printed and by the full chain sum.
+
+    The chain has pair probabilities ``pairs[a, b]`` (cell states 0 = empty, v >= 1 a car):
+    the printed Cₙ (every car of the jam in state 1) and the full chain sum over the car
+    states, each normalised by its own sum.
+    """
     marg = pairs.sum(axis=1)
     step = np.divide(pairs, marg[:, None], out=np.zeros_like(pairs), where=marg[:, None] > 0)
     enter, inside, leave = step[0, 1:], step[1:, 1:], step[1:, 0]
@@ -204,7 +271,20 @@ def _jam_means(pairs: np.ndarray) -> tuple[float, float]:
 
 
 def m_jam_rear_car(p: float = 0.5, c: float = 0.2) -> Misprint:
-    """The printed n ≥ 2 jam sizes (vmax=2) against the sum rule for the mean jam length."""
+    """Check the printed n ≥ 2 jam sizes (vmax=2) against the sum rule for the mean jam length.
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.2
+        Car density.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 4.4, tolerance 1e-10.
+    """
     pairs = np.asarray(cluster(2, p, c, n=2).extra["cluster_probabilities"], dtype=float)
     printed, corrected = _jam_means(pairs)
     # Any translation-invariant measure: mean jam length = cars per cell / jam fronts per cell.
@@ -222,7 +302,22 @@ def m_jam_rear_car(p: float = 0.5, c: float = 0.2) -> Misprint:
 
 
 def m_mf_flows(p: float = 0.5, c: float = 0.2) -> Misprint:
-    """The two printed vmax = 2 mean-field flows against the stationary MF chain."""
+    """Check the two printed vmax = 2 mean-field flows against the stationary MF chain.
+
+    Not a misprint: the row's "corrected" value is the other printed form (Sec. 4.1).
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    c : float, default 0.2
+        Car density.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 3.1, 4.1, tolerance 1e-12.
+    """
     d, q = 1 - c, 1 - p
     den = 1 - p * d * d
     c1, c2 = q * (1 - q * d * d) * d * c / den, q * q * d**3 * c / den  # (mf2a)-(mf2c)
@@ -240,7 +335,25 @@ def m_mf_flows(p: float = 0.5, c: float = 0.2) -> Misprint:
 
 
 def m_comf_finite(p: float = 0.5, length: int = 10, cars: int = 3) -> Misprint:
-    """The finite-ring COMF (vmax = 1) against the exact chain of the same ring."""
+    """Compare the finite-ring COMF (vmax = 1) with the exact chain of the same ring.
+
+    Not a misprint: COMF is an approximation, and the row has no corrected value (NaN); its
+    verdict is "correct as printed" or "not exact".
+
+    Parameters
+    ----------
+    p : float, default 0.5
+        Braking probability.
+    length : int, default 10
+        Ring length L.
+    cars : int, default 3
+        Number of cars N.
+
+    Returns
+    -------
+    Misprint
+        The row of Sec. 3.3, tolerance 1e-6.
+    """
     c = cars / length
     finite = comf_finite(p, c, length=length).flow
     ring = exact_stationary(1, p, length=length, cars=cars).flow
@@ -269,8 +382,16 @@ MISPRINTS: list[Callable[[], Misprint]] = [
 
 
 def evaluate_misprints() -> list[Misprint]:
-    """Every row of :data:`MISPRINTS`; one whose computation fails keeps its name with the
-    verdict ``"not available: <reason>"``."""
+    """Evaluate every row of :data:`MISPRINTS`, in order.
+
+    A row whose computation fails keeps its name (the function's, without ``m_``, as the
+    quantity) with the verdict ``"not available: <reason>"``.
+
+    Returns
+    -------
+    list of Misprint
+        One row per function of :data:`MISPRINTS`.
+    """
     out = []
     for func in MISPRINTS:
         try:

@@ -1,60 +1,40 @@
-"""What the report computes: run sizes and the sweeps behind every figure and claim."""
+"""What the report computes: run sizes and the sweeps behind every figure and claim.
+
+The pieces the sweeps are made of (:class:`~nasch.report._spec.Size`,
+:class:`~nasch.report._spec.SweepSpec`, simulation points and theory curves) are in
+:mod:`nasch.report._spec`; the open-road and "Beyond the paper" sweeps in ``_plan_open.py``
+and ``_plan_beyond.py``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..params import ParameterError
 from ..sweeps import Point, grid
+from ._plan_beyond import beyond_sweeps
+from ._plan_open import (
+    OPEN_P_VMAX1,
+    OPEN_P_VMAX5,
+    OPEN_SWEEPS,
+    open_exact_points,
+    open_grid_points,
+    open_profile_points,
+)
+from ._spec import OBSERVABLES, Size, SweepSpec, _curve, _sim, curve_only
 
 __all__ = [
     "SIZES",
     "XI_KIND",
     "XI_RUNS",
-    "Size",
-    "SweepSpec",
     "XiRun",
     "check_size",
     "describe",
     "sweep_plan",
     "xi_points",
 ]
-
-
-@dataclass(frozen=True)
-class Size:
-    """Monte Carlo effort of one report size.
-
-    ``length`` cells per ring, ``warmup`` discarded steps, ``steps`` measured steps,
-    ``replicas`` independent rings per point (the error bars come from them); ``slow_warmup``
-    replaces ``warmup`` at p <= 0.01 and at p = 0, where relaxation is slow. ``step`` is the
-    density spacing of the fundamental diagrams; ``xi_p`` the braking probabilities of the
-    correlation-length simulation.
-    """
-
-    name: str
-    length: int
-    warmup: int
-    steps: int
-    replicas: int
-    slow_warmup: int
-    step: float
-    xi_p: tuple[float, ...]
-    clusters: tuple[int, ...] = (1, 2, 3, 4, 5)
-    spacetime: tuple[int, int] = (100, 150)  # cells, steps shown
-    note: str = field(default="", compare=False)
-
-    def densities(self) -> list[float]:
-        """Fundamental-diagram densities ``step, 2 step, ..., 1 - step`` (0.2 and 0.5 always
-        included: the jam-size and correlation-length figures use them)."""
-        n = round(1 / self.step)
-        values = {round(k / n, 10) for k in range(1, n)} | {0.2, 0.5}
-        return sorted(values)
-
-    def to_dict(self) -> dict:
-        return asdict(self)
 
 
 SIZES = {
@@ -80,38 +60,28 @@ SIZES = {
 
 
 def check_size(size: str | Size) -> Size:
-    """A :class:`Size` from its name (``"tiny"``, ``"quick"``, ``"full"``)."""
+    """Return the :class:`Size` of a name (``"tiny"``, ``"quick"``, ``"full"``).
+
+    Parameters
+    ----------
+    size : str or Size
+        A name of :data:`SIZES`, or a :class:`Size`, returned as it is.
+
+    Returns
+    -------
+    Size
+        The size.
+
+    Raises
+    ------
+    ParameterError
+        If ``size`` is a name not in :data:`SIZES`.
+    """
     if isinstance(size, Size):
         return size
     if size not in SIZES:
         raise ParameterError(f"size must be one of {', '.join(SIZES)}, got {size!r}")
     return SIZES[size]
-
-
-@dataclass(frozen=True)
-class SweepSpec:
-    """One sweep of the report: its name, what it is for, and its points."""
-
-    name: str
-    purpose: str
-    points: list[Point]
-    #: Densities whose theory rows only draw the figures' curves (:data:`CURVE_DENSITIES`
-    #: off the simulation grid); the claims compare at the simulation densities and never
-    #: read them.
-    curves: tuple[float, ...] = ()
-
-
-def _sim(size: Size, vmax, p, densities, **extra) -> list[Point]:
-    slow = np.all(np.asarray(p, float) <= 0.01)
-    opts = dict(
-        length=size.length,
-        warmup=size.slow_warmup if slow else size.warmup,
-        steps=size.steps,
-        replicas=size.replicas,
-        observables=OBSERVABLES,
-    )
-    opts.update(extra)
-    return grid("simulate", vmax, p, densities, **opts)
 
 
 def _cluster(vmax: int, p: float, densities, ns, ordering: str = "R2341") -> list[Point]:
@@ -120,35 +90,11 @@ def _cluster(vmax: int, p: float, densities, ns, ordering: str = "R2341") -> lis
     return [pt for n in ns for pt in grid("cluster", vmax, p, densities, n=n, ordering=ordering)]
 
 
-#: Densities of every theory curve drawn against density: c = k/120, k = 1..119, whatever
-#: the simulation grid, so that a curve shows its shape (a peak between simulation
-#: densities is not cut to a kink). The grid holds 1/(vmax+1) for vmax = 1, 2, 3, 5 (the
-#: kinks of the p = 0 and p = 1 limits), and none of its points is one of the sweep
-#: ``update``'s theory densities (multiples of 0.005 that are not multiples of 0.025): k/120
-#: is a multiple of 0.005 only when it is one of 0.025. Each theory is solved on these and
-#: on the simulation densities (where the claims compare), as one warm-started curve.
-CURVE_DENSITIES = tuple(round(k / 120, 10) for k in range(1, 120))
-
-
-def curve_only(densities) -> tuple[float, ...]:
-    """The densities of :data:`CURVE_DENSITIES` that are not among ``densities``."""
-    dens = np.asarray([float(c) for c in densities])
-    return tuple(c for c in CURVE_DENSITIES if not np.any(np.abs(dens - c) < 1e-9))
-
-
-def _curve(densities) -> list[float]:
-    """The simulation ``densities`` (as given) and :func:`curve_only` of them, sorted."""
-    return sorted([float(c) for c in densities] + list(curve_only(densities)))
-
-
 def _theory(kinds, vmax, p, densities) -> list[Point]:
     """Theory points of a figure's curves: on :func:`_curve` of the simulation densities."""
     return grid(kinds, vmax, p, _curve(densities))
 
 
-#: The observables the figures and claims read (the density correlation only where needed:
-#: its exponential fit is meaningless at p = 0 and p = 1).
-OBSERVABLES = ("flow", "detector", "headway", "jams", "clusters")
 #: Densities of the headway distributions of Fig. 7 (vmax=1 left, vmax=5 right).
 HEADWAY_V1 = (0.1, 0.3, 0.5, 0.7, 0.9)
 HEADWAY_V5 = (0.05, 0.1, 0.15, 0.2, 0.3, 0.5)
@@ -218,7 +164,7 @@ P_TO_1_CLUSTERS = {"tiny": (1, 2, 3), "quick": tuple(range(1, 7)), "full": tuple
 
 
 def _p_to_1_sweep(s: Size) -> list[Point]:
-    """Simulations (flow only), COMF and the n-cluster flows at vmax = 2, p -> 1."""
+    """Return the simulations (flow only), COMF and the n-cluster flows at vmax = 2, p -> 1."""
     dens = list(P_TO_1_DENSITIES.get(s.name, P_TO_1_DENSITIES["default"]))
     sim = P_TO_1_SIM.get(s.name, P_TO_1_SIM["full"])
     ns = P_TO_1_CLUSTERS.get(s.name, P_TO_1_CLUSTERS["full"])
@@ -260,8 +206,21 @@ class XiRun:
     fast_warmup: int
 
     def correlation_range(self, p: float) -> int:
-        """About four correlation lengths of vmax = 5 (measured xi ~ 3 p^(-1/2)), at most
-        half the ring."""
+        """Return the range of r over which C(r) is measured at braking probability ``p``.
+
+        About four correlation lengths of vmax = 5 (measured xi ~ 3 p^(-1/2)): ``ceil(12 /
+        sqrt(p))``, at most half the ring.
+
+        Parameters
+        ----------
+        p : float
+            Braking probability, ``> 0``.
+
+        Returns
+        -------
+        int
+            The largest distance r.
+        """
         return int(min(self.length // 2, np.ceil(12.0 / np.sqrt(p))))
 
 
@@ -276,8 +235,22 @@ XI_RUNS = {
 
 
 def xi_points(s: Size) -> list[Point]:
-    """The correlation-length points: vmax in ``XI_VMAX`` at c = 1/(vmax+1), p in the size's
-    :class:`XiRun` grid."""
+    """Return the correlation-length points of the sweep ``xi_vmax``.
+
+    vmax in ``XI_VMAX`` at c = 1/(vmax+1), p in the size's :class:`XiRun` grid (that of
+    ``"quick"`` for a size not in :data:`XI_RUNS`), with its ``warmup`` at p <= 0.02 and
+    ``fast_warmup`` above.
+
+    Parameters
+    ----------
+    s : Size
+        Report size.
+
+    Returns
+    -------
+    list of Point
+        Points of kind :data:`XI_KIND`, vmax by vmax.
+    """
     run = XI_RUNS.get(s.name, XI_RUNS["quick"])
     return [
         Point(XI_KIND, vmax, p, 1.0 / (vmax + 1), dict(
@@ -291,9 +264,12 @@ def xi_points(s: Size) -> list[Point]:
 
 
 def _headway_run(s: Size) -> dict:
-    """Sec. 4.5 runs: one bond sees few passages (four times the steps), the error bars of
-    distributions need more than a few replicas (at least 16), and the exact vmax=1 measure
-    is the infinite ring's (at least 1000 cells, with 100 cars at c = 0.1)."""
+    """Return the options of the Sec. 4.5 runs.
+
+    One bond sees few passages (four times the steps), the error bars of distributions need
+    more than a few replicas (at least 16), and the exact vmax=1 measure is the infinite
+    ring's (at least 1000 cells, with 100 cars at c = 0.1).
+    """
     return dict(steps=4 * s.steps, replicas=max(s.replicas, 16), length=max(s.length, 1000))
 
 
@@ -330,8 +306,11 @@ VDR_THEORIES = ("mf", "comf")
 
 
 def _vdr_curve(densities) -> tuple[list[float], tuple[float, ...]]:
-    """Theory densities of the VDR diagram: 120 steps up to its largest simulated density
-    (the figure's range), with the simulated ones; and those of the 120 that only draw."""
+    """Return the theory densities of the VDR diagram and those that only draw.
+
+    The first are 120 steps up to its largest simulated density (the figure's range), with
+    the simulated ones; the second those of the 120 that only draw.
+    """
     top = max(densities)
     fine = {round(top * k / 120, 10) for k in range(1, 121)}
     sims = {round(float(c), 10) for c in densities}
@@ -356,7 +335,23 @@ def _vdr_sweep(s: Size) -> list[Point]:
 
 
 def sweep_plan(size: str | Size) -> list[SweepSpec]:
-    """Every sweep of the report at ``size``, in the order they run."""
+    """Return every sweep of the report at ``size``, in the order they run.
+
+    Parameters
+    ----------
+    size : str or Size
+        A name of :data:`SIZES` or a :class:`Size`.
+
+    Returns
+    -------
+    list of SweepSpec
+        The paper's sweeps, then the open-road and the "Beyond the paper" ones.
+
+    Raises
+    ------
+    ParameterError
+        If ``size`` is an unknown name (:func:`check_size`).
+    """
     s = check_size(size)
     dens = s.densities()
     v1 = sorted(set(dens) | set(HEADWAY_V1))
@@ -467,43 +462,47 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             _vdr_curve(VDR_DENSITIES.get(s.name, VDR_DENSITIES["quick"]))[1],
         ),
         *_open_sweeps(s),
-        *_beyond(s),
+        *beyond_sweeps(s),
     ]
 
 
 def _open_sweeps(s: Size) -> list[SweepSpec]:
     """Beyond the paper: open roads (``_plan_open.py``)."""
-    from . import _plan_open as o
-
-    v1, v5, prof = o.OPEN_SWEEPS
+    v1, v5, prof = OPEN_SWEEPS
     return [
         SweepSpec(
             v1,
-            f"Beyond: open road vmax=1, p={o.OPEN_P_VMAX1:g}, over (alpha, beta), with the exact "
+            f"Beyond: open road vmax=1, p={OPEN_P_VMAX1:g}, over (alpha, beta), with the exact "
             "long road and short-road enumerations",
-            o.open_grid_points(s.name, 1, o.OPEN_P_VMAX1)
-            + o.open_exact_points(s.name, o.OPEN_P_VMAX1),
+            open_grid_points(s.name, 1, OPEN_P_VMAX1) + open_exact_points(s.name, OPEN_P_VMAX1),
         ),
         SweepSpec(
             v5,
             "Beyond: open road vmax=5, p=0.25 and 0.5, over (alpha, beta)",
-            [pt for p in o.OPEN_P_VMAX5 for pt in o.open_grid_points(s.name, 5, p)],
+            [pt for p in OPEN_P_VMAX5 for pt in open_grid_points(s.name, 5, p)],
         ),
         SweepSpec(
-            prof, "Beyond: maximal-current density profile, vmax=5", o.open_profile_points(s.name)
+            prof, "Beyond: maximal-current density profile, vmax=5", open_profile_points(s.name)
         ),
     ]
 
 
-def _beyond(s: Size) -> list[SweepSpec]:
-    # Imported here: the module builds on this one's helpers.
-    from ._plan_beyond import beyond_sweeps
-
-    return beyond_sweeps(s)
-
-
 def describe(points: list[Point]) -> str:
-    """One line with the parameters of a sweep: methods, vmax, p, densities, MC options."""
+    """Describe the parameters of a sweep in one line: methods, vmax, p, densities, MC options.
+
+    For open roads the densities are replaced by the (alpha, beta) grid and the road
+    lengths are added.
+
+    Parameters
+    ----------
+    points : list of Point
+        The sweep's points.
+
+    Returns
+    -------
+    str
+        The parts, ``"; "``-separated; empty for no points.
+    """
     if not points:
         return ""
     kinds = sorted({pt.kind if pt.kind != "cluster" else f"cluster n={pt.option('n')}"

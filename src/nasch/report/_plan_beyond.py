@@ -1,5 +1,7 @@
-"""Beyond the paper, second part: the sweeps of the VDR theories (vmax = 2), of the
-phase-separated VDR state against NaSch (vmax = 5) and of cruise control (vmax = 5).
+"""Beyond the paper, second part: the sweeps of the VDR theories and of two vmax = 5 models.
+
+They are the sweeps of the VDR theories (vmax = 2), of the phase-separated VDR state
+against NaSch (vmax = 5) and of cruise control (vmax = 5).
 
 :func:`nasch.report._plan.sweep_plan` appends :func:`beyond_sweeps` at its end.
 """
@@ -7,7 +9,7 @@ phase-separated VDR state against NaSch (vmax = 5) and of cruise control (vmax =
 from __future__ import annotations
 
 from ..sweeps import Point, grid
-from ._plan import Size, SweepSpec, _curve, _sim, curve_only
+from ._spec import Size, SweepSpec, _curve, _sim, curve_only
 
 __all__ = [
     "BEYOND_THEORIES",
@@ -35,7 +37,18 @@ VDR2_CLUSTERS = (2, 3, 4)
 
 
 def vdr2_law(p: float) -> tuple[float, ...]:
-    """The VDR law ``(p0, p, p)`` of the vmax = 2 sweep."""
+    """Return the VDR law ``(p0, p, p)`` of the vmax = 2 sweep.
+
+    Parameters
+    ----------
+    p : float
+        Braking probability of moving cars.
+
+    Returns
+    -------
+    tuple of float
+        The braking probability per velocity 0..2, ``p0 = 0.5`` at rest.
+    """
     return (VDR2_P0,) + (p,) * VDR2_VMAX
 
 
@@ -76,7 +89,20 @@ CC_VMAX, CC_P = 5, 0.5
 
 
 def cc_law(p: float = CC_P, vmax: int = CC_VMAX) -> tuple[float, ...]:
-    """The cruise-control law: ``p`` below ``vmax``, 0 at ``vmax``."""
+    """Return the cruise-control law: ``p`` below ``vmax``, 0 at ``vmax``.
+
+    Parameters
+    ----------
+    p : float, default CC_P
+        Braking probability below ``vmax``.
+    vmax : int, default CC_VMAX
+        Maximum velocity.
+
+    Returns
+    -------
+    tuple of float
+        The braking probability per velocity ``0..vmax``.
+    """
     return (p,) * vmax + (0.0,)
 
 
@@ -87,14 +113,28 @@ CC_LOW = {"tiny": (0.05, 0.1, 0.15), "default": tuple(round(0.01 * k, 10) for k 
 
 
 def cc_densities(s: Size) -> list[float]:
-    """Simulation densities of the cruise-control sweep: the size's and :data:`CC_LOW`."""
+    """Return the simulation densities of the cruise-control sweep: the size's and :data:`CC_LOW`.
+
+    Parameters
+    ----------
+    s : Size
+        Report size (its name picks :data:`CC_LOW`, ``"default"`` for one not listed).
+
+    Returns
+    -------
+    list of float
+        The densities, sorted, without repeats.
+    """
     low = CC_LOW.get(s.name, CC_LOW["default"])
     return sorted({round(c, 10) for c in s.densities()} | set(low))
 
 
 def _cc_sweep(s: Size) -> list[Point]:
-    """Both models' simulations (flow only) and MF, NaSch's and with the law (ordering R1234,
-    where cruise control is representable; the n-cluster windows of vmax = 5 are too many)."""
+    """Return both models' simulations (flow only) and MF, NaSch's and with the law.
+
+    MF is in ordering R1234, where cruise control is representable; the n-cluster windows
+    of vmax = 5 are too many.
+    """
     dens = cc_densities(s)
     mc = dict(observables=("flow",))
     return (
@@ -106,7 +146,18 @@ def _cc_sweep(s: Size) -> list[Point]:
 
 
 def beyond_sweeps(s: Size) -> list[SweepSpec]:
-    """The three sweeps of this module at size ``s``."""
+    """Return the three sweeps of this module at size ``s``.
+
+    Parameters
+    ----------
+    s : Size
+        Report size.
+
+    Returns
+    -------
+    list of SweepSpec
+        ``vdr_vmax2``, ``vdr_phase_separated`` and ``cruise_control``.
+    """
     return [
         SweepSpec(
             "vdr_vmax2",

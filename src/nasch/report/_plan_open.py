@@ -74,7 +74,18 @@ OPEN_RUNS = {
 
 
 def open_rates(n: int) -> list[float]:
-    """``(k + 1/2) / n`` for ``k = 0 .. n-1``."""
+    """Return the rates ``(k + 1/2) / n`` for ``k = 0 .. n-1``.
+
+    Parameters
+    ----------
+    n : int
+        Rates per axis.
+
+    Returns
+    -------
+    list of float
+        The rates, rounded to 10 decimals.
+    """
     return [round((k + 0.5) / n, 10) for k in range(n)]
 
 
@@ -83,7 +94,22 @@ def _run(name: str) -> OpenRun:
 
 
 def open_grid_points(name: str, vmax: int, p: float) -> list[Point]:
-    """Monte Carlo points over the (alpha, beta) grid of size ``name``."""
+    """Return the Monte Carlo points over the (alpha, beta) grid of size ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Report size name (its :class:`OpenRun`; that of ``"quick"`` for a name not listed).
+    vmax : int
+        Maximum velocity.
+    p : float
+        Braking probability.
+
+    Returns
+    -------
+    list of Point
+        Points of kind ``"open"``, one per (alpha, beta).
+    """
     run = _run(name)
     rates = open_rates(run.n)
     opts = dict(length=run.length, steps=run.steps, warmup=run.warmup, replicas=run.replicas)
@@ -93,8 +119,24 @@ def open_grid_points(name: str, vmax: int, p: float) -> list[Point]:
 
 
 def open_exact_points(name: str, p: float) -> list[Point]:
-    """The vmax = 1 long-road limit at every grid point, and the enumeration of short roads
-    at the points of the maximal-current phase (their finite-road correction)."""
+    """Return the exact vmax = 1 points: the long-road limit and the short-road enumerations.
+
+    The long-road limit (kind ``"open-limit"``) is at every grid point, the enumeration of
+    short roads (kind ``"open-exact"``, L in ``EXACT_LENGTHS``) at the points of the
+    maximal-current phase, ``alpha, beta >= 1 - sqrt(p)`` (their finite-road correction).
+
+    Parameters
+    ----------
+    name : str
+        Report size name (its :class:`OpenRun`; that of ``"quick"`` for a name not listed).
+    p : float
+        Braking probability.
+
+    Returns
+    -------
+    list of Point
+        The limit points, then the enumeration points.
+    """
     rates = open_rates(_run(name).n)
     ac = 1.0 - np.sqrt(p)
     out = [Point("open-limit", 1, p, 0.0, dict(alpha=a, beta=b)) for a in rates for b in rates]
@@ -109,7 +151,18 @@ def open_exact_points(name: str, p: float) -> list[Point]:
 
 
 def open_profile_points(name: str) -> list[Point]:
-    """``copies`` independent runs of the maximal-current road (:data:`OPEN_PROFILE`)."""
+    """Return ``copies`` independent runs of the maximal-current road (:data:`OPEN_PROFILE`).
+
+    Parameters
+    ----------
+    name : str
+        Report size name (its :class:`OpenRun`; that of ``"quick"`` for a name not listed).
+
+    Returns
+    -------
+    list of Point
+        Points of kind ``"open"``, told apart by the option ``copy``.
+    """
     run = _run(name)
     opts = dict(
         alpha=OPEN_PROFILE["alpha"],

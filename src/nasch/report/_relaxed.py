@@ -33,8 +33,20 @@ DRIFT_COLUMN = "drift_flow"
 
 
 def unrelaxed(table: pd.DataFrame) -> pd.Series:
-    """Boolean mask of the simulation rows of ``table`` that failed the drift check (the
-    rule the figures ring them by, :func:`nasch.figures.unrelaxed_mask`)."""
+    """Return a boolean mask of the simulation rows of ``table`` that failed the drift check.
+
+    The rule is the one the figures ring them by (:func:`nasch.figures.unrelaxed_mask`).
+
+    Parameters
+    ----------
+    table : DataFrame
+        A sweep table.
+
+    Returns
+    -------
+    Series of bool
+        Aligned with ``table``'s index; all False when the table has no ``kind`` column.
+    """
     if "kind" not in table.columns:
         return pd.Series(False, index=table.index)
     return pd.Series(unrelaxed_mask(table), index=table.index) & (table["kind"] == "simulate")
@@ -45,7 +57,18 @@ def _copy(data: ReportData, tables: dict[str, pd.DataFrame]) -> ReportData:
 
 
 def claims_view(data: ReportData) -> ReportData:
-    """``data`` without the theory rows at each sweep's curve-only densities."""
+    """Return ``data`` without the theory rows at each sweep's curve-only densities.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data; ``data.curves`` names each sweep's curve-only densities.
+
+    Returns
+    -------
+    ReportData
+        A copy with new tables; simulation rows and the other theory rows are kept.
+    """
     tables = {}
     for name, table in data.tables.items():
         curve = np.asarray(data.curves.get(name, ()), float)
@@ -67,13 +90,30 @@ def _describe(table: pd.DataFrame, mask: pd.Series) -> str:
 
 
 def guard_relaxation(evaluate: Callable[[ReportData], Claim], data: ReportData) -> Claim:
-    """``evaluate(data)``, unless its row depends on a simulation point that failed the
-    drift check: then the same row with the verdict ``"not relaxed: <sweep> <point>: drift
-    z s.e. (limit 4); with them: <verdict>"``.
+    """Evaluate a claim, marking its row when it depends on a point that failed the drift check.
+
+    The result is ``evaluate(data)``, unless its row depends on a simulation point that
+    failed the drift check: then the same row with the verdict
+    ``"not relaxed: <sweep> <point>: drift z s.e. (limit 4 s.e.); with them: <verdict>"``
+    (the limit is :data:`~nasch.observables.result.DRIFT_LIMIT`; several sweeps are joined
+    by ``" | "``).
 
     A point counts when removing the unrelaxed points of its sweep changes the row (its
     numbers, its criterion text or its verdict); one the claim does not read changes
     nothing, so a claim is never marked for a point it does not use.
+
+    Parameters
+    ----------
+    evaluate : callable
+        The claim: ``ReportData -> Claim``, called once with ``data`` and once more per
+        sweep that has unrelaxed points.
+    data : ReportData
+        The report's data.
+
+    Returns
+    -------
+    Claim
+        The claim's row, its verdict replaced as above where it rests on unrelaxed points.
     """
     claim = evaluate(data)
     used = []

@@ -2,7 +2,8 @@
 
 Each stage is a function with explicit inputs and outputs, so a test can run one alone on
 data of its own; :func:`nasch.report.reproduce` is their composition. Every file goes through
-:func:`nasch._io.atomic_write`.
+:func:`nasch._io.atomic_write`. The sweeps stage runs :func:`report_point`, the report's
+point function, on every point.
 """
 
 from __future__ import annotations
@@ -16,9 +17,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .. import theory
 from .._io import FileError, atomic_write, check_output_dir
+from .._warmup import kernels_for_point, warmup
 from ..figures import save_figure
-from ..sweeps import ClusterLost, run_sweep
+from ..sweeps import ClusterLost, Point, run_sweep, safe_evaluate
 from ._claims import Claim, evaluate_claims
 from ._claims_p0 import p0_structures
 from ._claims_p1 import p1_vmax1_exhaustive
@@ -27,19 +30,21 @@ from ._data import (
     goe_table,
     p1_exhaustive,
     p1_series,
-    report_point,
     spacetime_data,
     xi_theory,
 )
 from ._figures import FIGURES, FigureJob
 from ._html import render_index
 from ._misprints import Misprint, evaluate_misprints
-from ._plan import Size, SweepSpec, check_size, describe, sweep_plan
+from ._plan import XI_KIND, check_size, describe, sweep_plan
+from ._spec import Size, SweepSpec
+from ._xi import xi_point
 
 __all__ = [
     "FigureOutcome",
     "Plan",
     "SweepRun",
+    "report_point",
     "stage_claims",
     "stage_figures",
     "stage_misprints",
@@ -78,8 +83,11 @@ class SweepRun:
 
 @dataclass(frozen=True)
 class FigureOutcome:
-    """One figure of the page: ``files`` (png, svg, csv paths relative to the report) when
-    drawn, else ``missing`` (the reason)."""
+    """One figure of the page: its files when drawn, else why it is missing.
+
+    ``files`` (png, svg, csv paths relative to the report) when drawn, else ``missing`` (the
+    reason).
+    """
 
     stem: str
     title: str
@@ -104,16 +112,18 @@ def _csv(table: pd.DataFrame) -> str:
 
 
 def _remove_stale(out: Path, paths: list[str]) -> None:
-    """Delete the report's own files ``paths`` (relative to ``out``) that this run did not
-    write, so that the page never sits next to an earlier run's figure or table it calls
-    unavailable. Only the names the report itself writes are given here: files the user put
-    in the directory are never touched."""
+    """Delete the report's own files ``paths`` (relative to ``out``) that this run did not write.
+
+    So the page never sits next to an earlier run's figure or table it calls unavailable.
+    Only the names the report itself writes are given here: files the user put in the
+    directory are never touched.
+    """
     for path in paths:
         (out / path).unlink(missing_ok=True)
 
 
 def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
-    """The plan of a report at ``size`` with base ``seed``, written to ``out``.
+    """Return the plan of a report at ``size`` with base ``seed``, written to ``out``.
 
     Parameters
     ----------
@@ -128,17 +138,64 @@ def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     Returns
     -------
     Plan
+        The checked directory, the :class:`Size`, the seed and :func:`sweep_plan` of the size.
+
+    Raises
+    ------
+    ParameterError
+        If ``out`` is not a usable directory or ``size`` an unknown name.
     """
     spec_size = check_size(size)
     out = check_output_dir("out", os.fspath(out))
     return Plan(out=out, size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
 
 
-def _compile_first(plan: Plan) -> None:
-    """Compile every kernel the report runs, once, before the first sweep's progress bar
-    (the correlation-length points and the space-time diagrams run the ring's kernels)."""
-    from .._warmup import kernels_for_point, warmup
+def _flow_of(result: Any) -> float:
+    return float(getattr(result, "flow", result))
 
+
+def report_point(point: Point, seed: int) -> dict[str, Any]:
+    """Evaluate one sweep point: the report's point function.
+
+    It is :func:`~nasch.sweeps.safe_evaluate`, plus the kind ``"deterministic"`` (the flow
+    of the p = 0 limit, Sec. 5.1, or of the p = 1 metastable branch, Sec. 5.2), and the
+    correlation-length groups of Sec. 4.3 (``_xi.py``). A failure becomes an ``error`` row.
+
+    Parameters
+    ----------
+    point : Point
+        The point.
+    seed : int
+        Its seed.
+
+    Returns
+    -------
+    dict
+        The row's values, or ``{"error": "<type>: <message>"}`` (a ``"deterministic"``
+        point at a p other than 0 and 1 too).
+    """
+    if point.kind == XI_KIND:
+        try:
+            return xi_point(point, seed)
+        except Exception as exc:
+            return {"error": f"{type(exc).__name__}: {exc}"}
+    if point.kind != "deterministic":
+        return safe_evaluate(point, seed)
+    try:
+        if point.p == 0.0:
+            return {"flow": _flow_of(theory.deterministic_flow(point.vmax, 0.0, point.density))}
+        if point.p == 1.0:
+            return {"flow": _flow_of(theory.p1_stationary_flow(point.vmax, point.density))}
+        return {"error": f"ParameterError: deterministic needs p = 0 or 1, got {point.p}"}
+    except Exception as exc:
+        return {"error": f"{type(exc).__name__}: {exc}"}
+
+
+def _compile_first(plan: Plan) -> None:
+    """Compile every kernel the report runs, once, before the first sweep's progress bar.
+
+    The correlation-length points and the space-time diagrams run the ring's kernels.
+    """
     names = {"simulate", "simulate-cells", "spacetime"}
     for spec in plan.sweeps:
         for pt in spec.points:
@@ -149,11 +206,34 @@ def _compile_first(plan: Plan) -> None:
 def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[SweepRun]:
     """Run every sweep of ``plan`` on ``client``, cached in ``plan.out / "cache"``.
 
+    Every kernel is compiled first, once.
+
     A sweep that fails as a whole becomes a :class:`SweepRun` with ``missing`` set; a point
     that fails is an error row of its table. A file that cannot be written or read (a full
     disk: :class:`~nasch._io.FileError`) stops the report instead: the sweep did not fail;
     so does a lost Dask scheduler or no worker alive (:class:`~nasch.sweeps.ClusterLost`,
     named with the sweep): every sweep after it would fail the same way.
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan.
+    client : object
+        Where the sweeps run (an open client, :func:`nasch.sweeps.open_client`).
+    progress : bool, default True
+        Show a progress bar per sweep.
+
+    Returns
+    -------
+    list of SweepRun
+        One per sweep of the plan, in order.
+
+    Raises
+    ------
+    FileError
+        If a file cannot be written or read.
+    ClusterLost
+        If the scheduler is lost or no worker is alive.
     """
     _compile_first(plan)
     runs = []
@@ -180,7 +260,7 @@ def stage_sweeps(plan: Plan, client: Any, *, progress: bool = True) -> list[Swee
 
 
 def _failed(table: pd.DataFrame) -> int | str:
-    """The number of error rows, with the first error when there are any."""
+    """Return the number of error rows, with the first error when there are any."""
     failed = int(table["error"].notna().sum()) if "error" in table else 0
     if not failed:
         return 0
@@ -189,7 +269,22 @@ def _failed(table: pd.DataFrame) -> int | str:
 
 
 def sweep_row(run: SweepRun, table_path: str | None) -> dict[str, Any]:
-    """The row of ``sweeps.csv`` and of the page's sweep table for one sweep."""
+    """Return the row of ``sweeps.csv`` and of the page's sweep table for one sweep.
+
+    Parameters
+    ----------
+    run : SweepRun
+        The sweep's outcome.
+    table_path : str or None
+        Path of its table relative to the report, ``None`` when there is none.
+
+    Returns
+    -------
+    dict
+        ``name``, ``purpose``, ``parameters`` (:func:`describe`), ``points``; then
+        ``missing`` for a sweep without a table, else the table's ``attrs["sweep"]``
+        (run times, cache counts, executor), ``compute_seconds``, ``failed`` and ``table``.
+    """
     spec = run.spec
     row: dict[str, Any] = {
         "name": spec.name,
@@ -205,7 +300,7 @@ def sweep_row(run: SweepRun, table_path: str | None) -> dict[str, Any]:
 
 
 def _extras(data: ReportData, progress: bool) -> None:
-    """The data that are not sweep rows; a failure is recorded in ``data.missing``."""
+    """Compute the data that are not sweep rows; a failure is recorded in ``data.missing``."""
     jobs = {
         "spacetime": lambda: spacetime_data(data.size, data.seed),
         "p1_series": p1_series,
@@ -230,6 +325,19 @@ def stage_tables(
     plan: Plan, runs: list[SweepRun], *, progress: bool = True
 ) -> tuple[ReportData, list[dict[str, Any]]]:
     """Write ``tables/<sweep>.csv`` and ``sweeps.csv``; gather the data of figures and claims.
+
+    A sweep without a table has its earlier table removed; the extra data (space-time
+    diagrams, exhaustive rings, ...) are computed here, a failure recorded in ``missing``
+    (and printed when ``progress``).
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan.
+    runs : list of SweepRun
+        The outcomes of :func:`stage_sweeps`.
+    progress : bool, default True
+        Print the extra data that could not be computed to stderr.
 
     Returns
     -------
@@ -257,9 +365,30 @@ def stage_tables(
 
 
 def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
-    """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data); a
-    figure that cannot be drawn leaves none of its files, not even an earlier run's. A file
-    that cannot be written (a full disk) stops the report: the figure could be drawn."""
+    """Draw one figure into ``out / "figures"`` (PNG, SVG and the CSV of its data).
+
+    A figure that cannot be drawn leaves none of its files, not even an earlier run's. A
+    file that cannot be written (a full disk) stops the report: the figure could be drawn.
+
+    Parameters
+    ----------
+    job : FigureJob
+        The figure.
+    data : ReportData
+        The report's data.
+    out : Path
+        Report directory.
+
+    Returns
+    -------
+    FigureOutcome
+        With ``files`` when drawn, else ``missing``; the caption carries the job's note.
+
+    Raises
+    ------
+    FileError
+        If a file cannot be written.
+    """
     note = job.note(data)
     caption = f"{job.caption} [{note}]" if note else job.caption
     files = {k: f"figures/{job.stem}.{k}" for k in ("png", "svg", "csv")}
@@ -276,25 +405,74 @@ def draw_figure(job: FigureJob, data: ReportData, out: Path) -> FigureOutcome:
 
 
 def stage_figures(plan: Plan, data: ReportData) -> list[FigureOutcome]:
-    """Every figure of :data:`~nasch.report.FIGURES`; one that cannot be drawn says why."""
+    """Draw every figure of :data:`~nasch.report.FIGURES`; one that cannot be drawn says why.
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan (its ``out``).
+    data : ReportData
+        The report's data.
+
+    Returns
+    -------
+    list of FigureOutcome
+        One per figure, in order (:func:`draw_figure`).
+    """
     return [draw_figure(job, data, plan.out) for job in FIGURES]
 
 
 def stage_claims(plan: Plan, data: ReportData) -> list[Claim]:
-    """Evaluate every claim and write ``claims.csv``."""
+    """Evaluate every claim and write ``claims.csv``.
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan (its ``out``).
+    data : ReportData
+        The report's data.
+
+    Returns
+    -------
+    list of Claim
+        The rows (:func:`~nasch.report.evaluate_claims`).
+    """
     claims = evaluate_claims(data)
     atomic_write(plan.out / "claims.csv", _csv(pd.DataFrame([asdict(c) for c in claims])))
     return claims
 
 
 def misprint_row(row: Misprint) -> dict[str, Any]:
-    """The row of ``misprints.csv`` and of the page's misprint table."""
+    """Return the row of ``misprints.csv`` and of the page's misprint table.
+
+    Parameters
+    ----------
+    row : Misprint
+        The evaluated row.
+
+    Returns
+    -------
+    dict
+        Its fields and ``numbers`` (:attr:`Misprint.numbers`).
+    """
     return {**asdict(row), "numbers": row.numbers}
 
 
 def stage_misprints(plan: Plan) -> list[dict[str, Any]]:
-    """Evaluate the printed and corrected formulas (:mod:`._misprints`) and write
-    ``misprints.csv``; needs no sweep data."""
+    """Evaluate the printed and corrected formulas (:mod:`._misprints`), write ``misprints.csv``.
+
+    Needs no sweep data.
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan (its ``out``).
+
+    Returns
+    -------
+    list of dict
+        The rows (:func:`misprint_row`), as written.
+    """
     rows = [misprint_row(m) for m in evaluate_misprints()]
     atomic_write(plan.out / "misprints.csv", _csv(pd.DataFrame(rows)))
     return rows
@@ -311,8 +489,22 @@ def stage_page(
     sweeps: list[dict[str, Any]],
     misprints: list[dict[str, Any]] | None = None,
 ) -> Path:
-    """Write ``index.html``; returns its path. ``misprints`` are the rows of
-    :func:`stage_misprints` (the section is left out when ``None``)."""
+    """Write ``index.html`` and return its path.
+
+    Parameters
+    ----------
+    plan : Plan
+        The report's plan (its ``out``, size and seed).
+    version, executor, seconds, figures, claims, sweeps
+        As for :func:`~nasch.report._html.render_index`.
+    misprints : list of dict, optional
+        The rows of :func:`stage_misprints` (the section is left out when ``None``).
+
+    Returns
+    -------
+    Path
+        The page's path.
+    """
     html = render_index(version=version, size=plan.size.to_dict(), seed=plan.seed,
                         executor=executor, seconds=seconds, figures=figures, claims=claims,
                         sweeps=sweeps, files=FILES, misprints=misprints)  # fmt: skip

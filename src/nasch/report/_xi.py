@@ -1,5 +1,7 @@
-"""Sec. 4.3's correlation length at c = 1/(vmax+1): the report's point of that kind, the
-table the claims and the figure read, and the weighted log-log slope.
+"""Sec. 4.3's correlation length at c = 1/(vmax+1): its points, its table, its slope.
+
+The report's point of that kind, the table the claims and the figure read, and the
+weighted log-log slope.
 
 A point runs ``groups`` independent simulations (seeds spawned from the point's seed); the
 groups' mean C(r) are the samples of both estimators: the package's fit of ln|C(r)| over
@@ -19,6 +21,10 @@ import pandas as pd
 
 from .._results import column
 from ..figures import select
+from ..observables import correlation_length
+from ..observables.envelope import envelope_correlation_length
+from ..observables.result import DRIFT_LIMIT
+from ..simulate import simulate
 from ..sweeps import Point
 from ._data import ReportData
 from ._plan import XI_KIND
@@ -43,14 +49,24 @@ XI_FIT_PMAX = 0.02
 
 
 def xi_point(point: Point, seed: int) -> dict[str, Any]:
-    """The row of one :data:`~nasch.report._plan.XI_KIND` point (see the module docstring):
-    flow, both correlation lengths with errors, the envelope's fit range ``xi_envelope_r``,
-    and ``drift_flow``, the group drift of largest magnitude (a point relaxed only if every
-    group did)."""
-    from ..observables import correlation_length
-    from ..observables.envelope import envelope_correlation_length
-    from ..simulate import simulate
+    """Compute the row of one :data:`~nasch.report._plan.XI_KIND` point (module docstring).
 
+    Parameters
+    ----------
+    point : Point
+        The point; its options are those of :func:`nasch.simulate.simulate` plus
+        ``groups``, the number of independent simulations.
+    seed : int
+        The point's seed; the groups' seeds are spawned from it.
+
+    Returns
+    -------
+    dict
+        Flow (mean over the groups) and its error, both correlation lengths with errors,
+        the envelope's fit range ``xi_envelope_r``, ``drift_flow``, the group drift of
+        largest magnitude (a point relaxed only if every group did), ``density_used`` and,
+        where a simulation warned, ``warnings``.
+    """
     opts = dict(point.options)
     groups = int(opts.pop("groups"))
     children = np.random.SeedSequence(seed).spawn(groups)
@@ -86,8 +102,11 @@ def xi_point(point: Point, seed: int) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class Slope:
-    """A weighted least-squares line ``y = intercept + slope x``: the slope, its standard
-    error from the given point errors, chi^2 and the degrees of freedom."""
+    """A weighted least-squares line ``y = intercept + slope x``.
+
+    The slope, its standard error from the given point errors, chi^2, the degrees of
+    freedom and the intercept.
+    """
 
     slope: float
     stderr: float
@@ -102,6 +121,24 @@ def weighted_slope(x, y, sigma) -> Slope:
     The standard error is ``sqrt((X^T W X)^-1)_11`` with ``W = diag(sigma^-2)``: it comes
     from the points' errors alone (not scaled by chi^2, which is reported beside it, so that
     a poor fit shows as a large chi^2/dof rather than a larger error bar).
+
+    Parameters
+    ----------
+    x, y : array_like
+        The points.
+    sigma : array_like
+        The standard error of each ``y``.
+
+    Returns
+    -------
+    Slope
+        The fit; ``dof`` is the number of points minus 2.
+
+    Raises
+    ------
+    ValueError
+        If there are fewer than two distinct ``x`` values, or an error is not positive and
+        finite.
 
     Examples
     --------
@@ -125,13 +162,30 @@ def weighted_slope(x, y, sigma) -> Slope:
 
 
 def xi_rows(data: ReportData, vmax: int) -> pd.DataFrame:
-    """The rows of the ``xi_vmax`` sweep at ``vmax``, sorted by p, with ``relaxed`` (every
-    group's flow drift within the drift limit) and ``xi``/``xi_stderr``: the envelope
-    estimate for vmax > 1; for vmax = 1 the package's fit over every r, whose |C(r)| is one
-    exponential there (the envelope uses only even r and loses p = 0.5, where C(4) is not
-    resolved)."""
-    from ..observables.result import DRIFT_LIMIT
+    """Return the rows of the ``xi_vmax`` sweep at ``vmax``, sorted by p.
 
+    With ``relaxed`` (every group's flow drift within the drift limit) and
+    ``xi``/``xi_stderr``: the envelope estimate for vmax > 1; for vmax = 1 the package's fit
+    over every r, whose |C(r)| is one exponential there (the envelope uses only even r and
+    loses p = 0.5, where C(4) is not resolved).
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data.
+    vmax : int
+        Maximum velocity.
+
+    Returns
+    -------
+    DataFrame
+        The rows, with a fresh index.
+
+    Raises
+    ------
+    LookupError
+        If the sweep did not run or has no point at ``vmax``.
+    """
     t = select(data.table("xi_vmax"), kind=XI_KIND, vmax=vmax).sort_values("p")
     if t.empty:
         raise LookupError(f"no correlation-length points at vmax={vmax}")
@@ -145,8 +199,20 @@ def xi_rows(data: ReportData, vmax: int) -> pd.DataFrame:
 
 
 def fit_rows(rows: pd.DataFrame) -> pd.DataFrame:
-    """The rows a slope is fitted to: p <= :data:`XI_FIT_PMAX`, relaxed, with a finite
-    positive xi and error."""
+    """Return the rows a slope is fitted to.
+
+    Those with p <= :data:`XI_FIT_PMAX`, relaxed, with a finite positive xi and error.
+
+    Parameters
+    ----------
+    rows : DataFrame
+        Rows of :func:`xi_rows`.
+
+    Returns
+    -------
+    DataFrame
+        The selected rows.
+    """
     ok = (
         (rows["p"] <= XI_FIT_PMAX + 1e-12)
         & rows["relaxed"]
@@ -159,13 +225,43 @@ def fit_rows(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def loglog_slope(rows: pd.DataFrame) -> Slope:
-    """Weighted slope of ln xi against ln p over ``rows`` (error of ln xi: se / xi)."""
+    """Fit the weighted slope of ln xi against ln p over ``rows`` (error of ln xi: se / xi).
+
+    Parameters
+    ----------
+    rows : DataFrame
+        Rows with ``p``, ``xi`` and ``xi_stderr`` (:func:`fit_rows`).
+
+    Returns
+    -------
+    Slope
+        The fit (:func:`weighted_slope`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`weighted_slope` (fewer than two distinct p, an error not positive).
+    """
     return weighted_slope(np.log(rows["p"]), np.log(rows["xi"]), rows["xi_stderr"] / rows["xi"])
 
 
 def xi_fits(data: ReportData, vmaxes=(1, 2, 5)) -> pd.DataFrame:
-    """One row per vmax with points in the fit range: the fitted slope, its error, chi^2/dof,
-    intercept and the fit range ``p_min..p_max`` (vmax without two such points left out)."""
+    """Fit the slope of every vmax with points in the fit range.
+
+    Parameters
+    ----------
+    data : ReportData
+        The report's data.
+    vmaxes : iterable of int, default (1, 2, 5)
+        Maximum velocities.
+
+    Returns
+    -------
+    DataFrame
+        One row per vmax: ``vmax``, ``slope``, ``stderr``, ``chi2``, ``dof``,
+        ``intercept``, the fit range ``p_min``, ``p_max`` and ``points``; a vmax without
+        rows or without two distinct p in the fit range is left out.
+    """
     out = []
     for vmax in vmaxes:
         try:

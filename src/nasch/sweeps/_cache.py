@@ -36,11 +36,22 @@ _SCALARS = (str, bool, int, float, type(None))
 
 
 def stored_form(value: Any) -> Any:
-    """``value`` as it reads back from a cache file: tuples become lists, at any depth.
+    """Return ``value`` as it reads back from a cache file: tuples become lists, at any depth.
 
     :func:`~nasch.sweeps.run_sweep` gives every computed row this form too, so a table of
     cached rows is identical to the table of the run that computed them (a point's sequence
     options, such as ``observables``, are tuples in the point and lists in JSON).
+
+    Parameters
+    ----------
+    value : object
+        A row, a point's dict or any value in them: plain values, and tuples, lists and
+        dicts of them, at any depth.
+
+    Returns
+    -------
+    object
+        ``value`` with every tuple and list, at any depth, a list (dicts keep their keys).
     """
     if isinstance(value, tuple | list):
         return [stored_form(v) for v in value]
@@ -50,7 +61,10 @@ def stored_form(value: Any) -> Any:
 
 
 def _is_row(row: Any) -> bool:
-    """A row of a sweep table: an object of plain values or lists of them."""
+    """Tell whether ``row`` is a row of a sweep table.
+
+    A row is an object of plain values or lists of them.
+    """
     if not isinstance(row, dict):
         return False
     for value in row.values():
@@ -71,6 +85,11 @@ class PointCache:
         :class:`~nasch.params.ParameterError`.
     version : str
         Package version; part of every key, so a new version recomputes everything.
+
+    Raises
+    ------
+    ParameterError
+        ``directory`` exists and is not a directory, or is a dangling symlink or a loop.
     """
 
     def __init__(self, directory: str | os.PathLike, version: str) -> None:
@@ -83,8 +102,23 @@ class PointCache:
             raise ParameterError(f"cache directory {str(self.directory)!r} cannot be used: {link}")
 
     def key(self, point: Point, base_seed: int) -> str:
-        """Hash of the point's parameters, the base seed, the package version and the
-        cache format (not the point's own :attr:`~Point.key`, which seeds it)."""
+        """Return the cache key of ``point`` in a sweep with ``base_seed``.
+
+        The key is a hash of the point's parameters, the base seed, the package version and
+        the cache format (not the point's own :attr:`~Point.key`, which seeds it).
+
+        Parameters
+        ----------
+        point : Point
+            The point.
+        base_seed : int
+            The sweep's base seed.
+
+        Returns
+        -------
+        str
+            24 hex digits of the SHA-256 of those values' canonical JSON.
+        """
         text = json.dumps(
             {
                 "format": FORMAT,
@@ -98,10 +132,24 @@ class PointCache:
         return hashlib.sha256(text.encode()).hexdigest()[:24]
 
     def path(self, point: Point, base_seed: int) -> Path:
+        """Return the cache file of ``point`` in a sweep with ``base_seed``.
+
+        Parameters
+        ----------
+        point : Point
+            The point.
+        base_seed : int
+            The sweep's base seed.
+
+        Returns
+        -------
+        pathlib.Path
+            ``directory / "<key>.json"``, with the key of :meth:`key`; it may not exist.
+        """
         return self.directory / f"{self.key(point, base_seed)}.json"
 
     def _header(self, point: Point, base_seed: int) -> dict[str, Any]:
-        """What a file of ``point`` records about itself, in its stored form."""
+        """Return what a file of ``point`` records about itself, in its stored form."""
         return {
             "format": FORMAT,
             "key": self.key(point, base_seed),
@@ -111,12 +159,29 @@ class PointCache:
         }
 
     def load(self, point: Point, base_seed: int) -> dict[str, Any] | None:
-        """The stored row of ``point``, or ``None`` when it has not been computed.
+        """Return the stored row of ``point``, or ``None`` when it has not been computed.
 
         A damaged file (unreadable, not JSON, not a row of this format, or the file of
         another point) is moved aside (see :meth:`set_aside`) and ``None`` returned, so the
-        point is computed again. A path that cannot be followed (a symlink loop) raises
-        :class:`~nasch._io.ReadError`: there is no file to set aside.
+        point is computed again.
+
+        Parameters
+        ----------
+        point : Point
+            The point whose row is wanted.
+        base_seed : int
+            The sweep's base seed (part of the key).
+
+        Returns
+        -------
+        dict or None
+            The row as stored (sequences as lists), or ``None`` when there is no file or the
+            file was damaged and set aside.
+
+        Raises
+        ------
+        nasch._io.ReadError
+            A path that cannot be followed (a symlink loop): there is no file to set aside.
         """
         path = self.path(point, base_seed)
         try:
@@ -142,7 +207,7 @@ class PointCache:
         return payload["row"]
 
     def _fault(self, payload: Any, point: Point, base_seed: int) -> str | None:
-        """Why ``payload`` is not the stored row of ``point`` (``None``: it is)."""
+        """Say why ``payload`` is not the stored row of ``point`` (``None``: it is)."""
         if not isinstance(payload, dict):
             return f"a JSON {type(payload).__name__}, not a cache entry"
         header = self._header(point, base_seed)
@@ -158,22 +223,62 @@ class PointCache:
         return None
 
     def set_aside(self, path: Path, reason: str) -> None:
-        """Rename the damaged ``path`` to ``NAME.bad-<time>`` and say so on one stderr line
-        (:func:`nasch._damaged.set_aside`).
+        """Rename the damaged ``path`` to ``NAME.bad-<time>`` and say so on one stderr line.
 
-        The file is kept, not deleted, so that whatever damaged it can be looked into;
-        nothing reads it again. Returns ``None``, the :meth:`load` of a missing point.
+        The renaming and the line are those of :func:`nasch._damaged.set_aside`. The file is
+        kept, not deleted, so that whatever damaged it can be looked into; nothing reads it
+        again.
+
+        Parameters
+        ----------
+        path : pathlib.Path
+            The damaged cache file.
+        reason : str
+            What is wrong with it, for the stderr line.
+
+        Returns
+        -------
+        None
+            The :meth:`load` of a missing point, so that ``load`` can return this call.
         """
         set_aside(path, reason, "computing the point again")
         return None
 
     def remove_stale(self) -> list[Path]:
-        """Remove the temporary files of cache writes whose writer is gone (a run killed
-        outright) or that are older than :data:`~nasch._io.STALE_SECONDS`; those of a live
-        run into the same directory are kept. Returns the files removed."""
+        """Remove the temporary files of cache writes that no live writer will finish.
+
+        Those are the files whose writer is gone (a run killed outright) or that are older
+        than :data:`~nasch._io.STALE_SECONDS`; those of a live run into the same directory
+        are kept.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files removed.
+        """
         return remove_stale_temporaries(self.directory, "*.json")
 
     def store(self, point: Point, base_seed: int, row: dict[str, Any]) -> Path:
-        """Store the finished ``row`` of ``point`` atomically, with the key it belongs to."""
+        """Store the finished ``row`` of ``point`` atomically, with the key it belongs to.
+
+        Parameters
+        ----------
+        point : Point
+            The point that ``row`` is the result of.
+        base_seed : int
+            The sweep's base seed (part of the key).
+        row : dict
+            The point's row of plain values (lists for sequences, :func:`stored_form`).
+
+        Returns
+        -------
+        pathlib.Path
+            The cache file written (:func:`nasch._io.atomic_write`).
+
+        Raises
+        ------
+        nasch._io.WriteError
+            The file (or the cache directory) could not be written.
+        """
         payload = {**self._header(point, base_seed), "row": row}
         return atomic_write(self.path(point, base_seed), json.dumps(payload))

@@ -17,27 +17,49 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from typing import Any
 
+from ..theory import METHODS, get_method
 from ._points import Point
 
 __all__ = ["curve_key", "curve_result", "group_curves", "theory_curve"]
 
 
 def curve_key(point: Point) -> Hashable | None:
-    """What the points of one theory curve share (``None`` for a point that is no theory).
+    """Return what the points of one theory curve share (``None`` for a point that is no theory).
 
     Theory points with the same method, ``vmax``, ``p`` and options, differing only in
     density, are one curve.
-    """
-    from ..theory import METHODS
 
+    Parameters
+    ----------
+    point : Point
+        Any sweep point.
+
+    Returns
+    -------
+    tuple or None
+        ``(kind, vmax, p, options)`` for a point of a theory method, ``None`` for any other.
+    """
     if point.kind not in METHODS:
         return None
     return (point.kind, point.vmax, point.p, point.options)
 
 
 def group_curves(points: Iterable[Point]) -> list[tuple[Point, ...]]:
-    """The tasks of a sweep: the points of each theory curve together, every other point
-    alone, in the order of first appearance."""
+    """Group the points of a sweep into its tasks.
+
+    The points of each theory curve (:func:`curve_key`) go together, every other point
+    alone, in the order of first appearance.
+
+    Parameters
+    ----------
+    points : iterable of Point
+        The points to compute.
+
+    Returns
+    -------
+    list of tuple of Point
+        The tasks: the points of one curve, or one point.
+    """
     tasks: dict[Hashable, list[Point]] = {}
     for i, pt in enumerate(points):
         key = curve_key(pt)
@@ -60,8 +82,6 @@ class _Curve:
         return self.results.get(point.key)
 
     def _solve(self) -> dict[str, Any]:
-        from ..theory import get_method
-
         pts = sorted(self.points.values(), key=lambda pt: pt.density)
         first = pts[0]
         method = get_method(first.kind)
@@ -80,11 +100,21 @@ _ACTIVE: ContextVar[_Curve | None] = ContextVar("nasch_sweep_curve", default=Non
 
 @contextmanager
 def theory_curve(points: Sequence[Point]) -> Iterator[None]:
-    """Within this block, the theory points of ``points`` (one curve) are solved together.
+    """Solve the theory points of ``points`` (one curve) together within this block.
 
     Only the points of a curve (:func:`group_curves`) with at least two densities make
     sense here; the method is called on first demand, so a point function that never asks
     (a custom one) costs nothing.
+
+    Parameters
+    ----------
+    points : sequence of Point
+        The points of one curve; with fewer than two, every point is solved alone.
+
+    Yields
+    ------
+    None
+        Inside the block, :func:`curve_result` gives the points' results.
     """
     token = _ACTIVE.set(_Curve(points) if len(points) > 1 else None)
     try:
@@ -94,7 +124,19 @@ def theory_curve(points: Sequence[Point]) -> Iterator[None]:
 
 
 def curve_result(point: Point) -> Any:
-    """The result of ``point`` from the curve being solved, or ``None`` outside one (or when
-    the curve's call failed): then the caller solves the point alone."""
+    """Return the result of ``point`` from the curve being solved, or ``None`` outside one.
+
+    Parameters
+    ----------
+    point : Point
+        A point of the task being computed.
+
+    Returns
+    -------
+    object or None
+        The method's result for the point's density; ``None`` outside a curve, for a point
+        that is not one of the curve's, or when the curve's call failed: then the caller
+        solves the point alone.
+    """
     curve = _ACTIVE.get()
     return None if curve is None else curve.result(point)

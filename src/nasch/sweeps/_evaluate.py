@@ -16,6 +16,7 @@ import numpy as np
 from .._results import DIAGNOSTICS, QUANTITIES
 from ..estimates import Estimate
 from ..params import ParameterError
+from ..theory import get_method
 from ._curves import curve_result
 from ._kinds import LIFETIME_OPTIONS as _LIFETIME_OPTIONS
 from ._kinds import SIM_OPTIONS as _SIM_OPTIONS
@@ -59,11 +60,22 @@ def _put(row: dict[str, Any], stem: str, field: Any, offset: int) -> None:
 def flatten_result(result: Any) -> dict[str, Any]:
     """Flatten a result into a row of plain values, reading the shared quantities by name.
 
-    ``result`` is a :class:`~nasch.observables.result.SimulationResult` (its quantities are
-    ``Estimate``: a column and a ``_stderr`` column each), a
-    :class:`~nasch.theory.TheoryResult` or an :class:`~nasch.exact.ExactResult` (plain
-    numbers), or anything with some of the attributes of :data:`nasch._results.QUANTITIES`;
-    quantities it lacks are skipped.
+    Parameters
+    ----------
+    result : object
+        A :class:`~nasch.observables.result.SimulationResult` (its quantities are
+        ``Estimate``: a column and a ``_stderr`` column each), a
+        :class:`~nasch.theory.TheoryResult` or an :class:`~nasch.exact.ExactResult` (plain
+        numbers), or anything with some of the attributes of
+        :data:`nasch._results.QUANTITIES`; quantities it lacks are skipped.
+
+    Returns
+    -------
+    dict
+        One entry per scalar (``flow``, ``flow_stderr``), then the diagnostics, then one
+        per array entry (``g_0``, ``headway_3``, ...; cut at :data:`MAX_ARRAY`), the
+        simulation's drift check (``drift_<name>``) and ``warnings`` (one string joined by
+        ``"; "``), and the 3-cluster occupations (``cluster3_011``).
     """
     row: dict[str, Any] = {}
     present = [(q, getattr(result, q.name, None)) for q in QUANTITIES]
@@ -107,7 +119,32 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called
     once for all their densities (its continuation's rungs solved once); the row is the
     same as computed alone, bit for bit. Every kind runs with the point's
-    braking law (option ``braking``, else ``p``).
+    braking law (option ``braking``, else ``p``). The open-road kinds
+    (:data:`~nasch.sweeps._open.OPEN_KINDS`) are computed by
+    :func:`~nasch.sweeps._open.evaluate_open`.
+
+    Parameters
+    ----------
+    point : Point
+        The point: its ``kind`` chooses the computation, its options are passed on.
+    seed : int
+        The point's seed (:func:`~nasch.sweeps.point_seed`); theories do not use it.
+
+    Returns
+    -------
+    dict
+        The flattened result (:func:`flatten_result`) as plain Python values, with
+        ``density_used``, the density ``cars / length`` of the ring actually used, where the
+        result has its ring's parameters (a simulation, a lifetime). A ``lifetime`` point's
+        row is that of its own columns (``lifetime``, ``lifetime_stderr``, ``lifetime_median``,
+        ``lifetime_censored``, ``lifetime_restricted``, ``lifetime_steps``), an open road's
+        that of :func:`~nasch.sweeps._open.evaluate_open`.
+
+    Raises
+    ------
+    ParameterError
+        An option the kind does not take, or bad parameters of the computation (which may
+        raise other errors of its own, e.g. a theory that does not converge).
     """
     if point.kind in OPEN_KINDS:
         return {k: _plain(v) for k, v in evaluate_open(point, seed).items()}
@@ -116,6 +153,8 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     if point.kind == "lifetime":
         return _lifetime_row(point, law, options, seed)
     if point.kind == "simulate":
+        # Here, not at the top: the compiled engine is loaded by the first simulation, and
+        # a sweep of theories never loads it.
         from ..simulate import simulate
 
         unknown = set(options) - set(_SIM_OPTIONS)
@@ -132,8 +171,6 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     else:
         result = curve_result(point)
         if result is None:
-            from ..theory import get_method
-
             result = get_method(point.kind)(point.vmax, law, point.density, **options)
     row = flatten_result(result)
     params = getattr(result, "params", None)
@@ -143,8 +180,12 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
 
 
 def _lifetime_row(point: Point, law: Any, options: dict[str, Any], seed: int) -> dict[str, Any]:
-    """The row of a ``lifetime`` point: mean (``lifetime``, ``lifetime_stderr``), median,
-    censored fraction, restricted mean and the run length ``lifetime_steps``."""
+    """Compute the row of a ``lifetime`` point.
+
+    The row holds the mean (``lifetime``, ``lifetime_stderr``), median, censored fraction,
+    restricted mean and the run length ``lifetime_steps``.
+    """
+    # The compiled engine, loaded here as for simulate in evaluate_point.
     from ..lifetime import free_flow_lifetime
 
     unknown = set(options) - set(_LIFETIME_OPTIONS)
@@ -168,9 +209,24 @@ def _lifetime_row(point: Point, law: Any, options: dict[str, Any], seed: int) ->
 
 
 def safe_evaluate(point: Point, seed: int) -> dict[str, Any]:
-    """:func:`evaluate_point`, but a failure becomes a row ``{"error": "Type: message"}``
-    instead of an exception, so one unsolvable point does not stop a whole report. Such
-    rows are never cached."""
+    """Run :func:`evaluate_point`, turning a failure into a row instead of an exception.
+
+    A failure becomes a row ``{"error": "Type: message"}``, so one unsolvable point does
+    not stop a whole report. Such rows are never cached.
+
+    Parameters
+    ----------
+    point : Point
+        The point, as for :func:`evaluate_point`.
+    seed : int
+        The point's seed, as for :func:`evaluate_point`.
+
+    Returns
+    -------
+    dict
+        The row of :func:`evaluate_point`, or ``{"error": "Type: message"}`` when it raised
+        (any :class:`Exception`).
+    """
     try:
         return evaluate_point(point, seed)
     except Exception as exc:

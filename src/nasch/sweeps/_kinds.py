@@ -14,6 +14,7 @@ import inspect
 from collections.abc import Iterable
 
 from ..params import ParameterError
+from ..theory import METHODS, get_method
 
 __all__ = [
     "LIFETIME_OPTIONS",
@@ -52,19 +53,33 @@ OPEN_OPTIONS = {
 
 
 def known_kinds() -> tuple[str, ...]:
-    """Every kind the default point function computes."""
-    from ..theory import METHODS
+    """Return every kind the default point function computes.
 
+    Returns
+    -------
+    tuple of str
+        ``"simulate"``, ``"lifetime"``, the open-road kinds, then the theory methods.
+    """
     return ("simulate", "lifetime", *OPEN_OPTIONS, *METHODS)
 
 
 @functools.cache
 def kind_options(kind: str) -> tuple[str, ...] | None:
-    """The options a point of ``kind`` takes, or ``None`` for a kind the default point
-    function does not know (a custom one).
+    """Return the options a point of ``kind`` takes.
 
     A theory method takes the keyword-only parameters of its function (``n``, ``ordering``,
     ``tol``, ...) and ``braking``.
+
+    Parameters
+    ----------
+    kind : str
+        A point kind.
+
+    Returns
+    -------
+    tuple of str or None
+        The option names, or ``None`` for a kind the default point function does not know
+        (a custom one).
     """
     if kind == "simulate":
         return SIM_OPTIONS
@@ -72,8 +87,6 @@ def kind_options(kind: str) -> tuple[str, ...] | None:
         return (*LIFETIME_OPTIONS, "braking")
     if kind in OPEN_OPTIONS:
         return OPEN_OPTIONS[kind]
-    from ..theory import METHODS, get_method
-
     if kind not in METHODS:
         return None
     parameters = inspect.signature(get_method(kind)).parameters.values()
@@ -81,8 +94,21 @@ def kind_options(kind: str) -> tuple[str, ...] | None:
 
 
 def check_options(kind: str, names: Iterable[str]) -> None:
-    """Raise :class:`~nasch.params.ParameterError` if ``kind`` is known and does not take
-    one of the option ``names``."""
+    """Refuse the option ``names`` that a known ``kind`` does not take.
+
+    Parameters
+    ----------
+    kind : str
+        A point kind; one the default point function does not know takes any option.
+    names : iterable of str
+        The point's option names.
+
+    Raises
+    ------
+    ParameterError
+        ``kind`` is known and does not take one of the option ``names``; the message names
+        the kind, the options it takes and those it does not.
+    """
     allowed = kind_options(kind)
     if allowed is None:
         return
@@ -94,7 +120,24 @@ def check_options(kind: str, names: Iterable[str]) -> None:
 
 
 def check_kind(kind: str) -> str:
-    """``kind`` if the default point function computes it, else a ParameterError."""
+    """Return ``kind`` if the default point function computes it.
+
+    Parameters
+    ----------
+    kind : str
+        A point kind.
+
+    Returns
+    -------
+    str
+        ``kind``, unchanged.
+
+    Raises
+    ------
+    ParameterError
+        The default point function does not compute ``kind``; the message lists the kinds
+        it computes.
+    """
     if kind_options(kind) is None:
         raise ParameterError(f"kind must be one of {', '.join(known_kinds())}, got {kind!r}")
     return kind

@@ -56,7 +56,26 @@ def _put(row: dict[str, Any], stem: str, field: Any) -> None:
 
 
 def evaluate_open(point: Point, seed: int) -> dict[str, Any]:
-    """The row of one open-road point (see the module docstring)."""
+    """Compute the row of one open-road point (see the module docstring).
+
+    Parameters
+    ----------
+    point : Point
+        A point of one of the :data:`OPEN_KINDS`, with the options ``alpha`` and ``beta``.
+    seed : int
+        The point's seed; only the Monte Carlo (``"open"``) uses it.
+
+    Returns
+    -------
+    dict
+        The row: the columns listed in the module docstring.
+
+    Raises
+    ------
+    ParameterError
+        An option the kind does not take, ``alpha`` or ``beta`` missing, ``open-limit`` at
+        a ``vmax`` other than 1, or bad parameters of the road.
+    """
     options = dict(point.options)
     allowed = OPEN_OPTIONS[point.kind]
     unknown = set(options) - set(allowed)
@@ -69,6 +88,8 @@ def evaluate_open(point: Point, seed: int) -> dict[str, Any]:
             raise ParameterError(f"{point.kind} point needs the option {name}")
     row: dict[str, Any] = {}
     if point.kind == "open-limit":
+        # Here, not at the top: nasch.exact (it loads scipy.signal, over a second) and the
+        # open road's compiled engine are loaded by the first point that needs them.
         from ..exact.open_vmax1 import open_vmax1_limit
 
         if point.vmax != 1:
@@ -81,11 +102,11 @@ def evaluate_open(point: Point, seed: int) -> dict[str, Any]:
             "critical_rate": lim.critical_rate,
         }
     if point.kind == "open-exact":
-        from ..exact.open_road import open_road_exact
+        from ..exact.open_road import open_road_exact  # here: see open-limit above
 
         result = open_road_exact(point.vmax, point.p, **options)
     else:
-        from ..open_road import simulate_open_road
+        from ..open_road import simulate_open_road  # here: see open-limit above
 
         options.pop("copy", None)
         result = simulate_open_road(point.vmax, point.p, seed=seed, **options)

@@ -23,7 +23,7 @@ _SCALARS = (str, bool, int, float, type(None))
 
 
 def _plain(name: str, value: Any) -> Any:
-    """An option value as a plain JSON value (tuples for sequences), so keys are stable."""
+    """Return an option value as a plain JSON value (tuples for sequences), so keys are stable."""
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, _SCALARS):
@@ -73,6 +73,14 @@ class Point:
         it is part of the key, so different laws never share a cache file. A constant law
         is dropped (it must equal ``p``): a NaSch point keeps its key, with or without it.
 
+    Raises
+    ------
+    ParameterError
+        An empty or non-string ``kind``; a bad ``vmax``, ``p`` or ``density``; an option
+        named like a point field (or ``seed``), or whose value is not a number, string,
+        bool or a sequence of those; a ``braking`` law that contradicts ``p``; or an option
+        the kind does not take.
+
     Examples
     --------
     >>> pt = Point("cluster", 2, 0.5, 0.2, {"n": 3})
@@ -119,7 +127,20 @@ class Point:
         object.__setattr__(self, "options", opts)
 
     def option(self, name: str, default: Any = None) -> Any:
-        """The value of option ``name`` (``default`` when not given)."""
+        """Return the value of option ``name`` (``default`` when not given).
+
+        Parameters
+        ----------
+        name : str
+            The option's name.
+        default : object
+            What a point without the option gives.
+
+        Returns
+        -------
+        object
+            The option's value in its stored form (tuples for sequences), or ``default``.
+        """
         return dict(self.options).get(name, default)
 
     @property
@@ -128,7 +149,13 @@ class Point:
         return self.option("braking", self.p)
 
     def to_dict(self) -> dict[str, Any]:
-        """The point as flat plain values: kind, vmax, p, density, then the options."""
+        """Return the point as flat plain values: kind, vmax, p, density, then the options.
+
+        Returns
+        -------
+        dict
+            ``kind``, ``vmax``, ``p``, ``density`` and one entry per option, in that order.
+        """
         return {
             "kind": self.kind,
             "vmax": self.vmax,
@@ -139,19 +166,38 @@ class Point:
 
     @property
     def key(self) -> str:
-        """16 hex digits of the SHA-256 of the point's canonical JSON: stable across runs,
-        machines and Python processes (unlike ``hash``)."""
+        """16 hex digits of the SHA-256 of the point's canonical JSON.
+
+        The key is stable across runs, machines and Python processes (unlike ``hash``).
+        """
         text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def point_seed(point: Point, base_seed: int) -> int:
-    """The seed of ``point`` in a sweep with ``base_seed``: a 63-bit integer.
+    """Return the seed of ``point`` in a sweep with ``base_seed``: a 63-bit integer.
 
     Derived by :class:`numpy.random.SeedSequence` from the base seed and the point's key,
     so it does not depend on where, when or in which order the point runs: a serial run,
     a local cluster and a remote scheduler use the same seed for the same point, and two
     different points get independent streams.
+
+    Parameters
+    ----------
+    point : Point
+        The point; its :attr:`~Point.key` is the spawn key.
+    base_seed : int
+        The sweep's base seed, a non-negative integer.
+
+    Returns
+    -------
+    int
+        The point's seed, in ``[0, 2**63)``.
+
+    Raises
+    ------
+    ParameterError
+        ``base_seed`` is not a non-negative integer (a bool is none).
     """
     if isinstance(base_seed, bool) or not isinstance(base_seed, numbers.Integral):
         raise ParameterError(f"seed must be a non-negative integer, got {base_seed!r}")
@@ -164,9 +210,26 @@ def point_seed(point: Point, base_seed: int) -> int:
 
 
 def law_label(law: Any) -> float:
-    """The number that stands for a braking law in a table's ``p`` column: its most frequent
-    value, ties going to the higher velocity (VDR ``[p0, p, ...]`` and cruise control
-    ``[p, ..., p, 0]`` both give ``p``).
+    """Return the number that stands for a braking law in a table's ``p`` column.
+
+    That is the law's most frequent value, ties going to the higher velocity (VDR
+    ``[p0, p, ...]`` and cruise control ``[p, ..., p, 0]`` both give ``p``).
+
+    Parameters
+    ----------
+    law : float or sequence of float
+        A braking probability, or a braking law ``p_0..p_vmax``
+        (:func:`nasch.params.check_braking`).
+
+    Returns
+    -------
+    float
+        The law's label; a number, or a constant law, is its one value.
+
+    Raises
+    ------
+    ParameterError
+        ``law`` is not a braking law (a value outside [0, 1], an empty sequence).
 
     Examples
     --------
@@ -187,8 +250,34 @@ def _as_list(value: Any) -> list:
 
 
 def grid(kind: str | Iterable[str], vmax: Any, p: Any, density: Any, **options: Any) -> list[Point]:
-    """Every combination of ``kind``, ``vmax``, ``p`` and ``density`` (scalars or sequences),
-    each with the same ``options``, in that nesting order (density varies fastest).
+    """Return the points of every combination of ``kind``, ``vmax``, ``p`` and ``density``.
+
+    Each point has the same ``options``; the combinations come in that nesting order
+    (density varies fastest).
+
+    Parameters
+    ----------
+    kind : str or iterable of str
+        The point kinds (see :class:`Point`).
+    vmax : int or sequence of int
+        Maximum velocities.
+    p : float or sequence of float
+        Braking probabilities.
+    density : float or sequence of float
+        Car densities.
+    **options
+        The options of every point (see :class:`Point`).
+
+    Returns
+    -------
+    list of Point
+        One point per combination.
+
+    Raises
+    ------
+    ParameterError
+        More points than :data:`nasch._limits.MAX_POINTS`, or a point that
+        :class:`Point` refuses.
 
     Examples
     --------

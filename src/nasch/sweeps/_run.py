@@ -12,6 +12,7 @@ import socket
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import closing, contextmanager
 from typing import Any
 
@@ -59,14 +60,16 @@ _log = logging.getLogger("nasch.sweeps")
 
 
 class SchedulerUnreachable(ParameterError):
-    """No Dask scheduler answered at the given address within the timeout, or it has no
-    workers."""
+    """No Dask scheduler answered at the given address within the timeout, or it has no workers."""
 
 
 class ClusterLost(RuntimeError):
-    """A sweep on Dask stopped before its end: the connection to the scheduler was lost, or
-    no worker was alive for ``worker_timeout`` seconds. The message says how many points
-    were finished and whether they are cached (``nasch``: one line, exit code 1)."""
+    """A sweep on Dask stopped before its end.
+
+    The connection to the scheduler was lost, or no worker was alive for ``worker_timeout``
+    seconds. The message says how many points were finished and whether they are cached
+    (``nasch``: one line, exit code 1).
+    """
 
 
 class _Fault(Exception):
@@ -74,8 +77,10 @@ class _Fault(Exception):
 
 
 class ClientHandle:
-    """Where a sweep runs: ``"serial"``, a given ``distributed.Client``, a scheduler address,
-    or (by default) a ``LocalCluster`` started on first use and closed by :meth:`close`.
+    """Where a sweep runs: serially, on a given Dask client, a scheduler or a local cluster.
+
+    That is ``"serial"``, a given ``distributed.Client``, a scheduler address, or (by
+    default) a ``LocalCluster`` started on first use and closed by :meth:`close`.
 
     Connecting to an address happens in the constructor, so an unreachable scheduler, a
     server that does not answer as a Dask scheduler within ``timeout`` seconds and a scheduler
@@ -84,6 +89,35 @@ class ClientHandle:
     this handle waits when no worker is alive any more (default: no limit, with a notice
     after :data:`NO_WORKER_NOTICE` seconds; see :func:`run_sweep`). Several sweeps can share
     one handle (one local cluster for a whole report); use it as a context manager.
+
+    Parameters
+    ----------
+    client : None, ``"serial"`` or ``distributed.Client``
+        ``None``: a scheduler at ``scheduler`` if given, else a ``LocalCluster`` started by
+        :meth:`get`. ``"serial"``: every point in this process. A client is used as given
+        and not closed by :meth:`close` (``scheduler`` is then not used).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a running scheduler (:func:`check_scheduler_address`),
+        connected to here; the handle closes the connection.
+    workers : int, optional
+        Processes of the local cluster, in 1..:data:`~nasch._limits.WORKERS_PER_CORE`
+        times the cores (more only oversubscribe and cost memory); default: one per core.
+    timeout : float
+        Seconds to connect to ``scheduler``, for each question asked of it later, and
+        (doubled, at least 2 s) to close the client.
+    worker_timeout : float, optional
+        Seconds > 0 (:func:`check_worker_timeout`), as above.
+
+    Raises
+    ------
+    ParameterError
+        ``client`` is another string, ``workers`` is not an integer in range, or
+        ``worker_timeout`` or ``scheduler`` is malformed.
+    SchedulerUnreachable
+        No Dask scheduler answers at ``scheduler`` within ``timeout`` seconds, or no worker
+        of it joined within ``worker_timeout`` seconds.
+    nasch._extras.MissingExtraError
+        ``scheduler`` is given and distributed is not installed.
     """
 
     def __init__(
@@ -120,10 +154,25 @@ class ClientHandle:
             self.description = f"dask LocalCluster, {n} worker processes"
 
     def get(self):
-        """The ``distributed.Client`` (``None`` when serial), starting the local cluster."""
+        """Return the ``distributed.Client`` (``None`` when serial), starting the local cluster.
+
+        The local cluster, started on the first call when there is no client yet, has
+        ``workers`` single-threaded processes whose numba and OpenMP use one thread each.
+
+        Returns
+        -------
+        distributed.Client or None
+            The given client, the scheduler's, or the local cluster's; ``None`` when serial.
+
+        Raises
+        ------
+        nasch._extras.MissingExtraError
+            A local cluster is needed and distributed is not installed.
+        """
         if self.serial:
             return None
         if self._client is None:
+            # distributed is optional (the `all` extra) and only a sweep on Dask needs it.
             with needs_extra("nasch.sweeps on Dask"):
                 from distributed import Client, LocalCluster
 
@@ -143,9 +192,12 @@ class ClientHandle:
         return self._client
 
     def close(self) -> None:
-        """Close the client and the local cluster that this handle started (not a given
-        client), quietly: what distributed logs while closing (a reconnection to a lost
-        scheduler given up, workers stopped mid-task) is no news after the sweep's own line."""
+        """Close the client and the local cluster that this handle started, quietly.
+
+        A given client is not closed. Quietly: what distributed logs while closing (a
+        reconnection to a lost scheduler given up, workers stopped mid-task) is no news after
+        the sweep's own line.
+        """
         with _quiet_distributed():
             if self._own and self._client is not None:
                 self._client.close(timeout=max(self.timeout, 1.0) * 2)
@@ -163,7 +215,7 @@ class ClientHandle:
 
 @contextmanager
 def _quiet_distributed() -> Iterator[None]:
-    """distributed's loggers silenced within the block, then as they were."""
+    """Silence distributed's loggers within the block, then set them back as they were."""
     names = ["distributed"]
     names += [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
     loggers = [logging.getLogger(n) for n in names]
@@ -185,7 +237,23 @@ def _address(client: Any) -> str:
 
 
 def check_worker_timeout(value: object) -> float | None:
-    """``None`` (the defaults: see :class:`ClientHandle`) or a number of seconds > 0."""
+    """Check a ``worker_timeout``: ``None`` (the defaults: see :class:`ClientHandle`) or seconds.
+
+    Parameters
+    ----------
+    value : object
+        The timeout as given.
+
+    Returns
+    -------
+    float or None
+        ``None``, or the number of seconds > 0 as a float.
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is not ``None`` and not a finite number of seconds > 0 (a bool is none).
+    """
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
@@ -199,8 +267,28 @@ _ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?(\[[0-9a-fA-F:]+\]|[^:/\s]+):
 
 
 def check_scheduler_address(name: str, address: object) -> str:
-    """``address`` if it is ``tcp://HOST:PORT`` (or another of distributed's schemes) with
-    PORT in 1..65535, else a :class:`ParameterError` naming ``name``."""
+    """Return ``address`` if it is ``tcp://HOST:PORT`` with PORT in 1..65535.
+
+    The scheme may also be another of distributed's (``tls``, ``ucx``, ``ws``, ``wss``) or
+    left out; an IPv6 HOST is written in brackets.
+
+    Parameters
+    ----------
+    name : str
+        What the address is, for the message (``"scheduler"``).
+    address : object
+        The address as given.
+
+    Returns
+    -------
+    str
+        ``address``, unchanged.
+
+    Raises
+    ------
+    ParameterError
+        ``address`` is not such an address; the message names ``name``.
+    """
     # A malformed address would make distributed fail slowly and noisily (a port above
     # 65535: an OverflowError deep in asyncio): reject it here.
     match = _ADDRESS.match(address) if isinstance(address, str) else None
@@ -213,6 +301,7 @@ def check_scheduler_address(name: str, address: object) -> str:
 
 def _connect(address: str, timeout: float, worker_timeout: float = WORKER_TIMEOUT):
     check_scheduler_address("scheduler", address)
+    # Optional (the `all` extra): only a sweep on Dask needs it.
     with needs_extra("nasch.sweeps on Dask"):
         from distributed import Client
 
@@ -237,11 +326,11 @@ def _connect(address: str, timeout: float, worker_timeout: float = WORKER_TIMEOU
 
 
 def _check_scheduler(address: str, timeout: float) -> None:
-    """Raise :class:`SchedulerUnreachable` unless a Dask scheduler answers at ``address``
-    (a TCP connection, then the ``identity`` call of distributed's ``rpc``) within
-    ``timeout`` seconds each."""
-    from concurrent.futures import ThreadPoolExecutor
+    """Raise :class:`SchedulerUnreachable` unless a Dask scheduler answers at ``address``.
 
+    It must answer (a TCP connection, then the ``identity`` call of distributed's ``rpc``)
+    within ``timeout`` seconds each.
+    """
     # A thread of its own with its own event loop: the caller may be running one (Jupyter).
     with ThreadPoolExecutor(1, thread_name_prefix="nasch-scheduler-check") as pool:
         outcome = pool.submit(_identity, address, timeout).result()
@@ -254,7 +343,7 @@ def _check_scheduler(address: str, timeout: float) -> None:
 
 
 def _identity(address: str, timeout: float) -> dict | str:
-    """The server's ``identity`` reply, or why there is none (a phrase for the message).
+    """Return the server's ``identity`` reply, or why there is none (a phrase for the message).
 
     Two stages of ``timeout`` seconds each: a plain TCP connection (refusals retried, as
     distributed does, so a scheduler that is still starting is found), then distributed's
@@ -277,6 +366,7 @@ def _identity(address: str, timeout: float) -> dict | str:
 
 
 async def _ask_identity(address: str, timeout: float) -> dict | str:
+    # Optional (the `all` extra); _connect has checked that it is installed.
     from distributed import Security, rpc
 
     async def ask():
@@ -305,7 +395,28 @@ def open_client(
     timeout: float = 3.0,
     worker_timeout: float | None = None,
 ) -> ClientHandle:
-    """A :class:`ClientHandle` for ``client`` / ``scheduler`` / ``workers`` (see there)."""
+    """Return a :class:`ClientHandle` for ``client`` / ``scheduler`` / ``workers`` (see there).
+
+    Parameters
+    ----------
+    client : None, ``"serial"``, ``distributed.Client`` or ClientHandle
+        A handle is returned as it is (the other arguments are then not used); anything
+        else is the ``client`` of a new :class:`ClientHandle`.
+    scheduler, workers, timeout, worker_timeout
+        As for :class:`ClientHandle`.
+
+    Returns
+    -------
+    ClientHandle
+        ``client`` itself, or a new handle (which the caller closes).
+
+    Raises
+    ------
+    ParameterError
+        As for :class:`ClientHandle`: a malformed argument.
+    SchedulerUnreachable
+        As for :class:`ClientHandle`: no scheduler, or no worker, answers at ``scheduler``.
+    """
     if isinstance(client, ClientHandle):
         return client
     return ClientHandle(
@@ -315,7 +426,33 @@ def open_client(
 
 
 def compute_point(point: Point, func: PointFunction, base_seed: int) -> dict[str, Any]:
-    """One row of a sweep table: the point, its seed, the version, the run time, the result."""
+    """Compute one point and return its row of a sweep table.
+
+    The row holds the point, its seed, the version, the run time and the result.
+
+    Parameters
+    ----------
+    point : Point
+        The point.
+    func : callable ``(point, seed) -> dict``
+        The point function (:func:`run_sweep`).
+    base_seed : int
+        The sweep's base seed; the point's own is :func:`point_seed` ``(point, base_seed)``.
+
+    Returns
+    -------
+    dict
+        The point's fields and options (:meth:`Point.to_dict`), ``seed``, ``base_seed``,
+        ``version``, ``key``, ``seconds`` (the run time of ``func``), then the entries of
+        ``func``'s result.
+
+    Raises
+    ------
+    ParameterError
+        ``base_seed`` is not a non-negative integer.
+    Exception
+        Whatever ``func`` raises, unchanged.
+    """
     seed = point_seed(point, base_seed)
     start = time.perf_counter()
     result = func(point, seed)
@@ -325,11 +462,32 @@ def compute_point(point: Point, func: PointFunction, base_seed: int) -> dict[str
 
 
 def compute_task(points: tuple[Point, ...], func: PointFunction, base_seed: int) -> list[dict]:
-    """The rows of one task of a sweep: one point, or the points of one theory curve.
+    """Compute the rows of one task of a sweep: one point, or the points of one theory curve.
 
     The points of a curve are computed inside :func:`~nasch.sweeps._curves.theory_curve`,
     so the default point function solves them in one warm-started call of the method; the
     curve's time is then shared equally among its rows' ``seconds``.
+
+    Parameters
+    ----------
+    points : tuple of Point
+        One task (:func:`~nasch.sweeps._curves.group_curves`).
+    func : callable ``(point, seed) -> dict``
+        The point function.
+    base_seed : int
+        The sweep's base seed.
+
+    Returns
+    -------
+    list of dict
+        The rows of :func:`compute_point`, in the order of ``points``.
+
+    Raises
+    ------
+    ParameterError
+        ``base_seed`` is not a non-negative integer.
+    Exception
+        Whatever ``func`` raises, unchanged.
     """
     if len(points) == 1:
         return [compute_point(points[0], func, base_seed)]
@@ -378,6 +536,8 @@ def run_sweep(
         ``timeout`` seconds, or without a worker for ``worker_timeout`` seconds (default
         :data:`WORKER_TIMEOUT`), raises :class:`SchedulerUnreachable` before anything is
         written. A scheduler lost during the sweep raises :class:`ClusterLost` at once.
+    workers : int, optional
+        Processes of the local cluster (default: all cores), as for :class:`ClientHandle`.
     cache_dir : path, optional
         Finished points are stored there (one atomic file each) as they complete; points
         found there are not recomputed. The key includes the package version. Rows whose
@@ -399,6 +559,8 @@ def run_sweep(
         :class:`ClientHandle`, else no limit during the sweep, with one notice (logger
         ``nasch.sweeps``) after :data:`NO_WORKER_NOTICE` seconds, and
         :data:`WORKER_TIMEOUT` for a first worker.
+    name : str
+        The sweep's name: the progress bar's label and ``df.attrs["sweep"]["name"]``.
 
     Returns
     -------
@@ -409,6 +571,28 @@ def run_sweep(
         are lists, computed or cached alike. ``df.attrs["sweep"]``
         holds ``name``, ``points``, ``cached``, ``computed``, ``seconds`` (wall) and
         ``executor``.
+
+    Raises
+    ------
+    ParameterError
+        A point that is not a :class:`Point`, a ``cache_dir`` that cannot be one, or
+        another malformed argument (``client``, ``scheduler``, ``workers``,
+        ``worker_timeout``, ``seed``).
+    SchedulerUnreachable
+        ``scheduler`` does not answer as a Dask scheduler, or has no worker, in time.
+    ClusterLost
+        The sweep on Dask stopped before its end (see :class:`ClusterLost`).
+    nasch._extras.MissingExtraError
+        The progress bar's tqdm, or distributed for a sweep on Dask, is not installed.
+    nasch._io.ReadError
+        A cache file's path cannot be followed (a symlink loop, :meth:`PointCache.load`).
+    nasch._io.WriteError
+        A finished point cannot be stored in ``cache_dir`` (a full disk, say); the other
+        points are cancelled, and those stored before stay cached.
+    Exception
+        Whatever the point function raised for a point (on Dask, after ``retries``), with
+        a note naming the point (or the curve); the other points are cancelled, and those
+        finished are cached.
     """
     unique: dict[str, Point] = {}
     for pt in points:
@@ -474,8 +658,10 @@ def run_sweep(
 
 
 def _kept(done: int, kept: int | None) -> str:
-    """What of ``done`` finished points a run again would not compute (``kept``; ``None``:
-    no cache)."""
+    """Say what of ``done`` finished points a run again would not compute.
+
+    Those are the ``kept`` ones; ``kept`` is ``None`` without a cache.
+    """
     if kept is None:
         return "they are not kept (no cache_dir)"
     if done == 0:
@@ -496,6 +682,8 @@ def _compile_first(todo: list[Point]) -> None:
     of the default point function (:func:`nasch._warmup.kernels_for_point`); other kinds
     compile where they run.
     """
+    # Here, not at the top: nasch._warmup loads numba, and neither `import nasch.sweeps`
+    # nor a sweep whose points are all cached needs it.
     from .._warmup import kernels_for_point, warmup
 
     names = {k for pt in todo for k in kernels_for_point(pt.kind, pt.vmax, pt.p, dict(pt.options))}
@@ -504,7 +692,8 @@ def _compile_first(todo: list[Point]) -> None:
 
 
 def _progress_bar(total: int, initial: int, name: str, enabled: bool):
-    # Imported even when disabled: the bar's calls are the same either way.
+    # Optional (the `all` extra), imported even when disabled: the bar's calls are the same
+    # either way.
     with needs_extra("nasch.sweeps.run_sweep"):
         from tqdm.auto import tqdm
 
@@ -532,6 +721,7 @@ def _execute(
         for task in tasks:
             yield from zip(task, _annotated(task, func, seed), strict=True)
         return
+    # Optional (the `all` extra); handle.get() has checked that it is installed.
     from distributed import as_completed
 
     keys = [_task_key(task, seed) for task in tasks]
@@ -613,7 +803,7 @@ class _Watch:
         return self.client.status != "running"
 
     def cancelled(self) -> str:
-        """Why a future was cancelled that this sweep did not cancel."""
+        """Say why a future was cancelled that this sweep did not cancel."""
         if self.lost():
             return f"lost the Dask scheduler {self.address}"
         return f"a point was cancelled on the Dask scheduler {self.address} (by another client?)"
@@ -655,7 +845,7 @@ class _Watch:
 
 
 def _task_key(task: tuple[Point, ...], seed: int) -> str:
-    """A Dask key: the point's for one point, a hash of the points' keys for a curve."""
+    """Return a Dask key: the point's for one point, a hash of the points' keys for a curve."""
     if len(task) == 1:
         name = task[0].key
     else:
@@ -665,7 +855,7 @@ def _task_key(task: tuple[Point, ...], seed: int) -> str:
 
 
 def _describe(task: tuple[Point, ...]) -> str:
-    """The point, or the curve's first point and its densities, for an error note."""
+    """Describe the point, or the curve's first point and its densities, for an error note."""
     if len(task) == 1:
         return str(task[0].to_dict())
     return f"{task[0].to_dict()} (curve of densities {[pt.density for pt in task]})"

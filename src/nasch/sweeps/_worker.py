@@ -14,7 +14,13 @@ from typing import Any
 
 
 def dask_setup(worker: Any) -> None:
-    """Ignore ``SIGINT`` in this worker process (called by distributed at start-up)."""
+    """Ignore ``SIGINT`` in this worker process (called by distributed at start-up).
+
+    Parameters
+    ----------
+    worker : distributed.Worker
+        The worker being set up (not used: the signal is the process's).
+    """
     # A signal handler can only be set in the main thread (where the worker's loop runs).
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -8,6 +8,7 @@ solver in :mod:`nasch.theory._solve`. ``METHODS`` maps the command-line names to
 from __future__ import annotations
 
 from .._lazy import lazy_getattr
+from ..params import ParameterError
 from ._result import TheoryResult
 
 # Public name -> private module that defines it. Loaded on first use so that importing
@@ -44,9 +45,23 @@ __getattr__ = lazy_getattr(__name__, _LAZY)
 
 
 def get_method(name: str):
-    """The function behind a command-line method name (``"mf"``, ``"cluster"``, ...)."""
-    from ..params import ParameterError
+    """Return the function behind a command-line method name (``"mf"``, ``"cluster"``, ...).
 
+    Parameters
+    ----------
+    name : str
+        A key of :data:`METHODS`.
+
+    Returns
+    -------
+    callable
+        The theory function that ``name`` stands for, loaded on first use.
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is not a key of :data:`METHODS`.
+    """
     if name not in METHODS:
         raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {name!r}")
     return __getattr__(METHODS[name])

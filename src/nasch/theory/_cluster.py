@@ -52,7 +52,7 @@ def cluster(
     tol: float = 1e-10,
     max_iter: int = 50,
 ) -> TheoryResult | list[TheoryResult]:
-    """Stationary state of the n-cluster approximation.
+    """Compute the stationary state of the n-cluster approximation.
 
     Parameters
     ----------
@@ -139,11 +139,12 @@ def _limit(system: ClusterSystem, c: float) -> TheoryResult | None:
 
 
 def _attempt(system, start, c, kwargs, *, unrestricted: bool):
-    """Newton from ``start`` keeping the iterates positive (which keeps them away from the
-    degenerate solutions), then, if ``unrestricted``, without that (at small p true
-    probabilities are ~1e-19 and positive steps crawl there); a degenerate result is
-    discarded. Returns how to make the result (the continuation's rungs need only ``x``)
-    and ``x``.
+    """Run Newton from ``start``, first keeping the iterates positive.
+
+    Keeping the iterates positive keeps them away from the degenerate solutions; then, if
+    ``unrestricted``, Newton runs without that (at small p true probabilities are ~1e-19 and
+    positive steps crawl there); a degenerate result is discarded. Returns how to make the
+    result (the continuation's rungs need only ``x``) and ``x``.
 
     Raises
     ------

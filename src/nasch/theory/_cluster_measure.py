@@ -23,7 +23,18 @@ MAX_LENGTH = 100_000
 
 
 class ClusterMeasure:
-    """The Markov measure of the cluster probabilities ``full`` (shape (S**n,))."""
+    """The Markov measure of the cluster probabilities ``full`` (shape (S**n,)).
+
+    Parameters
+    ----------
+    full : numpy.ndarray
+        The n-cluster probabilities ``P(o t)``, shape ``(S**n,)``, the first cell most
+        significant.
+    n : int
+        The cluster size.
+    s : int
+        The number of cell states ``S``.
+    """
 
     def __init__(self, full: np.ndarray, n: int, s: int) -> None:
         self.n, self.s = n, s
@@ -35,7 +46,18 @@ class ClusterMeasure:
         self.cond = np.where(self.marginal[:, None] > 0, cond, 0.0)  # P(t | o)
 
     def window(self, length: int) -> np.ndarray:
-        """Distribution of ``length`` consecutive cells, shape ``(S,) * length``."""
+        """Return the distribution of ``length`` consecutive cells.
+
+        Parameters
+        ----------
+        length : int
+            The number of consecutive cells, ``>= 1``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The joint probabilities of the cells' states, shape ``(S,) * length``.
+        """
         s, n = self.s, self.n
         if length <= n:
             return self.full.reshape(s**length, -1).sum(axis=1).reshape((s,) * length)
@@ -45,13 +67,16 @@ class ClusterMeasure:
         return q.reshape((s,) * length)
 
     def _extend(self, u: np.ndarray, allowed: np.ndarray) -> np.ndarray:
-        """Append one cell with a state in ``allowed``: ``u`` is over the last n-1 cells."""
+        """Append one cell with a state in ``allowed``; ``u`` is over the last n-1 cells."""
         joint = u[:, None] * self.cond * allowed[None, :]  # index o * S + t
         return joint.reshape(self.s, self.m1).sum(axis=0)  # keep the last n-1 cells
 
     def _run(self, first: np.ndarray, repeat: np.ndarray, final: np.ndarray) -> np.ndarray:
-        """``Prob(prefix, repeat^k, final) / Prob(prefix)`` for k = 0, 1, ...; ``first`` is the
-        chain state after the prefix. Stops once ``Prob(prefix, repeat^k)`` is below TAIL."""
+        """Return ``Prob(prefix, repeat^k, final) / Prob(prefix)`` for k = 0, 1, ....
+
+        ``first`` is the chain state after the prefix. Stops once ``Prob(prefix, repeat^k)`` is
+        below TAIL.
+        """
         s, m1 = self.s, self.m1
         # One appended cell in ``repeat`` is a linear map of the chain state (sparse, m1 x m1);
         # the probability to end with a cell in ``final`` is a dot product.
@@ -67,7 +92,14 @@ class ClusterMeasure:
         return np.array(out)
 
     def headway_distribution(self) -> np.ndarray | None:
-        """``P_k``: probability that a car has ``k`` empty cells in front, k = 0, 1, ..."""
+        """Return ``P_k``, the probability that a car has ``k`` empty cells in front.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            ``P_k`` for k = 0, 1, ... at index k, cut where the tail falls below :data:`TAIL`
+            (at most :data:`MAX_LENGTH` entries); None if the measure holds no car.
+        """
         car = np.arange(self.s) > 0
         start = self._extend(self.marginal, car)
         if start.sum() <= 0:
@@ -75,8 +107,17 @@ class ClusterMeasure:
         return self._run(start, ~car, car)
 
     def jam_sizes(self) -> np.ndarray | None:
-        """``C_k``, k = 1, 2, ... at index k - 1: a compact jam (k consecutive occupied cells
-        between empty ones) has length k, normalised by the number of jams P(0, car)."""
+        """Return ``C_k``, the distribution of the lengths of compact jams.
+
+        A compact jam (k consecutive occupied cells between empty ones) has length k; the
+        distribution is normalised by the number of jams P(0, car).
+
+        Returns
+        -------
+        numpy.ndarray or None
+            ``C_k``, k = 1, 2, ... at index k - 1, cut where the tail falls below :data:`TAIL`
+            (at most :data:`MAX_LENGTH` entries); None if no empty cell is followed by a car.
+        """
         car = np.arange(self.s) > 0
         start = self._extend(self._extend(self.marginal, ~car), car)
         if start.sum() <= 0:
@@ -84,7 +125,13 @@ class ClusterMeasure:
         return self._run(start, car, ~car)
 
     def occupation3(self) -> dict[str, float]:
-        """``P(n_j, n_{j+1}, n_{j+2})`` with velocities summed out (Fig. 10), keys "000".."111"."""
+        """Return ``P(n_j, n_{j+1}, n_{j+2})`` with velocities summed out (Fig. 10).
+
+        Returns
+        -------
+        dict of str to float
+            The occupation probabilities of three consecutive cells, keys "000".."111".
+        """
         w = self.window(3)
         occ = np.zeros((2, 2, 2))
         for idx in np.ndindex(w.shape):
@@ -92,12 +139,26 @@ class ClusterMeasure:
         return {k: float(occ[tuple(int(b) for b in k)]) for k in CLUSTER3_KEYS}
 
     def moves(self, vmax: int, p: float | np.ndarray, ordering: str) -> np.ndarray:
-        """Joint probability that a cell holds a car that moves alpha cells in the next step.
+        """Return the joint probability that a cell holds a car that moves alpha cells next step.
 
         A car's move depends on its state and on the cells up to ``vmax`` ahead (R1-R3), so it
-        is a function of the (vmax + 1)-cell marginal. Shape (vmax + 1,); sums to the density.
-        ``p`` is a number or the braking probability by cell state (shape (S,), as
-        :func:`nasch.theory._windows.state_law` gives it).
+        is a function of the (vmax + 1)-cell marginal.
+
+        Parameters
+        ----------
+        vmax : int
+            Maximum velocity, ``>= 1``.
+        p : float or numpy.ndarray
+            A number or the braking probability by cell state (shape (S,), as
+            :func:`nasch.theory._windows.state_law` gives it).
+        ordering : {"R2341", "R1234"}
+            The observation ordering of the cell states. Both encodings give a car in state
+            ``s > 0`` the velocity ``min(s, vmax)`` after R1, so it does not change the result.
+
+        Returns
+        -------
+        numpy.ndarray
+            The probability by move alpha = 0..vmax, shape (vmax + 1,); sums to the density.
         """
         w = self.window(vmax + 1).reshape(self.s, -1)
         rest = np.array(np.unravel_index(np.arange(w.shape[1]), (self.s,) * vmax)).T

@@ -52,12 +52,23 @@ def _safe_inverse(m: np.ndarray) -> np.ndarray:
 class ClusterSystem:
     """Reduced n-cluster equations; see the module docstring.
 
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states (see :mod:`nasch.theory._windows`).
+    p : float or tuple of float
+        Braking probability, or a braking law ``p_v`` (it enters through ``W`` alone).
+
     Attributes
     ----------
     states : ndarray of int, shape (m,)
         Full indices (base ``S`` digits, cell 0 most significant) of the unknowns.
-    constraints : (scipy.sparse.csr_matrix, callable)
-        ``A`` and ``b(density)`` of the linear constraints.
+    a_matrix : scipy.sparse.csr_matrix
+        ``A`` of the linear constraints ``A P = b``; :meth:`rhs` gives ``b(density)``.
     """
 
     def __init__(self, n: int, vmax: int, ordering: str, p: Braking) -> None:
@@ -140,14 +151,36 @@ class ClusterSystem:
         ).tocsr()
 
     def rhs(self, density: float) -> np.ndarray:
-        """``b`` of the constraints ``A P = b`` at ``density``."""
+        """Return ``b`` of the constraints ``A P = b`` at ``density``.
+
+        Parameters
+        ----------
+        density : float
+            Car density in [0, 1].
+
+        Returns
+        -------
+        numpy.ndarray
+            Zero for the consistency rows, then 1 (normalisation) and ``density``.
+        """
         b = np.zeros(self.a_matrix.shape[0])
         b[-2], b[-1] = 1.0, density
         return b
 
     # -- the map and its Jacobian -------------------------------------------------------------
     def marginals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``M_L`` and ``M_R``, each shape (S**(n-1),)."""
+        """Return the marginals ``M_L`` and ``M_R`` of the cluster probabilities.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities of the reduced states, shape (m,).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``M_L`` and ``M_R``, each shape (S**(n-1),).
+        """
         return self.b_left @ x, self.b_right @ x
 
     def _factors(self, x: np.ndarray):
@@ -158,20 +191,64 @@ class ClusterSystem:
         return x[self.clusters], inv
 
     def window_probabilities(self, x: np.ndarray) -> np.ndarray:
-        """Factorised probability of every kept window, shape (windows,)."""
+        """Return the factorised probability of every kept window.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities of the reduced states, shape (m,).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``P(w)`` of the module docstring, shape (windows,).
+        """
         fac, inv = self._factors(x)
         return np.prod(fac, axis=1) * inv
 
     def step(self, x: np.ndarray) -> np.ndarray:
-        """One time step of the cluster probabilities, ``F(P)``."""
+        """Take one time step of the cluster probabilities, ``F(P)``.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities ``P`` of the reduced states, shape (m,).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``F(P) = W @ P(w)``, shape (m,).
+        """
         return self.w @ self.window_probabilities(x)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
-        """``F(P) - P``."""
+        """Return the residual ``F(P) - P`` of the stationary equations.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities ``P`` of the reduced states, shape (m,).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``F(P) - P``, shape (m,).
+        """
         return self.step(x) - x
 
     def jacobian(self, x: np.ndarray):
-        """``dF/dP - I``: dense for small systems, else scipy sparse (CSR)."""
+        """Return the Jacobian ``dF/dP - I`` of the residual.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities ``P`` of the reduced states, shape (m,).
+
+        Returns
+        -------
+        numpy.ndarray or scipy.sparse.csr_matrix
+            ``dF/dP - I``, shape (m, m): dense for small systems, else scipy sparse (CSR).
+        """
         fac, inv = self._factors(x)
         nw, k_all = fac.shape
         # Products of all factors but one, without dividing by possibly zero P(s).
@@ -199,11 +276,21 @@ class ClusterSystem:
 
     # -- starting points ----------------------------------------------------------------------
     def cold_start(self, density: float) -> np.ndarray:
-        """The pruning-depth-fold image of the product measure: feasible and positive.
+        """Return the pruning-depth-fold image of the product measure: feasible and positive.
 
         The product measure (cars of uniformly random velocity) is consistent and has the right
         density; each exact step keeps that, and after as many steps as there are pruning
         levels it lives on the reduced states only.
+
+        Parameters
+        ----------
+        density : float
+            Car density in [0, 1].
+
+        Returns
+        -------
+        numpy.ndarray
+            A starting point for Newton on the reduced states, shape (m,).
         """
         s, length = self.s, self.length
         pi = np.full(s, density / (s - 1))
@@ -231,7 +318,18 @@ class ClusterSystem:
         return self.w_full[:, windows] @ pw
 
     def full_probabilities(self, x: np.ndarray) -> np.ndarray:
-        """``P`` on all ``S**n`` cluster states (zeros for the removed ones)."""
+        """Return ``P`` on all ``S**n`` cluster states (zeros for the removed ones).
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The probabilities of the reduced states, shape (m,).
+
+        Returns
+        -------
+        numpy.ndarray
+            The probabilities of all cluster states, shape (S**n,).
+        """
         full = np.zeros(self.s**self.n)
         full[self.states] = x
         return full
@@ -239,5 +337,22 @@ class ClusterSystem:
 
 @functools.lru_cache(maxsize=16)
 def cluster_system(n: int, vmax: int, ordering: str, p: Braking) -> ClusterSystem:
-    """The (cached) :class:`ClusterSystem`; building it costs more than one density point."""
+    """Return the (cached) :class:`ClusterSystem`; building it costs more than one density point.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+    p : float or tuple of float
+        Braking probability, or a braking law ``p_v``.
+
+    Returns
+    -------
+    ClusterSystem
+        The equations at ``(n, vmax, ordering, p)``, shared by the calls with the same key.
+    """
     return ClusterSystem(n, vmax, ordering, p)

@@ -135,8 +135,10 @@ class _Chain:
             )
 
     def stationary(self, g: np.ndarray, check: bool = True) -> QBDStationary | None:
-        """The chain's stationary vector for the car ahead's law ``g`` (real or complex;
-        shape (..., vmax + 1), leading axes a batch)."""
+        """Return the chain's stationary vector for the car ahead's law ``g``.
+
+        ``g`` is real or complex, shape (..., vmax + 1), leading axes a batch.
+        """
         m = self.size
         batch = g.shape[:-1]
         flat = g.reshape(-1, g.shape[-1])
@@ -164,8 +166,11 @@ class _Chain:
         return moved, mean, st
 
     def headways(self, st: QBDStationary) -> tuple[np.ndarray, np.ndarray | None]:
-        """``P_n(v)``, shape (headways, vmax), down to a level of mass 1e-18; and for the
-        extended state ``P_n(u)``, shape (headways, vmax + 1) (else None)."""
+        """Return ``P_n(v)`` and, for the extended state, ``P_n(u)``.
+
+        ``P_n(v)`` has shape (headways, vmax), down to a level of mass 1e-18; ``P_n(u)`` of the
+        extended state has shape (headways, vmax + 1) (else None).
+        """
         rows = np.clip(st.levels(1e-18).reshape(-1, self.labels), 0.0, None)  # per headway
         if not self.extended:
             return rows, None
@@ -175,8 +180,10 @@ class _Chain:
 
 
 def _unknowns_to_g(x: np.ndarray) -> np.ndarray:
-    """``g`` from logits ``x_alpha = ln(g_alpha / g_0)``: Newton cannot leave the simplex.
-    ``x``: shape (..., vmax), leading axes a batch."""
+    """Return ``g`` from logits ``x_alpha = ln(g_alpha / g_0)``: Newton cannot leave the simplex.
+
+    ``x``: shape (..., vmax), leading axes a batch.
+    """
     zero = np.zeros((*x.shape[:-1], 1))
     e = np.exp(np.concatenate([zero, x], axis=-1) - max(0.0, float(np.max(np.real(x)))))
     return e / e.sum(axis=-1, keepdims=True)
@@ -194,8 +201,10 @@ _STEP = 1e-20
 
 
 def _ratios_to_g(y: np.ndarray, ref: int) -> np.ndarray:
-    """``g`` from the ratios ``y_alpha = g_alpha / g_ref`` (``alpha != ref``, all > 0);
-    ``y``: shape (..., vmax), leading axes a batch."""
+    """Return ``g`` from the ratios ``y_alpha = g_alpha / g_ref`` (``alpha != ref``, all > 0).
+
+    ``y``: shape (..., vmax), leading axes a batch.
+    """
     one = np.ones((*y.shape[:-1], 1), dtype=y.dtype)
     full = np.concatenate([y[..., :ref], one, y[..., ref:]], axis=-1)
     return full / full.sum(axis=-1, keepdims=True)
@@ -229,7 +238,7 @@ class _Point:
         return self._evaluate(y)[2]
 
     def equations(self, y: np.ndarray) -> np.ndarray:
-        """The stationary equations as stated: ``G_alpha - g_alpha`` and the density."""
+        """Return the stationary equations as stated: ``G_alpha - g_alpha`` and the density."""
         moved, mean, _ = self._evaluate(y)
         g = self.g(y)
         return np.concatenate([moved[1:] - g[1:], [self.c * mean - 1.0]])
@@ -251,12 +260,14 @@ class _Point:
         return np.concatenate([(moved[..., 1:] - g[..., 1:]) / scale, density], axis=-1)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
-        """Solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1`` with
-        ``c(g) = 1 / sum (n + 1) P``. Near a jam ``g_vmax`` is ~1e-10, which absolute
+        """Return the solver form: ``G_alpha / g_alpha - 1`` and ``c(g) / c - 1``.
+
+        Here ``c(g) = 1 / sum (n + 1) P``. Near a jam ``g_vmax`` is ~1e-10, which absolute
         equations leave undetermined; near free flow the mean headway diverges like the
         inverse drift, while ``c(g)`` stays smooth (roughly linear in the drift). One
         equation is redundant (the chain conserves the mean headway), but the square system
-        without it is far worse conditioned (1e12 against 1e7 at c = 0.02, vmax = 5)."""
+        without it is far worse conditioned (1e12 against 1e7 at c = 0.02, vmax = 5).
+        """
         return self._solver_form(self._evaluate(y), y)
 
     def jacobian(self, y: np.ndarray) -> np.ndarray:
@@ -301,11 +312,13 @@ FREE_WALK = dataclasses.replace(
 
 
 def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
-    """Newton at one density from the logits ``x0``; returns the solution's logits. The
-    headway distribution's tail is geometric, not cut off.
+    """Run Newton at one density from the logits ``x0``; return the solution's logits.
+
+    The headway distribution's tail is geometric, not cut off.
 
     Newton runs on the logits first, then, where that fails, on the ratios to the largest
-    ``g`` of ``x0`` (see :class:`_Point`)."""
+    ``g`` of ``x0`` (see :class:`_Point`).
+    """
     g0 = _unknowns_to_g(x0)
     ref = int(np.argmax(g0))
     error = None
@@ -338,9 +351,12 @@ def _solve_point(chain: _Chain, c: float, x0: np.ndarray, tol: float):
 
 
 def _check_memory(vmax: int) -> None:
-    """Reject a vmax whose level blocks cannot fit in memory: ``m = vmax (vmax + 1)`` phases
-    at most, about ten complex ``m x m`` matrices at a time (16 bytes an entry), and the
-    blocks' coefficients (``2 (vmax + 1)`` entries per phase and column of a level)."""
+    """Reject a vmax whose level blocks cannot fit in memory.
+
+    The blocks have ``m = vmax (vmax + 1)`` phases at most; a solve holds about ten complex
+    ``m x m`` matrices at a time (16 bytes an entry), and the blocks' coefficients
+    (``2 (vmax + 1)`` entries per phase and column of a level).
+    """
     m = vmax * (vmax + 1)
     check_memory(f"COMF at vmax={vmax}", 16.0 * 10 * m * m + 8.0 * 10 * m * (vmax + 1) ** 2)
 
@@ -372,8 +388,11 @@ def _result(vmax, p, c, ordering, g, pn, residual, iterations) -> TheoryResult:
 
 
 def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
-    """``P(n_j, n_(j+1), n_(j+2))`` of the renewal measure COMF assumes (independent,
-    identically distributed headways; the headway behind a car has the same law)."""
+    """Return ``P(n_j, n_(j+1), n_(j+2))`` of the renewal measure COMF assumes.
+
+    The renewal measure has independent, identically distributed headways; the headway behind
+    a car has the same law.
+    """
     p0 = gaps[0]
     p1 = gaps[1] if gaps.size > 1 else 0.0
     occ = {
@@ -393,7 +412,7 @@ def _occupation3(c: float, gaps: np.ndarray) -> dict[str, float]:
 def comf(
     vmax: int, p, density, *, ordering: str = "R2341", tol: float = 1e-10
 ) -> TheoryResult | list[TheoryResult]:
-    """Car-oriented mean-field stationary state at one or many densities.
+    """Compute the car-oriented mean-field stationary state at one or many densities.
 
     Parameters
     ----------
@@ -419,6 +438,16 @@ def comf(
         (``v`` after R1, down to the headway where the tail's mass is 1e-18); for a law on
         the extended state also ``extra["P_nu"]``, shape (headways, vmax + 1), ``P_n(u)``
         by the velocity ``u`` before R1.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax``, ``p`` (outside ``0 < p_v < 1``, but ``p_vmax = 0``), ``density``,
+        ``ordering`` or ``tol``, a vmax whose level blocks do not fit in memory, or cruise
+        control (``p_vmax = 0``) where Newton fails at low density (deterministic free flow
+        solves the equations there: no unique stationary state).
+    ConvergenceError
+        If Newton does not converge at a density.
 
     References
     ----------
@@ -486,7 +515,7 @@ def comf(
 
 
 def _law_branches(checked, ladder, point, cold, vmax: int, p_cold: float, p_free: float, tol):
-    """The densities of ``checked`` (values, scalar) for a law: congested, then free flow.
+    """Solve the densities of ``checked`` (values, scalar) for a law: congested, then free flow.
 
     A law can fold the diagram: VDR's congested branch, walked down from high density,
     ends at a density below which only the free-flow branch exists (docs/theory.md, "COMF
@@ -524,7 +553,7 @@ def _law_branches(checked, ladder, point, cold, vmax: int, p_cold: float, p_free
 
 
 def _check_law(p: float | tuple[float, ...], vmax: int) -> tuple[float, ...]:
-    """The law as ``p_0..p_vmax``; COMF needs a unique stationary state."""
+    """Return the law as ``p_0..p_vmax``; COMF needs a unique stationary state."""
     if not isinstance(p, tuple):
         if not 0.0 < p < 1.0:
             raise ParameterError(
@@ -543,7 +572,7 @@ def _check_law(p: float | tuple[float, ...], vmax: int) -> tuple[float, ...]:
 
 
 def _limit(vmax: int, p, law: tuple[float, ...], c: float, ordering: str) -> TheoryResult | None:
-    """The full jam (c = 1) and the free-flow limit c -> 0 (one car alone)."""
+    """Return the full jam (c = 1) and the free-flow limit c -> 0 (one car alone)."""
     if c == 1.0:
         g = np.zeros(vmax + 1)
         g[0] = 1.0
@@ -564,7 +593,7 @@ def _limit(vmax: int, p, law: tuple[float, ...], c: float, ordering: str) -> The
 
 @fill_doc()
 def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> TheoryResult:
-    """COMF on a finite ring of ``length`` cells for vmax = 1, Eq. (COMFfinite).
+    """Solve COMF on a finite ring of ``length`` cells for vmax = 1, Eq. (COMFfinite).
 
     The largest headway is ``M = L - N``; the equations for ``P_(M-1)`` and ``P_M`` are
     replaced by Eq. (COMFfinite) so that (COMFnorm) and (COMFdensity) hold with ``1/c = L/N``.
@@ -584,6 +613,14 @@ def comf_finite(p: float, density: float, *, length: int, vmax: int = 1) -> Theo
     -------
     TheoryResult
         ``headway_distribution``: ``P_0 .. P_M``; ``extra["cars"]``, ``extra["length"]``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vmax`` is not 1, ``p`` is not in (0, 1), ``length < 4``, ``density * length`` is
+        not a whole number of cars >= 1, or ``M = length - cars < 3``.
+    ConvergenceError
+        If the solver does not converge.
 
     References
     ----------

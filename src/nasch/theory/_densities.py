@@ -58,7 +58,26 @@ Solve = Callable[[float, np.ndarray], tuple[TheoryResult, np.ndarray]]
 
 
 def check_densities(density: Densities) -> tuple[list[float], bool]:
-    """The validated densities as a list, and whether ``density`` was a scalar."""
+    """Return the validated densities as a list, and whether ``density`` was a scalar.
+
+    Parameters
+    ----------
+    density : float or sequence of float
+        One density or a 1-d sequence of them, each in [0, 1].
+
+    Returns
+    -------
+    values : list of float
+        The densities, in the given order.
+    scalar : bool
+        Whether ``density`` was a single number.
+
+    Raises
+    ------
+    ParameterError
+        A density outside [0, 1] or not a number, an array of more than one dimension, or
+        more densities than :data:`nasch._limits.MAX_DENSITIES` (one result object per value).
+    """
     if np.ndim(density) == 0:
         return [check_density(density)], True
     if np.ndim(density) != 1:
@@ -70,8 +89,28 @@ def check_densities(density: Densities) -> tuple[list[float], bool]:
 
 
 def map_densities(density: Densities, point: Point) -> TheoryResult | list[TheoryResult]:
-    """Validate ``density`` and evaluate ``point(c, state) -> (result, state)`` at each value
-    in the given order (closed forms; ``state`` is ``None`` first)."""
+    """Validate ``density`` and evaluate ``point`` at each value in the given order.
+
+    This is the density loop of the closed forms.
+
+    Parameters
+    ----------
+    density : float or sequence of float
+        One density or a 1-d sequence of them, each in [0, 1].
+    point : callable
+        ``point(c, state) -> (result, state)``; ``state`` is ``None`` first, then what the
+        previous call handed back.
+
+    Returns
+    -------
+    TheoryResult or list of TheoryResult
+        One result for a scalar ``density``, else a list in the order of ``density``.
+
+    Raises
+    ------
+    ParameterError
+        An invalid ``density`` (see :func:`check_densities`).
+    """
     values, scalar = check_densities(density)
     results: list[TheoryResult] = []
     state: Any = None
@@ -82,13 +121,45 @@ def map_densities(density: Densities, point: Point) -> TheoryResult | list[Theor
 
 
 def linear_extrapolation(c: float, c0: float, x0: np.ndarray, c1: float, x1: np.ndarray):
-    """Secant predictor through ``(c0, x0)`` and ``(c1, x1)`` at ``c``."""
+    """Return the secant predictor through ``(c0, x0)`` and ``(c1, x1)`` at ``c``.
+
+    Parameters
+    ----------
+    c : float
+        The density to predict at.
+    c0, c1 : float
+        The densities of the two known solutions, ``c0 != c1``.
+    x0, x1 : numpy.ndarray
+        The solutions at ``c0`` and ``c1``, of one shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        The linear extrapolation (or interpolation) of ``x`` at ``c``.
+    """
     return x1 + (x1 - x0) * ((c - c1) / (c1 - c0))
 
 
 def geometric_extrapolation(c: float, c0: float, x0: np.ndarray, c1: float, x1: np.ndarray):
-    """Secant predictor for positive unknowns spanning decades (probabilities): linear in
-    ``log x``, so small components stay positive; a zero component keeps ``x1``."""
+    """Return the secant predictor for positive unknowns spanning decades (probabilities).
+
+    The predictor is linear in ``log x``, so small components stay positive; a zero component
+    keeps ``x1``.
+
+    Parameters
+    ----------
+    c : float
+        The density to predict at.
+    c0, c1 : float
+        The densities of the two known solutions, ``c0 != c1``.
+    x0, x1 : numpy.ndarray
+        The solutions at ``c0`` and ``c1``, of one shape, ``>= 0``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The geometric extrapolation (or interpolation) of ``x`` at ``c``.
+    """
     ratio = np.divide(x1, x0, out=np.ones_like(x1), where=(x0 > 0) & (x1 > 0))
     return x1 * ratio ** ((c - c1) / (c1 - c0))
 
@@ -130,6 +201,11 @@ class Walk:
         ``(c, c0, x0, c1, x1) -> guess`` at a density ``c`` between two rungs from their
         solutions, tried first (the next rung out is then solved too); ``None``: a density
         starts from the rung before it only.
+
+    Raises
+    ------
+    ValueError
+        If ``start`` is not in (0, 1) or not in ``cold_range``, or ``rung_step <= 0``.
     """
 
     start: float = 0.5
@@ -150,14 +226,16 @@ class Walk:
 
 @functools.lru_cache(maxsize=16)
 def _kept_rungs(key: Hashable) -> dict:
-    """The rung solutions kept between calls for ``key`` (a method, its parameters and its
-    walk; see :func:`continuation`): a sweep's theory points, asked one at a time, reuse
-    them. The 16 keys used last are kept."""
+    """Return the rung solutions kept between calls for ``key``.
+
+    ``key`` names a method, its parameters and its walk (see :func:`continuation`): a sweep's
+    theory points, asked one at a time, reuse them. The 16 keys used last are kept.
+    """
     return {}
 
 
 def _result_of(made: Any) -> TheoryResult:
-    """A method's result, made now if the method handed over how to make it."""
+    """Return a method's result, made now if the method handed over how to make it."""
     return made() if callable(made) else made
 
 
@@ -171,6 +249,21 @@ class Ladder:
 
     ``solve`` and ``cold`` may return, in place of the result, a function without arguments
     that makes it: a rung's result is never asked for, so it costs only its solve.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(c, x0) -> (result, x)``, the solve at ``c`` from the guess ``x0`` (see the
+        module docstring).
+    cold : callable
+        ``cold(c) -> (result, x)``, the solve at ``c`` from the method's own starting point.
+    walk : Walk
+        The rungs, step limits and cold starts.
+    limit : callable, optional
+        ``limit(c) -> result | None``, the closed form at ``c`` where there is one.
+    key : hashable, optional
+        Names the method and every parameter of ``solve`` and ``cold``; ladders of the same
+        ``key`` and ``walk`` share their rungs. ``None``: the rungs are this ladder's own.
     """
 
     def __init__(self, solve: Solve, cold, walk: Walk, limit=None, key: Hashable = None) -> None:
@@ -183,7 +276,18 @@ class Ladder:
 
     # -- the rungs ----------------------------------------------------------------------------
     def rung(self, j: int) -> float:
-        """The density of rung ``j`` (rung 0 is the start)."""
+        """Return the density of rung ``j`` (rung 0 is the start).
+
+        Parameters
+        ----------
+        j : int
+            The rung index, any integer (negative: below the start).
+
+        Returns
+        -------
+        float
+            The density whose logit is ``ln(start / (1 - start)) + j * rung_step``.
+        """
         if j == 0:
             return self.walk.start
         t = self._logit + j * self.walk.rung_step
@@ -191,20 +295,24 @@ class Ladder:
         return float(1.0 / (1.0 + np.exp(-t)) if t >= 0 else np.exp(t) / (1.0 + np.exp(t)))
 
     def _inner(self, j: int) -> int | None:
-        """The rung that rung ``j`` is reached from (``None`` for the start)."""
+        """Return the rung that rung ``j`` is reached from (``None`` for the start)."""
         if j == 0:
             return None
         return j - 1 if j > 0 else j + 1
 
     def _outer(self, j: int, c: float) -> int | None:
-        """The rung after rung ``j`` on the way out to ``c`` (``None`` where it rounds to a
-        density of 0 or 1)."""
+        """Return the rung after rung ``j`` on the way out to ``c``.
+
+        ``None`` where it rounds to a density of 0 or 1.
+        """
         k = j + 1 if c > self.rung(j) else j - 1
         return k if 0.0 < self.rung(k) < 1.0 else None
 
     def _base(self, c: float) -> int | None:
-        """The last rung strictly before ``c`` (in (0, 1)) on the way out from the start
-        (``None``: ``c`` is the start itself)."""
+        """Return the last rung strictly before ``c`` (in (0, 1)) on the way out from the start.
+
+        ``None``: ``c`` is the start itself.
+        """
         if c == self.walk.start:
             return None
         j = 0
@@ -217,13 +325,13 @@ class Ladder:
         return j
 
     def _trail(self, j: int) -> list[tuple[float, np.ndarray]]:
-        """The solutions of rung ``j`` and of the rung before it (the predictor's base)."""
+        """Return the solutions of rung ``j`` and of the rung before it (the predictor's base)."""
         inner = self._inner(j)
         trail = [] if inner is None else [(self.rung(inner), self._solved[inner])]
         return [*trail, (self.rung(j), self._solved[j])]
 
     def _solve_rungs(self, j: int) -> np.ndarray | ConvergenceError:
-        """The solution of rung ``j``, solving the rungs on the way to it first."""
+        """Return the solution of rung ``j``, solving the rungs on the way to it first."""
         todo = []
         k = j
         while k is not None and k not in self._solved:
@@ -241,8 +349,10 @@ class Ladder:
         return self._solved[j]
 
     def _solve(self, c: float, base: int | None, guess=None) -> tuple[Any, np.ndarray]:
-        """``(result, x)`` at ``c``, reached from rung ``base`` (solved; ``guess`` tried
-        first), or the start."""
+        """Return ``(result, x)`` at ``c``, reached from rung ``base`` or the start.
+
+        Rung ``base`` is solved already; ``guess`` is tried first.
+        """
         if base is None:
             return self._cold_start(c)
         stopped = self._solved[base]
@@ -257,7 +367,7 @@ class Ladder:
         return result, path[-1][1]
 
     def _between(self, c: float, base: int) -> np.ndarray | None:
-        """The walk's interpolation at ``c`` between rung ``base`` and the next one out."""
+        """Return the walk's interpolation at ``c`` between rung ``base`` and the next one out."""
         interpolate = self.walk.interpolate
         outer = self._outer(base, c)
         if interpolate is None or outer is None:
@@ -283,7 +393,18 @@ class Ladder:
 
     # -- the densities asked for ----------------------------------------------------------------
     def result(self, c: float) -> TheoryResult:
-        """The result at density ``c`` (validated by the caller), a function of ``c`` alone.
+        """Return the result at density ``c``, a function of ``c`` alone.
+
+        Parameters
+        ----------
+        c : float
+            The density, in [0, 1] (validated by the caller).
+
+        Returns
+        -------
+        TheoryResult
+            The method's result at ``c``; its ``seconds`` is the wall time of this call (the
+            rungs it needed first included).
 
         Raises
         ------
@@ -351,8 +472,10 @@ def continuation(
 
 
 def _step(c, path, solve, cold, walk: Walk, depth: int, first=None) -> TheoryResult:
-    """Solve at ``c`` from the end of ``path`` (``first``, a guess, tried before), bisecting
-    the step where that fails."""
+    """Solve at ``c`` from the end of ``path``, bisecting the step where that fails.
+
+    ``first``, a guess, is tried before.
+    """
     c1, x1 = path[-1]
     guesses = [x1]
     near = walk.max_extrapolation is None or abs(c - c1) <= walk.max_extrapolation

@@ -32,12 +32,14 @@ def _densities(density) -> tuple[np.ndarray, bool]:
 
 
 def p1_stationary_flow(vmax: int, density, *, velocity: int | None = None):
-    """Flow of the metastable stationary states at p = 1.
+    """Return the flow of the metastable stationary states at p = 1.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     density : float or array of float
+        Car density ``c`` in [0, 1], or an array of them.
     velocity : int, optional
         ``u in 1..vmax-1``: the state with every car at ``u`` (flow ``u c`` for
         ``c <= 1/(u + 2)``, NaN where no such state exists). Default: the largest stationary
@@ -48,6 +50,12 @@ def p1_stationary_flow(vmax: int, density, *, velocity: int | None = None):
     -------
     float or ndarray
         Cars per cell and step, the shape of ``density``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` or ``density``, ``velocity`` outside ``1..vmax-1``, or a
+        ``velocity`` at vmax = 1 (no moving stationary state at p = 1).
 
     References
     ----------
@@ -74,13 +82,16 @@ def p1_stationary_flow(vmax: int, density, *, velocity: int | None = None):
 
 
 def deterministic_flow(vmax: int, p: float, density, *, start: str = "random"):
-    """Stationary flow of the deterministic limits.
+    """Return the stationary flow of the deterministic limits.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : {0, 1}
+        Braking probability: one of the two deterministic limits.
     density : float or array of float
+        Car density ``c`` in [0, 1], or an array of them.
     start : {"random", "metastable"}
         p = 1 only: the flow reached from random initial conditions in the thermodynamic
         limit (0), or the largest metastable flow (:func:`p1_stationary_flow`).
@@ -88,7 +99,12 @@ def deterministic_flow(vmax: int, p: float, density, *, start: str = "random"):
     Returns
     -------
     float or ndarray
-        The shape of ``density``.
+        Cars per cell and step, the shape of ``density``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` or ``density``, ``p`` not 0 or 1, or an unknown ``start``.
 
     References
     ----------

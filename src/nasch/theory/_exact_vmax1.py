@@ -51,12 +51,27 @@ __all__ = ["correlation_function", "correlation_length", "exact_vmax1", "pair_pr
 
 
 def pair_probabilities(p: float, density: float) -> dict[str, float]:
-    """Exact 2-cluster probabilities ``P(n_j, n_(j+1))`` for vmax = 1, Eq. (2clustsol1).
+    """Return the exact 2-cluster probabilities ``P(n_j, n_(j+1))`` for vmax = 1.
+
+    These are Eq. (2clustsol1), with ``y`` in the form regular at ``p = 1`` (see the module
+    docstring).
+
+    Parameters
+    ----------
+    p : float
+        Braking probability in [0, 1].
+    density : float
+        Car density ``c`` in [0, 1].
 
     Returns
     -------
     dict
         Keys ``"00"``, ``"01"``, ``"10"``, ``"11"`` (occupation numbers).
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` or ``density`` is not a number in [0, 1].
     """
     p, c = check_p(p), check_density(density)
     d, q = 1.0 - c, 1.0 - p
@@ -168,7 +183,7 @@ def _xi(lam: float) -> float:
 def exact_vmax1(
     vmax: int, p: float, density, *, ordering: str = "R2341"
 ) -> TheoryResult | list[TheoryResult]:
-    """Exact stationary state of the infinite ring for vmax = 1.
+    """Compute the exact stationary state of the infinite ring for vmax = 1.
 
     Parameters
     ----------
@@ -187,6 +202,11 @@ def exact_vmax1(
         ``lambda_minus``, ``correlation_length``. ``residual``: max-norm of one step of the
         2-cluster master equation minus the identity at the closed form.
 
+    Raises
+    ------
+    ParameterError
+        If ``vmax`` is not 1, or ``p``, ``density`` or ``ordering`` is invalid.
+
     References
     ----------
     Eqs. (2clustsol1), (v1flow), (gapdist), (corrlength), Sec. 4.4.
@@ -204,10 +224,27 @@ def exact_vmax1(
 
 
 def correlation_length(p: float, density: float) -> float:
-    """Correlation length ``xi`` of the occupation numbers for vmax = 1 (cells).
+    """Return the correlation length ``xi`` of the occupation numbers for vmax = 1 (cells).
 
     ``<n_j n_(j+r)> - c^2 = c d lambda^r`` with ``lambda = lambda_- / lambda_+``, so
     ``xi = 1 / ln|lambda_+ / lambda_-|`` (``inf`` at p = 0, c = 1/2; 0 at c = 0 or 1).
+
+    Parameters
+    ----------
+    p : float
+        Braking probability in [0, 1].
+    density : float
+        Car density ``c`` in [0, 1].
+
+    Returns
+    -------
+    float
+        ``xi`` in cells, ``>= 0`` (``inf`` where ``|lambda| = 1``).
+
+    Raises
+    ------
+    ParameterError
+        If ``p`` or ``density`` is not a number in [0, 1].
 
     References
     ----------
@@ -234,11 +271,12 @@ def _transfer(pair: dict[str, float], z: float) -> np.ndarray:
 def correlation_function(
     p: float, density: float, distance, *, length: int | None = None
 ) -> np.ndarray | float:
-    """Density-density correlation ``<n_j n_(j+r)>`` for vmax = 1.
+    """Return the density-density correlation ``<n_j n_(j+r)>`` for vmax = 1.
 
     Parameters
     ----------
     p, density : float
+        Braking probability and car density ``c``, each in [0, 1].
     distance : int or array of int
         ``r >= 0`` cells (the paper's ``<n_1 n_r>`` is ``distance = r - 1``).
     length : int, optional
@@ -250,6 +288,14 @@ def correlation_function(
     -------
     float or ndarray
         Same shape as ``distance``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``p`` or ``density``, a ``distance`` that is not integers ``>= 0`` (or not
+        ``< length`` on a ring), or ``length < 2``.
+    ConvergenceError
+        If the fugacity of the finite ring is not found.
 
     References
     ----------

@@ -47,9 +47,11 @@ headways: at c = 0.1, P(1) = 0.18 against 0.10). Its mean is ``1 / J`` of COMF e
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse
 from scipy.special import gammaln, logsumexp
 
 from ..params import ParameterError, check_density, check_int, check_p, check_vmax
+from ._comf import comf
 
 __all__ = ["TAIL", "jam_distances", "time_headway"]
 
@@ -59,8 +61,6 @@ TAIL = 1e-12
 
 def _state(vmax: int, p: float, density: float) -> tuple[np.ndarray, np.ndarray]:
     """COMF's ``P_n(v)`` (shape (n_max + 1, vmax), v = 1..vmax after acceleration) and g."""
-    from ._comf import comf
-
     res = comf(vmax, p, density)
     return np.asarray(res.extra["P_nv"], float), np.asarray(res.g, float)
 
@@ -93,11 +93,12 @@ def jam_distances(
     spacing: bool = False,
     length: int | None = None,
 ) -> np.ndarray:
-    """Distribution of the distance from a stopped car to the next stopped car ahead.
+    """Return the distribution of the distance from a stopped car to the next stopped car ahead.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float
         Braking probability, ``0 < p < 1``.
     density : float
@@ -119,6 +120,15 @@ def jam_distances(
         Entry ``d - 1``: probability of distance ``d`` cells (``d >= 1``; ``d = 1`` is two
         stopped cars side by side). Exact for ``vmax = 1``; COMF's approximation above. The
         distances above ``d_max`` are left out (the entries sum to less than 1).
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax``, ``p`` or ``density`` (each of ``p``, ``density`` must lie in
+        (0, 1)), ``d_max < 1`` (``< 2`` with ``spacing``), ``length < 2``, or a ``length``
+        with ``vmax != 1``.
+    ConvergenceError
+        If COMF does not converge at ``density`` (not used with ``length``).
 
     References
     ----------
@@ -165,11 +175,12 @@ def jam_distances(
 def time_headway(
     vmax: int, p: float, density: float, *, t_max: int = 200
 ) -> tuple[np.ndarray, float]:
-    """COMF's time-headway distribution at a fixed bond (first passage of the follower).
+    """Return COMF's time-headway distribution at a fixed bond (first passage of the follower).
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float
         Braking probability, ``0 < p < 1``.
     density : float
@@ -183,6 +194,14 @@ def time_headway(
         Entry ``t - 1``: probability of a time headway of ``t`` steps.
     rest : float
         Probability of a headway above ``t_max`` (the distribution sums to ``1 - rest``).
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax``, ``p`` or ``density`` (each of ``p``, ``density`` must lie in
+        (0, 1)), or ``t_max < 1``.
+    ConvergenceError
+        If COMF does not converge at ``density``.
 
     References
     ----------
@@ -232,8 +251,6 @@ def _transition(shape: tuple[int, int, int], alpha: np.ndarray, p: float):
     ``min(v, n) - brake`` cells either way, or crosses either way) and ``n - k`` never
     decreases, so headways are kept at ``min(n, k + 1)``: the chain has only those states.
     """
-    import scipy.sparse
-
     k_top, n_top, vmax = shape[0] - 1, shape[1] - 1, shape[2]
     k, n, v = np.meshgrid(
         np.arange(1, k_top + 1), np.arange(n_top + 1), np.arange(1, vmax + 1), indexing="ij"
@@ -273,8 +290,9 @@ def _log_binomial(n, k):
 
 
 def _ring_distances(p: float, length: int, cars: int, d_max: int) -> np.ndarray:
-    """Exact vmax=1 distance distribution on a ring, entry ``d - 1`` for ``d = 1..d_max``
-    (``d_max <= length``).
+    """Return the exact vmax=1 distance distribution on a ring.
+
+    Entry ``d - 1`` is for ``d = 1..d_max`` (``d_max <= length``).
 
     The stationary measure of the ring (:mod:`nasch.exact.ring_vmax1`) is a product over the
     gaps of ``phi(d, v)``, ``v`` the velocity of the car ahead of the gap: ``phi(d, 0) = p``,

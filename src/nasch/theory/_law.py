@@ -28,16 +28,43 @@ LAW_DOC = (
 
 
 def by_velocity(p: Braking, vmax: int) -> np.ndarray:
-    """``p_v`` for ``v = 0..vmax`` (shape (vmax + 1,)); a number is the constant law."""
+    """Return the law ``p_v`` for ``v = 0..vmax``; a number is the constant law.
+
+    Parameters
+    ----------
+    p : float or tuple of float
+        Braking probability, or a braking law ``p_0..p_vmax`` (already checked).
+    vmax : int
+        Maximum velocity, ``>= 1``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``p_v`` by the velocity ``v`` before R1, shape (vmax + 1,).
+    """
     if isinstance(p, tuple):
         return np.array(p, dtype=float)
     return np.full(vmax + 1, float(p))
 
 
 def after_acceleration_law(p: Braking, vmax: int, what: str) -> np.ndarray:
-    """The braking probability by ``tau = min(v + 1, vmax)``, index ``tau = 0..vmax``.
+    """Return the braking probability by ``tau = min(v + 1, vmax)``, index ``tau = 0..vmax``.
 
     Entry 0 (no car after acceleration has velocity 0) is ``p_0`` and unused.
+
+    Parameters
+    ----------
+    p : float or tuple of float
+        Braking probability, or a braking law ``p_0..p_vmax`` (already checked).
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    what : str
+        The method asking, named in the error message.
+
+    Returns
+    -------
+    numpy.ndarray
+        The braking probability by the velocity ``tau`` after acceleration, shape (vmax + 1,).
 
     Raises
     ------
@@ -59,7 +86,18 @@ def after_acceleration_law(p: Braking, vmax: int, what: str) -> np.ndarray:
 
 
 def distinct(values: np.ndarray) -> list[float]:
-    """The distinct values of a law, in order of first appearance (one kernel each)."""
+    """Return the distinct values of a law, in order of first appearance (one kernel each).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The law's probabilities.
+
+    Returns
+    -------
+    list of float
+        Each distinct value once, in order of first appearance.
+    """
     out: list[float] = []
     for x in values:
         if float(x) not in out:

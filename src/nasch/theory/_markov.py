@@ -1,5 +1,8 @@
-"""Two facts of small Markov chains that several theories use: the stationary vector of a
-dense transition matrix and the geometric tail of a run length, cut off at one rule."""
+"""Two facts of small Markov chains that several theories use.
+
+They are the stationary vector of a dense transition matrix and the geometric tail of a run
+length, cut off at one rule.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ MAX_TAIL = 1_000_000
 
 
 def stationary_vector(trans: np.ndarray) -> np.ndarray:
-    """Stationary row vector ``pi = pi T`` (summing to 1) of a small stochastic matrix.
+    """Return the stationary row vector ``pi = pi T`` (summing to 1) of a small stochastic matrix.
 
     Solves ``pi (T - I) = 0`` with the last equation replaced by ``sum(pi) = 1`` (dense).
 
@@ -26,6 +29,7 @@ def stationary_vector(trans: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (m,)
+        The stationary vector ``pi``, summing to 1.
 
     Raises
     ------
@@ -49,7 +53,7 @@ def stationary_vector(trans: np.ndarray) -> np.ndarray:
 
 
 def geometric_tail(first: float, ratio: float) -> np.ndarray | None:
-    """``first * ratio**k`` for ``k = 0..K``, where ``ratio**K`` is the first power <= TAIL.
+    """Return ``first * ratio**k`` for ``k = 0..K``, where ``ratio**K`` is the first power <= TAIL.
 
     The one cut-off rule of every geometric distribution in a :class:`TheoryResult` (headways,
     jam sizes): the last term kept is the first whose power of the ratio is at or below

@@ -49,12 +49,14 @@ __all__ = ["mean_field", "move_kernel"]
 
 
 def move_kernel(vmax: int, p: float, density: float) -> np.ndarray:
-    """Mean-field law of the distance moved given the velocity after acceleration.
+    """Return the mean-field law of the distance moved given the velocity after acceleration.
 
     Parameters
     ----------
     vmax : int
+        Maximum velocity, ``>= 1``.
     p : float
+        Braking probability in [0, 1].
     density : float
         ``c``; the headway is geometric, ``P(k) = c d^k``.
 
@@ -173,7 +175,7 @@ def _point(vmax: int, p: Braking, c: float, ordering: str) -> TheoryResult:
 def mean_field(
     vmax: int, p: Braking | Sequence[float], density, *, ordering: str = "R1234"
 ) -> TheoryResult | list[TheoryResult]:
-    """Mean-field stationary state (independent cells) at one or many densities.
+    """Compute the mean-field stationary state (independent cells) at one or many densities.
 
     Parameters
     ----------
@@ -190,6 +192,12 @@ def mean_field(
         ``extra["c_v"]``: densities ``c_v`` of cars with velocity ``v`` (shape (vmax + 1,)).
         ``headway_distribution``: ``c d^n``; ``jam_sizes``: ``d c^(n-1)``;
         ``cluster3_occupation``: products of ``c`` and ``d``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` (also above ``MAX_VMAX_MEAN_FIELD``), ``p``, ``density`` or
+        ``ordering``, or a braking law that ordering R2341 cannot represent.
 
     References
     ----------

@@ -52,6 +52,7 @@ from ._densities import Walk, continuation, linear_extrapolation
 from ._law import by_velocity
 from ._markov import geometric_tail
 from ._mean_field import mean_field
+from ._paradisical_pairs import pairs_pmf
 from ._result import TheoryResult
 from ._solve import solve
 
@@ -59,13 +60,23 @@ __all__ = ["goe_patterns", "has_predecessor", "paradisical_mean_field"]
 
 
 def goe_patterns(vmax: int) -> list[str]:
-    """Minimal Garden-of-Eden windows for ``0 < p < 1`` (ordering R1234).
+    """Return the minimal Garden-of-Eden windows for ``0 < p < 1`` (ordering R1234).
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
 
     Returns
     -------
     list of str
         ``"a" + "." * d + "v"`` for every front velocity ``v > d``, ``d = 0..vmax-1`` and
         rear velocity ``a``; a configuration is GoE iff it contains one of them.
+
+    Raises
+    ------
+    ParameterError
+        If ``vmax`` is not an integer ``>= 1``.
 
     Examples
     --------
@@ -194,9 +205,11 @@ def _limit(vmax, p, c, ordering) -> TheoryResult | None:
 
 
 def _cold_guess(vmax, p, c) -> np.ndarray:
-    """Start from MF: x_v ~ c_v / d, divided by d^v, the MF chance of the v empty cells
-    that a car of velocity v needs behind it (without it, Newton can end up at a weight of
-    0 for vmax >= 4)."""
+    """Start from MF: x_v ~ c_v / d, divided by d^v.
+
+    ``d^v`` is the MF chance of the v empty cells that a car of velocity v needs behind it
+    (without it, Newton can end up at a weight of 0 for vmax >= 4).
+    """
     cv = np.clip(mean_field(vmax, p, c).extra["c_v"], 1e-12, None)
     x0 = cv / (1.0 - c) ** (np.arange(vmax + 1) + 1.0)
     m = _Measure(x0, 2.0).matrix
@@ -214,7 +227,7 @@ def _solve(vmax, p, c, ordering, y0) -> tuple[TheoryResult, np.ndarray]:
             return _Measure(np.exp(y[:-1]), 1.0 + np.exp(y[-1]))
 
     def equations(y: np.ndarray) -> np.ndarray:
-        """The stationary equations as stated (reported): lambda, density, c_v' - c_v."""
+        """Return the stationary equations as stated (reported): lambda, density, c_v' - c_v."""
         meas = measure(y)
         return np.concatenate([[meas.char, meas.c_v.sum() - c], meas.step(brake) - meas.c_v])
 
@@ -286,7 +299,7 @@ def paradisical_mean_field(
     ordering: str = "R1234",
     goe: str = "one-step",
 ) -> TheoryResult | list[TheoryResult]:
-    """Mean-field theory on the configurations that the dynamics can reach.
+    """Compute mean-field theory on the configurations that the dynamics can reach.
 
     Parameters
     ----------
@@ -297,7 +310,8 @@ def paradisical_mean_field(
         Which Garden-of-Eden states the measure excludes: ``"one-step"`` those without a
         predecessor (the paper's pMF); ``"n-step"`` also those without a two-step
         predecessor, which is every state that cannot recur within a pair of cars
-        (:mod:`nasch.theory._paradisical_pairs`; ``vmax <= 10``). The same for vmax = 1.
+        (:mod:`nasch.theory._paradisical_pairs`; ``vmax <= MAX_VMAX_NSTEP`` (3), constant
+        ``p`` only). The same for vmax = 1.
 
     Returns
     -------
@@ -305,7 +319,16 @@ def paradisical_mean_field(
         ``extra``: ``c_v`` (shape (vmax + 1,)), the cell ``weights`` and the
         ``transfer_matrix`` of the restricted measure; with ``goe="n-step"`` also
         ``forbidden_pairs`` (``bad[a, d, v]``, see
-        :func:`nasch.theory._paradisical_pairs.forbidden_pairs`).
+        :func:`nasch.theory._paradisical_pairs.excluded_pairs`).
+
+    Raises
+    ------
+    ParameterError
+        Invalid ``vmax`` (also above ``MAX_VMAX_PMF``), ``density``, ``ordering`` or ``goe``,
+        a ``p`` or ``p_v`` outside (0, 1), or ``goe="n-step"`` with a braking law or with
+        ``vmax > MAX_VMAX_NSTEP``.
+    ConvergenceError
+        If Newton does not converge at a density.
 
     References
     ----------
@@ -343,8 +366,6 @@ def paradisical_mean_field(
                 f"goe={goe!r} is implemented for a constant p only (its pair tables are "
                 f"NaSch's), got the braking law p={list(p)}; use goe='one-step'"
             )
-        from ._paradisical_pairs import pairs_pmf
-
         return pairs_pmf(
             vmax, p, density, ordering, goe,
             limit=lambda c: _limit(vmax, p, c, ordering), cold_guess=_cold_guess,

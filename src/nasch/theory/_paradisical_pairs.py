@@ -1,5 +1,6 @@
-"""pMF on a forbidden set of car pairs: the ``goe="n-step"`` variant of
-:func:`nasch.theory.paradisical_mean_field`.
+"""pMF on a forbidden set of car pairs.
+
+This is the ``goe="n-step"`` variant of :func:`nasch.theory.paradisical_mean_field`.
 
 Which states cannot recur
 -------------------------
@@ -40,6 +41,7 @@ import itertools
 
 import numpy as np
 
+from .._ordering import after_acceleration
 from ..goe import forbidden_pairs, recurrent_pairs
 from ..params import ParameterError
 from ._densities import Walk, continuation, linear_extrapolation
@@ -58,13 +60,24 @@ WALK = Walk(max_depth=12, extrapolate=linear_extrapolation, interpolate=linear_e
 
 
 def excluded_pairs(vmax: int, goe: str) -> np.ndarray:
-    """``bad[a, d, v]``: a car of velocity ``v`` at ``d`` empty cells in front of one of
-    velocity ``a`` is excluded (``0 < p < 1``), shape ``(vmax + 1, D, vmax + 1)``; from ``D``
-    empty cells on every car may follow.
+    """Return ``bad[a, d, v]``, the car pairs that the measure of ``goe`` excludes.
 
-    ``goe="one-step"``: ``d < v`` (``D = vmax``); ``"n-step"``:
-    :func:`nasch.goe.recurrent_pairs`, the predecessor search iterated until it excludes no
-    further pair.
+    ``bad[a, d, v]``: a car of velocity ``v`` at ``d`` empty cells in front of one of
+    velocity ``a`` is excluded (``0 < p < 1``); from ``D`` empty cells on every car may follow.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    goe : {"one-step", "n-step"}
+        ``"one-step"``: ``d < v`` (``D = vmax``); ``"n-step"``:
+        :func:`nasch.goe.recurrent_pairs`, the predecessor search iterated until it excludes
+        no further pair.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        ``bad``, shape ``(vmax + 1, D, vmax + 1)``.
     """
     if goe == "one-step":
         return forbidden_pairs(vmax, steps=1)[:, :vmax]
@@ -72,9 +85,21 @@ def excluded_pairs(vmax: int, goe: str) -> np.ndarray:
 
 
 def two_step_pairs(vmax: int) -> np.ndarray:
-    """The closed form of the two-step set, ``d < v`` or ``d < 2 v - a - 1`` (the module
-    docstring), shape ``(vmax + 1, max(2 vmax - 1, vmax), vmax + 1)``; a reference for the
-    tests."""
+    """Return the closed form of the two-step set, ``d < v`` or ``d < 2 v - a - 1``.
+
+    See the module docstring for its derivation; a reference for the tests.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        ``bad[a, d, v]`` as :func:`excluded_pairs` gives it, shape
+        ``(vmax + 1, max(2 vmax - 1, vmax), vmax + 1)``.
+    """
     top = max(2 * vmax - 1, vmax)
     a, d, v = np.meshgrid(*(np.arange(n) for n in (vmax + 1, top, vmax + 1)), indexing="ij")
     return (d < v) | (d < 2 * v - a - 1)
@@ -158,8 +183,11 @@ class _PairMeasure:
         return a * (self.top + 1) + min(s + 1, self.top)
 
     def jam_sizes(self) -> np.ndarray | None:
-        """``C_n``: a jam (a run of cars) begins after an empty cell; its first car's velocity
-        sets the chance of a second, every later car has velocity 0."""
+        """Return ``C_n``, the distribution of jam sizes.
+
+        A jam (a run of cars) begins after an empty cell; its first car's velocity sets the
+        chance of a second, every later car has velocity 0.
+        """
         vmax, top = self.vmax, self.top
         lv = self.l.reshape(vmax + 1, top + 1)[:, 1:, None] * self.allowed[:, 1:, :]
         first = self.x * self.r0 * lv.sum(axis=(0, 1))  # after an empty cell, car v
@@ -181,8 +209,6 @@ class _PairMeasure:
 
 
 def _solve_pairs(vmax, p, c, ordering, y0, bad) -> tuple[TheoryResult, np.ndarray]:
-    from .._ordering import after_acceleration
-
     def measure(y: np.ndarray) -> _PairMeasure | None:
         if np.max(np.abs(y)) > 200.0:
             return None
@@ -236,7 +262,40 @@ def _solve_pairs(vmax, p, c, ordering, y0, bad) -> tuple[TheoryResult, np.ndarra
 
 
 def pairs_pmf(vmax, p, density, ordering, goe, *, limit, cold_guess):
-    """pMF on the forbidden pairs of ``goe`` (validated by the caller)."""
+    """Solve pMF on the forbidden pairs of ``goe`` (validated by the caller).
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``1 <= vmax <= MAX_VMAX_NSTEP``.
+    p : float
+        Braking probability, ``0 < p < 1`` (a constant; the pair tables are NaSch's).
+    density : float or sequence of float
+        Car density ``c`` in [0, 1]; a sequence gives one result per value, in the given
+        order.
+    ordering : {"R1234", "R2341"}
+        Ordering of ``velocity_distribution`` (the theory itself lives in R1234).
+    goe : {"one-step", "n-step"}
+        The excluded set (see :func:`excluded_pairs`).
+    limit : callable
+        ``limit(c) -> result | None``, the closed form where there is one (``c = 0``,
+        ``c = 1``).
+    cold_guess : callable
+        ``cold_guess(vmax, p, c)``: one-step pMF's starting point (``ln x_v``, then
+        ``ln(lambda - 1)``, which is dropped).
+
+    Returns
+    -------
+    TheoryResult or list of TheoryResult
+        As :func:`nasch.theory.paradisical_mean_field`, with ``extra["forbidden_pairs"]``.
+
+    Raises
+    ------
+    ParameterError
+        If ``vmax > MAX_VMAX_NSTEP``, or a density is invalid.
+    ConvergenceError
+        If Newton does not converge at a density.
+    """
     if vmax > MAX_VMAX_NSTEP:
         raise ParameterError(
             f"vmax must be <= {MAX_VMAX_NSTEP} for goe='{goe}' (the iterated predecessor "

@@ -24,14 +24,38 @@ MAX_REDUCTIONS = 64
 
 
 class QBDStationary:
-    """``pi_0``, ``pi_1``, ``R`` and the tail sums ``S1 = pi_1 (I - R)^-1``,
-    ``S2 = pi_1 (I - R)^-2`` (so ``sum_(k>=1) k pi_k = S2``)."""
+    """Stationary vector of a quasi-birth-death chain, with its tail in closed form.
+
+    It holds ``pi_0``, ``pi_1``, ``R`` and the tail sums ``S1 = pi_1 (I - R)^-1``,
+    ``S2 = pi_1 (I - R)^-2`` (so ``sum_(k>=1) k pi_k = S2``).
+
+    Parameters
+    ----------
+    pi0, pi1 : numpy.ndarray
+        ``pi_0`` and ``pi_1``, the stationary vector at levels 0 and 1, shape (..., m).
+    rate : numpy.ndarray
+        ``R``, shape (..., m, m): ``pi_k = pi_1 R^(k-1)`` for ``k >= 1``.
+    s1, s2 : numpy.ndarray
+        The tail sums ``S1`` and ``S2``, shape (..., m).
+    """
 
     def __init__(self, pi0, pi1, rate, s1, s2) -> None:
         self.pi0, self.pi1, self.rate, self.s1, self.s2 = pi0, pi1, rate, s1, s2
 
     def levels(self, tail: float) -> np.ndarray:
-        """``pi_0, pi_1, ...`` (real parts) as rows, up to the first level of mass <= ``tail``."""
+        """Return ``pi_0, pi_1, ...`` (real parts) as rows, to the first level of mass <= ``tail``.
+
+        Parameters
+        ----------
+        tail : float
+            The levels are generated until one has a total mass at or below ``tail``.
+
+        Returns
+        -------
+        numpy.ndarray
+            One row per level, shape (levels, m); the last row is the first level of mass
+            ``<= tail``.
+        """
         rows = [self.pi0.real, self.pi1.real]
         rate, row = self.rate.real, self.pi1.real
         while row.sum() > tail:
@@ -41,8 +65,10 @@ class QBDStationary:
 
 
 def _down(a0, a1, a2):
-    """``G``, the minimal solution of ``G = A2 + A1 G + A0 G^2`` (first passage one level
-    down), by logarithmic reduction."""
+    """Return ``G``, the minimal solution of ``G = A2 + A1 G + A0 G^2``, by logarithmic reduction.
+
+    ``G`` is the law of the first passage one level down.
+    """
     eye = np.eye(a1.shape[-1])
     inv = np.linalg.inv(eye - a1)
     up, down = inv @ a0, inv @ a2
@@ -66,8 +92,11 @@ def _down(a0, a1, a2):
 
 
 def _descends(a0, a1, a2) -> bool:
-    """Positive recurrence: the mean level change is negative under the stationary phase
-    law of ``A0 + A1 + A2`` (Neuts' drift condition)."""
+    """Test positive recurrence by Neuts' drift condition.
+
+    The chain is positive recurrent when the mean level change is negative under the
+    stationary phase law of ``A0 + A1 + A2``.
+    """
     a = (a0 + a1 + a2).real
     try:
         phase = stationary_vector(a)
@@ -77,12 +106,12 @@ def _descends(a0, a1, a2) -> bool:
 
 
 def _vm(v: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Row vectors times matrices over the leading (batch) axes."""
+    """Multiply row vectors by matrices over the leading (batch) axes."""
     return (v[..., None, :] @ a)[..., 0, :]
 
 
 def qbd_stationary(b1, b0, a2, a1, a0, *, check: bool = True) -> QBDStationary | None:
-    """Stationary vector of the chain of blocks ``[[B1, B0], [A2, A1, A0], [A2, A1, A0], ...]``.
+    """Return the stationary vector of the chain ``[[B1, B0], [A2, A1, A0], [A2, A1, A0], ...]``.
 
     Parameters
     ----------

@@ -24,6 +24,8 @@ class TheoryResult(StationaryResult):
     method : str
         ``"mf"``, ``"pmf"``, ``"cluster"``, ``"comf"``, ``"exact"``, ...
     vmax, p, density : int, float, float
+        Maximum velocity, braking probability (or the braking law ``p_v``, a tuple, where
+        the method took one) and car density of the point.
     flow : float
         Cars passing a bond per step, ``density * sum(alpha * g[alpha])``.
     g : ndarray, shape (vmax + 1,)
@@ -73,7 +75,14 @@ class TheoryResult(StationaryResult):
         return float(np.dot(np.arange(self.vmax + 1), self.g))
 
     def to_json(self) -> dict[str, Any]:
-        """A JSON-ready dict with the keys the command line prints."""
+        """Return a JSON-ready dict with the keys the command line prints.
+
+        Returns
+        -------
+        dict
+            Plain numbers and lists; ``headway_distribution``, ``cluster3_occupation`` and
+            ``jam_sizes`` only where the method gives them, ``extra`` never.
+        """
         out: dict[str, Any] = {
             "method": self.method,
             "vmax": self.vmax,

@@ -35,7 +35,15 @@ DENSE_MAX = 3000
 
 
 class ConvergenceError(RuntimeError):
-    """The solver stopped before the residual reached the tolerance."""
+    """The solver stopped before the residual reached the tolerance.
+
+    Parameters
+    ----------
+    message : str
+        What failed, with the residual reached and the iterations.
+    report : SolveReport
+        How the failed solve went; kept as the attribute ``report``.
+    """
 
     def __init__(self, message: str, report: SolveReport) -> None:
         super().__init__(message)
@@ -79,8 +87,30 @@ def _norm(r: np.ndarray) -> float:
 
 
 def check_tolerance(name: str, value: object, *, high: float = np.inf, zero: bool = False) -> float:
-    """``value`` as a float if it is a real number in (0, high] (or [0, high] with ``zero``;
-    ``high = inf`` itself is excluded), else :class:`ParameterError` naming ``name``."""
+    """Return ``value`` as a float if it is a real number in (0, high].
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error message.
+    value : object
+        The value to check.
+    high : float
+        The largest value allowed; ``high = inf`` itself is excluded.
+    zero : bool
+        Allow 0 too: the range is then [0, high].
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, if ``value`` is not a real number in the range (a bool or NaN is
+        not).
+    """
     ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
     if ok:  # NaN fails both comparisons
         above = value >= 0.0 if zero else value > 0.0
@@ -236,7 +266,9 @@ def solve(
     Returns
     -------
     x : ndarray, shape (m,)
+        The solution, with ``max|residual(x)| <= tol``.
     report : SolveReport
+        How the solve went (residual, iterations of each phase, wall time).
 
     Raises
     ------

@@ -1,5 +1,6 @@
-"""The disk cache of the n-cluster window tables (:mod:`._windows`): stored with what they are,
-checked before they are used.
+"""The disk cache of the n-cluster window tables (:mod:`._windows`).
+
+The tables are stored with what they are, and checked before they are used.
 
 A file is an ``.npz`` of the table's arrays and two entries of its own: ``__key__``, the
 text that names the table (which table, the format version, ordering, vmax and n), and
@@ -37,7 +38,20 @@ _REDO = "enumerating the windows again"
 
 
 def digest(key: str, arrays: Mapping[str, np.ndarray]) -> str:
-    """SHA-256 of ``key`` and of each array's name, dtype, shape and bytes (names sorted)."""
+    """Return the SHA-256 of ``key`` and of each array's name, dtype, shape and bytes.
+
+    Parameters
+    ----------
+    key : str
+        The text that names the table.
+    arrays : mapping of str to numpy.ndarray
+        The table's arrays, hashed in the order of their sorted names.
+
+    Returns
+    -------
+    str
+        The hexadecimal digest.
+    """
     h = hashlib.sha256(key.encode())
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -47,14 +61,14 @@ def digest(key: str, arrays: Mapping[str, np.ndarray]) -> str:
 
 
 def _text(entry: np.ndarray) -> str | None:
-    """The string a 0-d text entry holds (``None`` for anything else)."""
+    """Return the string a 0-d text entry holds (``None`` for anything else)."""
     if entry.shape != () or entry.dtype.kind != "U":
         return None
     return str(entry[()])
 
 
 def _read(path: Path) -> dict[str, np.ndarray] | None:
-    """Every entry of the file at ``path``; ``None`` if nothing is there.
+    """Return every entry of the file at ``path``; ``None`` if nothing is there.
 
     Raises
     ------
@@ -79,7 +93,7 @@ def _read(path: Path) -> dict[str, np.ndarray] | None:
 
 
 def _fault(entries: dict[str, np.ndarray], key: str, layout: Layout, check: Check) -> str | None:
-    """Why ``entries`` are not the table ``key`` of ``layout`` (``None``: they are)."""
+    """Return why ``entries`` are not the table ``key`` of ``layout`` (``None``: they are)."""
     names = set(layout) | {_KEY, _DIGEST}
     if set(entries) != names:
         return f"holds {sorted(entries)}, not {sorted(names)}"
@@ -102,8 +116,10 @@ def _fault(entries: dict[str, np.ndarray], key: str, layout: Layout, check: Chec
 def load_or_build(
     path: Path, key: str, layout: Layout, build: Callable[[], dict], check: Check
 ) -> dict[str, np.ndarray]:
-    """The table ``key`` from the file at ``path`` if it can be trusted, else ``build()``
-    (then stored at ``path``, atomically).
+    """Return the table ``key`` from the file at ``path`` if it can be trusted, else build it.
+
+    A table that is built (``build()``) is then stored at ``path``, atomically; a file that
+    cannot be trusted is set aside first.
 
     Parameters
     ----------
@@ -117,6 +133,12 @@ def load_or_build(
         Computes the table, a dict of the arrays of ``layout``.
     check : callable
         The table's check of values (ranges, counts), see :data:`Check`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The arrays of ``layout``, read or built. A table that cannot be stored is returned
+        all the same (it costs time, not correctness).
     """
     try:
         entries = _read(path)

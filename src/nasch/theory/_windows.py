@@ -57,12 +57,41 @@ MAX_CLUSTER_STATES = 3**9
 
 
 def n_states(vmax: int, ordering: str) -> int:
-    """Number of cell states ``S``: ``vmax + 1`` for R2341, ``vmax + 2`` for R1234."""
+    """Return the number of cell states ``S``: ``vmax + 1`` for R2341, ``vmax + 2`` for R1234.
+
+    Parameters
+    ----------
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+
+    Returns
+    -------
+    int
+        ``S``, the empty cell included.
+    """
     return vmax + 2 if ordering == "R1234" else vmax + 1
 
 
 def check_size(n: int, vmax: int, ordering: str) -> None:
-    """Reject an (n, vmax) whose window or cluster space is too large to enumerate."""
+    """Reject an (n, vmax) whose window or cluster space is too large to enumerate.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+
+    Raises
+    ------
+    ParameterError
+        If ``S**(n + 2 vmax)`` exceeds :data:`MAX_WINDOWS` or ``S**n`` exceeds
+        :data:`MAX_CLUSTER_STATES`; the message gives the size and the limit.
+    """
     s = n_states(vmax, ordering)
     # Logarithms first: S**(n + 2 vmax) for a huge n or vmax is a huge exact integer.
     if (n + 2 * vmax) * math.log(s) > math.log(MAX_WINDOWS) + 1.0:
@@ -92,7 +121,7 @@ def _decode(w, s, length, out):
 
 @numba.njit(cache=True)
 def _cars(win, n, vmax, r1234, pos, move, relevant):
-    """Per car that can matter: position, unbraked move (R1+R2), whether R3 matters."""
+    """List each car that can matter: position, unbraked move (R1+R2), whether R3 matters."""
     first, last = vmax, vmax + n - 1
     count = 0
     for i in range(vmax + n):  # cars in the last vmax cells only move away
@@ -118,7 +147,7 @@ def _cars(win, n, vmax, r1234, pos, move, relevant):
 
 @numba.njit(cache=True)
 def _scratch(n, vmax):
-    """Work arrays of one window: its cells and, per car, position, move, relevance."""
+    """Return the work arrays of one window: its cells and, per car, position, move, relevance."""
     length = n + 2 * vmax
     return (
         np.empty(length, np.int64),
@@ -130,8 +159,10 @@ def _scratch(n, vmax):
 
 @numba.njit(cache=True)
 def _window(w, n, vmax, r1234, s, win, pos, move, rel):
-    """Decode window ``w`` into ``win`` and list its cars: (number of cars, number whose
-    braking matters)."""
+    """Decode window ``w`` into ``win`` and list its cars.
+
+    Returns (number of cars, number whose braking matters).
+    """
     _decode(w, s, win.size, win)
     m = _cars(win, n, vmax, r1234, pos, move, rel)
     k = 0
@@ -186,9 +217,12 @@ def _fill(n, vmax, r1234, s, offsets, target, window, braked, random):
 
 @numba.njit(cache=True)
 def _fill_by_state(n, vmax, r1234, s, offsets, braked, random):
-    """Per image (in :func:`_fill`'s order) and cell state ``sigma``: how many cars in state
+    """Count, per image and cell state ``sigma``, the cars that brake and those that may.
+
+    Per image (in :func:`_fill`'s order) and cell state ``sigma``: how many cars in state
     ``sigma`` brake (``braked[e, sigma]``) and how many have a braking that matters
-    (``random[e, sigma]``)."""
+    (``random[e, sigma]``).
+    """
     total = s ** (n + 2 * vmax)
     win, pos, move, rel = _scratch(n, vmax)
     for w in range(total):
@@ -206,7 +240,13 @@ def _fill_by_state(n, vmax, r1234, s, offsets, braked, random):
 
 
 def cache_dir() -> Path:
-    """``$NASCH_CACHE_DIR`` if set, else ``~/.cache/nasch``."""
+    """Return the directory of the disk cache of window tables.
+
+    Returns
+    -------
+    pathlib.Path
+        ``$NASCH_CACHE_DIR`` if set, else ``~/.cache/nasch``.
+    """
     env = os.environ.get("NASCH_CACHE_DIR")
     return Path(env) if env else Path.home() / ".cache" / "nasch"
 
@@ -221,11 +261,25 @@ def _enumerate(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
 
 
 def entry_types(n: int, vmax: int, ordering: str) -> tuple[np.dtype, np.dtype, np.dtype]:
-    """Integer types of the stored images: cluster index, window index, braking counts.
+    """Return the integer types of the stored images' cluster index, window index, braking counts.
 
     Each holds its largest value, ``S**n - 1``, ``S**(n + 2 vmax) - 1`` and the cars of a
     window (at most its ``n + 2 vmax`` cells), and is at least the type of the cache files
     (int32, int32, int8), which the limits of :func:`check_size` keep it at.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+
+    Returns
+    -------
+    tuple of numpy.dtype
+        The types of the cluster indices, the window indices and the braking counts.
     """
     s = n_states(vmax, ordering)
     return (
@@ -251,13 +305,16 @@ def _enumerate_windows(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray
 
 
 def _key(table: str, n: int, vmax: int, ordering: str) -> str:
-    """What a cache file of ``table`` ("W", "Wstate") records that it holds."""
+    """Return what a cache file of ``table`` ("W", "Wstate") records that it holds."""
     return f"nasch n-cluster {table}, format {FORMAT_VERSION}, {ordering}, vmax={vmax}, n={n}"
 
 
 def _check_images(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) -> str | None:
-    """Why the arrays ``e`` are not the images of :func:`transition_entries` (``None``: they
-    may be): indices and braking counts in range, ``2**K`` images of each window."""
+    """Return why the arrays ``e`` are not the images of :func:`transition_entries`.
+
+    ``None``: they may be. Checked: indices and braking counts in range, ``2**K`` images of
+    each window.
+    """
     s, length = n_states(vmax, ordering), n + 2 * vmax
     target, window, braked, random = (e[k] for k in ("target", "window", "braked", "random"))
     if target.size == 0:
@@ -286,8 +343,11 @@ def _check_images(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) ->
 
 
 def _check_by_state(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) -> str | None:
-    """Why ``e`` are not the counts of :func:`transition_entries_by_state` (``None``: they
-    may be): in range, none for empty cells, and summing to the images' own counts."""
+    """Return why ``e`` are not the counts of :func:`transition_entries_by_state`.
+
+    ``None``: they may be. Checked: in range, none for empty cells, and summing to the images'
+    own counts.
+    """
     braked, random = e["braked"], e["random"]
     if braked.size == 0 or braked.min() < 0 or np.any(braked > random):
         return "braking counts outside 0 <= braked <= random"
@@ -305,13 +365,27 @@ def _check_by_state(e: dict[str, np.ndarray], n: int, vmax: int, ordering: str) 
 
 @functools.lru_cache(maxsize=8)
 def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
-    """The p-independent images of every window, from the disk cache or enumerated.
+    """Return the p-independent images of every window, from the disk cache or enumerated.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
 
     Returns
     -------
     dict of ndarray, each shape (E,)
         ``target`` (cluster index), ``window`` (window index), ``braked`` (k) and ``random``
         (K): the image has weight ``p**k (1 - p)**(K - k)``.
+
+    Raises
+    ------
+    ParameterError
+        If the window or cluster space is too large (:func:`check_size`).
     """
     check_size(n, vmax, ordering)
     path = cache_dir() / f"cluster-W-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
@@ -333,10 +407,19 @@ def transition_entries(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray
 
 @functools.lru_cache(maxsize=4)
 def transition_entries_by_state(n: int, vmax: int, ordering: str) -> dict[str, np.ndarray]:
-    """The braking counts of :func:`transition_entries` split by the braking car's state.
+    """Return the braking counts of :func:`transition_entries` split by the braking car's state.
 
     Only a velocity-dependent law needs them (its weight is a product over states), so
     they live in a cache file of their own and NaSch never builds them.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
 
     Returns
     -------
@@ -344,6 +427,11 @@ def transition_entries_by_state(n: int, vmax: int, ordering: str) -> dict[str, n
         ``braked[e, sigma]`` and ``random[e, sigma]``: image ``e`` has weight
         ``prod_sigma p_sigma**braked (1 - p_sigma)**(random - braked)``; column 0 (empty
         cells) is zero.
+
+    Raises
+    ------
+    ParameterError
+        If the window or cluster space is too large (:func:`check_size`).
     """
     check_size(n, vmax, ordering)
     path = cache_dir() / f"cluster-Wstate-v{FORMAT_VERSION}-{ordering}-vmax{vmax}-n{n}.npz"
@@ -376,18 +464,41 @@ def _enumerate_by_state(n: int, vmax: int, ordering: str) -> dict[str, np.ndarra
 
 
 def warm_kernels() -> None:
-    """Compile the enumeration kernels (a tiny enumeration that bypasses the disk cache of
-    windows; :func:`nasch.warmup`)."""
+    """Compile the enumeration kernels.
+
+    It runs a tiny enumeration that bypasses the disk cache of windows (:func:`nasch.warmup`).
+    """
     with compile_notice(*_KERNELS):
         _enumerate_windows(2, 1, "R1234")
         _enumerate_by_state(2, 1, "R1234")
 
 
 def state_law(p: Braking, vmax: int, ordering: str, what: str) -> np.ndarray:
-    """Braking probability by cell state (entry 0, the empty cell, unused).
+    """Return the braking probability by cell state (entry 0, the empty cell, unused).
 
     R1234 states are ``1 + v``; R2341 states are ``tau`` and need ``p_(vmax-1) = p_vmax``
     (:func:`nasch.theory._law.after_acceleration_law`, which raises otherwise).
+
+    Parameters
+    ----------
+    p : float or tuple of float
+        Braking probability, or a braking law ``p_v``, ``v = 0..vmax``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+    what : str
+        The method asking, named in the error message.
+
+    Returns
+    -------
+    numpy.ndarray
+        The braking probability of each cell state, shape (S,).
+
+    Raises
+    ------
+    ParameterError
+        In R2341, if ``p_(vmax-1) != p_vmax``.
     """
     if ordering == "R1234":
         return np.concatenate(([0.0], by_velocity(p, vmax)))
@@ -395,13 +506,33 @@ def state_law(p: Braking, vmax: int, ordering: str, what: str) -> np.ndarray:
 
 
 def transition_matrix(n: int, vmax: int, ordering: str, p: Braking) -> scipy.sparse.csr_matrix:
-    """``W(window -> cluster)`` at braking probability ``p``: shape ``(S**n, S**(n+2 vmax))``.
-
-    ``p`` is a number or a braking law ``p_v`` (a tuple, ``v = 0..vmax``): a car brakes
-    with the probability of its state's velocity before R1 (:func:`state_law`).
+    """Return ``W(window -> cluster)`` at braking probability ``p``.
 
     Every column sums to 1 (each window has exactly one future cluster state per outcome of
     the random braking). Explicit zeros (``p`` = 0 or 1) are removed.
+
+    Parameters
+    ----------
+    n : int
+        Cluster size, ``>= 1``.
+    vmax : int
+        Maximum velocity, ``>= 1``.
+    ordering : {"R2341", "R1234"}
+        Observation ordering of the cell states.
+    p : float or tuple of float
+        A number or a braking law ``p_v`` (a tuple, ``v = 0..vmax``): a car brakes with the
+        probability of its state's velocity before R1 (:func:`state_law`).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        ``W``, shape ``(S**n, S**(n+2 vmax))``.
+
+    Raises
+    ------
+    ParameterError
+        If the window or cluster space is too large (:func:`check_size`), or a law that
+        ordering R2341 cannot represent (:func:`state_law`).
     """
     e = transition_entries(n, vmax, ordering)
     if isinstance(p, tuple):

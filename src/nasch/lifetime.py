@@ -21,10 +21,11 @@ import numpy as np
 from ._limits import check_memory
 from ._pacing import numba_threads, paced
 from ._run_options import RunOptions
+from ._schemes import check_update
 from .engine import make_rule, run_until_stop
 from .estimates import Estimate
 from .params import ParameterError, Params
-from .simulate import check_int32, check_update, make_params, ring_config
+from .simulate import check_int32, make_params, ring_config
 
 __all__ = ["LifetimeResult", "free_flow_lifetime", "lifetime_estimate"]
 

@@ -32,17 +32,14 @@ import numpy as np
 from ._limits import check_memory
 from ._pacing import paced, warm_then_measure
 from ._run_options import RunOptions, Streams
-from .engine import SCHEMES, Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
+from ._schemes import UPDATES, check_update
+from .engine import Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
 from .observables.result import DRIFT_LIMIT, SimulationResult
 from .params import ParameterError, Params, check_int, check_ordering
 
 __all__ = ["DRIFT_LIMIT", "UPDATES", "SimulationResult", "make_params", "simulate", "spacetime"]
-
-#: Update schemes: ``"parallel"`` (R1-R4 for all cars at once, the NaSch model) and
-#: ``"random-sequential"`` (one step = N single-car updates of cars drawn at random).
-UPDATES = tuple(SCHEMES)
 
 #: Histograms (gaps, jam sizes, distances, time headways) keep values up to this; their last
 #: bin counts larger values too when the ring allows larger ones.
@@ -161,42 +158,6 @@ def make_params(
         cars = check_int("cars", cars, low=0, high=length)
         return Params(vmax=vmax, p=p, length=length, cars=cars), None, None
     return Params.from_density(vmax=vmax, p=p, length=length, density=density), None, None
-
-
-def check_update(update, ordering: str = "R1234") -> str:
-    """Validate the update scheme; random-sequential has no ordering R2341 (see docs).
-
-    R2341 observes all cars after a common acceleration, which only exists when all cars
-    are updated at once.
-
-    Parameters
-    ----------
-    update : str
-        One of :data:`UPDATES`.
-    ordering : str
-        The run's observation ordering, already normalised (``"R1234"`` or ``"R2341"``).
-
-    Returns
-    -------
-    str
-        ``update``.
-
-    Raises
-    ------
-    ParameterError
-        If ``update`` is not one of :data:`UPDATES`, or is not ``"parallel"`` with
-        ``ordering="R2341"``.
-    """
-    if not isinstance(update, str) or update not in UPDATES:
-        raise ParameterError(f"update must be one of {', '.join(UPDATES)}, got {update!r}")
-    if update != "parallel" and ordering != "R1234":
-        # R2341 observes all cars after a common acceleration, which only exists when all
-        # cars are updated at once.
-        raise ParameterError(
-            f"ordering={ordering!r} needs update='parallel' (under {update} update no moment "
-            "follows a common acceleration); use ordering='R1234'"
-        )
-    return update
 
 
 def ring_config(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from fractions import Fraction
 
+from .._schemes import UPDATES, update_help
 from ..params import ParameterError
 from ._common import add_braking_arguments, braking_law, positive_int, print_json
 from ._open import add_open_arguments, check_boundary, run_exact_open
@@ -41,9 +42,7 @@ def register(subparsers) -> None:
         help="start configuration such as '..1..1..1' (selects the class at p=0 or p=1)",
     )
     parser.add_argument(
-        "--update",
-        default="parallel",
-        help="parallel (default) or random-sequential (the chain of single-car updates)",
+        "--update", default=UPDATES[0], help=update_help() + " (the chain of one update)"
     )
     parser.add_argument("--closed-form", action="store_true", help="vmax=1 finite-ring closed form")
     parser.add_argument(

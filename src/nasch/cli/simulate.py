@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
 
+from .._schemes import UPDATES, update_help
 from ..lattice import INITS
 from ..params import ParameterError
 from ._common import (
@@ -45,11 +46,7 @@ def add_ring_arguments(parser: argparse.ArgumentParser) -> None:
         "string such as '..1..1..1..' (fixes length and cars)",
     )
     parser.add_argument("--seed", type=nonnegative_int, help="root seed (default: fresh entropy)")
-    parser.add_argument(
-        "--update",
-        default="parallel",
-        help="parallel (default) or random-sequential (N single-car updates per step)",
-    )
+    parser.add_argument("--update", default=UPDATES[0], help=update_help())
 
 
 def register(subparsers) -> None:

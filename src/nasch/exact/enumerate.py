@@ -58,6 +58,7 @@ from scipy.sparse import csgraph
 from .._docstrings import fill_doc
 from .._limits import check_memory
 from .._pacing import LONG_RUN_SECONDS, _duration
+from .._schemes import check_update
 from ..lattice import check_configuration, gaps, parse_configuration
 from ..params import ParameterError, Params, check_bool, check_int, check_ordering
 from ._chain import closed_classes, successors, successors_random_sequential, transition_matrix
@@ -75,13 +76,11 @@ __all__ = [
     "DEFAULT_MAX_STATES",
     "DEFAULT_MAX_TRANSITIONS",
     "PADDED_VMAX",
-    "UPDATES",
     "estimate_states",
     "exact_stationary",
 ]
 
 #: Update schemes of the enumeration (the simulator's names).
-UPDATES = ("parallel", "random-sequential")
 
 #: Largest number of states (up to translation) enumerated unless the caller allows more.
 DEFAULT_MAX_STATES = 1_000_000
@@ -246,14 +245,7 @@ def exact_stationary(
     if params.cars == 0:
         raise ParameterError("cars must be an integer >= 1 for the exact enumeration, got 0")
     include_garden_of_eden = check_bool("include_garden_of_eden", include_garden_of_eden)
-    if not isinstance(update, str) or update not in UPDATES:
-        raise ParameterError(f"update must be one of {', '.join(UPDATES)}, got {update!r}")
-    sequential = update == "random-sequential"
-    if sequential and ordering != "R1234":
-        raise ParameterError(
-            f"ordering={ordering!r} needs update='parallel' (under random-sequential update "
-            "no moment follows a common acceleration); use ordering='R1234'"
-        )
+    sequential = check_update(update, ordering) == "random-sequential"
     return_distribution = check_bool("return_distribution", return_distribution)
     max_states = check_int("max_states", max_states, low=1)
     max_transitions = check_int("max_transitions", max_transitions, low=1)

@@ -11,9 +11,11 @@ law (p_0 = 0.5, p = 0.01 and p = 0.5, as in Barlovic et al.) under both updates,
 ratio to NaSch's bare update (same update). ``--open`` adds (``--only-open``: only)
 the open road's bare update (entrance and exit probability 0.5, started from the same random
 cars as the ring) against the ring's, one thread, in the same process: car-updates/s of
-each and their ratio (the open road's car-updates are counted by its driver). Compilation is
-excluded (one untimed call first; the kernels are cached on disk). Each figure is the best of
-``--repeat`` timings, since other load on the machine can only slow a run down.
+each and their ratio (the open road's car-updates are counted by its driver), under both
+updates (random-sequential: ``length + 1`` elementary updates of a random site per
+step). Compilation is excluded (one untimed call first; the kernels are cached on disk).
+Each figure is the best of ``--repeat`` timings, since other load on the machine can only
+slow a run down.
 
 Run: ``python benchmarks/bench_kernel.py [--steps N] [--open | --only-open]``.
 """
@@ -27,14 +29,9 @@ import numba
 import numpy as np
 
 from nasch.engine import Config, make_rule, no_observables, run_replicas, seed_lanes
-from nasch.engine.open_road import (
-    OpenConfig,
-    OpenPlan,
-    allocate_open_counters,
-    make_open_rule,
-    run_open,
-)
+from nasch.engine.open_road import OpenPlan, allocate_open_counters, empty_roads, run_open
 from nasch.params import Params
+from nasch.road import RoadParams
 from nasch.simulate import simulate
 
 LENGTH, VMAX, P = 10**6, 5, 0.25
@@ -110,7 +107,7 @@ def numpy_baseline(cars: int, steps: int) -> np.ndarray:
     return cars * steps / _best(run)
 
 
-def open_road(cars: int, steps: int) -> np.ndarray:
+def open_road(cars: int, steps: int, update: str = "parallel") -> np.ndarray:
     """Car-updates/s of the open road's update, one thread (profiles sampled once per run).
 
     The road starts with the ring's random cars; with ``alpha = beta = 0.5`` its density
@@ -118,12 +115,12 @@ def open_road(cars: int, steps: int) -> np.ndarray:
     """
     numba.set_num_threads(1)
     pos, _, states = _start(cars, 1)
-    buf = np.zeros((1, LENGTH), dtype=np.int32)
-    buf[0, :cars] = pos[0]
-    config = OpenConfig(
-        buf, np.zeros_like(buf), np.array([cars]), states, np.full(1, -1, dtype=np.int64)
-    )
-    rule = make_open_rule(VMAX, P, LENGTH, 0.5, 0.5)
+    config = empty_roads(states, LENGTH)
+    top = config.pos.shape[1]
+    config.pos[0, top - cars :] = pos[0]
+    config.start[0], config.count[0] = top - cars, cars
+    road = RoadParams(vmax=VMAX, p=P, length=LENGTH, alpha=0.5, beta=0.5)
+    rule = make_rule(road, update, alpha=road.alpha, beta=road.beta)
     counters = allocate_open_counters(1, 1, LENGTH, 16)
 
     def go(n):
@@ -137,15 +134,17 @@ def open_road(cars: int, steps: int) -> np.ndarray:
 
 
 def open_versus_ring(steps: int) -> None:
-    """Rows: the ring's and the open road's bare update, one thread, and their ratio."""
+    """Rows: the ring's and the open road's bare updates, one thread, and their ratios."""
     for c in (0.2, 0.5):
         cars = int(c * LENGTH)
-        ring = bare(cars, steps, 1)
-        road = open_road(cars, steps)
-        print(f"{c:>7} {'bare ring':<32} {1:>7} {ring[0]:>10.3e} {ring[1]:>10.3e}")
-        print(f"{c:>7} {'bare open road':<32} {1:>7} {road[0]:>10.3e} {road[1]:>10.3e}")
-        ratio = road / ring
-        print(f"{c:>7} {'open / ring':<32} {'':>7} {ratio[0]:>10.2f} {ratio[1]:>10.2f}")
+        for update in ("parallel", "random-sequential"):
+            ring = bare(cars, steps, 1, update)
+            road = open_road(cars, steps, update)
+            name = "" if update == "parallel" else " random-sequential"
+            print(f"{c:>7} {'bare ring' + name:<32} {1:>7} {ring[0]:>10.3e} {ring[1]:>10.3e}")
+            print(f"{c:>7} {'bare open road' + name:<32} {1:>7} {road[0]:>10.3e} {road[1]:>10.3e}")
+            ratio = road / ring
+            print(f"{c:>7} {'open / ring':<32} {'':>7} {ratio[0]:>10.2f} {ratio[1]:>10.2f}")
 
 
 def main() -> None:

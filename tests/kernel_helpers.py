@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.engine.rng import LANES, fill_uint32, probability_threshold, seed_lanes
 from nasch.engine.update import (
     BLOCK,
     MODE_ALWAYS,
@@ -76,6 +76,21 @@ def block_numbers(state: np.ndarray, count: int) -> np.ndarray:
     return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.uint32)
 
 
+class BlockStream:
+    """The numbers of one random-sequential step, from a shadow generator: fresh blocks of
+    BLOCK, read in order (the kernels start a fresh block every step)."""
+
+    def __init__(self, state):
+        self.state, self.buf, self.k = state, np.empty(LANES, dtype=np.uint64), BLOCK
+
+    def __call__(self) -> int:
+        if self.k == BLOCK:
+            fill_uint32(self.state, self.buf, LANES)
+            self.k = 0
+        self.k += 1
+        return int(self.buf.view(np.uint32)[self.k - 1])
+
+
 def run_parallel_both(length, cars, vmax, p, steps, seed):
     """The parallel kernel and the literal reference from one :func:`random_start`, step by
     step, under the same numbers; yields ``(old_pos, old_vel, pos, vel)`` of every step.
@@ -97,7 +112,7 @@ def run_parallel_both(length, cars, vmax, p, steps, seed):
         mode = rule.mode
     else:
         mode = brake_mode(p)
-        thr = brake_threshold(p) if mode == MODE_RANDOM else 0
+        thr = probability_threshold(p) if mode == MODE_RANDOM else 0
     cells = cells_of(pos, vel, length)
     for _ in range(steps):
         order = np.argsort(pos, kind="stable")  # the reference numbers cars by cell

@@ -218,3 +218,61 @@ def reference_open_step_by_velocity(
         dtype=bool,
     )
     return reference_open_step(cells, vmax, brake, enter, leave)
+
+
+def reference_open_random_sequential_step(
+    cells: np.ndarray,
+    vmax: int,
+    draw,
+    thresholds,
+    mode_random: bool,
+    always: bool,
+    enter: int,
+    leave: int,
+) -> tuple[np.ndarray, int, int]:
+    """One random-sequential step of an open road, written from its definition.
+
+    ``length + 1`` elementary updates, each of a site drawn uniformly among ``length + 1``
+    with Lemire's multiply-shift and rejection (``draw()`` gives the next 32-bit number):
+    site 0 the entrance (a car, velocity ``vmax``, enters an empty cell 0 if its number is
+    below ``enter``), site ``x + 1`` the cell ``x`` (if it holds a car: R1-R4 for that car
+    against the current cells; the front car, if it can reach beyond the road, leaves when
+    its number is below ``leave``, else stops at the last cell's edge). ``thresholds[v]``:
+    the brake threshold of velocity ``v`` before R1, read when ``mode_random``; otherwise
+    the car brakes iff ``always``. Returns the new cells and the cars that left and entered.
+    """
+    cells = np.array(cells, dtype=np.int64)
+    length = cells.shape[0]
+    sites = length + 1
+    exited = entered = 0
+    for _ in range(sites):
+        while True:
+            m = draw() * sites
+            if (m & 0xFFFFFFFF) >= (2**32 - sites) % sites:
+                break
+        site = m >> 32
+        if site == 0:
+            if cells[0] < 0 and draw() < enter:
+                cells[0] = vmax
+                entered += 1
+            continue
+        x = site - 1
+        if cells[x] < 0:
+            continue
+        v = int(cells[x])
+        u = min(v + 1, vmax)  # R1
+        ahead = [y for y in range(x + 1, length) if cells[y] >= 0]
+        if not ahead and x + u >= length:  # the front car can reach beyond the road
+            if draw() < leave:
+                cells[x] = -1
+                exited += 1
+                continue
+            u = length - 1 - x  # the closed exit: a car at rest beyond the road
+        elif ahead:
+            u = min(u, ahead[0] - x - 1)  # R2
+        brake = draw() < thresholds[v] if mode_random else always
+        if brake:
+            u = max(u - 1, 0)  # R3
+        cells[x] = -1
+        cells[x + u] = u  # R4
+    return cells, exited, entered

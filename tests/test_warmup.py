@@ -32,6 +32,13 @@ VDR = [0.5, 0.1, 0.1]
         ),
         ("lifetime", 0.25, {"braking": tuple(VDR)}, ("lifetime-law",)),
         ("open", 0.25, {"alpha": 0.5, "beta": 0.5}, ("open-road",)),
+        ("open", tuple(VDR), {"alpha": 0.5, "beta": 0.5}, ("open-road-law",)),
+        (
+            "open",
+            0.25,
+            {"alpha": 0.5, "beta": 0.5, "update": "random-sequential"},
+            ("open-road-random-sequential",),
+        ),
         ("cluster", 0.25, {"n": 3}, ("cluster",)),
         ("mf", 0.25, {}, ()),
         ("simulate", 0.25, {"braking": (2.0, 0.1, 0.1)}, ()),  # a bad law: the point says so

@@ -56,11 +56,11 @@ def _lifetime(update: str, p) -> None:
     free_flow_lifetime(2, p, length=24, density=0.3, steps=3, replicas=2, seed=0, update=update)
 
 
-def _open_road() -> None:
+def _open_road(update: str, p) -> None:
     from .open_road import simulate_open_road  # deferred: see above
 
-    simulate_open_road(2, 0.25, alpha=0.5, beta=0.5, length=20, steps=4, warmup=1, replicas=2,
-                       seed=0)  # fmt: skip
+    simulate_open_road(2, p, alpha=0.5, beta=0.5, length=20, steps=4, warmup=1, replicas=2,
+                       seed=0, update=update)  # fmt: skip
 
 
 def _cluster() -> None:
@@ -85,13 +85,15 @@ KERNELS: dict[str, Callable[[], None]] = {
     "lifetime": lambda: _lifetime("parallel", 0.25),
     "lifetime-law": lambda: _lifetime("parallel", _LAW),
     "lifetime-random-sequential": lambda: _lifetime("random-sequential", 0.25),
-    "open-road": _open_road,
+    "open-road": lambda: _open_road("parallel", 0.25),
+    "open-road-law": lambda: _open_road("parallel", _LAW),
+    "open-road-random-sequential": lambda: _open_road("random-sequential", 0.25),
     "cluster": _cluster,
 }
 
 #: CPU seconds that each group's first compilation takes (measured; the notice states them).
 SECONDS = {
-    name: 9.0 if name.startswith("simulate") else 10.0 if name == "open-road" else 4.0
+    name: 9.0 if name.startswith("simulate") else 10.0 if name.startswith("open-road") else 4.0
     for name in KERNELS
 }
 
@@ -210,19 +212,19 @@ def kernels_for_point(kind: str, vmax: int, p, options: dict) -> Sequence[str]:
         The keys of :data:`KERNELS`; none, ``()``, for a kind without kernels or a bad
         braking law (the point itself reports it).
     """
-    if kind == "open":
-        return ("open-road",)
     if kind == "cluster":
         return ("cluster",)
-    if kind not in ("simulate", "lifetime"):
+    if kind not in ("simulate", "lifetime", "open"):
         return ()
-    law = options.get("braking", p)
+    law = p if kind == "open" else options.get("braking", p)
     try:
         dependent = Params(vmax=vmax, p=law, length=vmax + 2, cars=1).velocity_dependent
     except ParameterError:
         return ()  # the point itself will report its bad law
     update = options.get("update", "parallel")
     suffix = "-random-sequential" if update == "random-sequential" else "-law" if dependent else ""
+    if kind == "open":
+        return (f"open-road{suffix}",)
     observables = options.get("observables") or ()
     if kind == "simulate" and set(_CELL_OBSERVABLES) & set(observables):
         suffix += "-cells"

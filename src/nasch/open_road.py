@@ -22,14 +22,10 @@ import numpy as np
 from ._limits import check_memory
 from ._pacing import warm_then_measure
 from ._run_options import RunOptions
-from .engine.open_road import (
-    OpenConfig,
-    OpenPlan,
-    allocate_open_counters,
-    make_open_rule,
-    run_open,
-)
+from ._schemes import check_update
+from .engine.open_road import OpenPlan, allocate_open_counters, empty_roads, road_cars, run_open
 from .engine.rng import seed_lanes
+from .engine.update import make_rule
 from .observables.open_road import OpenRoadResult
 from .params import check_int
 from .road import RoadParams
@@ -53,6 +49,7 @@ def simulate_open_road(
     blocks: int | None = None,
     threads: int | None = None,
     progress: bool = False,
+    update: str = "parallel",
 ) -> OpenRoadResult:
     """Simulate the NaSch model on an open road and estimate its stationary observables.
 
@@ -72,6 +69,10 @@ def simulate_open_road(
         As for :func:`nasch.simulate.simulate`; ``warmup=None``: ``max(10000, 4 * length)``.
         The current and the mean density use every step, the profiles every
         ``sample_every``-th.
+    update : str
+        ``"parallel"`` (the paper's rule) or ``"random-sequential"``: each step ``length + 1``
+        elementary updates of a site drawn at random, the entrance or a cell
+        (:mod:`nasch.engine.open_road`; at ``vmax = 1`` the continuous-time TASEP).
 
     Returns
     -------
@@ -97,6 +98,7 @@ def simulate_open_road(
     0.2
     """
     params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
+    update = check_update(update)
     options = RunOptions(
         steps=steps,
         warmup=warmup,
@@ -107,34 +109,28 @@ def simulate_open_road(
         seed=seed,
         progress=progress,
     )
-    return _simulate_open_road(params, options)
+    return _simulate_open_road(params, options, update)
 
 
-def _simulate_open_road(params: RoadParams, options: RunOptions) -> OpenRoadResult:
+def _simulate_open_road(params: RoadParams, options: RunOptions, update: str) -> OpenRoadResult:
     """Run :func:`simulate_open_road` on validated ``params`` and ``options``."""
     check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
     L = params.length
     warmup = options.warmup_or(max(10000, 4 * L))
     replicas, blocks, steps = options.replicas, options.blocks, options.steps
-    # Per replica: two int32 buffers of the road, two int64 profiles per block (doubled for
-    # the estimates) and the headway histogram; per thread four int32 scratch buffers.
+    # Per replica: two int32 buffers of road_capacity (about 2L) slots, two int64 profiles
+    # per block (doubled for the estimates) and the headway histogram; per thread four int32
+    # scratch buffers.
     check_memory(
         f"replicas={replicas} of an open road of length={L}",
-        replicas * (8.0 * L + 32.0 * blocks * (L + HIST_MAX) + 1024) + 16.0 * 16 * L,
+        replicas * (16.0 * L + 32.0 * blocks * (L + HIST_MAX) + 1024) + 16.0 * 24 * L,
     )
     # The road starts empty: no stream for a start, each replica's child seeds its lanes.
     streams = options.streams(starts=False)
-    states = np.stack([seed_lanes(s) for s in streams.lanes])
-    config = OpenConfig(
-        np.zeros((replicas, L), dtype=np.int32),
-        np.zeros((replicas, L), dtype=np.int32),
-        np.zeros(replicas, dtype=np.int64),
-        states,
-        np.full(replicas, -1, dtype=np.int64),
-    )
+    config = empty_roads(np.stack([seed_lanes(s) for s in streams.lanes]), L)
     counters = allocate_open_counters(replicas, blocks, L, HIST_MAX)
     plan = OpenPlan(steps=steps, every=options.sample_every)
-    rule = make_open_rule(params.vmax, params.p, L, params.alpha, params.beta)
+    rule = make_rule(params, update, alpha=params.alpha, beta=params.beta)
     _run(config, rule, plan, counters, warmup, steps, options.threads, options.progress, L)
     return OpenRoadResult.from_counts(
         params,
@@ -144,9 +140,8 @@ def _simulate_open_road(params: RoadParams, options: RunOptions) -> OpenRoadResu
         replicas=replicas,
         seed=streams.root.entropy,
         sample_every=options.sample_every,
-        final_positions=[
-            config.pos[r, : config.count[r]].astype(np.int64) for r in range(replicas)
-        ],
+        final_positions=[road_cars(config, r)[0].astype(np.int64) for r in range(replicas)],
+        update=update,
     )
 
 

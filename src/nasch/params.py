@@ -17,6 +17,7 @@ import numpy as np
 __all__ = [
     "ORDERINGS",
     "Braking",
+    "BrakingLaw",
     "ParameterError",
     "Params",
     "check_bool",
@@ -327,8 +328,31 @@ def _range_text(low: int | None, high: int | None) -> str:
     return ""
 
 
+class BrakingLaw:
+    """The braking law's two views, shared by every parameter object that holds ``vmax``, ``p``.
+
+    A ring (:class:`Params`) and an open road (:class:`nasch.road.RoadParams`) hold the law
+    the same way (:func:`check_braking`), so the kernels' rule is made from either.
+    """
+
+    vmax: int
+    p: Braking
+
+    @property
+    def braking(self) -> tuple[float, ...]:
+        """The braking law ``p_v``, ``v = 0..vmax`` (``vmax + 1`` equal entries for NaSch)."""
+        if isinstance(self.p, tuple):
+            return self.p
+        return (self.p,) * (self.vmax + 1)
+
+    @property
+    def velocity_dependent(self) -> bool:
+        """Whether the braking law depends on the velocity (then :attr:`p` is a tuple)."""
+        return isinstance(self.p, tuple)
+
+
 @dataclass(frozen=True)
-class Params:
+class Params(BrakingLaw):
     """Parameters of one Nagel-Schreckenberg ring; frozen and validated on construction.
 
     Parameters
@@ -412,18 +436,6 @@ class Params:
     def density(self) -> float:
         """Global density ``cars / length`` actually used."""
         return self.cars / self.length
-
-    @property
-    def braking(self) -> tuple[float, ...]:
-        """The braking law ``p_v``, ``v = 0..vmax`` (``vmax + 1`` equal entries for NaSch)."""
-        if isinstance(self.p, tuple):
-            return self.p
-        return (self.p,) * (self.vmax + 1)
-
-    @property
-    def velocity_dependent(self) -> bool:
-        """Whether the braking law depends on the velocity (then :attr:`p` is a tuple)."""
-        return isinstance(self.p, tuple)
 
     def to_dict(self) -> dict[str, float | int | list[float]]:
         """Return the parameters as plain JSON-ready values (the names the CLI and JSON use).

@@ -11,7 +11,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .params import Braking, ParameterError, check_braking, check_density, check_int, check_vmax
+from .params import (
+    Braking,
+    BrakingLaw,
+    ParameterError,
+    check_braking,
+    check_density,
+    check_int,
+    check_vmax,
+)
 
 __all__ = ["BOUNDARIES", "RoadParams", "bulk_slice"]
 
@@ -20,7 +28,7 @@ BOUNDARIES = ("ring", "open")
 
 
 @dataclass(frozen=True)
-class RoadParams:
+class RoadParams(BrakingLaw):
     """Parameters of one open road; frozen and validated on construction.
 
     Parameters
@@ -70,18 +78,6 @@ class RoadParams:
         if length >= 2**31 - 64:
             raise ParameterError(f"length must be < {2**31 - 64}, got {length}")
         object.__setattr__(self, "length", length)
-
-    @property
-    def braking(self) -> tuple[float, ...]:
-        """The braking law ``p_v``, ``v = 0..vmax`` (``vmax + 1`` equal entries for NaSch)."""
-        if isinstance(self.p, tuple):
-            return self.p
-        return (self.p,) * (self.vmax + 1)
-
-    @property
-    def velocity_dependent(self) -> bool:
-        """Whether the braking law depends on the velocity (then :attr:`p` is a tuple)."""
-        return isinstance(self.p, tuple)
 
     def to_dict(self) -> dict[str, float | int | str | list[float]]:
         """Return the parameters as plain JSON-ready values (the names of the CLI and the JSON).

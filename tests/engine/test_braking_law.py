@@ -19,7 +19,7 @@ from kernel_helpers import (
 )
 from nasch._ordering import after_acceleration
 from nasch.engine.driver import DRIVERS
-from nasch.engine.rng import brake_threshold, seed_lanes
+from nasch.engine.rng import probability_threshold, seed_lanes
 from nasch.engine.update import (
     MODE_RANDOM,
     PARALLEL,
@@ -86,7 +86,7 @@ def test_make_rule_keeps_nasch_on_its_kernel():
         assert np.array_equal(rule.thresholds, want.thresholds)
     law = make_rule(Params(vmax=2, p=[1.0, 0.25, 0.0], length=50, cars=10))
     assert law.scheme == PARALLEL_BY_VELOCITY and law.mode == MODE_RANDOM
-    assert law.thresholds.tolist() == [2**32, brake_threshold(0.25), 0]  # exact ends
+    assert law.thresholds.tolist() == [2**32, probability_threshold(0.25), 0]  # exact ends
     rs = make_rule(Params(vmax=2, p=[1.0, 0.25, 0.0], length=50, cars=10), "random-sequential")
     assert rs.scheme == RANDOM_SEQUENTIAL and rs.thresholds.tolist() == law.thresholds.tolist()
     # A ring shorter than vmax caps the velocity, but a start may hold any v <= vmax: the

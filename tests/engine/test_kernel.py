@@ -23,7 +23,7 @@ from kernel_helpers import (
 )
 from nasch.engine import driver, measure, rng, update
 from nasch.engine.driver import DRIVERS
-from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.engine.rng import LANES, fill_uint32, probability_threshold, seed_lanes
 from nasch.engine.update import (
     MODE_ALWAYS,
     MODE_NEVER,
@@ -66,13 +66,13 @@ def test_every_lane_is_xoshiro256plusplus():
         assert out[lane::LANES].tolist() == _xoshiro_scalar(lanes[lane], 5)
 
 
-def test_brake_threshold_realises_p():
-    assert brake_threshold(0.25) == 2**30
-    assert brake_threshold(1 - 1e-15) == 2**32 - 1
+def test_probability_threshold_realises_p():
+    assert probability_threshold(0.25) == 2**30
+    assert probability_threshold(1 - 1e-15) == 2**32 - 1
     assert [brake_mode(p) for p in (0.0, 0.3, 1.0)] == [MODE_NEVER, MODE_RANDOM, MODE_ALWAYS]
     out = np.empty(1 << 16, dtype=np.uint64)
     fill_uint32(seed_lanes(np.random.SeedSequence(1)), out, out.size)
-    frac = (out.view(np.uint32) < brake_threshold(0.3)).mean()
+    frac = (out.view(np.uint32) < probability_threshold(0.3)).mean()
     # Binomial standard error sqrt(0.3 * 0.7 / 131072) = 1.3e-3; 4 standard errors.
     assert abs(frac - 0.3) < 4 * 1.3e-3
 
@@ -128,7 +128,7 @@ def test_p0_is_deterministic(length, fill, vmax):
 def test_step_dispatches_the_rule_to_its_kernel():
     params = Params(vmax=3, p=0.4, length=90, cars=37)
     rule = make_rule(params)
-    assert rule.thresholds.shape == (4,) and rule.thresholds[0] == brake_threshold(0.4)
+    assert rule.thresholds.shape == (4,) and rule.thresholds[0] == probability_threshold(0.4)
     pos, vel = random_start(90, 37, 3, 3)
     state = seed_lanes(np.random.SeedSequence(3))
     x, v, s = pos.copy(), vel.copy(), state.copy()
@@ -136,7 +136,7 @@ def test_step_dispatches_the_rule_to_its_kernel():
     for _ in range(20):
         dx, dpos = np.empty_like(x), np.empty_like(pos)
         got = DRIVERS[rule.scheme].step(rule, x, dx, v, s, rbuf)
-        want = advance(pos, dpos, vel, 90, 3, MODE_RANDOM, brake_threshold(0.4), state, rbuf)
+        want = advance(pos, dpos, vel, 90, 3, MODE_RANDOM, probability_threshold(0.4), state, rbuf)
         assert got == want
         x, pos = dx, dpos
         assert np.array_equal(x, pos) and np.array_equal(v, vel) and np.array_equal(s, state)

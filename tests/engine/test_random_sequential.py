@@ -13,13 +13,13 @@ from kernel_helpers import (
     LENGTHS,
     SEEDS,
     VMAXES,
+    BlockStream,
     cells_of,
     random_start,
 )
 from nasch.engine.driver import DRIVERS
-from nasch.engine.rng import LANES, brake_threshold, fill_uint32, seed_lanes
+from nasch.engine.rng import LANES, fill_uint32, probability_threshold, seed_lanes
 from nasch.engine.update import (
-    BLOCK,
     MODE_ALWAYS,
     MODE_RANDOM,
     RANDOM_SEQUENTIAL,
@@ -38,32 +38,18 @@ from reference import (
 )
 
 
-class _Stream:
-    """The kernel's numbers of one step, from a shadow generator: fresh blocks of BLOCK."""
-
-    def __init__(self, state):
-        self.state, self.buf, self.k = state, np.empty(LANES, dtype=np.uint64), BLOCK
-
-    def __call__(self) -> int:
-        if self.k == BLOCK:
-            fill_uint32(self.state, self.buf, LANES)
-            self.k = 0
-        self.k += 1
-        return int(self.buf.view(np.uint32)[self.k - 1])
-
-
 def _run_both(length, cars, vmax, p, steps, seed, by_velocity=None):
     pos, vel = random_start(length, cars, vmax, seed, roll=True)
     state = seed_lanes(np.random.SeedSequence(seed))
     shadow = state.copy()
     mode = brake_mode(p)
-    thresholds = np.full(vmax + 1, brake_threshold(p) if mode == MODE_RANDOM else 0, np.int64)
+    thresholds = np.full(vmax + 1, probability_threshold(p) if mode == MODE_RANDOM else 0, np.int64)
     if by_velocity is not None:  # a braking law p_v: the kernel reads thresholds[v]
-        thresholds = np.array([brake_threshold(q) for q in by_velocity], dtype=np.int64)
+        thresholds = np.array([probability_threshold(q) for q in by_velocity], dtype=np.int64)
     rbuf = np.empty(random_buffer_words(), dtype=np.uint64)
     cells, labels = cells_of(pos, vel, length), cells_of(pos, np.arange(cars), length)
     for _ in range(steps):
-        draw = _Stream(shadow)  # each step starts a fresh block
+        draw = BlockStream(shadow)  # each step starts a fresh block
         log: list = []
         if mode == MODE_RANDOM:
             cells, labels, c_ref, m_ref = reference_random_sequential_step(
@@ -133,7 +119,7 @@ def test_p0_and_p1_draw_no_brake_numbers():
     for p in (0.0, 1.0, 0.5):
         state = seed_lanes(np.random.SeedSequence(5))
         mode = brake_mode(p)
-        th = np.full(3, brake_threshold(p) if mode == MODE_RANDOM else 0, np.int64)
+        th = np.full(3, probability_threshold(p) if mode == MODE_RANDOM else 0, np.int64)
         advance_random_sequential(pos.copy(), np.empty_like(pos), vel.copy(), 40, 2, mode, th,
                                   state, rbuf)  # fmt: skip
         after[p] = state

@@ -29,9 +29,13 @@ class Config(NamedTuple):
 
 
 class Rule(NamedTuple):
-    """Which update kernel runs, with its parameters (see :func:`.update.make_rule`)."""
+    """Which update kernel runs, with its parameters (see :func:`.update.make_rule`).
 
-    scheme: int  # kernel id of :data:`.update.SCHEMES`, chosen in :func:`.update.step`
+    One rule for every road: a ring and an open road differ in the kernel and driver that
+    read it (:mod:`.update`, :mod:`.open_road`), not in how the law is encoded.
+    """
+
+    scheme: int  # kernel id (:data:`.update.SCHEMES`, PARALLEL_BY_VELOCITY): picks the driver
     length: int
     vmax: int  # min(vmax, length): a car never moves more than length - 1 cells
     mode: int  # MODE_NEVER (p = 0), MODE_ALWAYS (p = 1) or MODE_RANDOM
@@ -40,6 +44,10 @@ class Rule(NamedTuple):
     # equal, entry 0 read); a velocity-dependent law p_v fills the entries from p_v, one per
     # velocity 0..params.vmax (0: never, 2**32: always).
     thresholds: np.ndarray
+    # int64 thresholds of the entrance and exit probabilities of an open road (alpha, beta;
+    # 0: never, 2**32: always); 0 on a ring, where no kernel reads them.
+    enter: int
+    leave: int
 
 
 class Plan(NamedTuple):

@@ -1,20 +1,26 @@
-"""The open road: one parallel update with an entrance and an exit, and its replica driver.
+"""The open road: a lane with a source and a sink, on the ring's per-car loops, and its driver.
 
 Cells ``0 .. length - 1``; cars drive towards larger cells. A road holds a varying number of
-cars, so each replica keeps them in buffers of capacity ``length``: ``pos[:n]`` (int32,
-increasing: car ``i + 1`` is ahead of car ``i``, car ``n - 1`` is the front car, the one
-nearest the exit) and ``vel[:n]``, with ``n = count[r]``.
+cars, kept in buffers of capacity :func:`road_capacity` (``2 * length + 2``) per replica:
+the cars are the slots ``start .. start + count - 1`` (int32 positions increasing: slot
+``i + 1`` is the car ahead of slot ``i``, the top slot the front car, nearest the exit), and
+``vel`` the velocities of the same slots. A car that enters takes the slot below ``start``
+and a car that leaves frees the top one, so no car is ever shifted; when the room below runs
+out (:func:`_recentre`, every ``length`` or so entries) the cars are moved to the top of the
+buffer. With this layout the bulk of a parallel step is exactly the ring's loop
+(:func:`.update.bulk_constant`, :func:`.update.bulk_law`): one written loop for both roads.
 
-One step, every decision taken from the configuration at the start of the step:
+**Parallel update** (:func:`advance_open`, :func:`advance_open_by_velocity`), every decision
+taken from the configuration at the start of the step:
 
-* **entrance**: if cell 0 is empty, a car enters it with probability ``alpha``, with
-  velocity ``vmax`` (after the moves: it stands in cell 0 at the end of the step);
-* **bulk**: every car but the front one applies R1-R4 against the car ahead, as on a ring;
-* **exit**: the front car accelerates, ``u = min(v + 1, vmax)`` (nothing ahead on the
-  road). If ``x + u >= length`` it can reach beyond the last cell: with probability
-  ``beta`` it leaves (no braking: leaving replaces its move); otherwise the exit acts as a
-  car at rest just beyond the road, ``u = length - 1 - x``, then R3 and R4 as usual. If
-  ``x + u < length`` it brakes (R3) and moves as any car.
+* entrance: if cell 0 is empty, a car enters it with probability ``alpha``, with velocity
+  ``vmax`` (after the moves: it stands in cell 0 at the end of the step);
+* bulk: every car but the front one applies R1-R4 against the car ahead, as on a ring;
+* exit: the front car accelerates, ``u = min(v + 1, vmax)`` (nothing ahead on the road). If
+  ``x + u >= length`` it can reach beyond the last cell: with probability ``beta`` it leaves
+  (no braking: leaving replaces its move); otherwise the exit acts as a car at rest just
+  beyond the road, ``u = length - 1 - x``, then R3 and R4 as usual. If ``x + u < length`` it
+  brakes (R3) and moves as any car.
 
 At ``vmax = 1`` this is exactly the exactly solved model: a car in cell ``length - 1``
 leaves with probability ``beta`` and stays otherwise; every other car hops to an empty
@@ -23,18 +29,24 @@ next cell with probability ``1 - p``; a car enters an empty cell 0 with probabil
 
 Random numbers: per step one generator step first for the boundary (32-bit number 0 for the
 entrance, 1 for the exit), then one per car as :func:`.update.advance` draws them (a block
-of :data:`.update.BLOCK` cars per generator step; none for ``p`` = 0 or 1). A probability
-is realised as ``u < threshold`` with an int64 threshold, ``0`` never and ``2**32`` always.
+of :data:`.update.BLOCK` cars per generator step; none for a constant ``p`` = 0 or 1; one
+per car under a braking law, whose ``p_v`` of 0 and 1 are exact thresholds). A car brakes
+with the ``p_v`` of its velocity at the start of the step; a car that entered has velocity
+``vmax`` after the step, so in its first step on the road it brakes with ``p_vmax``, as a
+car that arrived at full speed.
 
-A braking law ``p_v`` (:data:`MODE_LAW`) draws the numbers of MODE_RANDOM, one per car, also
-where some ``p_v`` are 0 or 1; a car brakes when its number is below ``thresholds[v]``, ``v``
-its velocity at the start of the step (``vsrc``, the cells it moved in the previous step).
-A car that enters has velocity ``vmax`` after the step, so in its first step on the road it
-brakes with probability ``p_vmax``, as a car that arrived at full speed.
+**Random-sequential update** (:func:`advance_open_random_sequential`): one step is
+``length + 1`` elementary updates, each of a site drawn uniformly among ``length + 1``: the
+entrance (a car enters an empty cell 0 with probability ``alpha``, velocity ``vmax``) or a
+cell ``x`` (an empty one: nothing; a car: R1-R4 for it alone against the current
+configuration, with the exit rule above for the front car). At ``vmax = 1`` this is the
+continuous-time TASEP with rates ``alpha``, ``1 - p`` and ``beta``, observed once per unit
+of time.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -46,50 +58,39 @@ from .update import (
     BLOCK,
     MODE_ALWAYS,
     MODE_RANDOM,
-    brake_mode,
+    PARALLEL,
+    PARALLEL_BY_VELOCITY,
+    RANDOM_SEQUENTIAL,
+    bulk_constant,
+    bulk_law,
     random_buffer_words,
-    two_thresholds,
 )
 
 __all__ = [
-    "MODE_LAW",
+    "OPEN_DRIVERS",
     "OpenConfig",
     "OpenCounters",
     "OpenPlan",
-    "OpenRule",
     "advance_open",
+    "advance_open_by_velocity",
+    "advance_open_random_sequential",
     "allocate_open_counters",
-    "make_open_rule",
-    "probability_threshold",
+    "empty_roads",
+    "road_capacity",
+    "road_cars",
     "run_open",
 ]
-
-
-#: Kernel mode of a braking law that depends on the velocity (beside :data:`.update.MODE_NEVER`,
-#: :data:`.update.MODE_ALWAYS` and :data:`.update.MODE_RANDOM` of a constant one).
-MODE_LAW = 3
 
 
 class OpenConfig(NamedTuple):
     """The state of ``replicas`` open roads, updated in place by :func:`run_open`."""
 
-    pos: np.ndarray  # int32 (replicas, length): pos[r, :count[r]] increasing cells
-    vel: np.ndarray  # int32 (replicas, length)
+    pos: np.ndarray  # int32 (replicas, road_capacity(length)): slots start .. start + count - 1
+    vel: np.ndarray  # int32 (replicas, road_capacity(length))
+    start: np.ndarray  # int64 (replicas,): slot of the rearmost car
     count: np.ndarray  # int64 (replicas,): cars on the road
     states: np.ndarray  # uint64 (replicas, 4, LANES)
     last: np.ndarray  # int64 (replicas,): step of the last exit, -1: none yet
-
-
-class OpenRule(NamedTuple):
-    """The open-road update (see :func:`make_open_rule`)."""
-
-    length: int
-    vmax: int
-    mode: int  # MODE_NEVER (p = 0), MODE_ALWAYS (p = 1), MODE_RANDOM or MODE_LAW (p_v)
-    threshold: int  # brake when the car's number is below this (MODE_RANDOM)
-    enter: int  # int64 threshold of alpha: 0 never, 2**32 always
-    leave: int  # int64 threshold of beta
-    thresholds: np.ndarray  # int64 (vmax + 1,): threshold of p_v by the velocity before R1
 
 
 class OpenPlan(NamedTuple):
@@ -109,78 +110,6 @@ class OpenCounters(NamedTuple):
     speed: np.ndarray  # (length,): sum of the velocities of the cars in cell x, sampled
     samples: np.ndarray  # steps at which the profiles were measured
     time_headway: np.ndarray  # (T + 1,): steps between successive exits, last bin ">= T"
-
-
-def probability_threshold(prob: float) -> int:
-    """Return the threshold below which a uniform 32-bit ``u`` has probability ``prob``.
-
-    Parameters
-    ----------
-    prob : float
-        A probability in [0, 1].
-
-    Returns
-    -------
-    int
-        ``threshold`` with ``u < threshold`` of probability ``prob``; 0 and 1 are exact
-        (``0`` never, ``2**32`` always).
-    """
-    if prob >= 1.0:
-        return 2**32
-    return int(min(max(round(prob * 2.0**32), 0), 2**32 - 1))
-
-
-def make_open_rule(
-    vmax: int, p: float | tuple[float, ...], length: int, alpha: float, beta: float
-) -> OpenRule:
-    """Make the rule of one open road for the compiled kernels.
-
-    ``p`` is one number (NaSch: :data:`.update.MODE_NEVER`, :data:`.update.MODE_ALWAYS` or
-    :data:`.update.MODE_RANDOM`, exactly the kernel of a constant law) or a braking law
-    ``p_0..p_vmax`` that depends on the velocity (:data:`MODE_LAW`: ``thresholds[v]`` from
-    ``p_v``, 0 and ``2**32`` exact, and one random number per car as in MODE_RANDOM).
-
-    Parameters
-    ----------
-    vmax : int
-        Maximum velocity.
-    p : float or tuple of float
-        Braking probability, or a braking law of ``vmax + 1`` values (a constant one runs
-        as its one number).
-    length : int
-        Cells of the road.
-    alpha, beta : float
-        Entrance and exit probabilities per step.
-
-    Returns
-    -------
-    OpenRule
-        The mode and thresholds of the braking, and the entrance and exit thresholds.
-
-    Raises
-    ------
-    ValueError
-        If a law that depends on the velocity does not have ``vmax + 1`` values.
-    """
-    if isinstance(p, tuple | list | np.ndarray) and len(set(p)) > 1:
-        if len(p) != vmax + 1:
-            raise ValueError(f"a braking law needs vmax + 1 = {vmax + 1} values, got {len(p)}")
-        thresholds = np.array([probability_threshold(q) for q in p], dtype=np.int64)
-        mode, threshold = MODE_LAW, 0
-    else:
-        p = float(p[0]) if isinstance(p, tuple | list | np.ndarray) else float(p)
-        mode = brake_mode(p)
-        threshold = probability_threshold(p) if mode == MODE_RANDOM else 0
-        thresholds = np.full(vmax + 1, threshold, dtype=np.int64)
-    return OpenRule(
-        length=int(length),
-        vmax=int(vmax),
-        mode=int(mode),
-        threshold=threshold,
-        enter=probability_threshold(alpha),
-        leave=probability_threshold(beta),
-        thresholds=thresholds,
-    )
 
 
 def allocate_open_counters(replicas: int, blocks: int, length: int, hist_max: int) -> OpenCounters:
@@ -215,205 +144,308 @@ def allocate_open_counters(replicas: int, blocks: int, length: int, hist_max: in
     )
 
 
-@jit(inline="always")
-def _open_car(x, nxt, v, vmax, brake):
-    """R1-R4 for a car at ``x`` with the car ahead at ``nxt``; int32 scalars (as ``_car``)."""
-    i32 = np.int32
-    g = i32(nxt - x - i32(1))
-    v = i32(min(i32(v + i32(1)), vmax, g))
-    v = i32(v - i32(brake & (v > 0)))
-    return i32(x + v), v
-
-
-# uint64 indices, as in update._random_range: the loop then vectorises.
-@jit(inline="always")
-def _bulk_random(src, dst, vsrc, vdst, r32, a, hi, off, vmax, threshold):
-    moved = 0
-    one = np.uint64(1)
-    ua = np.uint64(a)
-    uo = np.uint64(off)
-    vm = np.int32(vmax)
-    th = np.uint32(threshold)
-    for i in range(ua, np.uint64(hi)):
-        y, v = _open_car(src[i], src[i + one], vsrc[i], vm, r32[i - ua] < th)
-        dst[i + uo] = y
-        vdst[i + uo] = v
-        moved += v
-    return moved
-
-
-@jit(inline="always")
-def _bulk_law(src, dst, vsrc, vdst, r32, a, hi, off, vmax, thresholds):
-    """:func:`_bulk_random` with the threshold of each car's velocity before R1 (any law)."""
-    moved = 0
-    one = np.uint64(1)
-    ua = np.uint64(a)
-    uo = np.uint64(off)
-    vm = np.int32(vmax)
-    for i in range(ua, np.uint64(hi)):
-        v0 = vsrc[i]
-        # int64: the thresholds run from 0 (never) to 2**32 (always), exactly.
-        brake = np.int64(r32[i - ua]) < thresholds[np.uint64(v0)]
-        y, v = _open_car(src[i], src[i + one], v0, vm, brake)
-        dst[i + uo] = y
-        vdst[i + uo] = v
-        moved += v
-    return moved
-
-
-@jit(inline="always")
-def _bulk_interval(src, dst, vsrc, vdst, r32, a, hi, off, vmax, two):
-    """:func:`_bulk_law` for a law of two thresholds, one on an interval of velocities.
-
-    ``two`` is that of :func:`.update.two_thresholds` (VDR, cruise control): a select, not
-    a gather, as the ring's ``_interval_range``.
-    """
-    moved = 0
-    one = np.uint64(1)
-    ua = np.uint64(a)
-    uo = np.uint64(off)
-    vm = np.int32(vmax)
-    lo = np.int32(two[0])
-    width = np.uint32(two[1])
-    t_in = np.uint32(two[2])
-    t_out = np.uint32(two[3])
-    for i in range(ua, np.uint64(hi)):
-        v0 = vsrc[i]
-        th = t_in if np.uint32(v0 - lo) <= width else t_out
-        y, v = _open_car(src[i], src[i + one], v0, vm, r32[i - ua] < th)
-        dst[i + uo] = y
-        vdst[i + uo] = v
-        moved += v
-    return moved
-
-
-@jit()
-def _bulk_by_velocity(src, dst, vsrc, vdst, n, off, rule, state, rbuf):
-    """Update cars ``0 .. n - 2`` under a braking law, block by block as MODE_RANDOM draws.
-
-    Returns the cells they moved and whether the front car brakes (its number, its
-    ``p_v``).
-    """
-    r32 = rbuf.view(np.uint32)
-    vmax = rule.vmax
-    thresholds = rule.thresholds
-    two = two_thresholds(thresholds)
-    full = (n - 1) // BLOCK
-    moved = 0
-    # Two loops, not one with the choice inside (as the ring's advance_by_velocity): LLVM
-    # then vectorises both.
-    if two[1] >= 0:
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            moved += _bulk_interval(src, dst, vsrc, vdst, r32, a, a + BLOCK, off, vmax, two)
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        moved += _bulk_interval(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, two)
-    else:
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            moved += _bulk_law(src, dst, vsrc, vdst, r32, a, a + BLOCK, off, vmax, thresholds)
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        moved += _bulk_law(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, thresholds)
-    brake = np.int64(r32[n - 1 - a]) < thresholds[vsrc[n - 1]]
-    return moved, brake
-
-
-@jit(inline="always")
-def _bulk_fixed(src, dst, vsrc, vdst, hi, off, vmax, always):
-    moved = 0
-    one = np.uint64(1)
-    uo = np.uint64(off)
-    vm = np.int32(vmax)
-    for i in range(np.uint64(0), np.uint64(hi)):
-        y, v = _open_car(src[i], src[i + one], vsrc[i], vm, always)
-        dst[i + uo] = y
-        vdst[i + uo] = v
-        moved += v
-    return moved
-
-
-@jit()
-def advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf):
-    """Run one parallel step of an open road: ``src``/``vsrc[:n]`` -> ``dst``/``vdst[:n_new]``.
+def road_capacity(length: int) -> int:
+    """Return the slots of a road's buffers: its cars, and room for a step's entries below.
 
     Parameters
     ----------
-    src, dst : ndarray of int32, shape (length,)
-        Old and new positions (distinct buffers; the first ``n`` entries of ``src`` hold
-        the cars, increasing).
-    vsrc, vdst : ndarray of int32, shape (length,)
-        Old and new velocities (the new ones: cells moved in this step; ``vmax`` for a car
-        that entered).
-    n : int
-        Cars on the road at the start of the step.
-    rule : OpenRule
-        The road's update (:func:`make_open_rule`).
+    length : int
+        Cells of the road.
+
+    Returns
+    -------
+    int
+        ``2 * length + 2``: up to ``length`` cars, and after :func:`_recentre` at least
+        ``length + 2`` free slots below them (a random-sequential step enters at most
+        ``length + 1`` cars).
+    """
+    return 2 * length + 2
+
+
+def empty_roads(states: np.ndarray, length: int) -> OpenConfig:
+    """Return ``replicas`` empty roads of ``length`` cells, with their generator states.
+
+    Parameters
+    ----------
+    states : ndarray of uint64, shape (replicas, 4, LANES)
+        The replicas' generator states (:func:`.rng.seed_lanes`).
+    length : int
+        Cells of the road.
+
+    Returns
+    -------
+    OpenConfig
+        No car on any road, no exit yet.
+    """
+    replicas = states.shape[0]
+    cap = road_capacity(length)
+    return OpenConfig(
+        pos=np.zeros((replicas, cap), dtype=np.int32),
+        vel=np.zeros((replicas, cap), dtype=np.int32),
+        start=np.full(replicas, cap, dtype=np.int64),
+        count=np.zeros(replicas, dtype=np.int64),
+        states=states,
+        last=np.full(replicas, -1, dtype=np.int64),
+    )
+
+
+def road_cars(config: OpenConfig, r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return the positions and velocities of the cars of replica ``r``, rear to front.
+
+    Parameters
+    ----------
+    config : OpenConfig
+        The roads.
+    r : int
+        A replica.
+
+    Returns
+    -------
+    pos, vel : ndarray of int32
+        Copies of the occupied slots.
+    """
+    a, n = int(config.start[r]), int(config.count[r])
+    return config.pos[r, a : a + n].copy(), config.vel[r, a : a + n].copy()
+
+
+@jit(inline="always")
+def _recentre(src, vel, s, n, room):
+    """Move the cars to the top of the buffers if fewer than ``room`` slots are free below.
+
+    Returns the start slot. From the top down, so that the move may overlap.
+    """
+    cap = src.shape[0]
+    if s >= room:
+        return s
+    top = cap - n
+    for k in range(n - 1, -1, -1):
+        src[top + k] = src[s + k]
+        vel[top + k] = vel[s + k]
+    return top
+
+
+@jit(inline="always")
+def _entrance(rule, src, dst, vel, s, n, state, rbuf):
+    """Draw the boundary's two numbers; let a car enter an empty cell 0 below slot ``s``.
+
+    Returns ``(entered, u_leave)``: whether a car entered (slot ``s - 1``) and the exit's
+    number.
+    """
+    step_lanes(state, rbuf, 0)
+    r32 = rbuf.view(np.uint32)
+    u_enter = np.int64(r32[0])
+    u_leave = np.int64(r32[1])
+    entered = 0
+    if (n == 0 or src[s] > 0) and u_enter < rule.enter:
+        entered = 1
+        dst[s - 1] = 0
+        vel[s - 1] = rule.vmax
+    return entered, u_leave
+
+
+@jit(inline="always")
+def _front(rule, src, dst, vel, i, brake, u_leave):
+    """Move the front car, slot ``i``: R1, then the exit or R3-R4 against it; 1 if it left."""
+    x = src[i]
+    u = min(vel[i] + 1, rule.vmax)
+    if x + u >= rule.length:
+        if u_leave < rule.leave:
+            return 1
+        u = rule.length - 1 - x  # the closed exit: a car at rest beyond the road
+    if brake and u > 0:
+        u -= 1
+    dst[i] = x + u
+    vel[i] = u
+    return 0
+
+
+# The kernels, all with the signature (rule, src, dst, vel, start, count, state, rbuf, occ)
+# -> (start, count, exited, entered); ``occ`` is scratch of the road's length for the
+# random-sequential update.
+@jit()
+def advance_open(rule, src, dst, vel, s, n, state, rbuf, occ):
+    """Run one parallel step of an open road under a constant law.
+
+    Parameters
+    ----------
+    rule : Rule
+        ``length``, ``vmax``, ``mode``, ``thresholds`` (entry 0), ``enter`` and ``leave``
+        (:func:`.update.make_rule` with ``alpha`` and ``beta``).
+    src, dst : ndarray of int32, shape (road_capacity(length),)
+        Old and new positions (distinct buffers; the cars are the slots ``s .. s + n - 1``).
+    vel : ndarray of int32, shape (road_capacity(length),)
+        Velocities of the slots, replaced by the new ones (cells moved in this step,
+        ``vmax`` for a car that entered).
+    s, n : int
+        The rearmost car's slot and the cars on the road at the start of the step.
     state : ndarray of uint64, shape (4, LANES)
         Generator state, advanced in place.
     rbuf : ndarray of uint64, shape (random_buffer_words(),)
         Scratch space.
+    occ : ndarray of int32, shape (length,)
+        Scratch space of the random-sequential kernel (unused here).
 
     Returns
     -------
-    n_new, exited, entered, moved : int
-        Cars after the step, cars that left (0 or 1), entered (0 or 1), cells moved on the
-        road by the cars that stayed.
+    start, count, exited, entered : int
+        The rearmost car's slot and the cars after the step, cars that left (0 or 1) and
+        entered (0 or 1).
     """
-    r32 = rbuf.view(np.uint32)
-    step_lanes(state, rbuf, 0)  # the boundary's two numbers
-    u_enter = np.int64(r32[0])
-    u_leave = np.int64(r32[1])
+    s = _recentre(src, vel, s, n, 1)
+    entered, u_leave = _entrance(rule, src, dst, vel, s, n, state, rbuf)
+    if n == 0:
+        return s - entered, entered, 0, entered
+    # The bulk is the ring's loop, on slots s .. s + n - 2 (the car ahead never wraps).
+    _, _, brake = bulk_constant(
+        src, dst, vel, s, n, rule.length, rule.vmax, rule.mode, rule.thresholds[0], state, rbuf
+    )
+    exited = _front(rule, src, dst, vel, s + n - 1, brake, u_leave)
+    return s - entered, n + entered - exited, exited, entered
+
+
+@jit()
+def advance_open_by_velocity(rule, src, dst, vel, s, n, state, rbuf, occ):
+    """Run :func:`advance_open` under a braking law ``p_v`` (the ring's :func:`.update.bulk_law`).
+
+    Parameters
+    ----------
+    rule, src, dst, vel, s, n, state, rbuf, occ
+        As for :func:`advance_open`; a car brakes when its number is below
+        ``rule.thresholds[v]``, ``v`` its velocity at the start of the step.
+
+    Returns
+    -------
+    start, count, exited, entered : int
+        As for :func:`advance_open`.
+    """
+    s = _recentre(src, vel, s, n, 1)
+    entered, u_leave = _entrance(rule, src, dst, vel, s, n, state, rbuf)
+    if n == 0:
+        return s - entered, entered, 0, entered
+    _, _, brake = bulk_law(
+        src, dst, vel, s, n, rule.length, rule.vmax, rule.thresholds, state, rbuf
+    )
+    exited = _front(rule, src, dst, vel, s + n - 1, brake, u_leave)
+    return s - entered, n + entered - exited, exited, entered
+
+
+@jit()
+def advance_open_random_sequential(rule, src, dst, vel, s, n, state, rbuf, occ):
+    """Run one random-sequential step of an open road: ``length + 1`` elementary updates.
+
+    The cars are spread into the cells ``occ`` (the velocity of the car in each cell, -1 for
+    an empty one), updated there one at a time and gathered back into the top slots of
+    ``dst``/``vel``. Each elementary update draws a site uniformly among ``length + 1``
+    (Lemire's multiply-shift with rejection, as the ring's
+    :func:`.update.advance_random_sequential` draws a car): site 0 is the entrance (a car
+    enters an empty cell 0 with probability ``alpha``; one number drawn whenever cell 0 is
+    empty), site ``x + 1`` the cell ``x``: nothing if it is empty, else R1-R4 for its car
+    alone against the current configuration. A car that can reach beyond the road (no car in
+    the cells it could reach, ``x + u >= length``) is the front car: a number for the exit,
+    then, if it stays, the exit acts as a car at rest. The brake number is drawn in
+    :data:`.update.MODE_RANDOM` only, compared with ``thresholds`` of the car's velocity
+    before R1. Each step starts a fresh block of numbers, read in order. Cells, not slots,
+    while the step runs: an elementary update touches the cell drawn and the few ahead of
+    it, and whether a car is the front one is read from the cells it scans.
+
+    Parameters
+    ----------
+    rule, src, dst, vel, s, n, state, rbuf
+        As for :func:`advance_open`.
+    occ : ndarray of int32, shape (length,)
+        Scratch: the cells of the road.
+
+    Returns
+    -------
+    start, count, exited, entered : int
+        As for :func:`advance_open`; ``exited`` and ``entered`` can exceed 1.
+    """
     length = rule.length
     vmax = rule.vmax
-    mode = rule.mode
-    threshold = rule.threshold
-    off = 0
-    if (n == 0 or src[0] > 0) and u_enter < rule.enter:
-        off = 1
-        dst[0] = 0
-        vdst[0] = vmax
-    if n == 0:
-        return off, 0, off, 0
-    # Cars 0 .. n - 2 see the car ahead in src[i + 1]; car n - 1 is the front car.
-    if mode == MODE_RANDOM:
-        full = (n - 1) // BLOCK  # whole blocks without the front car
-        moved = 0
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            moved += _bulk_random(src, dst, vsrc, vdst, r32, a, a + BLOCK, off, vmax, threshold)
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        moved += _bulk_random(src, dst, vsrc, vdst, r32, a, n - 1, off, vmax, threshold)
-        brake = np.int64(r32[n - 1 - a]) < threshold
-    elif mode == MODE_LAW:
-        moved, brake = _bulk_by_velocity(src, dst, vsrc, vdst, n, off, rule, state, rbuf)
-    else:
-        moved = _bulk_fixed(src, dst, vsrc, vdst, n - 1, off, vmax, mode == MODE_ALWAYS)
-        brake = mode == MODE_ALWAYS
-    x = src[n - 1]
-    u = min(vsrc[n - 1] + 1, vmax)
-    if x + u >= length:
-        if u_leave < rule.leave:
-            return off + n - 1, 1, off, moved
-        u = length - 1 - x  # the closed exit: a car at rest beyond the road
-    if brake and u > 0:
-        u -= 1
-    dst[off + n - 1] = x + u
-    vdst[off + n - 1] = u
-    return off + n, 0, off, moved + u
+    for x in range(length):
+        occ[x] = -1
+    for j in range(s, s + n):
+        occ[src[j]] = vel[j]
+    r32 = rbuf.view(np.uint32)
+    sites = np.uint64(length + 1)
+    low_mask = np.uint64(0xFFFFFFFF)
+    reject = (np.uint64(2**32) - sites) % sites  # Lemire: low words below this are rejected
+    random = rule.mode == MODE_RANDOM
+    always = rule.mode == MODE_ALWAYS
+    thresholds = rule.thresholds
+    k = BLOCK  # read index into the block of numbers; BLOCK: a fresh block is due
+    exited = 0
+    entered = 0
+    # The draws are written out, as in the ring's kernel (inlined helpers that take arrays
+    # put reference counting into the loop).
+    for _ in range(length + 1):
+        while True:
+            if k == BLOCK:
+                step_lanes(state, rbuf, 0)
+                k = 0
+            m = np.uint64(r32[k]) * sites
+            k += 1
+            if (m & low_mask) >= reject:
+                break
+        site = np.int64(m >> np.uint64(32))
+        if site == 0:  # the entrance
+            if occ[0] < 0:
+                if k == BLOCK:
+                    step_lanes(state, rbuf, 0)
+                    k = 0
+                u_enter = np.int64(r32[k])
+                k += 1
+                if u_enter < rule.enter:
+                    occ[0] = vmax
+                    entered += 1
+            continue
+        x = site - 1
+        v0 = occ[x]
+        if v0 < 0:
+            continue
+        reach = min(v0 + 1, vmax)
+        u = 0  # R2: the empty cells ahead, up to reach (the end of the road stops the scan)
+        while u < reach and x + u + 1 < length and occ[x + u + 1] < 0:
+            u += 1
+        if u < reach and x + u + 1 >= length:  # nothing ahead within reach: the front car
+            if k == BLOCK:
+                step_lanes(state, rbuf, 0)
+                k = 0
+            u_leave = np.int64(r32[k])
+            k += 1
+            if u_leave < rule.leave:
+                occ[x] = -1
+                exited += 1
+                continue
+            # The closed exit, a car at rest beyond the road: u = length - 1 - x already.
+        brake = always
+        if random:
+            if k == BLOCK:
+                step_lanes(state, rbuf, 0)
+                k = 0
+            brake = np.int64(r32[k]) < thresholds[v0]
+            k += 1
+        if brake and u > 0:
+            u -= 1
+        occ[x] = -1
+        occ[x + u] = u
+    # Gather the cars into the top slots: no recentring is ever due.
+    top = dst.shape[0]
+    count = 0
+    for x in range(length - 1, -1, -1):
+        if occ[x] >= 0:
+            count += 1
+            dst[top - count] = x
+            vel[top - count] = occ[x]
+    return top - count, count, exited, entered
 
 
 def run_open(config, rule, plan, counters, warmup, t0, t1) -> None:
     """Advance every open road ``warmup`` steps, then measure steps ``t0 <= t < t1``.
 
     Every step: exits, entries, the cars on the road and the time headway between successive
-    exits. Every ``plan.every``-th step (counted in ``samples``): the cars and the sum of
-    their velocities in every cell (after the move). Replicas run on threads
+    steps with an exit. Every ``plan.every``-th step (counted in ``samples``): the cars and
+    the sum of their velocities in every cell (after the move). Replicas run on threads
     (:func:`.driver.for_replicas`) without any reduction across them, so the counts do not
     depend on the number of threads.
 
@@ -422,8 +454,9 @@ def run_open(config, rule, plan, counters, warmup, t0, t1) -> None:
     config : OpenConfig
         The roads, advanced in place; ``last`` carries the step of the last exit (-1: none
         yet) from one segment to the next.
-    rule : OpenRule
-        The road's update (:func:`make_open_rule`).
+    rule : Rule
+        The road's update (:func:`.update.make_rule` with ``alpha`` and ``beta``); its
+        kernel id picks the entry point of :data:`OPEN_DRIVERS`.
     plan : OpenPlan
         ``steps`` (the length of the whole measurement, which fixes the blocks) and
         ``every``.
@@ -434,58 +467,84 @@ def run_open(config, rule, plan, counters, warmup, t0, t1) -> None:
     t0, t1 : int
         The measured steps ``t0 <= t < t1`` of the whole measurement.
     """
+    run = OPEN_DRIVERS[rule.scheme]
     for_replicas(
-        lambda r: _run_one(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]
+        lambda r: run(config, rule, plan, counters, r, warmup, t0, t1), config.pos.shape[0]
     )
 
 
-@jit(nogil=True)
-def _run_one(config, rule, plan, counters, r, warmup, t0, t1):
-    """Replica ``r`` of :func:`run_open`; releases the GIL."""
+@jit(inline="always")
+def _run_one(step, config, rule, plan, counters, r, warmup, t0, t1):
+    """Replica ``r`` of :func:`run_open`, with the kernel ``step`` (a first-class function)."""
     exits, entries, car_steps, occupation, speed, samples, time_headway = counters
     steps, every = plan.steps, plan.every
     blocks = exits.shape[1]
     tmax = time_headway.shape[2] - 1
     src = config.pos[r].copy()
     dst = np.empty_like(src)
-    vsrc = config.vel[r].copy()
-    vdst = np.empty_like(vsrc)
+    vel = config.vel[r].copy()
+    occ = np.empty(rule.length, dtype=np.int32)
     state = private_buffer(config.states[r].size).reshape(config.states[r].shape)
     # Loops, not slice assignments: see driver._load.
     for a in range(state.shape[0]):
         for b in range(state.shape[1]):
             state[a, b] = config.states[r, a, b]
     rbuf = private_buffer(random_buffer_words())
+    s = config.start[r]
     n = config.count[r]
     for _ in range(warmup):
-        n = advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf)[0]
+        s, n, _, _ = step(rule, src, dst, vel, s, n, state, rbuf, occ)
         src, dst = dst, src
-        vsrc, vdst = vdst, vsrc
     prev = config.last[r]
     for t in range(t0, t1):
         b = t * blocks // steps
-        n, out, inn, _ = advance_open(src, dst, vsrc, vdst, n, rule, state, rbuf)
+        s, n, out, inn = step(rule, src, dst, vel, s, n, state, rbuf, occ)
         src, dst = dst, src
-        vsrc, vdst = vdst, vsrc
         car_steps[r, b] += n
         entries[r, b] += inn
         if out > 0:
-            exits[r, b] += 1
+            exits[r, b] += out
             if prev >= 0:
                 time_headway[r, b, min(t - prev, tmax)] += 1
             prev = t
         if t % every == 0:
             samples[r, b] += 1
-            occ = occupation[r, b]
-            spd = speed[r, b]
-            for i in range(n):
-                occ[src[i]] += 1
-                spd[src[i]] += vsrc[i]
+            occupation_rb = occupation[r, b]
+            speed_rb = speed[r, b]
+            for i in range(s, s + n):
+                occupation_rb[src[i]] += 1
+                speed_rb[src[i]] += vel[i]
     config.last[r] = prev
     for a in range(state.shape[0]):
         for b in range(state.shape[1]):
             config.states[r, a, b] = state[a, b]
+    config.start[r] = s
     config.count[r] = n
     for i in range(src.shape[0]):
         config.pos[r, i] = src[i]
-        config.vel[r, i] = vsrc[i]
+        config.vel[r, i] = vel[i]
+
+
+# One entry point per kernel (see driver.py for why they are written out); they release
+# the GIL.
+@jit(nogil=True)
+def _run_open_parallel(config, rule, plan, counters, r, warmup, t0, t1):
+    _run_one(advance_open, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _run_open_by_velocity(config, rule, plan, counters, r, warmup, t0, t1):
+    _run_one(advance_open_by_velocity, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+@jit(nogil=True)
+def _run_open_random_sequential(config, rule, plan, counters, r, warmup, t0, t1):
+    _run_one(advance_open_random_sequential, config, rule, plan, counters, r, warmup, t0, t1)
+
+
+#: The open road's driver table: kernel id (:data:`.update.SCHEMES`) -> its entry point.
+OPEN_DRIVERS: dict[int, Callable] = {
+    PARALLEL: _run_open_parallel,
+    PARALLEL_BY_VELOCITY: _run_open_by_velocity,
+    RANDOM_SEQUENTIAL: _run_open_random_sequential,
+}

@@ -22,7 +22,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["LANES", "brake_threshold", "fill_uint32", "seed_lanes", "step_lanes"]
+__all__ = ["LANES", "fill_uint32", "probability_threshold", "seed_lanes", "step_lanes"]
 
 #: Independent xoshiro256++ streams per replica (two or four SIMD registers of uint64).
 LANES = 16
@@ -49,24 +49,28 @@ def seed_lanes(seq: np.random.SeedSequence) -> np.ndarray:
     return state
 
 
-def brake_threshold(p: float) -> int:
-    """Return the threshold below which a uniform 32-bit ``u`` has probability ``p``.
+def probability_threshold(prob: float) -> int:
+    """Return the threshold below which a uniform 32-bit ``u`` has probability ``prob``.
 
-    Only used for ``0 < p < 1``; the kernels treat ``p = 0`` and ``p = 1`` exactly and draw
-    no random numbers there.
+    The one converter of the engine: braking (``p``, ``p_v``), entrance and exit
+    probabilities all become thresholds here. The kernels compare ``u < threshold`` with
+    ``u`` widened to int64 where a threshold can be ``2**32``; the constant-law kernels treat
+    ``p = 0`` and ``p = 1`` apart and draw no numbers for them.
 
     Parameters
     ----------
-    p : float
-        Braking probability.
+    prob : float
+        A probability in [0, 1].
 
     Returns
     -------
     int
-        ``round(p * 2**32)`` clipped to ``[0, 2**32 - 1]``: ``u < threshold`` has
-        probability p.
+        ``round(prob * 2**32)`` clipped to ``[0, 2**32 - 1]`` for ``prob < 1``, and
+        ``2**32`` for ``prob = 1``: 0 and 1 are exact (never, always).
     """
-    return int(min(max(round(p * 2.0**32), 0), 2**32 - 1))
+    if prob >= 1.0:
+        return 2**32
+    return int(min(max(round(prob * 2.0**32), 0), 2**32 - 1))
 
 
 @jit(inline="always")

@@ -26,7 +26,7 @@ import numpy as np
 from ..params import Params
 from ._jit import jit
 from .groups import Rule
-from .rng import LANES, brake_threshold, step_lanes
+from .rng import LANES, probability_threshold, step_lanes
 
 __all__ = [
     "BLOCK",
@@ -41,6 +41,8 @@ __all__ = [
     "advance_by_velocity",
     "advance_random_sequential",
     "brake_mode",
+    "bulk_constant",
+    "bulk_law",
     "make_rule",
     "random_buffer_words",
     "step_by_velocity",
@@ -236,6 +238,77 @@ def two_thresholds(thresholds):
     return 0, -1, 0, 0
 
 
+@jit(inline="always")
+def bulk_constant(src, dst, vel, a0, n, length, vmax, mode, threshold, state, rbuf):
+    """R1-R4 under a constant law for the cars ``a0 .. a0 + n - 2``, each against car ``i + 1``.
+
+    The block structure of every parallel kernel, written once: car ``i`` uses number
+    ``(i - a0) % BLOCK`` of the generator step for block ``(i - a0) // BLOCK``, and the last
+    car ``a0 + n - 1`` (whose car ahead is the ring's first car, or the exit of an open road)
+    is left to the caller with its brake decision. ``n >= 1``. Returns ``(crossed, moved,
+    brake)``: the bulk cars' crossings of the bond ``length - 1 -> 0`` and cells moved, and
+    whether the last car brakes (R3).
+    """
+    crossed = 0
+    moved = 0
+    if mode == MODE_RANDOM:
+        r32 = rbuf.view(np.uint32)
+        full = (n - 1) // BLOCK  # whole blocks that do not contain the last car
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = a0 + blk * BLOCK
+            c, m = _random_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, threshold)
+            crossed += c
+            moved += m
+        step_lanes(state, rbuf, 0)
+        a = a0 + full * BLOCK
+        c, m = _random_range(src, dst, vel, r32, a, a0 + n - 1, length, vmax, threshold)
+        return crossed + c, moved + m, r32[a0 + n - 1 - a] < threshold
+    c, m = _fixed_range(src, dst, vel, a0, a0 + n - 1, length, vmax, mode == MODE_ALWAYS)
+    return c, m, mode == MODE_ALWAYS
+
+
+@jit(inline="always")
+def bulk_law(src, dst, vel, a0, n, length, vmax, thresholds, state, rbuf):
+    """:func:`bulk_constant` under a braking law: car ``i`` brakes below ``thresholds[vel[i]]``.
+
+    Laws with two thresholds below 2**32, one on an interval of velocities (VDR, cruise
+    control), take a select per car (:func:`two_thresholds`, a scan of the law per step);
+    every other law reads its table. Returns ``(crossed, moved, brake)`` as
+    :func:`bulk_constant`, the last car's decision from its velocity before R1.
+    """
+    r32 = rbuf.view(np.uint32)
+    two = two_thresholds(thresholds)
+    full = (n - 1) // BLOCK  # whole blocks before the last car's
+    crossed = 0
+    moved = 0
+    # Two loops, not one with the choice inside, and the last block apart: LLVM then
+    # vectorises both (one loop with the choice inside was 3x slower).
+    if two[1] >= 0:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = a0 + blk * BLOCK
+            c, m = _interval_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, two)
+            crossed += c
+            moved += m
+        step_lanes(state, rbuf, 0)
+        a = a0 + full * BLOCK
+        c, m = _interval_range(src, dst, vel, r32, a, a0 + n - 1, length, vmax, two)
+    else:
+        for blk in range(full):
+            step_lanes(state, rbuf, 0)
+            a = a0 + blk * BLOCK
+            c, m = _law_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, thresholds)
+            crossed += c
+            moved += m
+        step_lanes(state, rbuf, 0)
+        a = a0 + full * BLOCK
+        c, m = _law_range(src, dst, vel, r32, a, a0 + n - 1, length, vmax, thresholds)
+    i = a0 + n - 1
+    brake = np.int64(r32[i - a]) < thresholds[vel[i]]
+    return crossed + c, moved + m, brake
+
+
 @jit()
 def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     """Apply one parallel update R1-R4 to all cars: ``src`` positions -> ``dst``; ``vel`` in place.
@@ -268,33 +341,14 @@ def advance(src, dst, vel, length, vmax, mode, threshold, state, rbuf):
     n = src.shape[0]
     if n == 0:
         return 0, 0
-    r32 = rbuf.view(np.uint32)
-    first = src[0]  # the car ahead of the last car (itself if it is alone)
     # Cars 0 .. n - 2 see their car ahead in src[i + 1]; car n - 1 sees car 0.
-    if mode == MODE_RANDOM:
-        # Car i uses number i % BLOCK of the generator step for block i // BLOCK.
-        full = (n - 1) // BLOCK  # whole blocks that do not contain the last car
-        crossed = 0
-        moved = 0
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            c, m = _random_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, threshold)
-            crossed += c
-            moved += m
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        c, m = _random_range(src, dst, vel, r32, a, n - 1, length, vmax, threshold)
-        brake = r32[n - 1 - a] < threshold
-    else:
-        c, m = _fixed_range(src, dst, vel, 0, n - 1, length, vmax, mode == MODE_ALWAYS)
-        crossed = 0
-        moved = 0
-        brake = mode == MODE_ALWAYS
+    crossed, moved, brake = bulk_constant(
+        src, dst, vel, 0, n, length, vmax, mode, threshold, state, rbuf
+    )
     i = n - 1
-    y, v, over = _car(src[i], first, vel[i], np.int32(length), np.int32(vmax), brake)
+    y, v, over = _car(src[i], src[0], vel[i], np.int32(length), np.int32(vmax), brake)
     dst[i], vel[i] = y, v
-    return crossed + c + over, moved + m + v
+    return crossed + over, moved + v
 
 
 @jit()
@@ -337,40 +391,9 @@ def advance_by_velocity(src, dst, vel, length, vmax, thresholds, state, rbuf):
     n = src.shape[0]
     if n == 0:
         return 0, 0
-    r32 = rbuf.view(np.uint32)
-    first = src[0]
-    two = two_thresholds(thresholds)
-    full = (n - 1) // BLOCK  # whole blocks before the last car's, which its car ahead ends
-    crossed = 0
-    moved = 0
-    # Two loops, not one with the choice inside, and the last block apart, as in advance:
-    # LLVM then vectorises both (one loop with the choice inside was 3x slower).
-    if two[1] >= 0:
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            c, m = _interval_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, two)
-            crossed += c
-            moved += m
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        c, m = _interval_range(src, dst, vel, r32, a, n - 1, length, vmax, two)
-    else:
-        for blk in range(full):
-            step_lanes(state, rbuf, 0)
-            a = blk * BLOCK
-            c, m = _law_range(src, dst, vel, r32, a, a + BLOCK, length, vmax, thresholds)
-            crossed += c
-            moved += m
-        step_lanes(state, rbuf, 0)
-        a = full * BLOCK
-        c, m = _law_range(src, dst, vel, r32, a, n - 1, length, vmax, thresholds)
-    crossed += c
-    moved += m
+    crossed, moved, brake = bulk_law(src, dst, vel, 0, n, length, vmax, thresholds, state, rbuf)
     i = n - 1
-    v0 = vel[i]
-    brake = np.int64(r32[i - a]) < thresholds[v0]
-    y, v, over = _car(src[i], first, v0, np.int32(length), np.int32(vmax), brake)
+    y, v, over = _car(src[i], src[0], vel[i], np.int32(length), np.int32(vmax), brake)
     dst[i], vel[i] = y, v
     return crossed + over, moved + v
 
@@ -553,28 +576,32 @@ def step_random_sequential(rule, src, dst, vel, state, rbuf):
     )
 
 
-def make_rule(params: Params, scheme: str = "parallel") -> Rule:
-    """Make the rule of ``params`` for the compiled kernels.
+def make_rule(
+    params: Params, scheme: str = "parallel", *, alpha: float = 0.0, beta: float = 0.0
+) -> Rule:
+    """Make the rule of ``params`` for the compiled kernels, of a ring or an open road.
 
-    For a constant braking law (NaSch) the thresholds are ``brake_threshold(p)`` for every
-    velocity (unused, 0, for the exact limits p = 0 and p = 1, which draw no random numbers).
-    A law that depends on the velocity gets ``thresholds[v]`` from ``p_v`` (0 for
+    For a constant braking law (NaSch) the thresholds are ``probability_threshold(p)`` for
+    every velocity (unused, 0, for the exact limits p = 0 and p = 1, which draw no random
+    numbers). A law that depends on the velocity gets ``thresholds[v]`` from ``p_v`` (0 for
     ``p_v = 0``, ``2**32`` for ``p_v = 1``: exact), :data:`MODE_RANDOM`, and under the
     parallel update its own kernel, :func:`advance_by_velocity`; its thresholds cover
     ``0..params.vmax`` (a start may hold any of those velocities).
 
     Parameters
     ----------
-    params : Params
-        The ring and its braking law.
+    params : Params or RoadParams
+        The ring or the road (``vmax``, ``length`` and the braking law).
     scheme : str
         A key of :data:`SCHEMES`.
+    alpha, beta : float
+        An open road's entrance and exit probabilities (unread on a ring).
 
     Returns
     -------
     Rule
-        The kernel id (which picks the driver), the length, the velocity cap, the mode and
-        the thresholds.
+        The kernel id (which picks the driver), the length, the velocity cap, the mode, the
+        thresholds and those of the entrance and the exit.
 
     Raises
     ------
@@ -586,14 +613,14 @@ def make_rule(params: Params, scheme: str = "parallel") -> Rule:
     vmax = min(params.vmax, params.length)
     if not params.velocity_dependent:
         mode = brake_mode(params.p)
-        threshold = brake_threshold(params.p) if mode == MODE_RANDOM else 0
+        threshold = probability_threshold(params.p) if mode == MODE_RANDOM else 0
         thresholds = np.full(vmax + 1, threshold, dtype=np.int64)
         kernel = SCHEMES[scheme]
     else:
         # Every velocity of the law, not only those below the ring's cap: a start may hold
         # velocities up to params.vmax, and the kernels index the table by velocity.
         mode = MODE_RANDOM
-        thresholds = np.array([_law_threshold(q) for q in params.braking], dtype=np.int64)
+        thresholds = np.array([probability_threshold(q) for q in params.braking], np.int64)
         kernel = PARALLEL_BY_VELOCITY if scheme == "parallel" else SCHEMES[scheme]
     return Rule(
         scheme=kernel,
@@ -601,13 +628,6 @@ def make_rule(params: Params, scheme: str = "parallel") -> Rule:
         vmax=int(vmax),
         mode=int(mode),
         thresholds=thresholds,
+        enter=probability_threshold(alpha),
+        leave=probability_threshold(beta),
     )
-
-
-def _law_threshold(q: float) -> int:
-    """Threshold of one entry of a law: ``u < t`` (u uniform in 0..2**32-1) w.p. ``q``."""
-    if q == 0.0:
-        return 0
-    if q == 1.0:
-        return 2**32
-    return brake_threshold(q)

@@ -55,9 +55,10 @@ class OpenRoadResult:
         Mean velocity (cells moved in the last step; ``vmax`` for a car that just entered)
         of the cars in cell ``x``, per sample (NaN where no car was seen). At vmax = 1 the
         flow profile ``rho(x) v(x)`` is the current into cell ``x``, hence ``J`` everywhere.
-    time_headway : Estimate
+    time_headway : Estimate or None
         At index ``t - 1``: fraction of the intervals of ``t`` steps between successive
-        exits (last bin ``>= hist_max``).
+        exits (last bin ``>= hist_max``). ``None`` under random-sequential update, where
+        several cars can leave within one step.
     drift : dict of str to float
         Current in the second half of the measurement minus the first, in standard errors.
     warnings : tuple of str
@@ -65,6 +66,8 @@ class OpenRoadResult:
         drift check that was impossible.
     final_positions : list of ndarray of int64
         The cars' cells at the end of each replica's run.
+    update : str
+        ``"parallel"`` or ``"random-sequential"``; in the JSON only when not parallel.
     """
 
     params: RoadParams
@@ -81,10 +84,11 @@ class OpenRoadResult:
     bulk_density: Estimate
     density_profile: Estimate
     velocity_profile: Estimate
-    time_headway: Estimate
+    time_headway: Estimate | None
     drift: dict[str, float]
     warnings: tuple[str, ...]
     final_positions: list[np.ndarray]
+    update: str = "parallel"
 
     def to_json(self) -> dict:
         """Return the JSON of ``nasch simulate --boundary open --json``.
@@ -93,10 +97,13 @@ class OpenRoadResult:
         -------
         dict
             The parameters, the run's options, every estimate (the time headway trimmed
-            after its last nonzero bin), the drift (``None`` for NaN) and the warnings.
+            after its last nonzero bin; ``None`` under random-sequential update), the drift
+            (``None`` for NaN) and the warnings; ``update`` only when not parallel.
         """
         return {
             **self.params.to_dict(),
+            # Only for other updates: the JSON of parallel runs stays as it always was.
+            **({"update": self.update} if self.update != "parallel" else {}),
             "steps": self.steps,
             "warmup": self.warmup,
             "replicas": self.replicas,
@@ -110,7 +117,7 @@ class OpenRoadResult:
             "bulk_density": self.bulk_density.to_json(),
             "density_profile": self.density_profile.to_json(),
             "velocity_profile": self.velocity_profile.to_json(),
-            "time_headway": _trim(self.time_headway),
+            "time_headway": None if self.time_headway is None else _trim(self.time_headway),
             "drift": {k: (None if np.isnan(z) else z) for k, z in self.drift.items()},
             "warnings": list(self.warnings),
         }
@@ -126,8 +133,8 @@ class OpenRoadResult:
         counters : OpenCounters
             The driver's counts, ``(replicas, blocks, ...)``.
         **meta
-            ``steps``, ``warmup``, ``replicas``, ``seed``, ``sample_every`` and
-            ``final_positions``, stored as they are.
+            ``steps``, ``warmup``, ``replicas``, ``seed``, ``sample_every``,
+            ``final_positions`` and ``update``, stored as they are.
 
         Returns
         -------
@@ -160,7 +167,11 @@ class OpenRoadResult:
             bulk_density=ratio(occ[:, bulk].sum(axis=1), (bulk.stop - bulk.start) * nsamp),
             density_profile=ratio(occ, nsamp),
             velocity_profile=ratio(S(counters.speed), occ),
-            time_headway=normalised(S(counters.time_headway)[:, 1:]),
+            time_headway=(
+                normalised(S(counters.time_headway)[:, 1:])
+                if meta.get("update", "parallel") == "parallel"
+                else None  # not resolved by whole steps
+            ),
             drift={"current": z},
             warnings=warn,
         )

@@ -8,6 +8,7 @@ import pytest
 
 from nasch.cli import main
 from nasch.exact.open_road import open_road_exact
+from nasch.open_road import simulate_open_road
 
 ROAD = ["--boundary", "open", "--alpha", "0.6", "--beta", "0.4", "--vmax", "2", "--p", "0.25",
         "--length", "6"]  # fmt: skip
@@ -52,7 +53,7 @@ def test_exact_json_is_the_library(capsys):
         ("simulate", ["--observables", "flow,jams"], "observables"),
         ("simulate", ["--density", "0.3"], "density"),
         ("simulate", ["--ordering", "R2341"], "ordering"),
-        ("simulate", ["--update", "random-sequential"], "update"),
+        ("simulate", ["--update", "bogus"], "update"),  # random-sequential runs (below)
         ("exact", ["--cars", "3"], "cars"),
         ("exact", ["--closed-form"], "closed_form"),
         ("simulate", ["--boundary", "wall"], "boundary"),
@@ -111,3 +112,17 @@ def test_ring_only_options_are_options_of_the_parser_with_its_defaults(command, 
     base = SIM if command == "simulate" else ["exact", *ROAD]
     assert main([*base, "--ordering", "R1234", "--update", "parallel", "--json"]) == 0
     capsys.readouterr()
+
+
+def test_simulate_random_sequential_json_is_the_library(capsys):
+    args = [*SIM, "--update", "random-sequential", "--json"]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    i = SIM.index
+    ref = simulate_open_road(
+        2, 0.25, alpha=0.6, beta=0.4, length=6, steps=int(SIM[i("--steps") + 1]),
+        warmup=int(SIM[i("--warmup") + 1]), replicas=int(SIM[i("--replicas") + 1]),
+        seed=int(SIM[i("--seed") + 1]), update="random-sequential",
+    )  # fmt: skip
+    assert data["update"] == "random-sequential"
+    assert data["current"] == ref.current.to_json() and data["time_headway"] is None

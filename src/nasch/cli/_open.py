@@ -27,10 +27,10 @@ __all__ = [
 #: The options of a ring that an open road does not take, by sub-command (argparse dests).
 RING_ONLY = {
     "simulate": (
-        "density", "cars", "init", "ordering", "observables", "update", "correlation_range",
+        "density", "cars", "init", "ordering", "observables", "correlation_range",
         "cluster_size",
     ),
-    "exact": ("cars", "ordering", "initial", "update", "closed_form", "fraction"),
+    "exact": ("cars", "ordering", "initial", "closed_form", "fraction"),
 }  # fmt: skip
 
 
@@ -136,6 +136,7 @@ def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
         sample_every=args.sample_every,
         threads=args.threads,
         progress=args.progress,
+        update=args.update,
     )
     for text in result.warnings:
         print(f"nasch simulate: warning: {text}", file=sys.stderr)
@@ -148,6 +149,7 @@ def run_simulate_open(args: argparse.Namespace, p: Any) -> int:
         f"boundary=open vmax={p.vmax} p={p.p} length={p.length} alpha={p.alpha} "
         f"beta={p.beta} steps={result.steps} warmup={result.warmup} "
         f"replicas={result.replicas} seed={result.seed}"
+        + ("" if result.update == "parallel" else f" update={result.update}")
     )
     for key in ("current", "entry_current", "mean_density", "bulk_density"):
         est = getattr(result, key)
@@ -173,8 +175,7 @@ def run_exact_open(args: argparse.Namespace, p: Any) -> int:
     int
         The exit code, 0; the result (or ``--json``) goes to stdout.
     """
-    # when it runs: see nasch.cli
-    from ..exact.open_road import DEFAULT_MAX_ROAD_STATES, open_road_exact
+    from ..exact.open_road import open_road_exact  # when it runs: see nasch.cli
 
     result = open_road_exact(
         args.vmax,
@@ -182,7 +183,8 @@ def run_exact_open(args: argparse.Namespace, p: Any) -> int:
         alpha=args.alpha,
         beta=args.beta,
         length=args.length,
-        max_states=args.max_states or DEFAULT_MAX_ROAD_STATES,
+        max_states=args.max_states,  # None: the default of the update scheme
+        update=args.update,
     )
     data = result.to_json()
     if args.json:

@@ -1,10 +1,10 @@
 """Exact stationary state of a short open road by enumerating its Markov chain.
 
-The update is the simulator's (:mod:`nasch.engine.open_road`): from the configuration at the
-start of a step a car enters an empty cell 0 with probability ``alpha`` (velocity
-``vmax``), every car but the front one applies R1-R4, and the front car leaves with
-probability ``beta`` when it can reach beyond the last cell. States are observed after the
-move, as the simulator samples them.
+The parallel update is the simulator's (:mod:`nasch.engine.open_road`; the random-sequential
+update: below): from the configuration at the start of a step a car enters an empty cell 0
+with probability ``alpha`` (velocity ``vmax``), every car but the front one applies R1-R4,
+and the front car leaves with probability ``beta`` when it can reach beyond the last cell.
+States are observed after the move, as the simulator samples them.
 
 * ``vmax = 1``: a car's velocity does not influence its next move (``min(v + 1, 1) = 1``),
   so a state is the occupation of the ``L`` cells, ``2**L`` states. One step is a set of
@@ -34,6 +34,34 @@ solved as for the rings (:func:`nasch.exact.enumerate._stationary`: sparse LU fo
 classes, power iteration with a BiCGSTAB polish for large ones). A deterministic road
 (``p``, ``alpha``, ``beta`` in {0, 1}) ends on one periodic orbit, whose time average the
 stationary vector of its class is.
+
+Random-sequential update
+------------------------
+``update="random-sequential"`` solves the chain of one elementary update (the definition the
+Monte Carlo kernel implements):
+
+* One time step is ``L + 1`` elementary updates. Each elementary update picks one of
+  ``L + 1`` sites uniformly at random: site 0 is the entrance, site ``x + 1`` is cell ``x``
+  (``x = 0 .. L - 1``).
+* The entrance picked: if cell 0 is empty, a car enters cell 0 with probability ``alpha``,
+  with velocity ``vmax``. If cell 0 is occupied, nothing happens.
+* An empty cell picked: nothing happens.
+* A cell ``x`` holding a car of velocity ``v`` picked: R1-R4 for this car alone, against the
+  current configuration. The front car (no car ahead on the road) accelerates,
+  ``u = min(v + 1, vmax)``. If ``x + u >= L`` it leaves the road with probability ``beta``
+  (leaving replaces the move: no braking); otherwise (probability ``1 - beta``) the closed
+  exit acts as a car at rest just beyond the road, ``u = L - 1 - x``. Any other car, the
+  car ahead in cell ``y``, has ``u = min(v + 1, vmax, y - x - 1)``. Then (unless it left)
+  the car brakes, ``u <- max(u - 1, 0)`` with probability ``p_v[v]`` (the braking law at the
+  velocity before R1; one constant ``p`` for NaSch), moves to ``x + u`` and its velocity
+  becomes ``u``.
+
+The enumeration, its bound on the states and its solver tolerance are in
+:mod:`nasch.exact._open_sequential`; its observables are those of the stationary vector
+``pi`` of the elementary chain, which is also that of the configurations seen at the ends of
+time steps (``pi T = pi`` gives ``pi T^(L+1) = pi``): ``current`` is the cars leaving per
+time step, ``(L + 1) sum_s pi(s) P(exit in one elementary update | s)``, and
+``entry_current`` likewise.
 """
 
 from __future__ import annotations
@@ -51,14 +79,22 @@ from scipy.sparse import csgraph
 from .._limits import check_memory
 from .._pacing import LONG_RUN_SECONDS, _duration
 from .._results import plain_list
+from .._schemes import check_update
 from ..params import ParameterError, check_int
 from ..road import RoadParams, bulk_slice
 from ._chain import closed_classes
+from ._open_sequential import (
+    DEFAULT_MAX_SEQUENTIAL_ROAD_STATES,
+    SEQUENTIAL_TOLERANCE,
+    check_sequential_chain,
+    sequential_chain,
+)
 from .enumerate import _stationary
 
 __all__ = [
     "DEFAULT_MAX_ROAD_STATES",
     "DEFAULT_MAX_ROAD_TRANSITIONS",
+    "DEFAULT_MAX_SEQUENTIAL_ROAD_STATES",
     "OpenRoadExact",
     "open_road_exact",
 ]
@@ -88,9 +124,10 @@ class OpenRoadExact:
     params : RoadParams
         The road: ``vmax``, ``p`` (or the braking law), ``length``, ``alpha`` and ``beta``.
     current : float
-        Cars leaving per step.
+        Cars leaving per time step (under random-sequential update: per ``length + 1``
+        elementary updates).
     entry_current : float
-        Cars entering per step (equal to ``current``: a check of the solution).
+        Cars entering per time step (equal to ``current``: a check of the solution).
     mean_density : float
         Cars per cell.
     bulk_density : float
@@ -98,14 +135,17 @@ class OpenRoadExact:
     density_profile : ndarray, shape (length,)
         Probability that cell ``x`` is occupied, after the move.
     velocity_profile : ndarray, shape (length,)
-        Mean velocity of the cars in cell ``x`` (cells moved in the last step, ``vmax`` for
-        a car that just entered); NaN for a cell that is never occupied.
+        Mean velocity of the cars in cell ``x`` (cells moved in the last step, or in the
+        car's last elementary update; ``vmax`` for a car that just entered); NaN for a cell
+        that is never occupied.
     states : int
         States enumerated.
     recurrent_states : int
         Size of the recurrent class.
     residual : float
-        ``max |pi T - pi|``.
+        ``max |pi T - pi|`` (``T`` the matrix of one step, or of one elementary update).
+    update : str
+        The update scheme, ``"parallel"`` or ``"random-sequential"``.
     """
 
     params: RoadParams
@@ -118,6 +158,7 @@ class OpenRoadExact:
     states: int
     recurrent_states: int
     residual: float
+    update: str = "parallel"
 
     def to_json(self) -> dict:
         """Return the JSON of ``nasch exact --boundary open``.
@@ -125,11 +166,14 @@ class OpenRoadExact:
         Returns
         -------
         dict
-            The parameters' own keys and every field, as plain numbers and lists (NaN of
-            ``velocity_profile`` as ``None``).
+            The parameters' own keys, ``update`` (only when it is not parallel), and every
+            other field, as plain numbers and lists (NaN of ``velocity_profile`` as
+            ``None``).
         """
         return {
             **self.params.to_dict(),
+            # Only for other updates: the JSON of parallel roads stays as it always was.
+            **({"update": self.update} if self.update != "parallel" else {}),
             "current": self.current,
             "entry_current": self.entry_current,
             "mean_density": self.mean_density,
@@ -150,8 +194,9 @@ def open_road_exact(
     beta: float,
     length: int,
     velocities: bool | None = None,
-    max_states: int = DEFAULT_MAX_ROAD_STATES,
+    max_states: int | None = None,
     max_transitions: int = DEFAULT_MAX_ROAD_TRANSITIONS,
+    update: str = "parallel",
 ) -> OpenRoadExact:
     """Compute the exact stationary state of an open road of ``length`` cells.
 
@@ -167,14 +212,23 @@ def open_road_exact(
     length : int
         ``>= vmax + 1``.
     velocities : bool, optional
-        Keep the velocities in the state (the only way for ``vmax > 1`` or a law that
-        depends on the velocity); ``None``: only there. At ``vmax = 1`` under a constant law
-        both give the same result (a test).
-    max_states, max_transitions : int
-        Limits of the enumeration with velocities (on the bound of its states,
-        :func:`_count_cell_states`) and of the ``vmax = 1`` matrix; both checked, with the
-        memory they need, before anything is enumerated (a deterministic road, one orbit
+        Keep the velocities in the state (the only way for ``vmax > 1``, a law that depends
+        on the velocity or the random-sequential update); ``None``: only there. At
+        ``vmax = 1`` under a constant law and parallel update both give the same result (a
+        test).
+    max_states : int, optional
+        Limit of the enumeration with velocities, on the bound of its states
+        (:func:`_count_cell_states`, or :func:`_count_sequential_states` under
+        random-sequential update); ``None``: :data:`DEFAULT_MAX_ROAD_STATES`, or
+        :data:`DEFAULT_MAX_SEQUENTIAL_ROAD_STATES` under random-sequential update.
+    max_transitions : int
+        Limit of the parallel ``vmax = 1`` matrix. Both limits are checked, with the memory
+        they need, before anything is enumerated (a deterministic parallel road, one orbit
         far below the bound, is stopped by the search at ``max_states``).
+    update : {"parallel", "random-sequential"}
+        One step of the parallel update, or the chain of one elementary random-sequential
+        update (module docstring; ``length + 1`` of them are one time step, and the
+        currents are per time step).
 
     Returns
     -------
@@ -184,19 +238,33 @@ def open_road_exact(
     Raises
     ------
     ParameterError
-        Invalid parameters (see :class:`nasch.road.RoadParams`), ``velocities=False`` with
-        ``vmax > 1`` or a velocity-dependent law, a chain above the limits or the machine's
-        memory, or several recurrent classes reachable from the empty road.
+        Invalid parameters (see :class:`nasch.road.RoadParams`), an unknown ``update``,
+        ``velocities=False`` with ``vmax > 1``, a velocity-dependent law or
+        random-sequential update, a chain above the limits or the machine's memory, or
+        several recurrent classes reachable from the empty road.
 
     Examples
     --------
     >>> r = open_road_exact(1, 0.0, alpha=1.0, beta=1.0, length=6)
     >>> r.current
     0.5
+    >>> s = open_road_exact(1, 0.0, alpha=1.0, beta=1.0, length=6, update="random-sequential")
+    >>> round(s.current, 12)  # the TASEP's (L + 2) / (2 (2 L + 1))
+    0.307692307692
     """
     params = RoadParams(vmax=vmax, p=p, length=length, alpha=alpha, beta=beta)
+    sequential = check_update(update) == "random-sequential"
+    if max_states is None:
+        max_states = DEFAULT_MAX_SEQUENTIAL_ROAD_STATES if sequential else DEFAULT_MAX_ROAD_STATES
     max_states = check_int("max_states", max_states, low=1)
     max_transitions = check_int("max_transitions", max_transitions, low=1)
+    if sequential:
+        if velocities is not None and not velocities:
+            raise ParameterError(
+                "velocities must be True for update='random-sequential' (a car's velocity is "
+                "that of its last elementary update)"
+            )
+        return _sequential_road(params, max_states)
     needed = params.vmax > 1 or params.velocity_dependent
     velocities = needed if velocities is None else bool(velocities)
     if params.vmax > 1 and not velocities:
@@ -534,3 +602,36 @@ def _cells_chain(params: RoadParams, max_states: int):
     n = len(order)
     matrix = sp.coo_matrix((probs, (rows, cols)), shape=(n, n)).tocsr()
     return matrix, np.array(order, dtype=np.int64), np.array(out_rate), np.array(in_rate)
+
+
+# --- Random-sequential update (module docstring) ------------------------------------------
+
+
+def _sequential_road(params: RoadParams, max_states: int) -> OpenRoadExact:
+    """Solve the random-sequential chain of ``params`` (after the size checks)."""
+    check_sequential_chain(params, max_states)
+    matrix, cells, out_rate, in_rate = sequential_chain(params, max_states)
+    keep = _recurrent_class(matrix)
+    pi, residual = _stationary(
+        matrix[keep][:, keep].tocsr(),
+        tol=min(SEQUENTIAL_TOLERANCE, SEQUENTIAL_TOLERANCE / keep.size),
+    )
+    occupied = cells[keep] >= 0
+    rho = pi @ occupied.astype(float)
+    moved = pi @ np.where(occupied, cells[keep], 0).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vel = np.where(rho > 0, moved / np.where(rho > 0, rho, 1.0), np.nan)
+    bulk = bulk_slice(params.length)
+    return OpenRoadExact(
+        params=params,
+        current=float(pi @ out_rate[keep]),
+        entry_current=float(pi @ in_rate[keep]),
+        mean_density=float(rho.mean()),
+        bulk_density=float(rho[bulk].mean()),
+        density_profile=rho,
+        velocity_profile=vel,
+        states=int(matrix.shape[0]),
+        recurrent_states=int(keep.size),
+        residual=residual,
+        update="random-sequential",
+    )

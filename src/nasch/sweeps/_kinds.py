@@ -46,8 +46,18 @@ SIM_OPTIONS = (
 LIFETIME_OPTIONS = ("length", "cars", "steps", "replicas", "init", "update")
 #: Options of the open-road kinds (:mod:`nasch.sweeps._open`); they take ``p`` only.
 OPEN_OPTIONS = {
-    "open": ("alpha", "beta", "length", "steps", "warmup", "replicas", "sample_every", "copy"),
-    "open-exact": ("alpha", "beta", "length"),
+    "open": (
+        "alpha",
+        "beta",
+        "length",
+        "steps",
+        "warmup",
+        "replicas",
+        "sample_every",
+        "copy",
+        "update",
+    ),
+    "open-exact": ("alpha", "beta", "length", "update"),
     "open-limit": ("alpha", "beta"),
 }
 

@@ -6,11 +6,12 @@ point's ``density`` is not a parameter of an open road (the road sets its own de
 give 0.
 
 - ``"open"``: :func:`nasch.open_road.simulate_open_road` with the options ``alpha``,
-  ``beta``, ``length``, ``steps``, ``warmup``, ``replicas``, ``sample_every`` and ``copy``
+  ``beta``, ``length``, ``steps``, ``warmup``, ``replicas``, ``sample_every``, ``update`` and
+  ``copy``
   (an index that only makes points of otherwise equal options independent runs: their
   seeds differ, so a jackknife over copies is possible).
 - ``"open-exact"``: :func:`nasch.exact.open_road_exact` (options ``alpha``, ``beta``,
-  ``length``).
+  ``length``, ``update``).
 - ``"open-limit"``: :func:`nasch.exact.open_vmax1_limit`, vmax = 1 only (``alpha``,
   ``beta``).
 

@@ -3,6 +3,7 @@ a notice before a long run, and results that do not depend on where the chunks c
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import queue
@@ -21,6 +22,7 @@ import nasch
 import nasch._pacing as pacing
 import nasch.simulate as sim
 from nasch.cli import main
+from nasch.engine.backend import BACKENDS, CPU
 
 SRC = str(Path(nasch.__file__).resolve().parents[1])
 
@@ -34,14 +36,15 @@ def tiny_chunks(monkeypatch):
 
 
 def _count_calls(monkeypatch) -> list[tuple[int, int, int]]:
+    # Through the backend seam: the CPU backend, its ring driver counted.
     calls = []
-    real = sim.run_replicas
+    real = CPU.run_replicas
 
     def counted(config, rule, plan, counters, warmup, t0, t1):
         calls.append((warmup, t0, t1))
         real(config, rule, plan, counters, warmup, t0, t1)
 
-    monkeypatch.setattr(sim, "run_replicas", counted)
+    monkeypatch.setitem(BACKENDS, "cpu", dataclasses.replace(CPU, run_replicas=counted))
     return calls
 
 
@@ -81,10 +84,11 @@ def test_spacetime_in_chunks_equals_one_call(monkeypatch):
     monkeypatch.setattr(pacing, "FIRST_CHUNK_WORK", 1)
     monkeypatch.setattr(pacing, "CHUNK_SECONDS", 0.0)
     calls = []
-    real = sim.run_spacetime
-    monkeypatch.setattr(
-        sim, "run_spacetime", lambda c, r, w, o: calls.append((w, o.shape[0])) or real(c, r, w, o)
+    real = CPU.run_spacetime
+    counted = dataclasses.replace(
+        CPU, run_spacetime=lambda c, r, w, o: calls.append((w, o.shape[0])) or real(c, r, w, o)
     )
+    monkeypatch.setitem(BACKENDS, "cpu", counted)
     cut = sim.spacetime(4, 0.4, **kw)
     # (warm-up steps, rows): row 0 without a step first, every later row one step on.
     assert calls == [(1, 0)] * 9 + [(2, 0), (0, 1)] + [(1, 1)] * 20 + [(1, 2)]

@@ -100,6 +100,10 @@ class RunOptions:
         results for any ``threads``. ``None``: fresh entropy for each run.
     progress : bool
         Show a progress bar on stderr.
+    backend : str
+        The engine that runs the replicas, a key of
+        :data:`nasch.engine.backend.BACKENDS` (``"cpu"``); checked against that table where
+        the run starts, before anything is compiled.
 
     Examples
     --------
@@ -117,6 +121,7 @@ class RunOptions:
     threads: int | None = None
     seed: int | np.random.SeedSequence | None = None
     progress: bool = False
+    backend: str = "cpu"
 
     def __post_init__(self) -> None:
         # blocks' default and bound depend on steps and replicas, so those come first;
@@ -135,6 +140,7 @@ class RunOptions:
             "threads": check_threads(self.threads),
             "seed": check_seed(self.seed),
             "progress": check_bool("progress", self.progress),
+            "backend": self.backend,
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)

@@ -22,7 +22,7 @@ from ._limits import check_memory
 from ._pacing import numba_threads, paced
 from ._run_options import RunOptions
 from ._schemes import check_update
-from .engine import make_rule, run_until_stop
+from .engine import get_backend, make_rule
 from .estimates import Estimate
 from .params import ParameterError, Params
 from .simulate import check_int32, make_params, ring_config
@@ -172,6 +172,7 @@ def free_flow_lifetime(
     init: str = "free-flow",
     update: str = "parallel",
     threads: int | None = None,
+    backend: str = "cpu",
 ) -> LifetimeResult:
     """Count the steps until the first car at rest, for independent replicas from one start.
 
@@ -191,7 +192,7 @@ def free_flow_lifetime(
     init : str
         A named initial condition (``"free-flow"``: evenly spaced cars at velocity
         ``min(vmax, gap)``).
-    update, threads
+    update, threads, backend
         As for :func:`nasch.simulate.simulate`.
 
     Returns
@@ -227,7 +228,9 @@ def free_flow_lifetime(
             f"cars must be an integer in [1, {params.length}] for a lifetime (a ring without "
             f"cars has no car to stop), got {given}"
         )
-    options = RunOptions(steps=steps, replicas=replicas, threads=threads, seed=seed)
+    options = RunOptions(
+        steps=steps, replicas=replicas, threads=threads, seed=seed, backend=backend
+    )
     return _free_flow_lifetime(params, options, init=init, update=update)
 
 
@@ -237,10 +240,11 @@ def _free_flow_lifetime(
     """Run :func:`free_flow_lifetime` on validated ``params`` and ``options``.
 
     ``params`` has at least one car; of ``options`` it uses ``steps``, ``replicas``,
-    ``threads`` and ``seed``.
+    ``threads``, ``seed`` and ``backend``.
     """
     steps, replicas, threads = options.steps, options.replicas, options.threads
     update = check_update(update)
+    run_until_stop = get_backend(options.backend).run_until_stop
     check_int32(params, init)
     _check_memory(params, replicas, threads)
     # The same streams and start as simulate's replicas.

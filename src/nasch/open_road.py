@@ -23,7 +23,8 @@ from ._limits import check_memory
 from ._pacing import warm_then_measure
 from ._run_options import RunOptions
 from ._schemes import check_update
-from .engine.open_road import OpenPlan, allocate_open_counters, empty_roads, road_cars, run_open
+from .engine.backend import get_backend
+from .engine.open_road import OpenPlan, allocate_open_counters, empty_roads, road_cars
 from .engine.rng import seed_lanes
 from .engine.update import make_rule
 from .observables.open_road import OpenRoadResult
@@ -50,6 +51,7 @@ def simulate_open_road(
     threads: int | None = None,
     progress: bool = False,
     update: str = "parallel",
+    backend: str = "cpu",
 ) -> OpenRoadResult:
     """Simulate the NaSch model on an open road and estimate its stationary observables.
 
@@ -73,6 +75,8 @@ def simulate_open_road(
         ``"parallel"`` (the paper's rule) or ``"random-sequential"``: each step ``length + 1``
         elementary updates of a site drawn at random, the entrance or a cell
         (:mod:`nasch.engine.open_road`; at ``vmax = 1`` the continuous-time TASEP).
+    backend : str
+        The engine that runs the replicas, as for :func:`nasch.simulate.simulate`.
 
     Returns
     -------
@@ -108,6 +112,7 @@ def simulate_open_road(
         threads=threads,
         seed=seed,
         progress=progress,
+        backend=backend,
     )
     return _simulate_open_road(params, options, update)
 
@@ -115,6 +120,7 @@ def simulate_open_road(
 def _simulate_open_road(params: RoadParams, options: RunOptions, update: str) -> OpenRoadResult:
     """Run :func:`simulate_open_road` on validated ``params`` and ``options``."""
     check_int("vmax", params.vmax, low=1, high=MAX_VMAX)
+    run_open = get_backend(options.backend).run_open
     L = params.length
     warmup = options.warmup_or(max(10000, 4 * L))
     replicas, blocks, steps = options.replicas, options.blocks, options.steps
@@ -131,7 +137,16 @@ def _simulate_open_road(params: RoadParams, options: RunOptions, update: str) ->
     counters = allocate_open_counters(replicas, blocks, L, HIST_MAX)
     plan = OpenPlan(steps=steps, every=options.sample_every)
     rule = make_rule(params, update, alpha=params.alpha, beta=params.beta)
-    _run(config, rule, plan, counters, warmup, steps, options.threads, options.progress, L)
+    warm_then_measure(
+        lambda n, t0, t1: run_open(config, rule, plan, counters, n, t0, t1),
+        warmup,
+        steps,
+        threads=options.threads,
+        updates=replicas * L,
+        work=replicas * 2 * L,
+        progress=options.progress,
+        kernels=("the open-road kernels", 10.0),
+    )
     return OpenRoadResult.from_counts(
         params,
         counters,
@@ -142,19 +157,4 @@ def _simulate_open_road(params: RoadParams, options: RunOptions, update: str) ->
         sample_every=options.sample_every,
         final_positions=[road_cars(config, r)[0].astype(np.int64) for r in range(replicas)],
         update=update,
-    )
-
-
-def _run(config, rule, plan, counters, warmup, steps, threads, progress, length) -> None:
-    """Run the warm-up, then the measurement, each in chunks (``paced``), as for the ring."""
-    replicas = config.pos.shape[0]
-    warm_then_measure(
-        lambda n, t0, t1: run_open(config, rule, plan, counters, n, t0, t1),
-        warmup,
-        steps,
-        threads=threads,
-        updates=replicas * length,
-        work=replicas * 2 * length,
-        progress=progress,
-        kernels=("the open-road kernels", 10.0),
     )

@@ -33,7 +33,7 @@ from ._limits import check_memory
 from ._pacing import paced, warm_then_measure
 from ._run_options import RunOptions, Streams
 from ._schemes import UPDATES, check_update
-from .engine import Config, Counts, make_rule, run_replicas, run_spacetime, seed_lanes
+from .engine import Config, Counts, get_backend, make_rule, seed_lanes
 from .lattice import INITS, initial_configuration, parse_configuration
 from .observables import OBSERVABLES, check_observables
 from .observables.result import DRIFT_LIMIT, SimulationResult
@@ -224,6 +224,7 @@ def simulate(
     threads: int | None = None,
     progress: bool = False,
     update: str = "parallel",
+    backend: str = "cpu",
 ) -> SimulationResult:
     """Simulate the NaSch model on a ring and estimate its stationary observables.
 
@@ -292,6 +293,9 @@ def simulate(
         uniformly at random, against the current positions; ``ordering`` must be R1234, the
         velocity of a car is the distance of its last elementary update, and the detector's
         time headway is not defined (``None``); see ``docs/simulation.md``.
+    backend : str
+        The engine that runs the replicas, a key of :data:`nasch.engine.backend.BACKENDS`:
+        ``"cpu"`` (the default, and the only one so far), the compiled kernels on threads.
 
     Returns
     -------
@@ -331,6 +335,7 @@ def simulate(
         threads=threads,
         seed=seed,
         progress=progress,
+        backend=backend,
     )
     return _simulate(
         params,
@@ -367,6 +372,7 @@ def _simulate(
     warmup = options.warmup_or(max(10000, 2 * params.length))
     ordering = check_ordering(ordering)
     update = check_update(update, ordering)
+    get_backend(options.backend)  # a bad name is refused before anything is allocated
     chosen = check_observables(observables)
     correlation_range = check_int("correlation_range", correlation_range, low=0)
     if "correlation" in chosen and correlation_range > params.length // 2:
@@ -396,7 +402,7 @@ def _simulate(
         cluster_size=cluster_size if "clusters" in chosen else 0,
         ordering=ordering,
     )
-    _run(params, config, counts, warmup, steps, options.threads, options.progress, update)
+    _run(params, config, counts, warmup, steps, options, update)
     return SimulationResult.from_counts(
         params,
         counts,
@@ -436,8 +442,9 @@ def _check_memory(params, replicas, blocks, threads, chosen, correlation_range, 
     )
 
 
-def _run(params, config, counts, warmup, steps, threads, progress, update) -> None:
-    """Run the driver: the warm-up, then the measurement, each in chunks (``paced``)."""
+def _run(params, config, counts, warmup, steps, options, update) -> None:
+    """Run the backend: the warm-up, then the measurement, each in chunks (``paced``)."""
+    run_replicas = get_backend(options.backend).run_replicas
     rule = make_rule(params, update)
     plan, counters = counts.plan, counts.counters
     replicas = config.pos.shape[0]
@@ -445,10 +452,10 @@ def _run(params, config, counts, warmup, steps, threads, progress, update) -> No
         lambda n, t0, t1: run_replicas(config, rule, plan, counters, n, t0, t1),
         warmup,
         steps,
-        threads=threads,
+        threads=options.threads,
         updates=replicas * params.cars,
         work=replicas * (params.cars + params.length),
-        progress=progress,
+        progress=options.progress,
     )
 
 
@@ -464,6 +471,7 @@ def spacetime(
     seed: int | None = None,
     init: str = "random",
     update: str = "parallel",
+    backend: str = "cpu",
 ) -> np.ndarray:
     """Record the space-time diagram of one ring.
 
@@ -492,6 +500,8 @@ def spacetime(
         A named initial condition or a configuration string, as for :func:`simulate`.
     update : {"parallel", "random-sequential"}
         The update scheme, as for :func:`simulate`.
+    backend : str
+        The engine that runs the ring, as for :func:`simulate`.
 
     Returns
     -------
@@ -515,6 +525,7 @@ def spacetime(
     steps = check_int("steps", steps, low=1)
     warmup = check_int("warmup", warmup, low=0)
     update = check_update(update)
+    run_spacetime = get_backend(backend).run_spacetime
     check_int32(params, init)
     # The diagram (int32, then its int8 copy) is steps x length cells.
     check_memory(

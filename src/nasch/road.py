@@ -21,10 +21,28 @@ from .params import (
     check_vmax,
 )
 
-__all__ = ["BOUNDARIES", "RoadParams", "bulk_slice"]
+__all__ = ["BOUNDARIES", "RoadParams", "boundary_help", "bulk_slice"]
 
-#: Geometries of the simulation: the paper's ring, or a road with an entrance and an exit.
-BOUNDARIES = ("ring", "open")
+#: Geometries of the simulation, by name, the default first: the one table that ``--boundary``
+#: (its help text too) and its check read.
+BOUNDARIES: dict[str, str] = {
+    "ring": "the paper's ring, one lane joined to itself",
+    "open": "a road with an entrance (--alpha) and an exit (--beta)",
+}
+
+
+def boundary_help() -> str:
+    """Return the help text of a ``--boundary`` option: every geometry, the default first.
+
+    Returns
+    -------
+    str
+        ``"NAME (default): SUMMARY; NAME: SUMMARY"``.
+    """
+    return "; ".join(
+        f"{name}{' (default)' if i == 0 else ''}: {summary}"
+        for i, (name, summary) in enumerate(BOUNDARIES.items())
+    )
 
 
 @dataclass(frozen=True)

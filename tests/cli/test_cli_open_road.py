@@ -9,6 +9,7 @@ import pytest
 from nasch.cli import main
 from nasch.exact.open_road import open_road_exact
 from nasch.open_road import simulate_open_road
+from nasch.road import BOUNDARIES
 
 ROAD = ["--boundary", "open", "--alpha", "0.6", "--beta", "0.4", "--vmax", "2", "--p", "0.25",
         "--length", "6"]  # fmt: skip
@@ -126,3 +127,13 @@ def test_simulate_random_sequential_json_is_the_library(capsys):
     )  # fmt: skip
     assert data["update"] == "random-sequential"
     assert data["current"] == ref.current.to_json() and data["time_headway"] is None
+
+
+@pytest.mark.parametrize("command", ["simulate", "exact"])
+def test_boundary_help_reads_the_table(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    for name, summary in BOUNDARIES.items():
+        assert f"{name}" in out and " ".join(summary.split()) in out
+    assert "ring (default)" in out

@@ -13,7 +13,7 @@ import sys
 from typing import Any
 
 from ..params import ParameterError
-from ..road import BOUNDARIES
+from ..road import BOUNDARIES, boundary_help
 from ._common import number, print_json
 
 __all__ = [
@@ -48,9 +48,7 @@ def add_open_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     command : str
         The sub-command, a key of :data:`RING_ONLY`.
     """
-    parser.add_argument(
-        "--boundary", default="ring", help="ring (default) or open (entrance and exit)"
-    )
+    parser.add_argument("--boundary", default=next(iter(BOUNDARIES)), help=boundary_help())
     parser.add_argument("--alpha", type=number, help="entrance probability (open road)")
     parser.add_argument("--beta", type=number, help="exit probability (open road)")
     defaults = {dest: parser.get_default(dest) for dest in RING_ONLY[command]}

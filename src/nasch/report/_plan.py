@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import ParameterError
-from ..sweeps import Point, grid
+from ..sweeps import XI_KIND, Point, grid
 from ._plan_beyond import beyond_sweeps
 from ._plan_open import (
     OPEN_P_VMAX1,
@@ -177,9 +177,6 @@ def _p_to_1_sweep(s: Size) -> list[Point]:
     )
 
 
-#: Point kind of the correlation-length runs at c = 1/(vmax+1) (the report's point function
-#: runs ``groups`` independent simulations and fits the envelope of C(r); ``_xi.py``).
-XI_KIND = "xi_envelope"
 #: Maximum velocities of Sec. 4.3's "same behaviour at c = 1/(vmax+1)" (1: the exact case).
 XI_VMAX = (1, 2, 5)
 

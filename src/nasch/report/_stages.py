@@ -17,11 +17,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .. import theory
 from .._io import FileError, atomic_write, check_output_dir
 from .._warmup import kernels_for_point, warmup
 from ..figures import save_figure
-from ..sweeps import ClusterLost, Point, run_sweep, safe_evaluate
+from ..sweeps import ClusterLost, run_sweep, safe_evaluate
 from ._claims import Claim, evaluate_claims
 from ._claims_p0 import p0_structures
 from ._claims_p1 import p1_vmax1_exhaustive
@@ -36,9 +35,8 @@ from ._data import (
 from ._figures import FIGURES, FigureJob
 from ._html import render_index
 from ._misprints import Misprint, evaluate_misprints
-from ._plan import XI_KIND, check_size, describe, sweep_plan
+from ._plan import check_size, describe, sweep_plan
 from ._spec import Size, SweepSpec
-from ._xi import xi_point
 
 __all__ = [
     "FigureOutcome",
@@ -150,45 +148,9 @@ def stage_plan(out: str | Path, *, size: str | Size, seed: int) -> Plan:
     return Plan(out=out, size=spec_size, seed=seed, sweeps=sweep_plan(spec_size))
 
 
-def _flow_of(result: Any) -> float:
-    return float(getattr(result, "flow", result))
-
-
-def report_point(point: Point, seed: int) -> dict[str, Any]:
-    """Evaluate one sweep point: the report's point function.
-
-    It is :func:`~nasch.sweeps.safe_evaluate`, plus the kind ``"deterministic"`` (the flow
-    of the p = 0 limit, Sec. 5.1, or of the p = 1 metastable branch, Sec. 5.2), and the
-    correlation-length groups of Sec. 4.3 (``_xi.py``). A failure becomes an ``error`` row.
-
-    Parameters
-    ----------
-    point : Point
-        The point.
-    seed : int
-        Its seed.
-
-    Returns
-    -------
-    dict
-        The row's values, or ``{"error": "<type>: <message>"}`` (a ``"deterministic"``
-        point at a p other than 0 and 1 too).
-    """
-    if point.kind == XI_KIND:
-        try:
-            return xi_point(point, seed)
-        except Exception as exc:
-            return {"error": f"{type(exc).__name__}: {exc}"}
-    if point.kind != "deterministic":
-        return safe_evaluate(point, seed)
-    try:
-        if point.p == 0.0:
-            return {"flow": _flow_of(theory.deterministic_flow(point.vmax, 0.0, point.density))}
-        if point.p == 1.0:
-            return {"flow": _flow_of(theory.p1_stationary_flow(point.vmax, point.density))}
-        return {"error": f"ParameterError: deterministic needs p = 0 or 1, got {point.p}"}
-    except Exception as exc:
-        return {"error": f"{type(exc).__name__}: {exc}"}
+#: The report's point function: the sweeps' own (every kind the report runs is a sweep kind,
+#: the correlation-length groups and the deterministic limits included), a failure a row.
+report_point = safe_evaluate
 
 
 def _compile_first(plan: Plan) -> None:

@@ -1,33 +1,22 @@
-"""Sec. 4.3's correlation length at c = 1/(vmax+1): its points, its table, its slope.
+"""Sec. 4.3's correlation length at c = 1/(vmax+1): its table and its slope.
 
-The report's point of that kind, the table the claims and the figure read, and the
-weighted log-log slope.
-
-A point runs ``groups`` independent simulations (seeds spawned from the point's seed); the
-groups' mean C(r) are the samples of both estimators: the package's fit of ln|C(r)| over
-every r (:func:`nasch.observables.correlation_length`, right for vmax = 1, where |C(r)| is
-one exponential) and the envelope of the peaks C(k (vmax+1)) (right for every vmax;
-:func:`nasch.observables.envelope.envelope_correlation_length`). Both errors are jackknife
-over the groups.
+The points are the sweeps' kind ``xi_envelope`` (:mod:`nasch.sweeps._correlation`: groups
+of simulations, the package's fit and the envelope of the peaks, jackknife errors over the
+groups); here the table the claims and the figure read, and the weighted log-log slope.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from .._results import column
 from ..figures import select
-from ..observables import correlation_length
-from ..observables.envelope import envelope_correlation_length
 from ..observables.result import DRIFT_LIMIT
-from ..simulate import simulate
-from ..sweeps import Point
+from ..sweeps import XI_ENV, XI_KIND
 from ._data import ReportData
-from ._plan import XI_KIND
 
 __all__ = [
     "XI_ENV",
@@ -36,68 +25,13 @@ __all__ = [
     "fit_rows",
     "loglog_slope",
     "weighted_slope",
-    "xi_point",
     "xi_rows",
 ]
 
 XI = column("correlation_length")
-#: Column of the envelope estimate (``_stderr`` beside it) and of its fit range.
-XI_ENV = "xi_envelope"
 #: The fit range of the slopes: p <= 0.02, where the exact vmax = 1 local slope
 #: d ln xi / d ln p = -sqrt(p) / (2 (1 - p) artanh sqrt(p)) is within 0.007 of -1/2.
 XI_FIT_PMAX = 0.02
-
-
-def xi_point(point: Point, seed: int) -> dict[str, Any]:
-    """Compute the row of one :data:`~nasch.report._plan.XI_KIND` point (module docstring).
-
-    Parameters
-    ----------
-    point : Point
-        The point; its options are those of :func:`nasch.simulate.simulate` plus
-        ``groups``, the number of independent simulations.
-    seed : int
-        The point's seed; the groups' seeds are spawned from it.
-
-    Returns
-    -------
-    dict
-        Flow (mean over the groups) and its error, both correlation lengths with errors,
-        the envelope's fit range ``xi_envelope_r``, ``drift_flow``, the group drift of
-        largest magnitude (a point relaxed only if every group did), ``density_used`` and,
-        where a simulation warned, ``warnings``.
-    """
-    opts = dict(point.options)
-    groups = int(opts.pop("groups"))
-    children = np.random.SeedSequence(seed).spawn(groups)
-    corr, flows, drifts, warnings = [], [], [], []
-    for child in children:
-        res = simulate(
-            point.vmax, point.p, density=point.density, seed=child,
-            observables=["flow", "correlation"], **opts,
-        )  # fmt: skip
-        corr.append(np.asarray(res.correlation.value, float))
-        flows.append(float(res.flow.value))
-        drifts.append(float(res.drift["flow"]))
-        warnings += list(res.warnings)
-    corr = np.asarray(corr)
-    env, last = envelope_correlation_length(corr, point.vmax + 1)
-    pkg = correlation_length(corr)
-    worst = drifts[int(np.nanargmax(np.abs(drifts)))] if np.isfinite(drifts).any() else np.nan
-    row = {
-        "flow": float(np.mean(flows)),
-        "flow_stderr": float(np.std(flows, ddof=1) / np.sqrt(groups)),
-        XI: float(pkg.value),
-        f"{XI}_stderr": float(pkg.stderr),
-        XI_ENV: float(env.value),
-        f"{XI_ENV}_stderr": float(env.stderr),
-        f"{XI_ENV}_r": last,
-        "drift_flow": float(worst),
-        "density_used": round(point.density * point.option("length")) / point.option("length"),
-    }
-    if warnings:
-        row["warnings"] = "; ".join(dict.fromkeys(warnings))
-    return row
 
 
 @dataclass(frozen=True)

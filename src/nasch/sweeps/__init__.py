@@ -22,7 +22,9 @@ from .._extras import needs_extra
 # extra to install rather than ending in "No module named 'pandas'".
 with needs_extra("nasch.sweeps"):
     from ._cache import PointCache, atomic_write
+    from ._correlation import XI_ENV
     from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
+    from ._kinds import XI_KIND
     from ._points import Point, grid, law_label, point_seed
     from ._run import (
         ClientHandle,
@@ -36,6 +38,8 @@ with needs_extra("nasch.sweeps"):
 
 __all__ = [
     "MAX_ARRAY",
+    "XI_ENV",
+    "XI_KIND",
     "ClientHandle",
     "ClusterLost",
     "Point",

@@ -16,8 +16,10 @@ import numpy as np
 from .._results import DIAGNOSTICS, QUANTITIES
 from ..estimates import Estimate
 from ..params import ParameterError
-from ..theory import get_method
+from ..theory import deterministic_flow, get_method, p1_stationary_flow
+from ._correlation import evaluate_xi
 from ._curves import curve_result
+from ._kinds import DETERMINISTIC_KIND, XI_KIND
 from ._kinds import LIFETIME_OPTIONS as _LIFETIME_OPTIONS
 from ._kinds import SIM_OPTIONS as _SIM_OPTIONS
 from ._open import OPEN_KINDS, evaluate_open
@@ -119,8 +121,11 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     of one theory curve (:func:`nasch.sweeps._curves.theory_curve`) the method is called
     once for all their densities (its continuation's rungs solved once); the row is the
     same as computed alone, bit for bit. Every kind runs with the point's
-    braking law (option ``braking``, else ``p``). The open-road kinds
-    (:data:`~nasch.sweeps._open.OPEN_KINDS`) are computed by
+    braking law (option ``braking``, else ``p``). ``kind == "xi_envelope"``: the correlation
+    length from groups of simulations (:func:`~nasch.sweeps._correlation.evaluate_xi`);
+    ``kind == "deterministic"``: the flow of the p = 0 limit or of the p = 1 metastable
+    branch (:func:`nasch.theory.deterministic_flow`, :func:`nasch.theory.p1_stationary_flow`).
+    The open-road kinds (:data:`~nasch.sweeps._open.OPEN_KINDS`) are computed by
     :func:`~nasch.sweeps._open.evaluate_open`.
 
     Parameters
@@ -148,6 +153,10 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     """
     if point.kind in OPEN_KINDS:
         return {k: _plain(v) for k, v in evaluate_open(point, seed).items()}
+    if point.kind == XI_KIND:
+        return {k: _plain(v) for k, v in evaluate_xi(point, seed).items()}
+    if point.kind == DETERMINISTIC_KIND:
+        return {"flow": _deterministic_flow(point)}
     options = dict(point.options)
     law = options.pop("braking", point.p)
     if point.kind == "lifetime":
@@ -177,6 +186,17 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     if params is not None and hasattr(params, "density"):
         row["density_used"] = float(params.density)
     return {k: _plain(v) for k, v in row.items()}
+
+
+def _deterministic_flow(point: Point) -> float:
+    """Return the flow of a ``deterministic`` point: the p = 0 limit, the p = 1 branch."""
+    if point.p == 0.0:
+        result = deterministic_flow(point.vmax, 0.0, point.density)
+    elif point.p == 1.0:
+        result = p1_stationary_flow(point.vmax, point.density)
+    else:
+        raise ParameterError(f"deterministic needs p = 0 or 1, got {point.p}")
+    return float(getattr(result, "flow", result))
 
 
 def _lifetime_row(point: Point, law: Any, options: dict[str, Any], seed: int) -> dict[str, Any]:

@@ -17,9 +17,12 @@ from ..params import ParameterError
 from ..theory import METHODS, get_method
 
 __all__ = [
+    "DETERMINISTIC_KIND",
     "LIFETIME_OPTIONS",
     "OPEN_OPTIONS",
     "SIM_OPTIONS",
+    "XI_KIND",
+    "XI_OPTIONS",
     "check_kind",
     "check_options",
     "kind_options",
@@ -62,15 +65,32 @@ OPEN_OPTIONS = {
 }
 
 
+#: The correlation length at c = 1/(vmax+1) from groups of simulations (Sec. 4.3,
+#: :mod:`nasch.sweeps._correlation`); the report's cached rows carry the name, so it stays.
+XI_KIND = "xi_envelope"
+#: Options of an ``xi_envelope`` point: ``groups`` and those of
+#: :func:`nasch.simulate.simulate` that it passes on (it measures the flow and the
+#: correlation itself).
+XI_OPTIONS = (
+    "groups", "length", "steps", "warmup", "replicas", "init", "ordering", "correlation_range",
+    "sample_every", "blocks", "update",
+)  # fmt: skip
+#: The flow of a deterministic limit (``p`` 0: the paper's Sec. 5.1; ``p`` 1: the metastable
+#: branch of Sec. 5.2), from :func:`nasch.theory.deterministic_flow` and
+#: :func:`nasch.theory.p1_stationary_flow`; no options.
+DETERMINISTIC_KIND = "deterministic"
+
+
 def known_kinds() -> tuple[str, ...]:
     """Return every kind the default point function computes.
 
     Returns
     -------
     tuple of str
-        ``"simulate"``, ``"lifetime"``, the open-road kinds, then the theory methods.
+        ``"simulate"``, ``"lifetime"``, ``"xi_envelope"`` (the correlation length from groups
+        of simulations), the open-road kinds, ``"deterministic"``, then the theory methods.
     """
-    return ("simulate", "lifetime", *OPEN_OPTIONS, *METHODS)
+    return ("simulate", "lifetime", XI_KIND, *OPEN_OPTIONS, DETERMINISTIC_KIND, *METHODS)
 
 
 @functools.cache
@@ -97,6 +117,10 @@ def kind_options(kind: str) -> tuple[str, ...] | None:
         return (*LIFETIME_OPTIONS, "braking")
     if kind in OPEN_OPTIONS:
         return OPEN_OPTIONS[kind]
+    if kind == XI_KIND:
+        return XI_OPTIONS
+    if kind == DETERMINISTIC_KIND:
+        return ()
     if kind not in METHODS:
         return None
     parameters = inspect.signature(get_method(kind)).parameters.values()
@@ -123,6 +147,8 @@ def check_options(kind: str, names: Iterable[str]) -> None:
     if allowed is None:
         return
     unknown = sorted(set(names) - set(allowed))
+    if unknown and not allowed:
+        raise ParameterError(f"{kind} point option: the kind takes none, got {unknown}")
     if unknown:
         raise ParameterError(
             f"{kind} point option must be one of {', '.join(allowed)}, got {unknown}"

@@ -25,6 +25,7 @@ from ..params import ParameterError, check_int
 from ._cache import PointCache, stored_form
 from ._curves import group_curves, theory_curve
 from ._evaluate import evaluate_point
+from ._kinds import XI_KIND
 from ._points import Point, point_seed
 
 __all__ = [
@@ -686,7 +687,12 @@ def _compile_first(todo: list[Point]) -> None:
     # nor a sweep whose points are all cached needs it.
     from .._warmup import kernels_for_point, warmup
 
-    names = {k for pt in todo for k in kernels_for_point(pt.kind, pt.vmax, pt.p, dict(pt.options))}
+    names = set()
+    for pt in todo:
+        kind, options = pt.kind, dict(pt.options)
+        if kind == XI_KIND:  # groups of simulations that measure the correlation
+            kind, options = "simulate", {**options, "observables": ("flow", "correlation")}
+        names.update(kernels_for_point(kind, pt.vmax, pt.p, options))
     if names:
         warmup(sorted(names), jobs=1)
 

@@ -138,8 +138,8 @@ def test_sweep_refuses_grids_that_are_empty_or_malformed(option, text, expected,
          "simulate point option must be one of length, cars, steps, warmup, replicas, init, "
          "ordering, observables, update, braking, got ['bogus']"),
         (["--kind", "mf,bogus"],
-         "kind must be one of simulate, lifetime, open, open-exact, open-limit, mf, pmf, "
-         "cluster, comf, exact, got 'bogus'"),
+         "kind must be one of simulate, lifetime, xi_envelope, open, open-exact, open-limit, "
+         "deterministic, mf, pmf, cluster, comf, exact, got 'bogus'"),
     ],
 )  # fmt: skip
 def test_sweep_refuses_an_option_its_kind_does_not_take(argv, expected, tmp_path, capsys,

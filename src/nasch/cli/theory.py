@@ -9,6 +9,7 @@ import numpy as np
 
 from .._limits import check_memory
 from ..params import ParameterError
+from ..theory import METHODS
 from ._common import (
     add_braking_arguments,
     braking_law,
@@ -19,8 +20,8 @@ from ._common import (
     print_json,
 )
 
-#: Command-line method names, in the order of the paper.
-CHOICES = ("mf", "pmf", "cluster", "comf", "exact")
+#: Command-line method names, in the order of the paper: the theories' own table.
+CHOICES = tuple(METHODS)
 
 
 def register(subparsers) -> None:

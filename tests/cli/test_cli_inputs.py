@@ -139,7 +139,7 @@ def test_sweep_refuses_grids_that_are_empty_or_malformed(option, text, expected,
          "ordering, observables, update, braking, got ['bogus']"),
         (["--kind", "mf,bogus"],
          "kind must be one of simulate, lifetime, xi_envelope, open, open-exact, open-limit, "
-         "deterministic, mf, pmf, cluster, comf, exact, got 'bogus'"),
+         "deterministic, p1-exhaustive, mf, pmf, cluster, comf, exact, got 'bogus'"),
     ],
 )  # fmt: skip
 def test_sweep_refuses_an_option_its_kind_does_not_take(argv, expected, tmp_path, capsys,

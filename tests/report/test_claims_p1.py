@@ -4,26 +4,29 @@ from math import comb
 
 import pytest
 
-from nasch.report import _claims_p1
-from nasch.report._claims_p1 import c_p1_vmax1_no_metastable, p1_vmax1_exhaustive
+from nasch.report._claims_p1 import c_p1_vmax1_no_metastable
 from nasch.report._compare import FAILS, HOLDS
 from nasch.report._data import ReportData
-from nasch.report._plan import SIZES
+from nasch.report._plan import P1_VMAX1_MAX_LENGTH, SIZES, p1_vmax1_points
+from nasch.sweeps import P1_EXHAUSTIVE_KIND, run_sweep
 
 
 @pytest.fixture(scope="module")
 def table():
-    return p1_vmax1_exhaustive(SIZES["tiny"])
+    # The report's sweep, as the sweeps stage runs it (serial, no cache).
+    points = p1_vmax1_points(SIZES["tiny"])
+    assert {pt.kind for pt in points} == {P1_EXHAUSTIVE_KIND}
+    return run_sweep(points, client="serial", progress=False)
 
 
 def _claim(table):
-    data = ReportData(size=SIZES["tiny"], seed=0, extras={"p1_vmax1_exhaustive": table})
+    data = ReportData(size=SIZES["tiny"], seed=0, tables={"p1_vmax1_exhaustive": table})
     return c_p1_vmax1_no_metastable(data)
 
 
 def test_every_configuration_of_every_ring_is_run(table):
     v1 = table[table["vmax"] == 1]
-    top = _claims_p1.P1_VMAX1_MAX_LENGTH["tiny"]
+    top = P1_VMAX1_MAX_LENGTH["tiny"]
     assert sorted(zip(v1["length"], v1["cars"], strict=True)) == [
         (n, k) for n in range(2, top + 1) for k in range(1, n + 1)
     ]
@@ -56,6 +59,16 @@ def test_claim_fails_when_equal_densities_disagree_or_the_contrast_is_lost(table
     lost = table.copy()
     lost.loc[lost["vmax"] == 2, "flows"] = "0"
     assert _claim(lost).verdict == FAILS  # the check would not see a metastable branch
+
+
+def test_a_ring_needs_p1_and_whole_cars():
+    from nasch.params import ParameterError
+    from nasch.sweeps import Point, evaluate_point
+
+    with pytest.raises(ParameterError, match="p1-exhaustive needs p = 1"):
+        evaluate_point(Point(P1_EXHAUSTIVE_KIND, 1, 0.5, 0.5, {"length": 4}), 0)
+    with pytest.raises(ParameterError, match="whole number of cars"):
+        evaluate_point(Point(P1_EXHAUSTIVE_KIND, 1, 1.0, 0.3, {"length": 4}), 0)
 
 
 def test_the_claim_is_listed_after_the_recorded_ones():

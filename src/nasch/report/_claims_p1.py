@@ -2,79 +2,19 @@
 
 Checked by exhaustion, as the report does for vmax = 2 (:func:`._data.p1_exhaustive`): every
 configuration (cells and velocities) of every small ring, with every number of cars, is run
-at p = 1, and the stationary flows reached are collected per ring. A metastable branch would
-show as two flows on one ring (one start keeps moving, another has stopped). The same rings at
-vmax = 2 with c <= 1/3 are the contrast, where the state ``..1..1..`` keeps its flow.
+at p = 1, and the stationary flows reached are collected per ring (the sweep
+``p1_vmax1_exhaustive`` of the kind ``p1-exhaustive``; its rings:
+:func:`._plan.p1_vmax1_points`). A metastable branch would show as two flows on one ring (one
+start keeps moving, another has stopped). The same rings at vmax = 2 with c <= 1/3 are the
+contrast, where the state ``..1..1..`` keeps its flow.
 """
 
 from __future__ import annotations
 
-import itertools
-
-import numpy as np
-import pandas as pd
-
-from ..lattice import format_configuration
-from ..simulate import spacetime
 from ._compare import FAILS, HOLDS, Claim, fmt
 from ._data import ReportData
-from ._spec import Size
 
-__all__ = ["P1_VMAX1_MAX_LENGTH", "c_p1_vmax1_no_metastable", "p1_vmax1_exhaustive"]
-
-#: Largest ring per report size: sum_L 3^L configurations at vmax = 1, about 90 us each
-#: (0.1 s at tiny, 1 s at quick, 9 s at full).
-P1_VMAX1_MAX_LENGTH = {"tiny": 6, "quick": 8, "full": 10}
-
-#: Contrast rings at vmax = 2 (length, cars) with c <= 1/3, where a moving state exists.
-P1_CONTRAST = ((6, 2), (7, 2))
-
-
-def _stationary_flows(vmax: int, length: int, cars: int) -> np.ndarray:
-    """Return the flow reached from every configuration of the ring at p = 1.
-
-    Measured after ``length`` steps (enough: the dynamics is deterministic and the flow only
-    falls), over ``length`` steps.
-    """
-    flows = []
-    for cells in itertools.combinations(range(length), cars):
-        for vel in itertools.product(range(vmax + 1), repeat=cars):
-            cfg = format_configuration(np.array(cells), np.array(vel), length)
-            grid = np.asarray(spacetime(vmax, 1.0, init=cfg, steps=length, warmup=length, seed=0))
-            flows.append(np.where(grid > 0, grid, 0).sum() / grid.size)
-    return np.asarray(flows)
-
-
-def p1_vmax1_exhaustive(size: Size) -> pd.DataFrame:
-    """Compute the stationary flows at p = 1 from every configuration of small rings.
-
-    The rings ``L = 2..L_max`` (:data:`P1_VMAX1_MAX_LENGTH`, all ``N = 1..L``) at vmax = 1,
-    and the contrast rings :data:`P1_CONTRAST` at vmax = 2.
-
-    Parameters
-    ----------
-    size : Size
-        Report size; its name picks ``L_max`` (that of ``"quick"`` for a name not listed).
-
-    Returns
-    -------
-    DataFrame
-        One row per ring: ``vmax``, ``length``, ``cars``, ``density``, ``configurations``,
-        ``flows`` (the distinct stationary flows, rounded to 1e-12, ``;``-separated),
-        ``max_flow``.
-    """
-    max_length = P1_VMAX1_MAX_LENGTH.get(size.name, P1_VMAX1_MAX_LENGTH["quick"])
-    rings = [(1, length, cars) for length in range(2, max_length + 1)
-             for cars in range(1, length + 1)]  # fmt: skip
-    rings += [(2, length, cars) for length, cars in P1_CONTRAST]
-    rows = []
-    for vmax, length, cars in rings:
-        flows = _stationary_flows(vmax, length, cars)
-        distinct = np.unique(np.round(flows, 12))
-        rows.append({"vmax": vmax, "length": length, "cars": cars, "density": cars / length,
-                     "configurations": flows.size, "flows": ";".join(f"{f:g}" for f in distinct),
-                     "max_flow": float(flows.max())})  # fmt: skip
-    return pd.DataFrame(rows)
+__all__ = ["c_p1_vmax1_no_metastable"]
 
 
 def c_p1_vmax1_no_metastable(data: ReportData) -> Claim:
@@ -87,7 +27,7 @@ def c_p1_vmax1_no_metastable(data: ReportData) -> Claim:
     Parameters
     ----------
     data : ReportData
-        The report's data; reads the extra data ``p1_vmax1_exhaustive``.
+        The report's data; reads the sweep ``p1_vmax1_exhaustive``.
 
     Returns
     -------
@@ -100,7 +40,7 @@ def c_p1_vmax1_no_metastable(data: ReportData) -> Claim:
         If they are missing (:func:`~nasch.report.evaluate_claims` makes the row "not
         available").
     """
-    table = data.extra("p1_vmax1_exhaustive")
+    table = data.table("p1_vmax1_exhaustive")
     v1, v2 = table[table["vmax"] == 1], table[table["vmax"] == 2]
     several = v1[v1["flows"].str.contains(";")]
     # Rings of equal density (L=4 N=2, L=6 N=3, ...) must agree too: f is a function of c.

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import ParameterError
-from ..sweeps import XI_KIND, Point, grid
+from ..sweeps import P1_EXHAUSTIVE_KIND, XI_KIND, Point, grid
 from ._plan_beyond import beyond_sweeps
 from ._plan_open import (
     OPEN_P_VMAX1,
@@ -26,12 +26,15 @@ from ._plan_open import (
 from ._spec import OBSERVABLES, Size, SweepSpec, _curve, _sim, curve_only
 
 __all__ = [
+    "P1_CONTRAST",
+    "P1_VMAX1_MAX_LENGTH",
     "SIZES",
     "XI_KIND",
     "XI_RUNS",
     "XiRun",
     "check_size",
     "describe",
+    "p1_vmax1_points",
     "sweep_plan",
     "xi_points",
 ]
@@ -229,6 +232,40 @@ XI_RUNS = {
     "full": XiRun((0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5), length=4800, groups=8,
                   replicas=4, steps=10000, warmup=30000, fast_warmup=10000),
 }  # fmt: skip
+
+
+#: Largest ring per report size: sum_L 3^L configurations at vmax = 1, about 90 us each
+#: (0.1 s at tiny, 1 s at quick, 9 s at full).
+P1_VMAX1_MAX_LENGTH = {"tiny": 6, "quick": 8, "full": 10}
+
+#: Contrast rings at vmax = 2 (length, cars) with c <= 1/3, where a moving state exists.
+P1_CONTRAST = ((6, 2), (7, 2))
+
+
+def p1_vmax1_points(size: Size) -> list[Point]:
+    """Return the rings whose stationary flows at p = 1 are found from every configuration.
+
+    The rings ``L = 2..L_max`` (:data:`P1_VMAX1_MAX_LENGTH`, all ``N = 1..L``) at vmax = 1,
+    and the contrast rings :data:`P1_CONTRAST` at vmax = 2: points of the sweeps' kind
+    ``p1-exhaustive`` (one row per ring: ``cars``, ``configurations``, the distinct
+    ``flows``, ``max_flow``).
+
+    Parameters
+    ----------
+    size : Size
+        Report size; its name picks ``L_max`` (that of ``"quick"`` for a name not listed).
+
+    Returns
+    -------
+    list of Point
+        One point per ring.
+    """
+    max_length = P1_VMAX1_MAX_LENGTH.get(size.name, P1_VMAX1_MAX_LENGTH["quick"])
+    rings = [(1, length, cars) for length in range(2, max_length + 1)
+             for cars in range(1, length + 1)]  # fmt: skip
+    rings += [(2, length, cars) for length, cars in P1_CONTRAST]
+    return [Point(P1_EXHAUSTIVE_KIND, vmax, 1.0, cars / length, {"length": length})
+            for vmax, length, cars in rings]  # fmt: skip
 
 
 def xi_points(s: Size) -> list[Point]:
@@ -437,6 +474,11 @@ def sweep_plan(size: str | Size) -> list[SweepSpec]:
             "vmax2_p_to_1",
             "Sec. 5.3: p -> 1, n-cluster (n <= 8) and COMF against long simulations",
             _p_to_1_sweep(s),
+        ),
+        SweepSpec(
+            "p1_vmax1_exhaustive",
+            "Sec. 5.2: stationary flows at p=1 from every start of small rings (vmax=1, 2)",
+            p1_vmax1_points(s),
         ),
         SweepSpec(
             "xi_vmax",

@@ -23,7 +23,6 @@ from ..figures import save_figure
 from ..sweeps import ClusterLost, run_sweep, safe_evaluate
 from ._claims import Claim, evaluate_claims
 from ._claims_p0 import p0_structures
-from ._claims_p1 import p1_vmax1_exhaustive
 from ._data import (
     ReportData,
     goe_table,
@@ -271,7 +270,6 @@ def _extras(data: ReportData, progress: bool) -> None:
         "xi_theory": xi_theory,
         # The figure's curve: 120 values of p (the claim reads the 40 of ``xi_theory``).
         "xi_curve": lambda: xi_theory(np.geomspace(1e-4, 0.9, 120)),
-        "p1_vmax1_exhaustive": lambda: p1_vmax1_exhaustive(data.size),
         "p0_structures": lambda: p0_structures(data.size, data.seed),
     }
     for name, job in jobs.items():

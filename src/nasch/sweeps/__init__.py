@@ -24,7 +24,7 @@ with needs_extra("nasch.sweeps"):
     from ._cache import PointCache, atomic_write
     from ._correlation import XI_ENV
     from ._evaluate import MAX_ARRAY, evaluate_point, flatten_result, safe_evaluate
-    from ._kinds import XI_KIND
+    from ._kinds import P1_EXHAUSTIVE_KIND, XI_KIND
     from ._points import Point, grid, law_label, point_seed
     from ._run import (
         ClientHandle,
@@ -38,6 +38,7 @@ with needs_extra("nasch.sweeps"):
 
 __all__ = [
     "MAX_ARRAY",
+    "P1_EXHAUSTIVE_KIND",
     "XI_ENV",
     "XI_KIND",
     "ClientHandle",

@@ -19,7 +19,8 @@ from ..params import ParameterError
 from ..theory import deterministic_flow, get_method, p1_stationary_flow
 from ._correlation import evaluate_xi
 from ._curves import curve_result
-from ._kinds import DETERMINISTIC_KIND, XI_KIND
+from ._exhaustive import evaluate_p1_exhaustive
+from ._kinds import DETERMINISTIC_KIND, P1_EXHAUSTIVE_KIND, XI_KIND
 from ._kinds import LIFETIME_OPTIONS as _LIFETIME_OPTIONS
 from ._kinds import SIM_OPTIONS as _SIM_OPTIONS
 from ._open import OPEN_KINDS, evaluate_open
@@ -124,7 +125,9 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
     braking law (option ``braking``, else ``p``). ``kind == "xi_envelope"``: the correlation
     length from groups of simulations (:func:`~nasch.sweeps._correlation.evaluate_xi`);
     ``kind == "deterministic"``: the flow of the p = 0 limit or of the p = 1 metastable
-    branch (:func:`nasch.theory.deterministic_flow`, :func:`nasch.theory.p1_stationary_flow`).
+    branch (:func:`nasch.theory.deterministic_flow`, :func:`nasch.theory.p1_stationary_flow`);
+    ``kind == "p1-exhaustive"``: the stationary flows at p = 1 from every start of a small
+    ring (:func:`~nasch.sweeps._exhaustive.evaluate_p1_exhaustive`).
     The open-road kinds (:data:`~nasch.sweeps._open.OPEN_KINDS`) are computed by
     :func:`~nasch.sweeps._open.evaluate_open`.
 
@@ -157,6 +160,8 @@ def evaluate_point(point: Point, seed: int) -> dict[str, Any]:
         return {k: _plain(v) for k, v in evaluate_xi(point, seed).items()}
     if point.kind == DETERMINISTIC_KIND:
         return {"flow": _deterministic_flow(point)}
+    if point.kind == P1_EXHAUSTIVE_KIND:
+        return {k: _plain(v) for k, v in evaluate_p1_exhaustive(point).items()}
     options = dict(point.options)
     law = options.pop("braking", point.p)
     if point.kind == "lifetime":

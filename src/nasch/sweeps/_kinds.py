@@ -20,6 +20,7 @@ __all__ = [
     "DETERMINISTIC_KIND",
     "LIFETIME_OPTIONS",
     "OPEN_OPTIONS",
+    "P1_EXHAUSTIVE_KIND",
     "SIM_OPTIONS",
     "XI_KIND",
     "XI_OPTIONS",
@@ -75,6 +76,9 @@ XI_OPTIONS = (
     "groups", "length", "steps", "warmup", "replicas", "init", "ordering", "correlation_range",
     "sample_every", "blocks", "update",
 )  # fmt: skip
+#: The stationary flows at p = 1 from every start of a small ring (Sec. 5.2,
+#: :mod:`nasch.sweeps._exhaustive`); its one option is the ring's ``length``.
+P1_EXHAUSTIVE_KIND = "p1-exhaustive"
 #: The flow of a deterministic limit (``p`` 0: the paper's Sec. 5.1; ``p`` 1: the metastable
 #: branch of Sec. 5.2), from :func:`nasch.theory.deterministic_flow` and
 #: :func:`nasch.theory.p1_stationary_flow`; no options.
@@ -88,9 +92,11 @@ def known_kinds() -> tuple[str, ...]:
     -------
     tuple of str
         ``"simulate"``, ``"lifetime"``, ``"xi_envelope"`` (the correlation length from groups
-        of simulations), the open-road kinds, ``"deterministic"``, then the theory methods.
+        of simulations), the open-road kinds, ``"deterministic"``, ``"p1-exhaustive"``, then
+        the theory methods.
     """
-    return ("simulate", "lifetime", XI_KIND, *OPEN_OPTIONS, DETERMINISTIC_KIND, *METHODS)
+    kinds = (XI_KIND, *OPEN_OPTIONS, DETERMINISTIC_KIND, P1_EXHAUSTIVE_KIND)
+    return ("simulate", "lifetime", *kinds, *METHODS)
 
 
 @functools.cache
@@ -121,6 +127,8 @@ def kind_options(kind: str) -> tuple[str, ...] | None:
         return XI_OPTIONS
     if kind == DETERMINISTIC_KIND:
         return ()
+    if kind == P1_EXHAUSTIVE_KIND:
+        return ("length",)
     if kind not in METHODS:
         return None
     parameters = inspect.signature(get_method(kind)).parameters.values()

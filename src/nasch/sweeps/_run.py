@@ -25,7 +25,7 @@ from ..params import ParameterError, check_int
 from ._cache import PointCache, stored_form
 from ._curves import group_curves, theory_curve
 from ._evaluate import evaluate_point
-from ._kinds import XI_KIND
+from ._kinds import P1_EXHAUSTIVE_KIND, XI_KIND
 from ._points import Point, point_seed
 
 __all__ = [
@@ -692,6 +692,9 @@ def _compile_first(todo: list[Point]) -> None:
         kind, options = pt.kind, dict(pt.options)
         if kind == XI_KIND:  # groups of simulations that measure the correlation
             kind, options = "simulate", {**options, "observables": ("flow", "correlation")}
+        if kind == P1_EXHAUSTIVE_KIND:  # space-time diagrams of every start
+            names.add("spacetime")
+            continue
         names.update(kernels_for_point(kind, pt.vmax, pt.p, options))
     if names:
         warmup(sorted(names), jobs=1)

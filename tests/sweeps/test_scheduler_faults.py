@@ -464,3 +464,27 @@ def test_ctrl_c_on_a_local_cluster_is_one_line_and_leaves_no_worker(tmp_path):
     assert proc.returncode == 130, stderr
     assert stderr == "nasch sweep: interrupted; finished work is kept\n" and stdout == ""
     assert not alive, f"worker processes left: {alive}"
+
+
+def test_a_connection_closed_while_a_result_is_fetched_is_a_lost_scheduler():
+    # A race seen once: the scheduler was killed while a finished point's result was being
+    # fetched, and the comm error escaped as that point's failure (a traceback) instead of
+    # the one line of a lost scheduler. A point's own OSError must still be its own.
+    from distributed.comm.core import CommClosedError
+
+    from nasch.sweeps._run import _Fault, _gather
+
+    class Future:
+        def __init__(self, status, error):
+            self.status, self.error = status, error
+
+        def result(self, timeout=None):
+            raise self.error
+
+    class Watch:
+        address = "tcp://127.0.0.1:1"
+
+    with pytest.raises(_Fault, match=r"^lost the Dask scheduler tcp://127\.0\.0\.1:1$"):
+        _gather(Future("finished", CommClosedError("in <TCP ...>: Stream is closed")), Watch())
+    with pytest.raises(FileNotFoundError):
+        _gather(Future("error", FileNotFoundError(2, "gone")), Watch())

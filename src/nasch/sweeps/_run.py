@@ -784,6 +784,13 @@ def _gather(future: Any, watch: _Watch) -> Any:
             return future.result(timeout=_CHECK_S)
         except TimeoutError:
             watch.check()
+        except OSError:
+            # The connection closed while the result was fetched (distributed's
+            # CommClosedError, tornado's StreamClosedError): the scheduler went, although
+            # the client may not say so yet. A point's own OSError leaves the future "error".
+            if future.status == "error":
+                raise
+            raise _Fault(f"lost the Dask scheduler {watch.address}") from None
 
 
 class _Watch:

@@ -156,8 +156,9 @@ def road_capacity(length: int) -> int:
     -------
     int
         ``2 * length + 2``: up to ``length`` cars, and after :func:`_recentre` at least
-        ``length + 2`` free slots below them (a random-sequential step enters at most
-        ``length + 1`` cars).
+        ``length + 2`` free slots below them, so that the cars move up at most once every
+        ``length + 2`` entries (the random-sequential kernel gathers its cars into the top
+        slots at the end of each step and never needs the move).
     """
     return 2 * length + 2
 
